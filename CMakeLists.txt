@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled as well as C++: Debian's patched FindHDF5, pulled in by VTK, runs a C try_compile.
+project(volren VERSION 0.1.0 LANGUAGES C CXX)
+
+option(VOLREN_BUILD_TESTS "Build the test suite" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+# Installed binaries find the installed libraries next to them.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+# Warnings live on an INTERFACE target instead of global flags.
+add_library(volren_warnings INTERFACE)
+target_compile_options(volren_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+find_package(glm REQUIRED)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json REQUIRED)
+# OpenImageIO through pkg-config: Debian's CMake config for it names /usr/include/opencv4 even without OpenCV.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(ZLIB REQUIRED)
+find_package(VTK 9.1 REQUIRED COMPONENTS IOImage IOXML CommonCore CommonDataModel)
+
+add_subdirectory(src/core)
+add_subdirectory(src/cpu)
+add_subdirectory(src/cli)
+
+if(VOLREN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/volren DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT volrenTargets NAMESPACE volren:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/volren)
+configure_package_config_file(src/volrenConfig.cmake.in ${PROJECT_BINARY_DIR}/volrenConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/volren)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/volrenConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/volrenConfig.cmake ${PROJECT_BINARY_DIR}/volrenConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/volren)

@@ -1,0 +1,52 @@
+#pragma once
+// The CPU raycaster: one ray per pixel, front-to-back emission-absorption compositing.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+
+#include <volren/camera.h>
+#include <volren/image.h>
+#include <volren/scene.h>
+
+namespace volren {
+
+struct RenderOptions {
+    /// Worker threads; 0 means all cores. The image is bit-identical for any count.
+    int threads = 0;
+    /// Called with the fraction of tiles done, from worker threads (serialised by the caller's own means).
+    std::function<void(double fraction_done)> progress;
+};
+
+struct RenderStats {
+    double seconds = 0.0;        ///< the frame, excluding set-up
+    double setup_seconds = 0.0;  ///< gradients and classification table, once per raycaster
+    std::uint64_t rays = 0;      ///< rays that entered the volume
+    std::uint64_t samples = 0;   ///< samples classified
+    int threads = 0;
+};
+
+class CpuRaycasterData;
+
+/// Holds what a scene needs prepared once (float voxels, gradients when shading, the classification table) and
+/// renders frames from any camera. Rendering is a const function of (this, camera, image settings).
+class CpuRaycaster {
+public:
+    /// Requires scene.volume. Throws volren::Error for settings this renderer cannot honour.
+    explicit CpuRaycaster(const Scene& scene);
+    ~CpuRaycaster();
+    CpuRaycaster(CpuRaycaster&&) noexcept;
+    CpuRaycaster& operator=(CpuRaycaster&&) noexcept;
+
+    Image render(const Camera& camera, const ImageSettings& image, const RenderOptions& options = {},
+                 RenderStats* stats = nullptr) const;
+    double setup_seconds() const;
+
+private:
+    std::unique_ptr<CpuRaycasterData> data_;
+};
+
+/// Prepares and renders the scene with its own camera and image settings.
+Image render_cpu(const Scene& scene, const RenderOptions& options = {}, RenderStats* stats = nullptr);
+
+} // namespace volren

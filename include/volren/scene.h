@@ -1,0 +1,99 @@
+#pragma once
+// A scene: what to render and how, as read from a scene JSON file (docs/scene-format.md).
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include <glm/vec3.hpp>
+
+#include <volren/camera.h>
+#include <volren/generators.h>
+#include <volren/gradient.h>
+#include <volren/transfer_function.h>
+#include <volren/volume.h>
+#include <volren/volume_io.h>
+
+namespace volren {
+
+/// Where the classification happens in the pipeline. Later pipelines (pre, pre_grey, preintegrated) extend it.
+enum class Classification {
+    post,  ///< interpolate the scalar (and gradient), then classify and shade every sample
+};
+
+/// How a sample's value is reconstructed from the voxels.
+enum class Filter { nearest, trilinear };
+
+std::string_view to_string(Classification classification);
+std::string_view to_string(Filter filter);
+
+/// Blinn-Phong with a white light: colour * (ambient + diffuse * |N.L|) + specular * |N.H|^shininess.
+struct PhongShading {
+    double ambient = 0.2;
+    double diffuse = 0.7;
+    double specular = 0.3;
+    double shininess = 20.0;
+    bool headlight = true;                  ///< light from the camera, along the view direction
+    glm::dvec3 light_direction{0, 0, 1};    ///< when !headlight: unit vector from the scene towards the light
+};
+
+struct Sampling {
+    double step = 0.5;                ///< in units of the smallest voxel spacing
+    double early_termination = 0.99;  ///< stop a ray once its opacity reaches this; 1 disables it
+};
+
+struct ImageSettings {
+    int width = 512;
+    int height = 512;
+    glm::dvec3 background{0.0};
+};
+
+struct VolumeFromFile {
+    std::filesystem::path path;
+};
+struct VolumeFromGenerator {
+    std::string name;
+    GeneratorOptions options;
+};
+using VolumeSource = std::variant<VolumeFromFile, RawVolumeDescription, VolumeFromGenerator>;
+
+using CameraSetting = std::variant<Camera, OrbitView>;
+
+struct Scene {
+    std::filesystem::path source;  ///< the scene file ("" for a scene parsed from a string without one)
+    VolumeSource volume_source;
+    std::shared_ptr<const Volume> volume;  ///< null until load_scene_volume()
+    TransferFunction1D transfer_function;
+    Classification classification = Classification::post;
+    std::optional<PhongShading> shading;  ///< nullopt: "shading": "none"
+    GradientOperator gradient = GradientOperator::central;
+    Filter filter = Filter::trilinear;
+    Sampling sampling;
+    CameraSetting camera = OrbitView{};
+    ImageSettings image;
+    std::string renderer = "cpu";
+};
+
+/// Parses scene JSON. Relative paths resolve against scene_path's directory. Each override is
+/// "key.path=value" (value as JSON, or a bare string) applied before validation, as `volren render --set` does.
+/// Unknown keys, wrong types and out-of-range values throw volren::Error naming the file and the key.
+/// The volume is not loaded.
+Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene_path,
+                  std::span<const std::string> overrides = {});
+
+/// Reads and parses a scene file, then loads its volume.
+Scene load_scene(const std::filesystem::path& scene_path, std::span<const std::string> overrides = {},
+                 const LoadOptions& load_options = {});
+
+/// Loads (or generates) the volume a scene names.
+Volume load_scene_volume(const VolumeSource& source, const LoadOptions& load_options = {});
+
+/// The scene's camera as an explicit camera (the orbit form fitted to the loaded volume's bounds).
+/// Requires scene.volume for the orbit form.
+Camera resolve_camera(const Scene& scene);
+
+} // namespace volren

@@ -1,0 +1,52 @@
+#pragma once
+// Reading and writing volumes: raw files, NRRD, MetaImage, VTK XML image data, NIfTI and DICOM series.
+//
+// Every loader validates before it allocates: header fields, dims (positive, no overflow), the data size against
+// the file size and against LoadOptions::max_memory_bytes. Any problem throws volren::Error with a one-line
+// message that starts with the file's path.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include <glm/vec3.hpp>
+
+#include <volren/volume.h>
+
+namespace volren {
+
+enum class Endian { little, big };
+
+struct LoadOptions {
+    /// Largest volume (in bytes of voxel data) a loader will allocate; see default_memory_budget().
+    std::uint64_t max_memory_bytes = default_memory_budget();
+
+    /// Half of the physical memory: a volume, its gradients and render buffers must fit together.
+    static std::uint64_t default_memory_budget();
+};
+
+/// A headerless raw file: everything about the layout comes from the caller.
+struct RawVolumeDescription {
+    std::filesystem::path path;
+    glm::ivec3 dims{0};
+    ScalarType type = ScalarType::uint8;
+    glm::dvec3 spacing{1.0};
+    glm::dvec3 origin{0.0};
+    Endian endian = Endian::little;
+    std::uint64_t offset = 0;  ///< bytes of header to skip
+};
+
+/// Loads a raw file. The file must hold exactly offset + dims*type_size bytes.
+Volume load_raw(const RawVolumeDescription& description, const LoadOptions& options = {});
+
+/// Loads a volume, choosing the reader from the path: .nrrd/.nhdr (NRRD), .mha/.mhd (MetaImage), .vti (VTK XML
+/// image data), .nii/.nii.gz (NIfTI-1), or a directory (a DICOM series).
+Volume load_volume(const std::filesystem::path& path, const LoadOptions& options = {});
+
+/// Writes a NRRD file (attached header, raw encoding, little-endian) that load_volume reads back exactly.
+void save_nrrd(const Volume& volume, const std::filesystem::path& path);
+
+/// Writes headerless voxel data in native (little-endian) order.
+void save_raw(const Volume& volume, const std::filesystem::path& path);
+
+} // namespace volren

@@ -1,0 +1,16 @@
+#pragma once
+// The CLI's subcommands: each registers its options on the app and returns the action to run when chosen.
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace volren::cli {
+
+using Action = std::function<int()>;
+
+Action add_render_command(CLI::App& app);
+Action add_info_command(CLI::App& app);
+Action add_generate_command(CLI::App& app);
+
+} // namespace volren::cli

@@ -1,0 +1,96 @@
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include <volren/error.h>
+#include <volren/scene.h>
+#include <volren/volume_io.h>
+
+#include "commands.h"
+#include "memory_option.h"
+
+namespace volren::cli {
+
+std::uint64_t parse_memory_size(const std::string& text) {
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+        value = std::stod(text, &used);
+    } catch (const std::exception&) {
+        throw Error("--max-memory: '" + text + "' is not a size (e.g. 4096, 512M, 2G)");
+    }
+    const std::string suffix = text.substr(used);
+    double scale = 1.0;
+    if (suffix == "K" || suffix == "k") scale = 1024.0;
+    else if (suffix == "M" || suffix == "m") scale = 1024.0 * 1024.0;
+    else if (suffix == "G" || suffix == "g") scale = 1024.0 * 1024.0 * 1024.0;
+    else if (!suffix.empty()) throw Error("--max-memory: unknown suffix '" + suffix + "' (use K, M or G)");
+    if (!(value > 0.0) || value * scale > 1.8e19) throw Error("--max-memory: '" + text + "' is out of range");
+    return static_cast<std::uint64_t>(value * scale);
+}
+
+namespace {
+struct InfoArguments {
+    std::string path;
+    bool json = false;
+    std::string max_memory;
+};
+
+std::string vec3_text(glm::dvec3 v) {
+    std::ostringstream out;
+    out << std::setprecision(9) << v.x << " " << v.y << " " << v.z;
+    return out.str();
+}
+
+int run_info(const InfoArguments& arguments) {
+    LoadOptions options;
+    if (!arguments.max_memory.empty()) options.max_memory_bytes = parse_memory_size(arguments.max_memory);
+    const std::filesystem::path path(arguments.path);
+    // A scene file names its volume (the way to inspect a raw file, whose layout only a scene can give).
+    const Volume volume = path.extension() == ".json" ? Volume(*load_scene(path, {}, options).volume)
+                                                      : load_volume(path, options);
+    const VolumeStatistics stats = volume.statistics();
+    const glm::ivec3 dims = volume.dims();
+    if (arguments.json) {
+        const nlohmann::json line = {
+            {"path", arguments.path},
+            {"dims", {dims.x, dims.y, dims.z}},
+            {"type", std::string(to_string(volume.type()))},
+            {"spacing", {volume.spacing().x, volume.spacing().y, volume.spacing().z}},
+            {"origin", {volume.origin().x, volume.origin().y, volume.origin().z}},
+            {"min", stats.min},
+            {"max", stats.max},
+            {"nan_count", stats.nan_count},
+            {"inf_count", stats.inf_count}};
+        std::cout << line.dump() << std::endl;
+        return 0;
+    }
+    std::cout << "path:        " << arguments.path << "\n"
+              << "dims:        " << dims.x << " x " << dims.y << " x " << dims.z << " (" << volume.voxel_count()
+              << " voxels)\n"
+              << "type:        " << to_string(volume.type()) << "\n"
+              << "spacing:     " << vec3_text(volume.spacing()) << "\n"
+              << "origin:      " << vec3_text(volume.origin()) << "\n"
+              << "bounds:      " << vec3_text(volume.bounds_min()) << " .. " << vec3_text(volume.bounds_max()) << "\n"
+              << "value range: " << std::setprecision(9) << stats.min << " .. " << stats.max
+              << (stats.finite_count == 0 ? " (no finite voxel)" : "") << "\n"
+              << "NaN voxels:  " << stats.nan_count << "\n"
+              << "Inf voxels:  " << stats.inf_count << "\n";
+    return 0;
+}
+} // namespace
+
+Action add_info_command(CLI::App& app) {
+    auto arguments = std::make_shared<InfoArguments>();
+    CLI::App* command = app.add_subcommand("info", "Print a volume's dims, type, spacing, value range and NaN/Inf count");
+    command->add_option("file", arguments->path, "Volume file or DICOM directory, or a scene JSON (its volume)")
+        ->required();
+    command->add_flag("--json", arguments->json, "Print one JSON line instead of text");
+    command->add_option("--max-memory", arguments->max_memory, "Largest volume to load (bytes, or K/M/G)");
+    return [arguments] { return run_info(*arguments); };
+}
+
+} // namespace volren::cli

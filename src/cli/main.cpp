@@ -1,0 +1,42 @@
+// volren: render volumes to images, inspect and generate volumes.
+//
+// Errors from the library arrive as volren::Error with a one-line message; here they become that line on stderr
+// and exit status 1. Usage errors exit with CLI11's code (106 and up).
+
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <new>
+
+#include <volren/error.h>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+    CLI::App app("volren: a direct volume renderer");
+    app.require_subcommand(1);
+    std::function<int()> action;
+    const auto render = volren::cli::add_render_command(app);
+    const auto info = volren::cli::add_info_command(app);
+    const auto generate = volren::cli::add_generate_command(app);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    try {
+        if (app.got_subcommand("render")) return render();
+        if (app.got_subcommand("info")) return info();
+        if (app.got_subcommand("generate")) return generate();
+    } catch (const volren::Error& e) {
+        std::cerr << "volren: error: " << e.what() << "\n";
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "volren: error: out of memory\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "volren: error: " << e.what() << "\n";
+        return 1;
+    }
+    return 1;
+}

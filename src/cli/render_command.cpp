@@ -1,0 +1,90 @@
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <volren/error.h>
+#include <volren/image.h>
+#include <volren/raycaster.h>
+#include <volren/scene.h>
+
+#include "commands.h"
+#include "memory_option.h"
+#include "progress_bar.h"
+
+namespace volren::cli {
+
+namespace {
+struct RenderArguments {
+    std::string scene;
+    std::string output;
+    std::string renderer;
+    std::vector<std::string> overrides;
+    bool stats = false;
+    bool quiet = false;
+    int threads = 0;
+    std::string max_memory;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+int run_render(const RenderArguments& arguments) {
+    const auto load_start = std::chrono::steady_clock::now();
+    std::vector<std::string> overrides = arguments.overrides;
+    if (!arguments.renderer.empty()) overrides.push_back("renderer=" + arguments.renderer);
+    LoadOptions load_options;
+    if (!arguments.max_memory.empty()) load_options.max_memory_bytes = parse_memory_size(arguments.max_memory);
+    const Scene scene = load_scene(arguments.scene, overrides, load_options);
+    const double load_seconds = seconds_since(load_start);
+
+    ProgressBar progress(!arguments.quiet);
+    RenderOptions options;
+    options.threads = arguments.threads;
+    options.progress = [&progress](double fraction) { progress.update(fraction); };
+    RenderStats stats;
+    const CpuRaycaster raycaster(scene);
+    const Image image = raycaster.render(resolve_camera(scene), scene.image, options, &stats);
+    write_image(image, arguments.output);
+
+    if (arguments.stats) {
+        const nlohmann::json line = {{"renderer", scene.renderer},
+                                     {"seconds", stats.seconds},
+                                     {"load_seconds", load_seconds},
+                                     {"setup_seconds", stats.setup_seconds},
+                                     {"rays", stats.rays},
+                                     {"samples", stats.samples},
+                                     {"width", image.width()},
+                                     {"height", image.height()},
+                                     {"threads", stats.threads},
+                                     {"output", arguments.output}};
+        std::cout << line.dump() << std::endl;
+    }
+    return 0;
+}
+} // namespace
+
+Action add_render_command(CLI::App& app) {
+    auto arguments = std::make_shared<RenderArguments>();
+    CLI::App* command = app.add_subcommand("render", "Render a scene file to a PNG (8-bit) or EXR (float RGBA) image");
+    command->add_option("scene", arguments->scene, "Scene JSON file (docs/scene-format.md)")->required();
+    command->add_option("-o,--output", arguments->output, "Output image, .png or .exr")->required();
+    command->add_option("--renderer", arguments->renderer, "Override the scene's renderer (available: cpu)");
+    command->add_option("--set", arguments->overrides,
+                        "Override one scene value, key.path=value (value as JSON or a bare word); repeatable")
+        ->take_all();
+    command->add_flag("--stats", arguments->stats,
+                      "Print one JSON line: renderer, seconds, load_seconds, setup_seconds, rays, samples, ...");
+    command->add_option("--threads", arguments->threads, "Worker threads (default: all cores)")
+        ->check(CLI::Range(0, 1024));
+    command->add_flag("-q,--quiet", arguments->quiet, "No progress bar");
+    command->add_option("--max-memory", arguments->max_memory,
+                        "Largest volume to load, bytes or with a K/M/G suffix (default: half of physical memory)");
+    return [arguments] { return run_render(*arguments); };
+}
+
+} // namespace volren::cli

@@ -1,0 +1,31 @@
+add_library(volren_core SHARED
+  volume.cpp
+  volume_io.cpp
+  io_common.cpp
+  io_raw.cpp
+  io_nrrd.cpp
+  io_metaimage.cpp
+  io_vtk.cpp
+  io_nifti.cpp
+  generators.cpp
+  gradient.cpp
+  transfer_function.cpp
+  classification_table.cpp
+  ray.cpp
+  camera.cpp
+  image.cpp
+  scene.cpp
+  scene_json.cpp
+)
+add_library(volren::core ALIAS volren_core)
+set_target_properties(volren_core PROPERTIES OUTPUT_NAME volren_core EXPORT_NAME core)
+target_include_directories(volren_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(volren_core
+  PUBLIC glm::glm
+  PRIVATE volren_warnings nlohmann_json::nlohmann_json PkgConfig::OpenImageIO ZLIB::ZLIB TBB::tbb
+          VTK::IOImage VTK::IOXML VTK::CommonCore VTK::CommonDataModel)
+install(TARGETS volren_core volren_warnings EXPORT volrenTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,115 @@
+#include <volren/gradient.h>
+
+#include <cmath>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+namespace volren {
+
+std::string_view to_string(GradientOperator op) {
+    switch (op) {
+    case GradientOperator::central: return "central";
+    case GradientOperator::sobel: return "sobel";
+    }
+    return "unknown";
+}
+
+std::optional<GradientOperator> parse_gradient_operator(std::string_view name) {
+    for (GradientOperator op : {GradientOperator::central, GradientOperator::sobel})
+        if (name == to_string(op)) return op;
+    return std::nullopt;
+}
+
+namespace {
+
+// Values as float in one array, so the stencils below read a single type.
+std::vector<float> values_as_float(const Volume& volume) {
+    std::vector<float> values(volume.voxel_count());
+    for (std::size_t n = 0; n < values.size(); ++n) values[n] = static_cast<float>(volume.value(n));
+    return values;
+}
+
+struct Grid {
+    const std::vector<float>& values;
+    glm::ivec3 dims;
+    float at(int i, int j, int k) const {
+        return values[static_cast<std::size_t>(i) +
+                      static_cast<std::size_t>(dims.x) * (static_cast<std::size_t>(j) +
+                                                          static_cast<std::size_t>(dims.y) * k)];
+    }
+};
+
+// Neighbour indices along one axis, clamped at the border; the distance between them (in voxels) is what the
+// difference is divided by, so the border gets a one-sided difference and a 1-voxel axis gets 0.
+struct AxisStencil {
+    int minus, plus;
+    double distance;
+};
+AxisStencil stencil(int n, int size) {
+    const int minus = std::max(n - 1, 0);
+    const int plus = std::min(n + 1, size - 1);
+    return {minus, plus, static_cast<double>(plus - minus)};
+}
+
+glm::dvec3 central_difference(const Grid& grid, int i, int j, int k, const glm::dvec3& spacing) {
+    const AxisStencil sx = stencil(i, grid.dims.x), sy = stencil(j, grid.dims.y), sz = stencil(k, grid.dims.z);
+    glm::dvec3 g(0.0);
+    if (sx.distance > 0) g.x = (grid.at(sx.plus, j, k) - double(grid.at(sx.minus, j, k))) / (sx.distance * spacing.x);
+    if (sy.distance > 0) g.y = (grid.at(i, sy.plus, k) - double(grid.at(i, sy.minus, k))) / (sy.distance * spacing.y);
+    if (sz.distance > 0) g.z = (grid.at(i, j, sz.plus) - double(grid.at(i, j, sz.minus))) / (sz.distance * spacing.z);
+    return g;
+}
+
+// The 3x3x3 Sobel operator: a central difference along the axis, smoothed with weights [1,2,1] x [1,2,1] across
+// it (total weight 16), border voxels replicated.
+glm::dvec3 sobel(const Grid& grid, int i, int j, int k, const glm::dvec3& spacing) {
+    const AxisStencil s[3] = {stencil(i, grid.dims.x), stencil(j, grid.dims.y), stencil(k, grid.dims.z)};
+    const int centre[3] = {i, j, k};
+    constexpr double weight[3] = {1.0, 2.0, 1.0};
+    glm::dvec3 g(0.0);
+    for (int axis = 0; axis < 3; ++axis) {
+        if (s[axis].distance == 0) continue;
+        const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+        const int size1 = grid.dims[a1], size2 = grid.dims[a2];
+        double sum = 0.0;
+        for (int d1 = -1; d1 <= 1; ++d1)
+            for (int d2 = -1; d2 <= 1; ++d2) {
+                int plus[3], minus[3];
+                plus[axis] = s[axis].plus;
+                minus[axis] = s[axis].minus;
+                plus[a1] = minus[a1] = std::clamp(centre[a1] + d1, 0, size1 - 1);
+                plus[a2] = minus[a2] = std::clamp(centre[a2] + d2, 0, size2 - 1);
+                sum += weight[d1 + 1] * weight[d2 + 1] *
+                       (grid.at(plus[0], plus[1], plus[2]) - double(grid.at(minus[0], minus[1], minus[2])));
+            }
+        g[axis] = sum / (16.0 * s[axis].distance * spacing[axis]);
+    }
+    return g;
+}
+
+} // namespace
+
+std::vector<glm::vec3> compute_gradients(const Volume& volume, GradientOperator op) {
+    const std::vector<float> values = values_as_float(volume);
+    const Grid grid{values, volume.dims()};
+    const glm::dvec3 spacing = volume.spacing();
+    const glm::ivec3 dims = volume.dims();
+    std::vector<glm::vec3> gradients(volume.voxel_count());
+    tbb::parallel_for(tbb::blocked_range<int>(0, dims.z), [&](const tbb::blocked_range<int>& slices) {
+        for (int k = slices.begin(); k != slices.end(); ++k)
+            for (int j = 0; j < dims.y; ++j)
+                for (int i = 0; i < dims.x; ++i) {
+                    const glm::dvec3 g = op == GradientOperator::sobel ? sobel(grid, i, j, k, spacing)
+                                                                       : central_difference(grid, i, j, k, spacing);
+                    // A stencil touching NaN/Inf gives a non-finite difference: such a voxel has no usable
+                    // gradient, and zero keeps shading finite.
+                    const glm::vec3 single(g);
+                    const bool finite = std::isfinite(single.x) && std::isfinite(single.y) && std::isfinite(single.z);
+                    gradients[volume.index(i, j, k)] = finite ? single : glm::vec3(0.0f);
+                }
+    });
+    return gradients;
+}
+
+} // namespace volren

@@ -1,0 +1,193 @@
+#include "io_common.h"
+
+#include <algorithm>
+#include <bit>
+#include <cctype>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <new>
+#include <system_error>
+#include <vector>
+
+#include <zlib.h>
+
+#include <volren/error.h>
+
+namespace volren::io {
+
+std::string message(const std::filesystem::path& path, std::string_view problem) {
+    return path.string() + ": " + std::string(problem);
+}
+
+void fail(const std::filesystem::path& path, std::string_view problem) { throw Error(message(path, problem)); }
+
+std::string format_dims(glm::ivec3 dims) {
+    return std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" + std::to_string(dims.z);
+}
+
+std::string format_bytes(std::uint64_t bytes) {
+    char text[64];
+    if (bytes < 1024) {
+        std::snprintf(text, sizeof text, "%llu bytes", static_cast<unsigned long long>(bytes));
+    } else {
+        const char* units[] = {"KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+        double value = static_cast<double>(bytes) / 1024.0;
+        int unit = 0;
+        while (value >= 1024.0 && unit < 5) {
+            value /= 1024.0;
+            ++unit;
+        }
+        std::snprintf(text, sizeof text, "%.1f %s", value, units[unit]);
+    }
+    return text;
+}
+
+std::uint64_t checked_file_size(const std::filesystem::path& path) {
+    std::error_code error;
+    const auto status = std::filesystem::status(path, error);
+    if (!std::filesystem::exists(status)) fail(path, "no such file");
+    if (!std::filesystem::is_regular_file(status)) fail(path, "not a regular file");
+    const auto size = std::filesystem::file_size(path, error);
+    if (error) fail(path, "cannot read file size: " + error.message());
+    return size;
+}
+
+void check_budget(const std::filesystem::path& path, glm::ivec3 dims, std::uint64_t bytes_per_voxel,
+                  const LoadOptions& options) {
+    if (dims.x <= 0 || dims.y <= 0 || dims.z <= 0) fail(path, "dimensions must be positive, got " + format_dims(dims));
+    std::uint64_t total = bytes_per_voxel;
+    for (int axis = 0; axis < 3; ++axis) {
+        const auto n = static_cast<std::uint64_t>(dims[axis]);
+        if (total > std::numeric_limits<std::uint64_t>::max() / n)
+            fail(path, "volume of " + format_dims(dims) + " voxels overflows a 64-bit size");
+        total *= n;
+    }
+    if (total > options.max_memory_bytes)
+        fail(path, "volume of " + format_dims(dims) + " voxels needs " + format_bytes(total) +
+                       ", more than the memory budget of " + format_bytes(options.max_memory_bytes));
+}
+
+std::uint64_t check_volume_size(const std::filesystem::path& path, glm::ivec3 dims, ScalarType type,
+                                const LoadOptions& options) {
+    check_budget(path, dims, scalar_size(type), options);
+    return *volume_size_bytes(dims, type);
+}
+
+Volume make_volume(const std::filesystem::path& path, glm::ivec3 dims, ScalarType type, glm::dvec3 spacing,
+                   glm::dvec3 origin) {
+    try {
+        return Volume(dims, type, spacing, origin);
+    } catch (const Error& error) {
+        fail(path, error.what());
+    } catch (const std::bad_alloc&) {
+        fail(path, "out of memory allocating a " + format_dims(dims) + " " + std::string(to_string(type)) +
+                       " volume");
+    }
+}
+
+void read_exact(const std::filesystem::path& path, std::uint64_t offset, std::span<std::byte> out) {
+    std::ifstream file(path, std::ios::binary);
+    if (!file) fail(path, "cannot open for reading");
+    file.seekg(static_cast<std::streamoff>(offset));
+    file.read(reinterpret_cast<char*>(out.data()), static_cast<std::streamsize>(out.size()));
+    const auto got = static_cast<std::uint64_t>(std::max<std::streamsize>(file.gcount(), 0));
+    if (got != out.size())
+        fail(path, "truncated: expected " + std::to_string(out.size()) + " data bytes at offset " +
+                       std::to_string(offset) + ", found " + std::to_string(got));
+}
+
+void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std::uint64_t compressed_bytes,
+                   std::uint64_t skip_bytes, std::span<std::byte> out) {
+    std::ifstream file(path, std::ios::binary);
+    if (!file) fail(path, "cannot open for reading");
+    file.seekg(static_cast<std::streamoff>(offset));
+    if (!file) fail(path, "compressed data offset " + std::to_string(offset) + " lies past the end of the file");
+
+    z_stream stream{};
+    // 15 + 32: the largest window, with zlib/gzip header auto-detection (zlib.h, inflateInit2).
+    if (inflateInit2(&stream, 15 + 32) != Z_OK) fail(path, "cannot initialise zlib");
+    struct Guard {
+        z_stream* stream;
+        ~Guard() { inflateEnd(stream); }
+    } guard{&stream};
+
+    std::vector<unsigned char> input(1 << 16);
+    std::vector<unsigned char> scratch(1 << 16);
+    const std::uint64_t wanted = skip_bytes + out.size();
+    std::uint64_t produced = 0;  // decompressed bytes so far, skipped ones included
+    std::uint64_t input_left = compressed_bytes;
+    bool stream_ended = false;
+    for (;;) {
+        if (stream.avail_in == 0 && input_left > 0 && file) {
+            const auto chunk = static_cast<std::streamsize>(std::min<std::uint64_t>(input.size(), input_left));
+            file.read(reinterpret_cast<char*>(input.data()), chunk);
+            const auto got = file.gcount();
+            input_left -= static_cast<std::uint64_t>(got);
+            stream.next_in = input.data();
+            stream.avail_in = static_cast<uInt>(got);
+        }
+        if (stream.avail_in == 0 && stream_ended) break;
+        if (stream.avail_in == 0 && (input_left == 0 || !file)) break;
+        if (stream_ended) {
+            // Another gzip member follows (RFC 1952 allows concatenated members).
+            if (inflateReset(&stream) != Z_OK) fail(path, "corrupt compressed data");
+            stream_ended = false;
+        }
+        // Decompress into out directly once the skipped prefix is behind us; anything past `wanted` (or the
+        // skipped prefix) goes to scratch so that an oversize stream is detected without growing memory.
+        if (produced >= skip_bytes && produced < wanted) {
+            const std::uint64_t room = std::min<std::uint64_t>(wanted - produced, std::numeric_limits<uInt>::max());
+            stream.next_out = reinterpret_cast<Bytef*>(out.data() + (produced - skip_bytes));
+            stream.avail_out = static_cast<uInt>(room);
+        } else {
+            std::uint64_t room = scratch.size();
+            if (produced < skip_bytes) room = std::min<std::uint64_t>(room, skip_bytes - produced);
+            stream.next_out = scratch.data();
+            stream.avail_out = static_cast<uInt>(room);
+        }
+        const uInt before = stream.avail_out;
+        const int status = inflate(&stream, Z_NO_FLUSH);
+        produced += before - stream.avail_out;
+        if (produced > wanted)
+            fail(path, "compressed data holds more than the " + std::to_string(wanted) +
+                           " bytes the header describes");
+        if (status == Z_STREAM_END) {
+            stream_ended = true;
+        } else if (status == Z_BUF_ERROR) {
+            if (stream.avail_in == 0 && (input_left == 0 || !file)) break;
+        } else if (status != Z_OK) {
+            fail(path, std::string("corrupt compressed data (zlib: ") + (stream.msg ? stream.msg : "error") + ")");
+        }
+    }
+    if (produced < wanted)
+        fail(path, "truncated: compressed data holds " + std::to_string(produced) + " bytes, the header needs " +
+                       std::to_string(wanted));
+}
+
+void swap_bytes(std::span<std::byte> data, std::size_t element_size) {
+    if (element_size <= 1) return;
+    for (std::size_t n = 0; n + element_size <= data.size(); n += element_size)
+        std::reverse(data.begin() + static_cast<std::ptrdiff_t>(n),
+                     data.begin() + static_cast<std::ptrdiff_t>(n + element_size));
+}
+
+void to_native(std::span<std::byte> data, std::size_t element_size, Endian data_order) {
+    const Endian native = std::endian::native == std::endian::big ? Endian::big : Endian::little;
+    if (data_order != native) swap_bytes(data, element_size);
+}
+
+std::string_view trim(std::string_view text) {
+    const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
+    while (!text.empty() && blank(text.front())) text.remove_prefix(1);
+    while (!text.empty() && blank(text.back())) text.remove_suffix(1);
+    return text;
+}
+
+std::string lower(std::string_view text) {
+    std::string result(trim(text));
+    for (char& c : result) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return result;
+}
+
+} // namespace volren::io

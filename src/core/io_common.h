@@ -1,0 +1,70 @@
+#pragma once
+// Internal helpers shared by the volume loaders (not installed). Every problem becomes
+// volren::Error("PATH: problem"), the one-line message the public header promises.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include <glm/vec3.hpp>
+
+#include <volren/volume.h>
+#include <volren/volume_io.h>
+
+namespace volren::io {
+
+/// "PATH: problem" with the path as the user typed it.
+std::string message(const std::filesystem::path& path, std::string_view problem);
+[[noreturn]] void fail(const std::filesystem::path& path, std::string_view problem);
+
+/// "6x5x4".
+std::string format_dims(glm::ivec3 dims);
+/// A byte count for people: "12.0 MiB".
+std::string format_bytes(std::uint64_t bytes);
+
+/// Size of a regular file; fails with "no such file" / "not a regular file" / "cannot read".
+std::uint64_t checked_file_size(const std::filesystem::path& path);
+
+/// Checks dims (positive), the size (no overflow) and the memory budget; returns the voxel bytes.
+/// Call before allocating anything the header asked for.
+std::uint64_t check_volume_size(const std::filesystem::path& path, glm::ivec3 dims, ScalarType type,
+                                const LoadOptions& options);
+/// The same budget check for a buffer whose element size is not a volren type (a reader's own buffer).
+void check_budget(const std::filesystem::path& path, glm::ivec3 dims, std::uint64_t bytes_per_voxel,
+                  const LoadOptions& options);
+
+/// Constructs the volume, turning Volume's own errors (bad spacing, origin) and bad_alloc into path errors.
+Volume make_volume(const std::filesystem::path& path, glm::ivec3 dims, ScalarType type, glm::dvec3 spacing,
+                   glm::dvec3 origin);
+
+/// Reads exactly out.size() bytes starting at offset; fails naming how many bytes were missing.
+void read_exact(const std::filesystem::path& path, std::uint64_t offset, std::span<std::byte> out);
+
+/// Inflates a zlib or gzip stream (auto-detected; concatenated gzip members allowed) that starts at offset and
+/// runs at most compressed_bytes (UINT64_MAX: to the end of the file). Skips the first skip_bytes of the
+/// decompressed data, then fills out. The stream must hold exactly skip_bytes + out.size() bytes: fewer is a
+/// truncated file, more means the header's sizes are wrong.
+void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std::uint64_t compressed_bytes,
+                   std::uint64_t skip_bytes, std::span<std::byte> out);
+
+/// Reverses the byte order of every element of element_size bytes (1: nothing to do).
+void swap_bytes(std::span<std::byte> data, std::size_t element_size);
+/// Swaps when the data's byte order differs from this machine's.
+void to_native(std::span<std::byte> data, std::size_t element_size, Endian data_order);
+
+/// ASCII lower case, leading/trailing blanks removed.
+std::string lower(std::string_view text);
+std::string_view trim(std::string_view text);
+
+// Format readers, each given a path whose extension selected it. Each validates the header and the sizes
+// before allocating.
+Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options);
+Volume load_metaimage(const std::filesystem::path& path, const LoadOptions& options);
+Volume load_vti(const std::filesystem::path& path, const LoadOptions& options);
+Volume load_nifti(const std::filesystem::path& path, const LoadOptions& options);
+Volume load_dicom_series(const std::filesystem::path& directory, const LoadOptions& options);
+
+} // namespace volren::io

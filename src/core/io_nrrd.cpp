@@ -1,0 +1,296 @@
+// NRRD reader: our own header parser and data reader. vtkNrrdReader is not used because VTK 9.1 takes a small
+// first axis for vector components (sizes 4 4 4 comes back as 4x4x1 with 4 components) and reads truncated data
+// with only a warning (see PLATFORM-NOTES.md). Reference: the NRRD format spec, teem.sourceforge.net/nrrd/format.html.
+
+#include <charconv>
+#include <climits>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <volren/error.h>
+
+#include "io_common.h"
+
+namespace volren::io {
+namespace {
+
+struct NrrdHeader {
+    std::optional<ScalarType> type;
+    int dimension = 0;
+    std::vector<long long> sizes;
+    std::optional<glm::dvec3> spacings;
+    std::optional<glm::dvec3> direction_spacings;  // from `space directions`
+    glm::dvec3 origin{0.0};
+    std::optional<Endian> endian;
+    std::string encoding = "raw";
+    long long byte_skip = 0;
+    long long line_skip = 0;
+    std::optional<std::string> data_file;
+    std::uint64_t header_bytes = 0;  // offset of the first byte after the header's blank line
+};
+
+// The spec's type names ("Basic field specifications: type"), with every synonym of the four volren types.
+std::optional<ScalarType> parse_type(const std::string& name) {
+    for (const char* n : {"uchar", "unsigned char", "uint8", "uint8_t"})
+        if (name == n) return ScalarType::uint8;
+    for (const char* n : {"short", "short int", "signed short", "signed short int", "int16", "int16_t"})
+        if (name == n) return ScalarType::int16;
+    for (const char* n : {"ushort", "unsigned short", "unsigned short int", "uint16", "uint16_t"})
+        if (name == n) return ScalarType::uint16;
+    if (name == "float") return ScalarType::float32;
+    return std::nullopt;
+}
+
+std::vector<std::string_view> split_words(std::string_view text) {
+    std::vector<std::string_view> words;
+    std::size_t n = 0;
+    while (n < text.size()) {
+        while (n < text.size() && (text[n] == ' ' || text[n] == '\t')) ++n;
+        const std::size_t start = n;
+        while (n < text.size() && text[n] != ' ' && text[n] != '\t') ++n;
+        if (n > start) words.push_back(text.substr(start, n - start));
+    }
+    return words;
+}
+
+template <class T> std::optional<T> parse_number(std::string_view text) {
+    text = trim(text);
+    T value{};
+    const auto result = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (result.ec != std::errc() || result.ptr != text.data() + text.size()) return std::nullopt;
+    return value;
+}
+
+// "(x,y,z)" -> vector; the spec writes vectors in parentheses, comma-separated, no inner blanks required.
+std::optional<glm::dvec3> parse_vector(std::string_view text) {
+    text = trim(text);
+    if (text.size() < 2 || text.front() != '(' || text.back() != ')') return std::nullopt;
+    text = text.substr(1, text.size() - 2);
+    glm::dvec3 v;
+    for (int axis = 0; axis < 3; ++axis) {
+        const std::size_t comma = text.find(',');
+        if ((axis < 2) != (comma != std::string_view::npos)) return std::nullopt;
+        const auto number = parse_number<double>(text.substr(0, comma));
+        if (!number || !std::isfinite(*number)) return std::nullopt;
+        v[axis] = *number;
+        if (axis < 2) text.remove_prefix(comma + 1);
+    }
+    return v;
+}
+
+void parse_field(const std::filesystem::path& path, NrrdHeader& header, const std::string& key,
+                 std::string_view value) {
+    const std::string text = lower(value);
+    const auto words = split_words(value);
+    if (key == "type") {
+        header.type = parse_type(text);
+        if (!header.type) fail(path, "unsupported type '" + std::string(trim(value)) +
+                                         "' (supported: uint8, uint16, int16, float)");
+    } else if (key == "dimension") {
+        const auto d = parse_number<int>(value);
+        if (!d) fail(path, "bad dimension '" + std::string(trim(value)) + "'");
+        if (*d != 3) fail(path, "dimension " + std::to_string(*d) + " is not supported (volumes need dimension 3)");
+        header.dimension = 3;
+    } else if (key == "sizes") {
+        header.sizes.clear();
+        for (auto word : words) {
+            const auto n = parse_number<long long>(word);
+            if (!n) fail(path, "bad sizes '" + std::string(trim(value)) + "'");
+            header.sizes.push_back(*n);
+        }
+    } else if (key == "spacings") {
+        if (words.size() != 3) fail(path, "spacings needs 3 values, got '" + std::string(trim(value)) + "'");
+        glm::dvec3 s;
+        for (int axis = 0; axis < 3; ++axis) {
+            const auto n = parse_number<double>(words[axis]);
+            if (!n || !(*n > 0.0) || !std::isfinite(*n))
+                fail(path, "spacings must be positive, got '" + std::string(trim(value)) + "'");
+            s[axis] = *n;
+        }
+        header.spacings = s;
+    } else if (key == "space directions") {
+        if (words.size() != 3) fail(path, "space directions needs 3 vectors, got '" + std::string(trim(value)) + "'");
+        glm::dvec3 s;
+        for (int axis = 0; axis < 3; ++axis) {
+            const auto v = parse_vector(words[axis]);
+            if (!v) fail(path, "bad space directions '" + std::string(trim(value)) + "'");
+            // volren volumes are axis-aligned with positive spacing: axis i must point along +x_i.
+            for (int other = 0; other < 3; ++other)
+                if (other != axis && (*v)[other] != 0.0)
+                    fail(path, "space directions are not axis-aligned (only diagonal directions are supported)");
+            if (!((*v)[axis] > 0.0)) fail(path, "space directions must have positive spacing (no flipped axes)");
+            s[axis] = (*v)[axis];
+        }
+        header.direction_spacings = s;
+    } else if (key == "space origin") {
+        const auto v = parse_vector(value);
+        if (!v) fail(path, "bad space origin '" + std::string(trim(value)) + "'");
+        header.origin = *v;
+    } else if (key == "space dimension") {
+        if (parse_number<int>(value) != 3) fail(path, "space dimension must be 3");
+    } else if (key == "endian") {
+        if (text == "little") header.endian = Endian::little;
+        else if (text == "big") header.endian = Endian::big;
+        else fail(path, "bad endian '" + std::string(trim(value)) + "'");
+    } else if (key == "encoding") {
+        if (text == "raw") header.encoding = "raw";
+        else if (text == "gzip" || text == "gz") header.encoding = "gzip";
+        else if (text == "ascii" || text == "text" || text == "txt") header.encoding = "ascii";
+        else fail(path, "unsupported encoding '" + std::string(trim(value)) + "' (supported: raw, gzip, ascii)");
+    } else if (key == "byte skip" || key == "byteskip") {
+        const auto n = parse_number<long long>(value);
+        if (!n || *n < -1) fail(path, "bad byte skip '" + std::string(trim(value)) + "'");
+        header.byte_skip = *n;
+    } else if (key == "line skip" || key == "lineskip") {
+        const auto n = parse_number<long long>(value);
+        if (!n || *n < 0) fail(path, "bad line skip '" + std::string(trim(value)) + "'");
+        header.line_skip = *n;
+    } else if (key == "data file" || key == "datafile") {
+        // Multi-file forms ("LIST", or "fmt %d min max step") would make one volume from several files.
+        if (words.empty() || text == "list" || text.starts_with("list ") ||
+            (text.find('%') != std::string::npos && words.size() >= 4))
+            fail(path, "multi-file data ('data file: " + std::string(trim(value)) + "') is not supported");
+        header.data_file = std::string(trim(value));
+    } else if (key == "space") {
+        // The named space (RAS, LPS, ...) says what the axes mean, not how they are stored: nothing to do.
+    }
+    // Other fields (kinds, centerings, units, labels, content, min/max, ...) do not change the voxel layout.
+}
+
+NrrdHeader parse_header(const std::filesystem::path& path) {
+    std::ifstream file(path, std::ios::binary);
+    if (!file) fail(path, "cannot open for reading");
+    NrrdHeader header;
+    std::string line;
+    if (!std::getline(file, line) || !line.starts_with("NRRD000") || line.size() < 8 || line[7] < '1' ||
+        line[7] > '5')
+        fail(path, "not a NRRD file (missing the NRRD000X magic line)");
+    std::uint64_t consumed = line.size() + 1;
+    bool saw_blank_line = false;
+    while (std::getline(file, line)) {
+        consumed += line.size() + 1;
+        if (consumed > (1u << 20)) fail(path, "header longer than 1 MiB (missing the blank line before the data?)");
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.empty()) {
+            saw_blank_line = true;
+            break;
+        }
+        if (line.front() == '#') continue;
+        if (line.find(":=") != std::string::npos) continue;  // key/value pairs carry no layout
+        const std::size_t colon = line.find(": ");
+        if (colon == std::string::npos) fail(path, "malformed header line '" + line + "'");
+        parse_field(path, header, lower(line.substr(0, colon)), std::string_view(line).substr(colon + 2));
+    }
+    header.header_bytes = consumed;
+    if (!saw_blank_line && !header.data_file) fail(path, "header has no data (no blank line and no data file)");
+    return header;
+}
+
+// Byte offset just past `lines` lines that start at `offset`.
+std::uint64_t skip_lines(const std::filesystem::path& path, std::uint64_t offset, long long lines) {
+    std::ifstream file(path, std::ios::binary);
+    if (!file) fail(path, "cannot open for reading");
+    file.seekg(static_cast<std::streamoff>(offset));
+    std::string line;
+    for (long long n = 0; n < lines; ++n) {
+        if (!std::getline(file, line)) fail(path, "line skip " + std::to_string(lines) + " runs past the end");
+        offset += line.size() + 1;
+    }
+    return offset;
+}
+
+void read_ascii(const std::filesystem::path& path, std::uint64_t offset, Volume& volume) {
+    std::ifstream file(path, std::ios::binary);
+    if (!file) fail(path, "cannot open for reading");
+    file.seekg(static_cast<std::streamoff>(offset));
+    const std::size_t count = volume.voxel_count();
+    const glm::ivec3 d = volume.dims();
+    std::size_t n = 0;
+    double value = 0.0;
+    for (; n < count && (file >> value); ++n) {
+        const auto i = static_cast<int>(n % static_cast<std::size_t>(d.x));
+        const auto j = static_cast<int>(n / static_cast<std::size_t>(d.x) % static_cast<std::size_t>(d.y));
+        const auto k = static_cast<int>(n / (static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y)));
+        volume.set_value(i, j, k, value);
+    }
+    if (n < count) fail(path, "ascii data holds " + std::to_string(n) + " values, the header needs " +
+                                  std::to_string(count));
+    if (file >> value) fail(path, "ascii data holds more values than the header's " + std::to_string(count));
+}
+
+} // namespace
+
+Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) {
+    checked_file_size(path);  // "no such file" before anything else
+    const NrrdHeader header = parse_header(path);
+
+    // Validate the header's required fields ("Basic field specifications" of the spec).
+    if (!header.type) fail(path, "missing field 'type'");
+    if (header.dimension == 0) fail(path, "missing field 'dimension'");
+    if (header.sizes.size() != 3) fail(path, "sizes must list 3 values for dimension 3");
+    glm::ivec3 dims;
+    for (int axis = 0; axis < 3; ++axis) {
+        if (header.sizes[axis] <= 0 || header.sizes[axis] > INT_MAX)
+            fail(path, "sizes must be positive and below 2^31, got " + std::to_string(header.sizes[axis]));
+        dims[axis] = static_cast<int>(header.sizes[axis]);
+    }
+    const std::size_t type_size = scalar_size(*header.type);
+    if (type_size > 1 && header.encoding != "ascii" && !header.endian)
+        fail(path, "missing field 'endian' (required for multi-byte types)");
+    if (header.byte_skip == -1 && header.encoding != "raw") fail(path, "byte skip -1 needs raw encoding");
+    const glm::dvec3 spacing = header.direction_spacings.value_or(header.spacings.value_or(glm::dvec3(1.0)));
+
+    const std::uint64_t data_bytes = check_volume_size(path, dims, *header.type, options);
+    const std::filesystem::path data_path =
+        header.data_file ? path.parent_path() / *header.data_file : path;
+    try {
+        const std::uint64_t data_file_bytes = checked_file_size(data_path);
+        std::uint64_t start = header.data_file ? 0 : header.header_bytes;
+        start = skip_lines(data_path, start, header.line_skip);
+        if (header.encoding == "raw") {
+            // The data must fill the rest of the file exactly: a short file is truncated, a longer one means
+            // the sizes or type are wrong (both would otherwise load garbage silently).
+            std::uint64_t offset = start + static_cast<std::uint64_t>(std::max(header.byte_skip, 0LL));
+            if (header.byte_skip == -1) {
+                if (data_file_bytes < start + data_bytes)
+                    fail(data_path, "truncated: " + std::to_string(data_file_bytes - start) + " data bytes, the "
+                                    "header needs " + std::to_string(data_bytes));
+                offset = data_file_bytes - data_bytes;  // spec: byte skip -1 means the data ends the file
+            }
+            if (data_file_bytes < offset + data_bytes)
+                fail(data_path, "truncated: " +
+                                    std::to_string(data_file_bytes > offset ? data_file_bytes - offset : 0) +
+                                    " data bytes, the header needs " + std::to_string(data_bytes) + " (" +
+                                    format_dims(dims) + " " + std::string(to_string(*header.type)) + ")");
+            if (data_file_bytes > offset + data_bytes)
+                fail(data_path, "holds " + std::to_string(data_file_bytes - offset - data_bytes) +
+                                    " bytes more than the header's " + format_dims(dims) + " " +
+                                    std::string(to_string(*header.type)) + " data");
+        }
+        Volume volume = make_volume(path, dims, *header.type, spacing, header.origin);
+        if (header.encoding == "raw") {
+            const std::uint64_t offset = header.byte_skip == -1
+                                             ? data_file_bytes - data_bytes
+                                             : start + static_cast<std::uint64_t>(header.byte_skip);
+            read_exact(data_path, offset, volume.bytes());
+        } else if (header.encoding == "gzip") {
+            // Spec: for compressed encodings the byte skip counts decompressed bytes.
+            inflate_exact(data_path, start, std::numeric_limits<std::uint64_t>::max(),
+                          static_cast<std::uint64_t>(header.byte_skip), volume.bytes());
+        } else {
+            read_ascii(data_path, start + static_cast<std::uint64_t>(header.byte_skip), volume);
+            return volume;
+        }
+        to_native(volume.bytes(), type_size, header.endian.value_or(Endian::little));
+        return volume;
+    } catch (const Error& error) {
+        if (!header.data_file) throw;
+        fail(path, std::string("data file ") + error.what());
+    }
+}
+
+} // namespace volren::io

@@ -1,0 +1,371 @@
+// VTK glue: .vti (vtkXMLImageDataReader), NIfTI-1 (vtkNIFTIImageReader) and DICOM series (vtkDICOMImageReader).
+// All VTK includes live in this file because they compile slowly. VTK's own logging is silenced and failures
+// are detected here (an error observer, then checks of the output's dims, components and type), so that every
+// problem reaches the caller as one "PATH: problem" line.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include <vtkCommand.h>
+#include <vtkDICOMImageReader.h>
+#include <vtkDataArray.h>
+#include <vtkExecutive.h>
+#include <vtkImageData.h>
+#include <vtkLogger.h>
+#include <vtkMatrix3x3.h>
+#include <vtkNIFTIImageReader.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkSmartPointer.h>
+#include <vtkXMLImageDataReader.h>
+
+#include <glm/vec2.hpp>
+
+#include <volren/error.h>
+
+#include "io_common.h"
+#include "io_nifti.h"
+
+namespace volren::io {
+namespace {
+
+void silence_vtk() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+        vtkObject::GlobalWarningDisplayOff();
+    });
+}
+
+// Collects the first error a VTK algorithm reports (vtkErrorMacro invokes ErrorEvent with the message text).
+class ErrorObserver : public vtkCommand {
+public:
+    static ErrorObserver* New() { return new ErrorObserver; }
+    void Execute(vtkObject*, unsigned long event, void* call_data) override {
+        if (event != vtkCommand::ErrorEvent || !error.empty()) return;
+        std::string text = call_data ? static_cast<const char*>(call_data) : "unknown VTK error";
+        // Keep only what follows "vtkClass (0x...): " and join the lines: callers want one line.
+        if (const auto at = text.rfind("): "); at != std::string::npos) text = text.substr(at + 3);
+        std::replace(text.begin(), text.end(), '\n', ' ');
+        error = std::string(trim(text));
+        if (error.empty()) error = "unknown VTK error";
+    }
+    std::string error;
+};
+
+vtkSmartPointer<ErrorObserver> observe(vtkAlgorithm* algorithm) {
+    auto observer = vtkSmartPointer<ErrorObserver>::New();
+    algorithm->AddObserver(vtkCommand::ErrorEvent, observer);
+    algorithm->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, observer);
+    return observer;
+}
+
+// VTK scalar types -> volren: the four volren types map directly; int8, int32, uint32 and double are converted
+// to float32 (int32 beyond 2^24 loses precision); anything else (64-bit integers, bits) is rejected.
+std::optional<ScalarType> direct_type(int vtk_type) {
+    switch (vtk_type) {
+    case VTK_UNSIGNED_CHAR: return ScalarType::uint8;
+    case VTK_UNSIGNED_SHORT: return ScalarType::uint16;
+    case VTK_SHORT: return ScalarType::int16;
+    case VTK_FLOAT: return ScalarType::float32;
+    default: return std::nullopt;
+    }
+}
+bool convertible_type(int vtk_type) {
+    return vtk_type == VTK_CHAR || vtk_type == VTK_SIGNED_CHAR || vtk_type == VTK_INT ||
+           vtk_type == VTK_UNSIGNED_INT || vtk_type == VTK_DOUBLE;
+}
+
+ScalarType volume_type(const std::filesystem::path& path, vtkDataArray* array, bool scaled) {
+    const int vtk_type = array->GetDataType();
+    if (!direct_type(vtk_type) && !convertible_type(vtk_type))
+        fail(path, std::string("unsupported scalar type ") + array->GetDataTypeAsString() +
+                       " (supported: uint8, uint16, int16, float32; int8, int32, uint32, float64 become float32)");
+    return scaled || !direct_type(vtk_type) ? ScalarType::float32 : *direct_type(vtk_type);
+}
+
+template <class Source>
+void convert_to_float(const Source* source, float* target, std::size_t count, double slope, double intercept) {
+    for (std::size_t n = 0; n < count; ++n)
+        target[n] = static_cast<float>(static_cast<double>(source[n]) * slope + intercept);
+}
+
+// Copies `count` values starting at source index `first` into the volume at linear index `target_first`:
+// a byte copy when the types match, else a conversion (with value * slope + intercept) to float32.
+void copy_values(vtkDataArray* array, std::size_t first, std::size_t count, Volume& volume, std::size_t target_first,
+                 double slope = 1.0, double intercept = 0.0) {
+    const int vtk_type = array->GetDataType();
+    const bool identity = slope == 1.0 && intercept == 0.0;
+    if (identity && direct_type(vtk_type) == volume.type()) {
+        const std::size_t size = scalar_size(volume.type());
+        std::memcpy(volume.bytes().data() + target_first * size,
+                    static_cast<const std::byte*>(array->GetVoidPointer(0)) + first * size, count * size);
+        return;
+    }
+    float* target = volume.data<float>().data() + target_first;
+    switch (vtk_type) {
+        vtkTemplateMacro(convert_to_float(static_cast<const VTK_TT*>(array->GetVoidPointer(0)) + first, target,
+                                          count, slope, intercept));
+    }
+}
+
+vtkDataArray* single_component_scalars(const std::filesystem::path& path, vtkImageData* image) {
+    if (!image) fail(path, "reader produced no image");
+    vtkDataArray* scalars = image->GetPointData()->GetScalars();
+    if (!scalars && image->GetPointData()->GetNumberOfArrays() > 0) scalars = image->GetPointData()->GetArray(0);
+    if (!scalars) fail(path, "no point data scalars (a missing or unreadable DataArray)");
+    if (scalars->GetNumberOfComponents() != 1)
+        fail(path, "multi-component data (" + std::to_string(scalars->GetNumberOfComponents()) +
+                       " components per voxel) is not supported");
+    return scalars;
+}
+
+glm::ivec3 image_dims(vtkImageData* image) {
+    int d[3];
+    image->GetDimensions(d);
+    return {d[0], d[1], d[2]};
+}
+
+void check_values(const std::filesystem::path& path, vtkDataArray* scalars, glm::ivec3 dims) {
+    const auto expected = static_cast<vtkIdType>(dims.x) * dims.y * dims.z;
+    if (scalars->GetNumberOfTuples() != expected)
+        fail(path, "reader returned " + std::to_string(scalars->GetNumberOfTuples()) + " values for " +
+                       format_dims(dims) + " voxels");
+}
+
+// The first `limit` bytes of a file, for checks made before VTK reads it.
+std::string file_prefix(const std::filesystem::path& path, std::size_t limit) {
+    std::ifstream file(path, std::ios::binary);
+    if (!file) fail(path, "cannot open for reading");
+    std::string text(limit, '\0');
+    file.read(text.data(), static_cast<std::streamsize>(limit));
+    text.resize(static_cast<std::size_t>(file.gcount()));
+    return text;
+}
+
+std::uint64_t vtk_xml_type_size(const std::string& name) {
+    if (name == "Int8" || name == "UInt8" || name == "Char") return 1;
+    if (name == "Int16" || name == "UInt16") return 2;
+    if (name == "Int32" || name == "UInt32" || name == "Float32") return 4;
+    return 8;
+}
+
+} // namespace
+
+Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
+    checked_file_size(path);
+    silence_vtk();
+    // Before VTK allocates: the WholeExtent (and the first array's type and components) from the file's start,
+    // per VTK's XML file formats (<ImageData WholeExtent="x0 x1 y0 y1 z0 z1" ...>).
+    const std::string prefix = file_prefix(path, 64 * 1024);
+    if (prefix.find("<VTKFile") == std::string::npos || prefix.find("ImageData") == std::string::npos)
+        fail(path, "not a VTK XML image data file (no <VTKFile type=\"ImageData\">)");
+    std::smatch match;
+    static const std::regex extent_pattern(
+        R"re(<ImageData[^>]*WholeExtent\s*=\s*"\s*(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s*")re");
+    if (!std::regex_search(prefix, match, extent_pattern)) fail(path, "no readable WholeExtent in <ImageData>");
+    glm::ivec3 dims;
+    for (int axis = 0; axis < 3; ++axis) {
+        const long long low = std::stoll(match[1 + 2 * axis]), high = std::stoll(match[2 + 2 * axis]);
+        if (high < low || high - low + 1 > INT32_MAX)
+            fail(path, "WholeExtent " + std::to_string(low) + " " + std::to_string(high) +
+                           " gives a non-positive size");
+        dims[axis] = static_cast<int>(high - low + 1);
+    }
+    std::uint64_t bytes_per_voxel = 4;
+    static const std::regex array_pattern(R"re(<PointData[^>]*>\s*<DataArray([^>]*)>)re");
+    if (std::regex_search(prefix, match, array_pattern)) {
+        const std::string attributes = match[1];
+        static const std::regex type_pattern(R"re(type\s*=\s*"(\w+)")re"), components_pattern(
+            R"re(NumberOfComponents\s*=\s*"(\d+)")re");
+        std::smatch attribute;
+        if (std::regex_search(attributes, attribute, type_pattern)) bytes_per_voxel = vtk_xml_type_size(attribute[1]);
+        if (std::regex_search(attributes, attribute, components_pattern) && attribute[1] != "1")
+            fail(path, "multi-component data (" + std::string(attribute[1]) +
+                           " components per voxel) is not supported");
+    }
+    check_budget(path, dims, bytes_per_voxel, options);
+
+    vtkNew<vtkXMLImageDataReader> reader;
+    const auto observer = observe(reader);
+    reader->SetFileName(path.c_str());
+    reader->Update();
+    if (!observer->error.empty()) fail(path, observer->error);
+    vtkImageData* image = reader->GetOutput();
+    vtkDataArray* scalars = single_component_scalars(path, image);
+    if (image_dims(image) != dims)
+        fail(path, "reader returned " + format_dims(image_dims(image)) + " voxels, WholeExtent says " +
+                       format_dims(dims));
+    check_values(path, scalars, dims);
+    if (vtkMatrix3x3* direction = image->GetDirectionMatrix(); direction && !direction->IsIdentity())
+        fail(path, "Direction is not the identity (only axis-aligned volumes are supported)");
+
+    double spacing[3], origin[3];
+    int extent[6];
+    image->GetSpacing(spacing);
+    image->GetOrigin(origin);
+    image->GetExtent(extent);
+    // VTK places point (i,j,k) of the extent at origin + i*spacing: an extent that does not start at 0 shifts
+    // volren's origin (index 0) to the extent's first point.
+    const glm::dvec3 s(spacing[0], spacing[1], spacing[2]);
+    const glm::dvec3 o = glm::dvec3(origin[0], origin[1], origin[2]) + glm::dvec3(extent[0], extent[2], extent[4]) * s;
+    Volume volume = make_volume(path, dims, volume_type(path, scalars, false), s, o);
+    copy_values(scalars, 0, volume.voxel_count(), volume, 0);
+    return volume;
+}
+
+Volume load_nifti(const std::filesystem::path& path, const LoadOptions& options) {
+    silence_vtk();
+    const NiftiHeader header = read_nifti_header(path, options);
+    vtkNew<vtkNIFTIImageReader> reader;
+    const auto observer = observe(reader);
+    reader->SetFileName(path.c_str());
+    reader->Update();
+    if (!observer->error.empty()) fail(path, observer->error);
+    vtkImageData* image = reader->GetOutput();
+    vtkDataArray* scalars = single_component_scalars(path, image);
+    if (image_dims(image) != header.dims)
+        fail(path, "reader returned " + format_dims(image_dims(image)) + " voxels, the header says " +
+                       format_dims(header.dims));
+    check_values(path, scalars, header.dims);
+    // vtkNIFTIImageReader keeps the file's voxel order (i fastest, as nibabel indexes it) except when the affine
+    // is left-handed (QFac -1, e.g. a flipped sform): then it reverses the slices so that VTK's indices are
+    // right-handed. volren keeps the file's order, so such slices are reversed back. Spacing and origin come from
+    // our header parse (see read_nifti_header for the origin rule).
+    Volume volume = make_volume(path, header.dims, volume_type(path, scalars, header.apply_scaling), header.spacing,
+                                header.origin);
+    const auto slice_voxels = static_cast<std::size_t>(header.dims.x) * static_cast<std::size_t>(header.dims.y);
+    const auto slices = static_cast<std::size_t>(header.dims.z);
+    const bool reversed = reader->GetQFac() < 0.0;
+    for (std::size_t k = 0; k < slices; ++k)
+        copy_values(scalars, (reversed ? slices - 1 - k : k) * slice_voxels, slice_voxels, volume, k * slice_voxels,
+                    header.slope, header.intercept);
+    return volume;
+}
+
+namespace {
+
+struct DicomSlice {
+    std::filesystem::path file;
+    double position = 0.0;  // ImagePositionPatient projected on the slice normal (z for axial slices)
+    glm::dvec3 image_position{0.0};
+};
+
+// The slice normal (row x column direction cosines), oriented so that it points towards +z; for the usual
+// axial orientation (1\0\0\0\1\0) the sort key is the ImagePositionPatient z itself.
+glm::dvec3 slice_normal(const float* orientation) {
+    const glm::dvec3 row(orientation[0], orientation[1], orientation[2]);
+    const glm::dvec3 column(orientation[3], orientation[4], orientation[5]);
+    glm::dvec3 normal(row.y * column.z - row.z * column.y, row.z * column.x - row.x * column.z,
+                      row.x * column.y - row.y * column.x);
+    if (!(normal.x * normal.x + normal.y * normal.y + normal.z * normal.z > 1e-12)) normal = glm::dvec3(0, 0, 1);
+    if (normal.z < 0.0) normal = -normal;
+    return normal;
+}
+
+} // namespace
+
+Volume load_dicom_series(const std::filesystem::path& directory, const LoadOptions& options) {
+    silence_vtk();
+    std::error_code error;
+    std::vector<std::filesystem::path> files;
+    for (const auto& entry : std::filesystem::directory_iterator(directory, error))
+        if (entry.is_regular_file(error)) files.push_back(entry.path());
+    if (error) fail(directory, "cannot list directory: " + error.message());
+    std::sort(files.begin(), files.end());
+
+    // Pass 1: headers only. Each file is read on its own and the slices are ordered here, by position, rather
+    // than trusting vtkDICOMImageReader's directory mode, which returned the slices reversed (PLATFORM-NOTES.md).
+    std::vector<DicomSlice> slices;
+    glm::ivec2 slice_dims(0);
+    int vtk_type = -1;
+    double pixel_spacing[3] = {1.0, 1.0, 1.0};
+    float rescale_slope = 1.0f, rescale_offset = 0.0f;
+    for (const auto& file : files) {
+        vtkNew<vtkDICOMImageReader> reader;
+        if (!reader->CanReadFile(file.c_str())) continue;  // not DICOM: other files may share the directory
+        const auto observer = observe(reader);
+        reader->SetFileName(file.c_str());
+        reader->UpdateInformation();
+        if (!observer->error.empty()) fail(file, observer->error);
+        const int* extent = reader->GetDataExtent();
+        const glm::ivec2 dims(extent[1] - extent[0] + 1, extent[3] - extent[2] + 1);
+        if (dims.x <= 0 || dims.y <= 0) fail(file, "DICOM image has no pixels");
+        if (extent[5] != extent[4]) fail(file, "multi-frame DICOM files are not supported");
+        if (reader->GetNumberOfScalarComponents() != 1) fail(file, "multi-component (colour) DICOM is not supported");
+        if (slices.empty()) {
+            slice_dims = dims;
+            vtk_type = reader->GetDataScalarType();
+            std::copy_n(reader->GetPixelSpacing(), 3, pixel_spacing);
+            rescale_slope = reader->GetRescaleSlope();
+            rescale_offset = reader->GetRescaleOffset();
+        } else if (dims != slice_dims || reader->GetDataScalarType() != vtk_type) {
+            fail(file, "slice differs in size or pixel type from the series' first slice");
+        }
+        const float* position = reader->GetImagePositionPatient();
+        const glm::dvec3 image_position(position[0], position[1], position[2]);
+        const glm::dvec3 normal = slice_normal(reader->GetImageOrientationPatient());
+        slices.push_back({file, image_position.x * normal.x + image_position.y * normal.y +
+                                    image_position.z * normal.z, image_position});
+    }
+    if (slices.empty()) fail(directory, "no DICOM files in directory");
+
+    // volren's convention: k increases with ImagePositionPatient z.
+    std::stable_sort(slices.begin(), slices.end(),
+                     [](const DicomSlice& a, const DicomSlice& b) { return a.position < b.position; });
+    for (std::size_t k = 1; k < slices.size(); ++k)
+        if (std::fabs(slices[k].position - slices[k - 1].position) < 1e-4)
+            fail(directory, "two slices at the same position (" + slices[k - 1].file.filename().string() + ", " +
+                                slices[k].file.filename().string() + "): more than one series in the directory?");
+
+    const glm::ivec3 dims(slice_dims.x, slice_dims.y,
+                          static_cast<int>(std::min<std::size_t>(slices.size(), INT32_MAX)));
+    const bool scaled = rescale_slope != 1.0f || rescale_offset != 0.0f;
+    // VTK's buffer for a slice type (at most 2 bytes for the usual 8/16-bit DICOM).
+    const std::uint64_t source_size =
+        vtk_type == VTK_DOUBLE ? 8 : (vtk_type == VTK_INT || vtk_type == VTK_UNSIGNED_INT ? 4 : 2);
+    check_budget(directory, dims, std::max<std::uint64_t>(source_size, scaled ? 4 : 1), options);
+
+    // Spacing: DICOM PixelSpacing (0028,0030) is "row spacing \ column spacing", i.e. y first; VTK 9.1 returns
+    // the two values in file order, so x is the second one (the test series has different x and y spacing to
+    // pin this). Slices: the mean distance between slice positions (SliceThickness is not the spacing when
+    // slices overlap or have gaps); a single slice keeps VTK's third value (SliceThickness).
+    glm::dvec3 spacing(pixel_spacing[1], pixel_spacing[0], pixel_spacing[2] > 0.0 ? pixel_spacing[2] : 1.0);
+    if (slices.size() > 1)
+        spacing.z = (slices.back().position - slices.front().position) / static_cast<double>(slices.size() - 1);
+
+    std::optional<Volume> volume;
+    const auto nx = static_cast<std::size_t>(dims.x), ny = static_cast<std::size_t>(dims.y);
+    // Pass 2: pixels, slice by slice.
+    for (std::size_t k = 0; k < slices.size(); ++k) {
+        vtkNew<vtkDICOMImageReader> reader;
+        const auto observer = observe(reader);
+        reader->SetFileName(slices[k].file.c_str());
+        reader->Update();
+        if (!observer->error.empty()) fail(slices[k].file, observer->error);
+        vtkImageData* image = reader->GetOutput();
+        vtkDataArray* scalars = single_component_scalars(slices[k].file, image);
+        if (image_dims(image) != glm::ivec3(dims.x, dims.y, 1))
+            fail(slices[k].file, "reader returned " + format_dims(image_dims(image)) + " pixels, the header says " +
+                                     format_dims(glm::ivec3(dims.x, dims.y, 1)));
+        check_values(slices[k].file, scalars, glm::ivec3(dims.x, dims.y, 1));
+        if (!volume)
+            volume = make_volume(directory, dims, volume_type(slices[k].file, scalars, scaled), spacing,
+                                 slices[0].image_position);
+        // vtkDICOMImageReader flips rows to VTK's bottom-up order (its row 0 is the file's last row); volren keeps
+        // the file's order, row j = 0 at the top, so row r of VTK's output goes to j = ny - 1 - r.
+        for (std::size_t row = 0; row < ny; ++row)
+            copy_values(scalars, row * nx, nx, *volume, (k * ny + (ny - 1 - row)) * nx, rescale_slope, rescale_offset);
+    }
+    return std::move(*volume);
+}
+
+} // namespace volren::io

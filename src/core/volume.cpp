@@ -1,0 +1,178 @@
+#include <volren/volume.h>
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <volren/error.h>
+
+namespace volren {
+
+std::size_t scalar_size(ScalarType type) {
+    switch (type) {
+    case ScalarType::uint8: return 1;
+    case ScalarType::uint16: return 2;
+    case ScalarType::int16: return 2;
+    case ScalarType::float32: return 4;
+    }
+    return 0;
+}
+
+std::string_view to_string(ScalarType type) {
+    switch (type) {
+    case ScalarType::uint8: return "uint8";
+    case ScalarType::uint16: return "uint16";
+    case ScalarType::int16: return "int16";
+    case ScalarType::float32: return "float32";
+    }
+    return "unknown";
+}
+
+std::optional<ScalarType> parse_scalar_type(std::string_view name) {
+    for (ScalarType type : {ScalarType::uint8, ScalarType::uint16, ScalarType::int16, ScalarType::float32})
+        if (name == to_string(type)) return type;
+    return std::nullopt;
+}
+
+std::optional<std::uint64_t> volume_size_bytes(glm::ivec3 dims, ScalarType type) {
+    if (dims.x <= 0 || dims.y <= 0 || dims.z <= 0) return std::nullopt;
+    std::uint64_t total = scalar_size(type);
+    for (int axis = 0; axis < 3; ++axis) {
+        const auto n = static_cast<std::uint64_t>(dims[axis]);
+        if (total > std::numeric_limits<std::uint64_t>::max() / n) return std::nullopt;
+        total *= n;
+    }
+    return total;
+}
+
+namespace {
+std::string format_dims(glm::ivec3 dims) {
+    return std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" + std::to_string(dims.z);
+}
+
+void check_spacing(glm::dvec3 spacing) {
+    for (int axis = 0; axis < 3; ++axis)
+        if (!(spacing[axis] > 0.0) || !std::isfinite(spacing[axis]))
+            throw Error("volume spacing must be positive and finite, got " + std::to_string(spacing[axis]));
+}
+
+void check_origin(glm::dvec3 origin) {
+    for (int axis = 0; axis < 3; ++axis)
+        if (!std::isfinite(origin[axis])) throw Error("volume origin must be finite");
+}
+
+template <class T> double typed_value(const std::byte* storage, std::size_t n) {
+    return static_cast<double>(reinterpret_cast<const T*>(storage)[n]);
+}
+
+template <class T> void store_integer(std::byte* storage, std::size_t n, double v) {
+    constexpr double lo = std::numeric_limits<T>::lowest();
+    constexpr double hi = std::numeric_limits<T>::max();
+    const double clamped = std::isnan(v) ? 0.0 : std::clamp(std::round(v), lo, hi);
+    reinterpret_cast<T*>(storage)[n] = static_cast<T>(clamped);
+}
+} // namespace
+
+Volume::Volume(glm::ivec3 dims, ScalarType type, glm::dvec3 spacing, glm::dvec3 origin)
+    : dims_(dims), type_(type), spacing_(spacing), origin_(origin) {
+    const auto bytes = volume_size_bytes(dims, type);
+    if (dims.x <= 0 || dims.y <= 0 || dims.z <= 0)
+        throw Error("volume dims must be positive, got " + format_dims(dims));
+    if (!bytes || *bytes > std::numeric_limits<std::size_t>::max() / 2)
+        throw Error("volume of " + format_dims(dims) + " " + std::string(to_string(type)) + " overflows");
+    check_spacing(spacing);
+    check_origin(origin);
+    voxel_count_ = static_cast<std::size_t>(*bytes / scalar_size(type));
+    // Padded to a multiple of 4 bytes so typed access through reinterpret_cast stays aligned.
+    storage_.resize((static_cast<std::size_t>(*bytes) + 3) / 4 * 4);
+}
+
+void Volume::set_spacing(glm::dvec3 spacing) {
+    check_spacing(spacing);
+    spacing_ = spacing;
+}
+
+void Volume::set_origin(glm::dvec3 origin) {
+    check_origin(origin);
+    origin_ = origin;
+}
+
+template <class T> std::span<T> Volume::data() {
+    assert(sizeof(T) == scalar_size(type_));
+    return {reinterpret_cast<T*>(storage_.data()), voxel_count_};
+}
+template <class T> std::span<const T> Volume::data() const {
+    assert(sizeof(T) == scalar_size(type_));
+    return {reinterpret_cast<const T*>(storage_.data()), voxel_count_};
+}
+template std::span<std::uint8_t> Volume::data<std::uint8_t>();
+template std::span<std::uint16_t> Volume::data<std::uint16_t>();
+template std::span<std::int16_t> Volume::data<std::int16_t>();
+template std::span<float> Volume::data<float>();
+template std::span<const std::uint8_t> Volume::data<std::uint8_t>() const;
+template std::span<const std::uint16_t> Volume::data<std::uint16_t>() const;
+template std::span<const std::int16_t> Volume::data<std::int16_t>() const;
+template std::span<const float> Volume::data<float>() const;
+
+double Volume::value(std::size_t n) const {
+    assert(n < voxel_count_);
+    switch (type_) {
+    case ScalarType::uint8: return typed_value<std::uint8_t>(storage_.data(), n);
+    case ScalarType::uint16: return typed_value<std::uint16_t>(storage_.data(), n);
+    case ScalarType::int16: return typed_value<std::int16_t>(storage_.data(), n);
+    case ScalarType::float32: return typed_value<float>(storage_.data(), n);
+    }
+    return 0.0;
+}
+
+double Volume::value(int i, int j, int k) const {
+    assert(i >= 0 && j >= 0 && k >= 0 && i < dims_.x && j < dims_.y && k < dims_.z);
+    return value(index(i, j, k));
+}
+
+void Volume::set_value(int i, int j, int k, double v) {
+    assert(i >= 0 && j >= 0 && k >= 0 && i < dims_.x && j < dims_.y && k < dims_.z);
+    const std::size_t n = index(i, j, k);
+    switch (type_) {
+    case ScalarType::uint8: store_integer<std::uint8_t>(storage_.data(), n, v); break;
+    case ScalarType::uint16: store_integer<std::uint16_t>(storage_.data(), n, v); break;
+    case ScalarType::int16: store_integer<std::int16_t>(storage_.data(), n, v); break;
+    case ScalarType::float32: reinterpret_cast<float*>(storage_.data())[n] = static_cast<float>(v); break;
+    }
+}
+
+VolumeStatistics Volume::statistics() const {
+    VolumeStatistics stats;
+    double lo = std::numeric_limits<double>::infinity();
+    double hi = -std::numeric_limits<double>::infinity();
+    auto scan = [&](auto span) {
+        for (auto raw : span) {
+            const double v = static_cast<double>(raw);
+            if (std::isnan(v)) {
+                ++stats.nan_count;
+            } else if (std::isinf(v)) {
+                ++stats.inf_count;
+            } else {
+                ++stats.finite_count;
+                lo = std::min(lo, v);
+                hi = std::max(hi, v);
+            }
+        }
+    };
+    switch (type_) {
+    case ScalarType::uint8: scan(data<std::uint8_t>()); break;
+    case ScalarType::uint16: scan(data<std::uint16_t>()); break;
+    case ScalarType::int16: scan(data<std::int16_t>()); break;
+    case ScalarType::float32: scan(data<float>()); break;
+    }
+    if (stats.finite_count > 0) {
+        stats.min = lo;
+        stats.max = hi;
+    }
+    return stats;
+}
+
+} // namespace volren

@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One GoogleTest binary per test file; each test case becomes its own ctest entry.
+function(volren_add_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE volren::core volren_warnings GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE VOLREN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                                             VOLREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+volren_add_unit_test(volume_test core/volume_test.cpp)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core/volume_io_test.cpp)
+  volren_add_unit_test(volume_io_test core/volume_io_test.cpp)
+endif()
+volren_add_unit_test(transfer_function_test core/transfer_function_test.cpp)
+volren_add_unit_test(gradient_test core/gradient_test.cpp)
+volren_add_unit_test(ray_test core/ray_test.cpp)
+volren_add_unit_test(camera_test core/camera_test.cpp)
+volren_add_unit_test(scene_test core/scene_test.cpp)
+volren_add_unit_test(raycaster_test cpu/raycaster_test.cpp)
+target_link_libraries(raycaster_test PRIVATE volren::cpu)
+
+find_package(CLI11 REQUIRED)
+add_subdirectory(image)
+add_subdirectory(cli)
+add_subdirectory(package)

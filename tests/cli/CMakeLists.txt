@@ -1,0 +1,64 @@
+# The CLI's contract: exit status, one-line errors that name the file or key, --help everywhere, --stats output.
+set(work ${CMAKE_CURRENT_BINARY_DIR}/work)
+set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(cli $<TARGET_FILE:volren>)
+
+# volren_cli_test(NAME EXPECT MATCH COMMAND... [SETUP ...] [CHECK_FILE f])
+function(volren_cli_test name expect match)
+  cmake_parse_arguments(PARSE_ARGV 3 case "" "CHECK_FILE" "COMMAND;SETUP")
+  set(extra)
+  if(case_SETUP)
+    list(JOIN case_SETUP "|" setup)
+    list(APPEND extra "-DSETUP=${setup}")
+  endif()
+  if(case_CHECK_FILE)
+    list(APPEND extra -DCHECK_FILE=${case_CHECK_FILE})
+  endif()
+  list(JOIN case_COMMAND "|" command)
+  add_test(NAME cli.${name}
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${command}" -DEXPECT=${expect} "-DMATCH=${match}" -DWORK_DIR=${work}
+                   ${extra} -P ${CMAKE_CURRENT_SOURCE_DIR}/expect.cmake)
+  set_tests_properties(cli.${name} PROPERTIES LABELS cli TIMEOUT 180)
+endfunction()
+
+foreach(sub render info generate)
+  volren_cli_test(help_${sub} success "Usage" COMMAND ${cli} ${sub} --help)
+endforeach()
+volren_cli_test(help success "render.*info.*generate" COMMAND ${cli} --help)
+
+# Working paths.
+volren_cli_test(generate_then_info success "dims: +20 x 16 x 12.*value range: +0 .. 255"
+                SETUP ${cli} generate ramp -o ${work}/ramp.nrrd --dims 20 16 12 --axis 2
+                COMMAND ${cli} info ${work}/ramp.nrrd)
+volren_cli_test(info_json success "\"dims\":\\[197,233,189\\].*\"type\":\"uint8\""
+                COMMAND ${cli} info --json ${PROJECT_SOURCE_DIR}/datasets/mni152_t1_1mm.nii.gz)
+volren_cli_test(info_nan_inf success "NaN voxels: +3.*Inf voxels: +2" COMMAND ${cli} info ${data}/nan_inf.json)
+volren_cli_test(render_stats success
+                "\"load_seconds\":[0-9.e-]+.*\"rays\":[1-9][0-9]*.*\"renderer\":\"cpu\".*\"samples\":[1-9][0-9]*.*\"seconds\":.*\"setup_seconds\":.*\"width\":64"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/small.exr --stats --threads 1
+                CHECK_FILE ${work}/small.exr)
+volren_cli_test(render_set_and_renderer success "\"height\":24.*\"width\":32"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/set.png --renderer cpu --set image.width=32
+                        --set image.height=24 --set shading=none --set filter=nearest --stats)
+
+# Bad input: one line, non-zero exit, naming the file or key.
+volren_cli_test(missing_scene error "nope.json: cannot open scene file" COMMAND ${cli} render ${work}/nope.json -o ${work}/x.png)
+volren_cli_test(invalid_json error "bad_json.json: invalid JSON" COMMAND ${cli} render ${data}/bad_json.json -o ${work}/x.png)
+volren_cli_test(unknown_key error "unknown_key.json: sampling.stepsize: unknown key"
+                COMMAND ${cli} render ${data}/unknown_key.json -o ${work}/x.png)
+volren_cli_test(out_of_range error "sampling.early_termination: 2 is out of range"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --set sampling.early_termination=2)
+volren_cli_test(unknown_renderer error "renderer: unknown renderer 'gpu9'"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --renderer gpu9)
+volren_cli_test(bad_set error "--set 'sampling': expected key.path=value"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --set sampling)
+volren_cli_test(missing_volume error "missing_volume.json.*does_not_exist.nrrd"
+                COMMAND ${cli} render ${data}/missing_volume.json -o ${work}/x.png)
+volren_cli_test(truncated_raw error "truncated.raw"
+                COMMAND ${cli} render ${data}/truncated_raw.json -o ${work}/x.png)
+volren_cli_test(bad_output_format error "x.jpg: unsupported image format"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/x.jpg)
+volren_cli_test(unknown_generator error "unknown generator 'cube'" COMMAND ${cli} generate cube -o ${work}/c.nrrd)
+volren_cli_test(info_missing_file error "absent.nrrd" COMMAND ${cli} info ${work}/absent.nrrd)
+volren_cli_test(memory_budget error "memory budget"
+                COMMAND ${cli} info --max-memory 1M ${PROJECT_SOURCE_DIR}/datasets/mni152_t1_1mm.nii.gz)

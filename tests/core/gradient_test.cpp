@@ -1,0 +1,85 @@
+#include <volren/gradient.h>
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+namespace volren {
+namespace {
+
+// v = 2x + 3y - 5z in world units, sampled on an anisotropic, off-origin grid.
+Volume linear_volume(glm::dvec3 spacing) {
+    Volume volume({6, 5, 4}, ScalarType::float32, spacing, {100.0, -7.0, 0.25});
+    for (int k = 0; k < 4; ++k)
+        for (int j = 0; j < 5; ++j)
+            for (int i = 0; i < 6; ++i) {
+                const glm::dvec3 p = volume.world_position(i, j, k);
+                volume.set_value(i, j, k, 2.0 * p.x + 3.0 * p.y - 5.0 * p.z);
+            }
+    return volume;
+}
+
+class LinearFieldGradient : public ::testing::TestWithParam<GradientOperator> {};
+
+TEST_P(LinearFieldGradient, IsExactInWorldUnitsEverywhere) {
+    const Volume volume = linear_volume({0.5, 2.0, 0.1});
+    const auto gradients = compute_gradients(volume, GetParam());
+    for (const glm::vec3& g : gradients) {
+        EXPECT_NEAR(g.x, 2.0f, 2e-3f);
+        EXPECT_NEAR(g.y, 3.0f, 2e-3f);
+        EXPECT_NEAR(g.z, -5.0f, 2e-3f);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Operators, LinearFieldGradient,
+                         ::testing::Values(GradientOperator::central, GradientOperator::sobel));
+
+TEST(Gradient, ConstantVolumeHasZeroGradient) {
+    Volume volume({3, 3, 3}, ScalarType::uint8);
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+            for (int i = 0; i < 3; ++i) volume.set_value(i, j, k, 7);
+    for (GradientOperator op : {GradientOperator::central, GradientOperator::sobel})
+        for (const glm::vec3& g : compute_gradients(volume, op)) EXPECT_EQ(g, glm::vec3(0.0f));
+}
+
+TEST(Gradient, SingleVoxelAxisGivesZeroComponent) {
+    Volume volume({4, 1, 4}, ScalarType::float32);
+    for (int k = 0; k < 4; ++k)
+        for (int i = 0; i < 4; ++i) volume.set_value(i, 0, k, i);
+    for (GradientOperator op : {GradientOperator::central, GradientOperator::sobel})
+        for (const glm::vec3& g : compute_gradients(volume, op)) {
+            EXPECT_NEAR(g.x, 1.0f, 1e-6f);
+            EXPECT_EQ(g.y, 0.0f);
+            EXPECT_EQ(g.z, 0.0f);
+        }
+}
+
+TEST(Gradient, NonFiniteNeighboursGiveZeroNotNan) {
+    Volume volume({5, 5, 5}, ScalarType::float32);
+    volume.set_value(2, 2, 2, std::numeric_limits<double>::quiet_NaN());
+    volume.set_value(0, 0, 0, std::numeric_limits<double>::infinity());
+    volume.set_value(4, 4, 4, 3e38);
+    volume.set_value(3, 4, 4, -3e38);
+    for (GradientOperator op : {GradientOperator::central, GradientOperator::sobel})
+        for (const glm::vec3& g : compute_gradients(volume, op)) {
+            EXPECT_TRUE(std::isfinite(g.x) && std::isfinite(g.y) && std::isfinite(g.z));
+        }
+    const auto gradients = compute_gradients(volume, GradientOperator::central);
+    EXPECT_EQ(gradients[volume.index(1, 2, 2)], glm::vec3(0.0f));
+}
+
+TEST(Gradient, SobelSmoothsAcrossTheAxis) {
+    // A single bright voxel: central differences see it only along the axes through it, Sobel also diagonally.
+    Volume volume({5, 5, 5}, ScalarType::float32);
+    volume.set_value(2, 2, 2, 16.0);
+    const auto central = compute_gradients(volume, GradientOperator::central);
+    const auto sobel = compute_gradients(volume, GradientOperator::sobel);
+    EXPECT_EQ(central[volume.index(1, 3, 2)].x, 0.0f);
+    EXPECT_NEAR(sobel[volume.index(1, 3, 2)].x, 16.0f * 2.0f / (16.0f * 2.0f), 1e-6f);
+    EXPECT_NEAR(sobel[volume.index(1, 2, 2)].x, 16.0f * 4.0f / (16.0f * 2.0f), 1e-6f);
+}
+
+} // namespace
+} // namespace volren

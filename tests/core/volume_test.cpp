@@ -1,0 +1,64 @@
+#include <volren/volume.h>
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include <volren/error.h>
+
+namespace volren {
+namespace {
+
+TEST(Volume, StoresXFastestWithWorldPositions) {
+    Volume volume({3, 4, 5}, ScalarType::uint16, {0.5, 1.0, 2.0}, {10.0, -3.0, 1e6});
+    EXPECT_EQ(volume.voxel_count(), 60u);
+    EXPECT_EQ(volume.size_bytes(), 120u);
+    EXPECT_EQ(volume.index(1, 2, 3), 1u + 3u * (2u + 4u * 3u));
+    volume.set_value(2, 3, 4, 65535.0);
+    EXPECT_EQ(volume.data<std::uint16_t>()[volume.index(2, 3, 4)], 65535);
+    EXPECT_EQ(volume.world_position(2, 3, 4), glm::dvec3(11.0, 0.0, 1e6 + 8.0));
+    EXPECT_EQ(volume.bounds_min(), glm::dvec3(10.0, -3.0, 1e6));
+    EXPECT_EQ(volume.bounds_max(), glm::dvec3(11.0, 0.0, 1e6 + 8.0));
+}
+
+TEST(Volume, IntegerStoresRoundAndClamp) {
+    Volume volume({2, 1, 1}, ScalarType::int16);
+    volume.set_value(0, 0, 0, 1e9);
+    volume.set_value(1, 0, 0, -2.6);
+    EXPECT_EQ(volume.value(0, 0, 0), 32767.0);
+    EXPECT_EQ(volume.value(1, 0, 0), -3.0);
+}
+
+TEST(Volume, RejectsBadDimsSpacingAndOverflow) {
+    EXPECT_THROW(Volume({0, 4, 4}, ScalarType::uint8), Error);
+    EXPECT_THROW(Volume({4, -1, 4}, ScalarType::uint8), Error);
+    EXPECT_THROW(Volume({4, 4, 4}, ScalarType::uint8, {1.0, 0.0, 1.0}), Error);
+    EXPECT_THROW(Volume({4, 4, 4}, ScalarType::uint8, {1.0, std::nan(""), 1.0}), Error);
+    EXPECT_FALSE(volume_size_bytes({1 << 30, 1 << 30, 1 << 30}, ScalarType::float32).has_value());
+    EXPECT_THROW(Volume({1 << 30, 1 << 30, 1 << 30}, ScalarType::float32), Error);
+}
+
+TEST(Volume, StatisticsSkipNanAndInf) {
+    Volume volume({4, 1, 1}, ScalarType::float32);
+    auto data = volume.data<float>();
+    data[0] = 1e-30f;
+    data[1] = std::numeric_limits<float>::quiet_NaN();
+    data[2] = std::numeric_limits<float>::infinity();
+    data[3] = 1e30f;
+    const VolumeStatistics stats = volume.statistics();
+    EXPECT_EQ(stats.nan_count, 1u);
+    EXPECT_EQ(stats.inf_count, 1u);
+    EXPECT_EQ(stats.finite_count, 2u);
+    EXPECT_FLOAT_EQ(stats.min, 1e-30f);
+    EXPECT_FLOAT_EQ(stats.max, 1e30f);
+}
+
+TEST(Volume, ScalarTypeNamesRoundTrip) {
+    for (ScalarType type : {ScalarType::uint8, ScalarType::uint16, ScalarType::int16, ScalarType::float32})
+        EXPECT_EQ(parse_scalar_type(to_string(type)), type);
+    EXPECT_FALSE(parse_scalar_type("double").has_value());
+}
+
+} // namespace
+} // namespace volren

@@ -1,0 +1,55 @@
+# Image-regression tests: scene x CLI arguments x tolerance, each its own ctest entry.
+#
+# Metric: OpenImageIO's compare on the 8-bit PNG read as float in [0,1]: RMSE over all pixels and channels, the
+# largest absolute channel difference, and the fraction of pixels with a channel off by more than 3/255.
+# Default limits, and why: the same build on the same CPU family reproduces the references bit for bit (the
+# renderer is deterministic for any thread count). The limits admit what another toolchain or libm may change:
+# expf/powf/log1p differing in the last ulp and FMA contraction move a surface crossing by a sub-voxel amount,
+# which flips a few edge pixels by up to ~0.1 but leaves the RMSE under 0.3/255. A real regression (a wrong
+# normal, a shifted camera, lost samples, a wrong opacity correction) moves many pixels by more than 3/255.
+set(default_rmse 0.003)
+set(default_max_abs 0.15)
+set(default_pixel_threshold 0.0118)   # 3/255
+set(default_fail_fraction 0.002)      # 0.2% of the pixels
+
+add_executable(volren_image_compare ${PROJECT_SOURCE_DIR}/tests/tools/image_compare.cpp)
+target_link_libraries(volren_image_compare PRIVATE volren_warnings PkgConfig::OpenImageIO CLI11::CLI11)
+
+set(scenes ${PROJECT_SOURCE_DIR}/datasets/scenes)
+set(local_scenes ${CMAKE_CURRENT_SOURCE_DIR}/scenes)
+set(bless_commands)
+
+# volren_image_test(NAME SCENE [ARGS "..."] [RMSE r] [MAX_ABS m] [REASON "why these limits"])
+function(volren_image_test name scene)
+  cmake_parse_arguments(PARSE_ARGV 2 case "" "ARGS;RMSE;MAX_ABS;REASON" "")
+  foreach(field RMSE MAX_ABS)
+    if(NOT DEFINED case_${field})
+      string(TOLOWER ${field} lower)
+      set(case_${field} ${default_${lower}})
+    endif()
+  endforeach()
+  set(common -DVOLREN=$<TARGET_FILE:volren> -DCOMPARE=$<TARGET_FILE:volren_image_compare> -DSCENE=${scene}
+             -DNAME=${name} "-DARGS=${case_ARGS}" -DREFERENCE_DIR=${PROJECT_SOURCE_DIR}/tests/references
+             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${name} -DMAX_RMSE=${case_RMSE} -DMAX_ABS=${case_MAX_ABS}
+             -DPIXEL_THRESHOLD=${default_pixel_threshold} -DMAX_FAIL_FRACTION=${default_fail_fraction})
+  add_test(NAME image.${name} COMMAND ${CMAKE_COMMAND} ${common} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_image_test.cmake)
+  set_tests_properties(image.${name} PROPERTIES LABELS image TIMEOUT 300)
+  set(bless_commands ${bless_commands} COMMAND ${CMAKE_COMMAND} ${common} -DBLESS=ON
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_image_test.cmake PARENT_SCOPE)
+endfunction()
+
+set(small "--set image.width=256 --set image.height=256")
+volren_image_test(engine_like_shaded ${scenes}/engine_like.json ARGS "${small}")
+volren_image_test(engine_like_unshaded_nearest ${scenes}/engine_like.json
+                  ARGS "${small} --set shading=none --set filter=nearest")
+volren_image_test(marschner_lobb ${scenes}/marschner_lobb.json ARGS "${small}")
+volren_image_test(marschner_lobb_sobel_perspective ${scenes}/marschner_lobb.json
+                  ARGS "${small} --set gradient=sobel --set camera.projection=perspective --set camera.elevation=60")
+volren_image_test(mni_head ${scenes}/mni_head.json ARGS "${small}")
+volren_image_test(mni_head_step_2_voxels ${scenes}/mni_head.json ARGS "${small} --set sampling.step=2"
+                  RMSE 0.004 REASON "a coarse step makes edge crossings more sensitive to the last ulp")
+volren_image_test(mni_side_perspective ${local_scenes}/mni_side_perspective.json)
+volren_image_test(sphere_anisotropic ${local_scenes}/sphere_anisotropic.json)
+
+add_custom_target(bless_references ${bless_commands} DEPENDS volren
+                  COMMENT "Re-rendering the image-regression references into tests/references/")

@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.25)
+project(volren_downstream CXX)
+find_package(volren REQUIRED)
+add_executable(render_sphere render_sphere.cpp)
+target_compile_features(render_sphere PRIVATE cxx_std_20)
+target_link_libraries(render_sphere PRIVATE volren::cpu)

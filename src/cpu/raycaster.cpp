@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <type_traits>
 
 #include <glm/geometric.hpp>
 #include <tbb/blocked_range.h>
@@ -154,10 +155,8 @@ RayResult march(const CpuRaycasterData& data, const Voxel* voxels, const Ray& wo
     if (!(chord > 0.0)) return {glm::vec4(0.0f), 0};
 
     const double step = data.step_world;
-    const double count_real = std::ceil(chord / step);
-    // Never more samples than a 64-bit counter holds; a step this small relative to the chord is a user error
-    // caught at set-up, so this bound only guards against overflow.
-    const std::uint64_t count = static_cast<std::uint64_t>(std::max(1.0, count_real));
+    // The constructor bounds chord / step by max_samples_per_ray, so the count fits an int.
+    const int count = static_cast<int>(std::max(1.0, std::ceil(chord / step)));
     const double last_length = chord - static_cast<double>(count - 1) * step;
     const float last_fraction = static_cast<float>(std::clamp(last_length / step, 0.0, 1.0));
 
@@ -168,7 +167,7 @@ RayResult march(const CpuRaycasterData& data, const Voxel* voxels, const Ray& wo
 
     glm::vec3 colour(0.0f);
     float opacity = 0.0f;
-    std::uint64_t n = 0;
+    int n = 0;
     for (; n < count; ++n) {
         const glm::vec3 p = start + delta * static_cast<float>(n);
         float value;
@@ -181,7 +180,8 @@ RayResult march(const CpuRaycasterData& data, const Voxel* voxels, const Ray& wo
             value = sample_trilinear(voxels, data.grid, cell);
         }
         // A reconstruction that touches a NaN or Inf voxel is not finite: such a sample is transparent.
-        if (!std::isfinite(value)) continue;
+        if constexpr (std::is_floating_point_v<Voxel>)
+            if (!std::isfinite(value)) continue;
         const glm::vec4& entry = table.lookup(value);
         float alpha = entry.a;
         if (alpha <= 0.0f) continue;
@@ -203,7 +203,7 @@ RayResult march(const CpuRaycasterData& data, const Voxel* voxels, const Ray& wo
             break;
         }
     }
-    return {glm::vec4(colour, opacity), std::min(n, count)};
+    return {glm::vec4(colour, opacity), static_cast<std::uint64_t>(std::min(n, count))};
 }
 
 template <class Voxel, Filter filter, bool shaded>
@@ -285,7 +285,7 @@ CpuRaycaster::CpuRaycaster(const Scene& scene) : data_(std::make_unique<CpuRayca
         throw Error("sampling.step: gives a world step of " + std::to_string(data.step_world) + ", not positive");
     // A bound on the work per ray, so that an absurdly small step is an error rather than a render that never ends.
     const glm::dvec3 extent = scene.volume->bounds_max() - scene.volume->bounds_min();
-    constexpr double max_samples_per_ray = 1e8;
+    constexpr double max_samples_per_ray = 1e8;  // also keeps the per-ray sample count within an int
     if (glm::length(extent) / data.step_world > max_samples_per_ray)
         throw Error("sampling.step: " + std::to_string(scene.sampling.step) + " voxels would take more than 1e8 "
                     "samples per ray through this volume");

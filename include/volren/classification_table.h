@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include <glm/vec4.hpp>
@@ -31,6 +32,10 @@ public:
         return entries_[static_cast<std::size_t>(position)];
     }
 
+    /// True when every entry that a value in [value_lo, value_hi] can map to through lookup() has zero opacity.
+    /// Conservative for empty-space skipping: one extra entry on each side absorbs rounding. O(1).
+    bool transparent_over(float value_lo, float value_hi) const;
+
     std::size_t size() const { return entries_.size(); }
     const glm::vec4& entry(std::size_t n) const { return entries_[n]; }
     double value_min() const { return value_min_; }
@@ -41,6 +46,7 @@ public:
 
 private:
     std::vector<glm::vec4> entries_;  ///< rgb = colour, a = corrected opacity
+    std::vector<std::uint32_t> opaque_prefix_;  ///< opaque_prefix_[n]: entries before n with non-zero opacity
     float value_min_;
     float index_scale_;
     float last_index_;

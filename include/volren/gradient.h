@@ -14,6 +14,9 @@ namespace volren {
 enum class GradientOperator {
     central,  ///< central differences, one-sided at the border
     sobel,    ///< the 3x3x3 Sobel operator (derivative along the axis, [1,2,1] smoothing across it)
+    /// the 3x3x3 Zucker-Hummel operator (Zucker & Hummel 1981): the central difference along the axis, its 9
+    /// neighbour pairs weighted by 1 (face), 1/sqrt(2) (edge), 1/sqrt(3) (corner) by their distance from the axis
+    zucker_hummel,
 };
 
 std::string_view to_string(GradientOperator op);

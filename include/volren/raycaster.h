@@ -19,10 +19,13 @@ struct RenderOptions {
 };
 
 struct RenderStats {
-    double seconds = 0.0;        ///< the frame, excluding set-up
-    double setup_seconds = 0.0;  ///< gradients and classification table, once per raycaster
-    std::uint64_t rays = 0;      ///< rays that entered the volume
-    std::uint64_t samples = 0;   ///< samples classified
+    double seconds = 0.0;           ///< the frame, excluding set-up (per-frame pre-classification included)
+    double setup_seconds = 0.0;     ///< once per raycaster: gradients, tables, macrocells, fixed-light pre-classification
+    double classify_seconds = 0.0;  ///< per frame: pre-classification that depends on the view (headlight), else 0
+    std::uint64_t rays = 0;         ///< rays that entered the volume
+    std::uint64_t samples = 0;      ///< samples (or, pre-integrated, segments) classified
+    std::uint64_t samples_skipped = 0;        ///< lattice samples passed over by empty-space skipping
+    std::uint64_t rays_terminated_early = 0;  ///< rays stopped by the early-termination threshold
     int threads = 0;
 };
 

@@ -15,23 +15,36 @@
 #include <volren/generators.h>
 #include <volren/gradient.h>
 #include <volren/transfer_function.h>
+#include <volren/transfer_function_2d.h>
 #include <volren/volume.h>
 #include <volren/volume_io.h>
 
 namespace volren {
 
-/// Where the classification happens in the pipeline. Later pipelines (pre, pre_grey, preintegrated) extend it.
+/// Where the classification happens in the pipeline (docs/pipelines.md).
 enum class Classification {
-    post,  ///< interpolate the scalar (and gradient), then classify and shade every sample
+    pre,            ///< Levoy 1988 with Wittenbrink 1998: classify and shade voxels, interpolate associated RGBA
+    pre_grey,       ///< as pre with a grey (luminance) colour: two interpolated channels
+    post,           ///< interpolate the scalar (and gradient), then classify and shade every sample
+    preintegrated,  ///< Engel, Kraus & Ertl 2001: a (front, back) table of exact slab integrals per segment
 };
 
 /// How a sample's value is reconstructed from the voxels.
-enum class Filter { nearest, trilinear };
+enum class Filter {
+    nearest,
+    trilinear,
+    tricubic_bspline,  ///< cubic B-spline on the voxels as they are (not prefiltered): smooths, does not interpolate
+    catmull_rom,       ///< the interpolating Catmull-Rom cubic: passes through the voxels, may overshoot
+};
+
+std::optional<Classification> parse_classification(std::string_view name);
+std::optional<Filter> parse_filter(std::string_view name);
 
 std::string_view to_string(Classification classification);
 std::string_view to_string(Filter filter);
 
-/// Blinn-Phong with a white light: colour * (ambient + diffuse * |N.L|) + specular * |N.H|^shininess.
+/// Blinn-Phong with a white light: colour * (ambient + diffuse * max(N.L, 0)) + specular * max(N.H, 0)^shininess,
+/// N the unit negated gradient turned towards the viewer (two-sided); a zero gradient gives ambient + diffuse.
 struct PhongShading {
     double ambient = 0.2;
     double diffuse = 0.7;
@@ -43,7 +56,13 @@ struct PhongShading {
 
 struct Sampling {
     double step = 0.5;                ///< in units of the smallest voxel spacing
-    double early_termination = 0.99;  ///< stop a ray once its opacity reaches this; 1 disables it
+    double early_termination = 0.99;  ///< stop a ray once its opacity reaches this; 1 switches it off
+    bool empty_space_skipping = true; ///< skip macrocells the transfer function makes transparent (image unchanged)
+    bool jitter = false;              ///< offset each ray's sample lattice by a deterministic per-pixel fraction
+};
+
+struct Preintegration {
+    std::size_t resolution = 256;  ///< the table is resolution x resolution over the data range
 };
 
 struct ImageSettings {
@@ -67,12 +86,15 @@ struct Scene {
     std::filesystem::path source;  ///< the scene file ("" for a scene parsed from a string without one)
     VolumeSource volume_source;
     std::shared_ptr<const Volume> volume;  ///< null until load_scene_volume()
-    TransferFunction1D transfer_function;
+    TransferFunction1D transfer_function;  ///< "type": "1d"
+    /// "type": "isovalue_contours", "region_boundaries" or "2d"; when set it classifies instead of transfer_function.
+    std::optional<TransferFunction2D> transfer_function_2d;
     Classification classification = Classification::post;
     std::optional<PhongShading> shading;  ///< nullopt: "shading": "none"
     GradientOperator gradient = GradientOperator::central;
     Filter filter = Filter::trilinear;
     Sampling sampling;
+    Preintegration preintegration;
     CameraSetting camera = OrbitView{};
     ImageSettings image;
     std::string renderer = "cpu";

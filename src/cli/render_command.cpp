@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -39,6 +41,11 @@ int run_render(const RenderArguments& arguments) {
     if (!arguments.renderer.empty()) overrides.push_back("renderer=" + arguments.renderer);
     LoadOptions load_options;
     if (!arguments.max_memory.empty()) load_options.max_memory_bytes = parse_memory_size(arguments.max_memory);
+    // Checked before any work: a typo in the output name should not cost a render.
+    std::string extension = std::filesystem::path(arguments.output).extension().string();
+    std::transform(extension.begin(), extension.end(), extension.begin(), ::tolower);
+    if (extension != ".png" && extension != ".exr")
+        throw Error(arguments.output + ": unsupported image format (use .png or .exr)");
     const Scene scene = load_scene(arguments.scene, overrides, load_options);
     const double load_seconds = seconds_since(load_start);
 
@@ -47,8 +54,14 @@ int run_render(const RenderArguments& arguments) {
     options.threads = arguments.threads;
     options.progress = [&progress](double fraction) { progress.update(fraction); };
     RenderStats stats;
-    const CpuRaycaster raycaster(scene);
-    const Image image = raycaster.render(resolve_camera(scene), scene.image, options, &stats);
+    Image image;
+    try {
+        const CpuRaycaster raycaster(scene);
+        image = raycaster.render(resolve_camera(scene), scene.image, options, &stats);
+    } catch (const Error& e) {
+        // Settings that only fail when rendering (a degenerate camera, an impossible step) belong to the scene.
+        throw Error(arguments.scene + ": " + e.what());
+    }
     write_image(image, arguments.output);
 
     if (arguments.stats) {
@@ -58,6 +71,10 @@ int run_render(const RenderArguments& arguments) {
                                      {"setup_seconds", stats.setup_seconds},
                                      {"rays", stats.rays},
                                      {"samples", stats.samples},
+                                     {"samples_skipped", stats.samples_skipped},
+                                     {"rays_terminated_early", stats.rays_terminated_early},
+                                     {"classify_seconds", stats.classify_seconds},
+                                     {"classification", std::string(to_string(scene.classification))},
                                      {"width", image.width()},
                                      {"height", image.height()},
                                      {"threads", stats.threads},
@@ -78,7 +95,8 @@ Action add_render_command(CLI::App& app) {
                         "Override one scene value, key.path=value (value as JSON or a bare word); repeatable")
         ->take_all();
     command->add_flag("--stats", arguments->stats,
-                      "Print one JSON line: renderer, seconds, load_seconds, setup_seconds, rays, samples, ...");
+                      "Print one JSON line: renderer, classification, seconds, load_seconds, setup_seconds, classify_seconds, "
+                      "rays, samples, samples_skipped, rays_terminated_early, width, height, threads");
     command->add_option("--threads", arguments->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(0, 1024));
     command->add_flag("-q,--quiet", arguments->quiet, "No progress bar");

@@ -11,6 +11,8 @@ add_library(volren_core SHARED
   gradient.cpp
   transfer_function.cpp
   classification_table.cpp
+  transfer_function_2d.cpp
+  preintegration_table.cpp
   ray.cpp
   camera.cpp
   image.cpp

@@ -20,6 +20,19 @@ ClassificationTable::ClassificationTable(const TransferFunction1D& function, dou
         const double alpha = corrected_opacity(rgba.a, step_world, function.opacity_unit_distance);
         entries_[n] = glm::vec4(glm::clamp(glm::dvec3(rgba), 0.0, 1.0), alpha);
     }
+    opaque_prefix_.resize(entries + 1, 0);
+    for (std::size_t n = 0; n < entries; ++n) opaque_prefix_[n + 1] = opaque_prefix_[n] + (entries_[n].a > 0.0f ? 1 : 0);
+}
+
+bool ClassificationTable::transparent_over(float value_lo, float value_hi) const {
+    auto index = [this](float value) {
+        const float position = std::clamp((value - value_min_) * index_scale_ + 0.5f, 0.0f, last_index_);
+        return static_cast<std::size_t>(position);
+    };
+    const std::size_t lo = index(value_lo), hi = index(value_hi);
+    const std::size_t first = lo > 0 ? lo - 1 : 0;
+    const std::size_t last = std::min(hi + 1, entries_.size() - 1);
+    return opaque_prefix_[last + 1] == opaque_prefix_[first];
 }
 
 double ClassificationTable::entry_value(std::size_t n) const {

@@ -1,5 +1,7 @@
 #include <volren/gradient.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <tbb/blocked_range.h>
@@ -11,12 +13,15 @@ std::string_view to_string(GradientOperator op) {
     switch (op) {
     case GradientOperator::central: return "central";
     case GradientOperator::sobel: return "sobel";
+    case GradientOperator::zucker_hummel: return "zucker_hummel";
     }
     return "unknown";
 }
 
 std::optional<GradientOperator> parse_gradient_operator(std::string_view name) {
-    for (GradientOperator op : {GradientOperator::central, GradientOperator::sobel})
+    constexpr GradientOperator all[] = {GradientOperator::central, GradientOperator::sobel,
+                                        GradientOperator::zucker_hummel};
+    for (GradientOperator op : all)
         if (name == to_string(op)) return op;
     return std::nullopt;
 }
@@ -61,12 +66,18 @@ glm::dvec3 central_difference(const Grid& grid, int i, int j, int k, const glm::
     return g;
 }
 
-// The 3x3x3 Sobel operator: a central difference along the axis, smoothed with weights [1,2,1] x [1,2,1] across
-// it (total weight 16), border voxels replicated.
-glm::dvec3 sobel(const Grid& grid, int i, int j, int k, const glm::dvec3& spacing) {
+// Weights of the 3x3 neighbour pairs across the axis, indexed [d1 + 1][d2 + 1] by the offsets across it.
+using CrossWeights = std::array<std::array<double, 3>, 3>;
+
+// A central difference along each axis, averaged over the 3x3 neighbour pairs across it with the given weights
+// and divided by their total, so that a linear field gives its exact slope; border voxels replicated.
+glm::dvec3 weighted_difference(const Grid& grid, int i, int j, int k, const glm::dvec3& spacing,
+                               const CrossWeights& weight) {
     const AxisStencil s[3] = {stencil(i, grid.dims.x), stencil(j, grid.dims.y), stencil(k, grid.dims.z)};
     const int centre[3] = {i, j, k};
-    constexpr double weight[3] = {1.0, 2.0, 1.0};
+    double total_weight = 0.0;
+    for (const auto& row : weight)
+        for (double w : row) total_weight += w;
     glm::dvec3 g(0.0);
     for (int axis = 0; axis < 3; ++axis) {
         if (s[axis].distance == 0) continue;
@@ -80,12 +91,33 @@ glm::dvec3 sobel(const Grid& grid, int i, int j, int k, const glm::dvec3& spacin
                 minus[axis] = s[axis].minus;
                 plus[a1] = minus[a1] = std::clamp(centre[a1] + d1, 0, size1 - 1);
                 plus[a2] = minus[a2] = std::clamp(centre[a2] + d2, 0, size2 - 1);
-                sum += weight[d1 + 1] * weight[d2 + 1] *
+                sum += weight[d1 + 1][d2 + 1] *
                        (grid.at(plus[0], plus[1], plus[2]) - double(grid.at(minus[0], minus[1], minus[2])));
             }
-        g[axis] = sum / (16.0 * s[axis].distance * spacing[axis]);
+        g[axis] = sum / (total_weight * s[axis].distance * spacing[axis]);
     }
     return g;
+}
+
+// The 3x3x3 Sobel operator: [1,2,1] x [1,2,1] across the axis (total weight 16).
+constexpr CrossWeights sobel_weights{{{1.0, 2.0, 1.0}, {2.0, 4.0, 2.0}, {1.0, 2.0, 1.0}}};
+
+// The 3x3x3 Zucker-Hummel operator (Zucker & Hummel 1981): each neighbour pair weighted by the inverse of its
+// distance from the axis, 1 (face), 1/sqrt(2) (edge), 1/sqrt(3) (corner), i.e. the x derivative weights the
+// voxels (+-1, dy, dz) by 1 / sqrt(1 + dy^2 + dz^2); total weight 1 + 4/sqrt(2) + 4/sqrt(3).
+const double edge_weight = 1.0 / std::sqrt(2.0), corner_weight = 1.0 / std::sqrt(3.0);
+const CrossWeights zucker_hummel_weights{{{corner_weight, edge_weight, corner_weight},
+                                          {edge_weight, 1.0, edge_weight},
+                                          {corner_weight, edge_weight, corner_weight}}};
+
+glm::dvec3 gradient_at(GradientOperator op, const Grid& grid, int i, int j, int k, const glm::dvec3& spacing) {
+    switch (op) {
+    case GradientOperator::central: return central_difference(grid, i, j, k, spacing);
+    case GradientOperator::sobel: return weighted_difference(grid, i, j, k, spacing, sobel_weights);
+    case GradientOperator::zucker_hummel:
+        return weighted_difference(grid, i, j, k, spacing, zucker_hummel_weights);
+    }
+    return central_difference(grid, i, j, k, spacing);
 }
 
 } // namespace
@@ -100,8 +132,7 @@ std::vector<glm::vec3> compute_gradients(const Volume& volume, GradientOperator 
         for (int k = slices.begin(); k != slices.end(); ++k)
             for (int j = 0; j < dims.y; ++j)
                 for (int i = 0; i < dims.x; ++i) {
-                    const glm::dvec3 g = op == GradientOperator::sobel ? sobel(grid, i, j, k, spacing)
-                                                                       : central_difference(grid, i, j, k, spacing);
+                    const glm::dvec3 g = gradient_at(op, grid, i, j, k, spacing);
                     // A stencil touching NaN/Inf gives a non-finite difference: such a voxel has no usable
                     // gradient, and zero keeps shading finite.
                     const glm::vec3 single(g);

@@ -1,5 +1,6 @@
 #include <volren/scene.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -15,7 +16,10 @@ namespace volren {
 
 std::string_view to_string(Classification classification) {
     switch (classification) {
+    case Classification::pre: return "pre";
+    case Classification::pre_grey: return "pre_grey";
     case Classification::post: return "post";
+    case Classification::preintegrated: return "preintegrated";
     }
     return "unknown";
 }
@@ -24,8 +28,23 @@ std::string_view to_string(Filter filter) {
     switch (filter) {
     case Filter::nearest: return "nearest";
     case Filter::trilinear: return "trilinear";
+    case Filter::tricubic_bspline: return "tricubic_bspline";
+    case Filter::catmull_rom: return "catmull_rom";
     }
     return "unknown";
+}
+
+std::optional<Classification> parse_classification(std::string_view name) {
+    for (Classification c : {Classification::pre, Classification::pre_grey, Classification::post,
+                             Classification::preintegrated})
+        if (name == to_string(c)) return c;
+    return std::nullopt;
+}
+
+std::optional<Filter> parse_filter(std::string_view name) {
+    for (Filter f : {Filter::nearest, Filter::trilinear, Filter::tricubic_bspline, Filter::catmull_rom})
+        if (name == to_string(f)) return f;
+    return std::nullopt;
 }
 
 namespace {
@@ -46,12 +65,16 @@ VolumeSource read_volume(const Reader& reader, const json& object, const std::fi
     if (sources != 1) reader.fail("", "needs exactly one of 'path', 'raw' or 'generate'");
     if (object.contains("path")) {
         reader.check_keys(object, {"path"});
-        return VolumeFromFile{base / reader.string(object, "path", "")};
+        const std::string path = reader.string(object, "path", "");
+        if (path.empty()) reader.fail("path", "must not be empty");
+        return VolumeFromFile{base / path};
     }
     if (object.contains("raw")) {
         reader.check_keys(object, {"raw", "dims", "type", "spacing", "origin", "endian", "offset"});
         RawVolumeDescription raw;
-        raw.path = base / reader.string(object, "raw", "");
+        const std::string path = reader.string(object, "raw", "");
+        if (path.empty()) reader.fail("raw", "must not be empty");
+        raw.path = base / path;
         raw.dims = reader.dims(object, "dims", std::nullopt);
         raw.type = read_scalar_type(reader, object, "type");
         raw.spacing = reader.positive_vec3(object, "spacing", glm::dvec3(1.0));
@@ -59,7 +82,9 @@ VolumeSource read_volume(const Reader& reader, const json& object, const std::fi
         const std::string endian = reader.string(object, "endian", "little");
         if (endian != "little" && endian != "big") reader.fail("endian", "must be \"little\" or \"big\"");
         raw.endian = endian == "big" ? Endian::big : Endian::little;
-        raw.offset = static_cast<std::uint64_t>(reader.number(object, "offset", 0.0, 0.0, 1e18, true));
+        const double offset = reader.number(object, "offset", 0.0, 0.0, 1e18, true);
+        if (offset != std::floor(offset)) reader.fail("offset", "must be a whole number of bytes");
+        raw.offset = static_cast<std::uint64_t>(offset);
         return raw;
     }
     reader.check_keys(object, {"generate", "dims", "type", "spacing", "origin", "value", "axis"});
@@ -77,11 +102,8 @@ VolumeSource read_volume(const Reader& reader, const json& object, const std::fi
     return generated;
 }
 
-TransferFunction1D read_transfer_function(const Reader& reader, const json& object) {
-    reader.require_object(object);
+TransferFunction1D read_transfer_function_1d(const Reader& reader, const json& object) {
     reader.check_keys(object, {"type", "opacity_unit_distance", "points"});
-    const std::string type = reader.string(object, "type", "1d");
-    if (type != "1d") reader.fail("type", "unknown transfer function type '" + type + "' (supported: 1d)");
     TransferFunction1D function;
     function.opacity_unit_distance = reader.number(object, "opacity_unit_distance", 1.0, 0.0, 1e30, false);
     if (!object.contains("points")) reader.fail("points", "is required");
@@ -92,7 +114,7 @@ TransferFunction1D read_transfer_function(const Reader& reader, const json& obje
         const Reader point_reader = points_reader.child(std::to_string(n));
         const json& point = points[n];
         point_reader.require_object(point);
-        point_reader.check_keys(point, {"value", "rgb", "alpha"});
+        point_reader.check_keys(point, {"value", "rgb", "alpha", "step"});
         TransferFunctionPoint p;
         if (!point.contains("value")) point_reader.fail("value", "is required");
         p.value = point_reader.number(point, "value", 0.0, -1e38, 1e38);
@@ -100,9 +122,120 @@ TransferFunction1D read_transfer_function(const Reader& reader, const json& obje
         p.alpha = point_reader.number(point, "alpha", 0.0, 0.0, 1.0);
         if (!function.points.empty() && p.value < function.points.back().value)
             point_reader.fail("value", "points must be sorted by value (a repeated value makes a step)");
+        if (point.contains("step")) {
+            if (!point["step"].is_boolean()) point_reader.fail("step", "must be true or false");
+            // A hard step: the previous point's colour and opacity hold up to this value, then jump to this one's.
+            if (point["step"].get<bool>() && !function.points.empty()) {
+                TransferFunctionPoint held = function.points.back();
+                held.value = p.value;
+                function.points.push_back(held);
+            }
+        }
         function.points.push_back(p);
     }
     return function;
+}
+
+// The opacity_unit_distance of every transfer function type lives beside its type-specific fields.
+double read_opacity_unit_distance(const Reader& reader, const json& object) {
+    return reader.number(object, "opacity_unit_distance", 1.0, 0.0, 1e30, false);
+}
+
+const json& required_array(const Reader& reader, const json& object, std::string_view key) {
+    if (!object.contains(key)) reader.fail(key, "is required");
+    const json& array = object[std::string(key)];
+    if (!array.is_array() || array.empty()) reader.fail(key, "must be a non-empty array");
+    return array;
+}
+
+glm::dvec2 read_interval(const Reader& reader, const json& object, std::string_view key) {
+    const auto it = object.find(key);
+    if (it == object.end()) reader.fail(key, "is required");
+    if (!it->is_array() || it->size() != 2 || !(*it)[0].is_number() || !(*it)[1].is_number())
+        reader.fail(key, "must be [low, high]");
+    const glm::dvec2 interval((*it)[0].get<double>(), (*it)[1].get<double>());
+    if (!std::isfinite(interval.x) || !std::isfinite(interval.y) || interval.x > interval.y)
+        reader.fail(key, "must be finite with low <= high");
+    return interval;
+}
+
+TransferFunction2D read_isovalue_contours(const Reader& reader, const json& object) {
+    reader.check_keys(object, {"type", "opacity_unit_distance", "surfaces"});
+    IsovalueContours contours;
+    const json& surfaces = required_array(reader, object, "surfaces");
+    for (std::size_t n = 0; n < surfaces.size(); ++n) {
+        const Reader item = reader.child("surfaces").child(std::to_string(n));
+        item.require_object(surfaces[n]);
+        item.check_keys(surfaces[n], {"value", "rgb", "alpha", "width"});
+        if (!surfaces[n].contains("value")) item.fail("value", "is required");
+        IsovalueSurface surface;
+        surface.value = item.number(surfaces[n], "value", 0.0, -1e38, 1e38);
+        surface.rgb = item.unit_vec3(surfaces[n], "rgb", glm::dvec3(1.0));
+        surface.alpha = item.number(surfaces[n], "alpha", 1.0, 0.0, 1.0);
+        surface.width = item.number(surfaces[n], "width", 1.0, 0.0, 1e30, false);
+        contours.surfaces.push_back(surface);
+    }
+    return contours;
+}
+
+TransferFunction2D read_region_boundaries(const Reader& reader, const json& object) {
+    reader.check_keys(object, {"type", "opacity_unit_distance", "materials"});
+    RegionBoundaries boundaries;
+    const json& materials = required_array(reader, object, "materials");
+    if (materials.size() < 2) reader.fail("materials", "needs at least two materials");
+    for (std::size_t n = 0; n < materials.size(); ++n) {
+        const Reader item = reader.child("materials").child(std::to_string(n));
+        item.require_object(materials[n]);
+        item.check_keys(materials[n], {"value", "rgb", "alpha"});
+        if (!materials[n].contains("value")) item.fail("value", "is required");
+        RegionMaterial material;
+        material.value = item.number(materials[n], "value", 0.0, -1e38, 1e38);
+        material.rgb = item.unit_vec3(materials[n], "rgb", glm::dvec3(1.0));
+        material.alpha = item.number(materials[n], "alpha", 1.0, 0.0, 1.0);
+        if (!boundaries.materials.empty() && !(material.value > boundaries.materials.back().value))
+            item.fail("value", "materials must be sorted by strictly increasing value");
+        boundaries.materials.push_back(material);
+    }
+    return boundaries;
+}
+
+TransferFunction2D read_widgets(const Reader& reader, const json& object) {
+    reader.check_keys(object, {"type", "opacity_unit_distance", "widgets"});
+    Widgets2D widgets;
+    const json& items = required_array(reader, object, "widgets");
+    for (std::size_t n = 0; n < items.size(); ++n) {
+        const Reader item = reader.child("widgets").child(std::to_string(n));
+        item.require_object(items[n]);
+        item.check_keys(items[n], {"shape", "value", "gradient_magnitude", "rgb", "alpha"});
+        Widget2D widget;
+        const std::string shape = item.string(items[n], "shape", "rectangle");
+        if (shape == "rectangle") widget.shape = Widget2D::Shape::rectangle;
+        else if (shape == "triangle") widget.shape = Widget2D::Shape::triangle;
+        else item.fail("shape", "must be \"rectangle\" or \"triangle\"");
+        widget.value_range = read_interval(item, items[n], "value");
+        widget.gradient_range = read_interval(item, items[n], "gradient_magnitude");
+        if (widget.gradient_range.x < 0.0) item.fail("gradient_magnitude", "must not be negative");
+        widget.rgb = item.unit_vec3(items[n], "rgb", glm::dvec3(1.0));
+        widget.alpha = item.number(items[n], "alpha", 1.0, 0.0, 1.0);
+        widgets.widgets.push_back(widget);
+    }
+    return widgets;
+}
+
+void read_transfer_function(const Reader& reader, const json& object, Scene& scene) {
+    reader.require_object(object);
+    const std::string type = reader.string(object, "type", "1d");
+    if (type == "1d") {
+        scene.transfer_function = read_transfer_function_1d(reader, object);
+        return;
+    }
+    if (type == "isovalue_contours") scene.transfer_function_2d = read_isovalue_contours(reader, object);
+    else if (type == "region_boundaries") scene.transfer_function_2d = read_region_boundaries(reader, object);
+    else if (type == "2d") scene.transfer_function_2d = read_widgets(reader, object);
+    else
+        reader.fail("type", "unknown transfer function type '" + type +
+                                "' (use 1d, isovalue_contours, region_boundaries or 2d)");
+    scene.transfer_function.opacity_unit_distance = read_opacity_unit_distance(reader, object);
 }
 
 std::optional<PhongShading> read_shading(const Reader& reader, const json& value) {
@@ -164,6 +297,8 @@ CameraSetting read_camera(const Reader& reader, const json& object) {
         return camera;
     }
     reader.check_keys(object, {"azimuth", "elevation", "zoom", "projection", "fov_y"});
+    if (reader.string(object, "projection", "orthographic") == "orthographic" && object.contains("fov_y"))
+        reader.fail("fov_y", "applies to perspective cameras only");
     OrbitView view;
     view.azimuth = reader.number(object, "azimuth", view.azimuth, -1e6, 1e6);
     view.elevation = reader.number(object, "elevation", view.elevation, -90.0, 90.0);
@@ -181,42 +316,62 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     json document;
     try {
         document = json::parse(json_text.begin(), json_text.end(), nullptr, true, /*ignore_comments=*/true);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // Parse errors and numbers too large for a double alike.
         throw Error(label + ": invalid JSON: " + e.what());
     }
     for (const std::string& assignment : overrides) scene_json::apply_override(document, assignment, label);
 
     const Reader reader(label, "");
     reader.require_object(document);
+    if (document.contains("description") && !document["description"].is_string())
+        reader.fail("description", "must be a string");
     reader.check_keys(document, {"description", "volume", "transfer_function", "classification", "shading",
-                                 "gradient", "filter", "sampling", "camera", "image", "renderer"});
+                                 "gradient", "filter", "sampling", "preintegration", "camera", "image", "renderer"});
     const std::filesystem::path base = scene_path.empty() ? std::filesystem::path(".") : scene_path.parent_path();
     Scene scene;
     scene.source = scene_path;
     if (!document.contains("volume")) reader.fail("volume", "is required");
     scene.volume_source = read_volume(reader.child("volume"), document["volume"], base);
     if (!document.contains("transfer_function")) reader.fail("transfer_function", "is required");
-    scene.transfer_function = read_transfer_function(reader.child("transfer_function"), document["transfer_function"]);
+    read_transfer_function(reader.child("transfer_function"), document["transfer_function"], scene);
     const std::string classification = reader.string(document, "classification", "post");
-    if (classification != "post")
-        reader.fail("classification", "unknown classification '" + classification + "' (supported: post)");
+    const auto parsed_classification = parse_classification(classification);
+    if (!parsed_classification)
+        reader.fail("classification", "unknown classification '" + classification +
+                                          "' (use pre, pre_grey, post or preintegrated)");
+    scene.classification = *parsed_classification;
+    if (scene.classification == Classification::preintegrated && scene.transfer_function_2d)
+        reader.fail("classification", "preintegrated needs a 1d transfer function (the table is over two scalars)");
     if (document.contains("shading")) scene.shading = read_shading(reader.child("shading"), document["shading"]);
     const std::string gradient = reader.string(document, "gradient", "central");
     const auto op = parse_gradient_operator(gradient);
     if (!op) reader.fail("gradient", "unknown gradient operator '" + gradient + "' (use central or sobel)");
     scene.gradient = *op;
     const std::string filter = reader.string(document, "filter", "trilinear");
-    if (filter == "nearest") scene.filter = Filter::nearest;
-    else if (filter == "trilinear") scene.filter = Filter::trilinear;
-    else reader.fail("filter", "unknown filter '" + filter + "' (use nearest or trilinear)");
+    const auto parsed_filter = parse_filter(filter);
+    if (!parsed_filter)
+        reader.fail("filter", "unknown filter '" + filter + "' (use nearest, trilinear, tricubic_bspline or catmull_rom)");
+    scene.filter = *parsed_filter;
     if (document.contains("sampling")) {
         const Reader sampling = reader.child("sampling");
         const json& object = document["sampling"];
         sampling.require_object(object);
-        sampling.check_keys(object, {"step", "early_termination"});
+        sampling.check_keys(object, {"step", "early_termination", "empty_space_skipping", "jitter"});
         scene.sampling.step = sampling.number(object, "step", scene.sampling.step, 0.0, 1e6, false);
         scene.sampling.early_termination =
             sampling.number(object, "early_termination", scene.sampling.early_termination, 0.0, 1.0, false);
+        scene.sampling.empty_space_skipping =
+            sampling.boolean(object, "empty_space_skipping", scene.sampling.empty_space_skipping);
+        scene.sampling.jitter = sampling.boolean(object, "jitter", scene.sampling.jitter);
+    }
+    if (document.contains("preintegration")) {
+        const Reader preintegration = reader.child("preintegration");
+        const json& object = document["preintegration"];
+        preintegration.require_object(object);
+        preintegration.check_keys(object, {"resolution"});
+        scene.preintegration.resolution =
+            static_cast<std::size_t>(preintegration.integer(object, "resolution", 256, 2, 4096));
     }
     if (document.contains("camera")) scene.camera = read_camera(reader.child("camera"), document["camera"]);
     if (document.contains("image")) {
@@ -257,7 +412,7 @@ Volume load_scene_volume(const VolumeSource& source, const LoadOptions& load_opt
     if (dims != glm::ivec3(0)) {
         const auto bytes = volume_size_bytes(dims, generated.options.type);
         if (!bytes || *bytes > load_options.max_memory_bytes)
-            throw Error("volume.generate: " + generated.name + " of the requested dims exceeds the memory budget");
+            throw Error("generate: " + generated.name + " of the requested dims exceeds the memory budget");
     }
     return generate(generated.name, generated.options);
 }

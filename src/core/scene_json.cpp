@@ -1,6 +1,7 @@
 #include "scene_json.h"
 
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 #include <volren/error.h>
@@ -12,7 +13,7 @@ using nlohmann::json;
 namespace {
 std::string describe(double v) {
     std::ostringstream out;
-    out << v;
+    out << std::setprecision(12) << v;
     return out.str();
 }
 } // namespace
@@ -63,6 +64,13 @@ double Reader::number(const json& object, std::string_view key, double fallback,
         fail(key, describe(v) + " is out of range " + (lo_inclusive ? "[" : "(") + describe(lo) + ", " + describe(hi) +
                       (hi_inclusive ? "]" : ")"));
     return v;
+}
+
+bool Reader::boolean(const json& object, std::string_view key, bool fallback) const {
+    const auto it = object.find(key);
+    if (it == object.end()) return fallback;
+    if (!it->is_boolean()) fail(key, "must be true or false");
+    return it->get<bool>();
 }
 
 int Reader::integer(const json& object, std::string_view key, int fallback, int lo, int hi) const {
@@ -137,6 +145,8 @@ void apply_override(json& document, const std::string& assignment, const std::st
         if (part.empty()) throw Error(file + ": --set '" + assignment + "': empty key in the path");
         if (node->is_array()) {
             std::size_t index = 0;
+            if (part.empty() || part.find_first_not_of("0123456789") != std::string::npos)
+                throw Error(file + ": --set '" + assignment + "': '" + part + "' is not an array index");
             try {
                 std::size_t used = 0;
                 index = std::stoul(part, &used);

@@ -27,6 +27,7 @@ public:
     /// A finite number in [lo, hi]; each bound inclusive or exclusive.
     double number(const nlohmann::json& object, std::string_view key, double fallback, double lo, double hi,
                   bool lo_inclusive = true, bool hi_inclusive = true) const;
+    bool boolean(const nlohmann::json& object, std::string_view key, bool fallback) const;
     int integer(const nlohmann::json& object, std::string_view key, int fallback, int lo, int hi) const;
     glm::dvec3 vec3(const nlohmann::json& object, std::string_view key, glm::dvec3 fallback) const;
     glm::dvec3 positive_vec3(const nlohmann::json& object, std::string_view key, glm::dvec3 fallback) const;

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <type_traits>
 
@@ -15,289 +16,405 @@
 #include <volren/classification_table.h>
 #include <volren/error.h>
 #include <volren/gradient.h>
+#include <volren/preintegration_table.h>
+#include <volren/transfer_function_2d.h>
+
+#include "macrocells.h"
+#include "preclassification.h"
+#include "raycaster_data.h"
+#include "reconstruction.h"
+#include "shading.h"
 
 namespace volren {
+
+using namespace cpu;
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point start) {
-    return std::chrono::duration<double>(Clock::now() - start).count();
-}
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 constexpr int tile_size = 32;
 
-// Everything the inner loop reads, flattened into plain values and pointers: no virtual calls, no allocation.
-struct SampleGrid {
-    glm::ivec3 dims;
-    glm::ivec3 max_base;     ///< largest lower-corner index per axis (dims - 2, or 0 for a 1-voxel axis)
-    std::size_t stride_x;    ///< offset to the +x neighbour (0 on a 1-voxel axis, so it reads itself)
-    std::size_t stride_y;
-    std::size_t stride_z;
-    std::size_t row;         ///< dims.x
-    std::size_t slice;       ///< dims.x * dims.y
+/// A classified sample: associated (opacity-weighted) colour and the opacity for one full step.
+struct Sample {
+    glm::vec3 colour;
+    float alpha;
 };
 
-SampleGrid make_grid(glm::ivec3 dims) {
-    SampleGrid grid;
-    grid.dims = dims;
-    grid.max_base = glm::max(dims - 2, glm::ivec3(0));
-    grid.row = static_cast<std::size_t>(dims.x);
-    grid.slice = grid.row * static_cast<std::size_t>(dims.y);
-    grid.stride_x = dims.x > 1 ? 1 : 0;
-    grid.stride_y = dims.y > 1 ? grid.row : 0;
-    grid.stride_z = dims.z > 1 ? grid.slice : 0;
-    return grid;
-}
-
-// Trilinear weights and the lower-corner voxel of a position in index space (clamped into the grid).
-struct Cell {
-    std::size_t base;
-    glm::vec3 fraction;
-};
-
-inline Cell locate(const SampleGrid& grid, glm::vec3 p) {
-    p = glm::clamp(p, glm::vec3(0.0f), glm::vec3(grid.dims - 1));
-    const glm::ivec3 lower = glm::min(glm::ivec3(p), grid.max_base);
-    return {static_cast<std::size_t>(lower.x) + grid.row * static_cast<std::size_t>(lower.y) +
-                grid.slice * static_cast<std::size_t>(lower.z),
-            p - glm::vec3(lower)};
-}
-
-template <class T> inline T trilinear(const T* data, const SampleGrid& grid, const Cell& cell) {
-    const std::size_t b = cell.base, sx = grid.stride_x, sy = grid.stride_y, sz = grid.stride_z;
-    const glm::vec3 f = cell.fraction;
-    // Interpolate along x, then y, then z.
-    const T c00 = glm::mix(T(data[b]), T(data[b + sx]), f.x);
-    const T c10 = glm::mix(T(data[b + sy]), T(data[b + sy + sx]), f.x);
-    const T c01 = glm::mix(T(data[b + sz]), T(data[b + sz + sx]), f.x);
-    const T c11 = glm::mix(T(data[b + sz + sy]), T(data[b + sz + sy + sx]), f.x);
-    return glm::mix(glm::mix(c00, c10, f.y), glm::mix(c01, c11, f.y), f.z);
-}
-
-template <class Voxel> inline float sample_trilinear(const Voxel* voxels, const SampleGrid& grid, const Cell& cell) {
-    const std::size_t b = cell.base, sx = grid.stride_x, sy = grid.stride_y, sz = grid.stride_z;
-    const glm::vec3 f = cell.fraction;
-    auto v = [&](std::size_t n) { return static_cast<float>(voxels[n]); };
-    const float c00 = v(b) + (v(b + sx) - v(b)) * f.x;
-    const float c10 = v(b + sy) + (v(b + sy + sx) - v(b + sy)) * f.x;
-    const float c01 = v(b + sz) + (v(b + sz + sx) - v(b + sz)) * f.x;
-    const float c11 = v(b + sz + sy) + (v(b + sz + sy + sx) - v(b + sz + sy)) * f.x;
-    const float c0 = c00 + (c10 - c00) * f.y;
-    const float c1 = c01 + (c11 - c01) * f.y;
-    return c0 + (c1 - c0) * f.z;
-}
-
-inline std::size_t nearest_index(const SampleGrid& grid, glm::vec3 p) {
-    p = glm::clamp(p + 0.5f, glm::vec3(0.0f), glm::vec3(grid.dims) - 0.5f);
-    const glm::ivec3 n = glm::min(glm::ivec3(p), grid.dims - 1);
-    return static_cast<std::size_t>(n.x) + grid.row * static_cast<std::size_t>(n.y) +
-           grid.slice * static_cast<std::size_t>(n.z);
-}
-
-struct ShadingTerms {
-    float ambient, diffuse, specular, shininess;
-    glm::vec3 to_light;   ///< unit, world space
-    glm::vec3 to_viewer;  ///< unit, world space (orthographic; perspective uses it as the headlight direction)
-    glm::vec3 halfway;    ///< Blinn's half vector for the two above
-};
-
-// Blinn-Phong (Phong 1975, Blinn 1977) with the negated gradient as the normal (Levoy 1988, eq. 5-6), turned
-// to face the viewer so that a surface is lit from whichever side it is seen (two-sided lighting).
-// A zero gradient has no surface: it is lit as if facing the light (ambient + diffuse, no highlight) so that
-// homogeneous regions are not turned black.
-inline glm::vec3 shade(glm::vec3 colour, glm::vec3 gradient, const ShadingTerms& terms) {
-    const float length_squared = glm::dot(gradient, gradient);
-    if (!(length_squared > 0.0f)) return glm::min(colour * (terms.ambient + terms.diffuse), glm::vec3(1.0f));
-    glm::vec3 normal = gradient * (-1.0f / std::sqrt(length_squared));
-    if (glm::dot(normal, terms.to_viewer) < 0.0f) normal = -normal;
-    const float diffuse = std::max(glm::dot(normal, terms.to_light), 0.0f);
-    const float specular_base = std::max(glm::dot(normal, terms.halfway), 0.0f);
-    const float specular = terms.specular > 0.0f && specular_base > 0.0f
-                               ? terms.specular * std::pow(specular_base, terms.shininess)
-                               : 0.0f;
-    return glm::min(colour * (terms.ambient + terms.diffuse * diffuse) + glm::vec3(specular), glm::vec3(1.0f));
-}
-
-} // namespace
-
-class CpuRaycasterData {
-public:
-    std::shared_ptr<const Volume> volume;
-    SampleGrid grid;
-    glm::dvec3 spacing;
-    glm::dvec3 origin;
-    std::vector<glm::vec3> gradients;  ///< empty unless shaded
-    std::optional<ClassificationTable> table;
-    std::optional<PhongShading> shading;
-    Filter filter = Filter::trilinear;
-    double step_world = 0.0;
-    float early_termination = 0.99f;
-    double setup_seconds = 0.0;
-};
-
-namespace {
-
-struct RayResult {
-    glm::vec4 rgba;
-    std::uint64_t samples;
-};
-
-// March one ray front to back. Samples sit at t_enter + n*step; sample n stands for the segment up to the next
-// sample, and the last one for what is left of the chord, so the segments add up to exactly the chord length.
-template <class Voxel, Filter filter, bool shaded>
-RayResult march(const CpuRaycasterData& data, const Voxel* voxels, const Ray& world_ray, const ShadingTerms& terms) {
-    // Work in index space, where voxel (i,j,k) sits at (i,j,k); t keeps measuring world distance.
-    const Ray index_ray{(world_ray.origin - data.origin) / data.spacing, world_ray.direction / data.spacing};
-    const auto interval = intersect_box(index_ray, glm::dvec3(0.0), glm::dvec3(data.grid.dims - 1));
-    if (!interval) return {glm::vec4(0.0f), 0};
-    const double chord = interval->t_exit - interval->t_enter;
-    if (!(chord > 0.0)) return {glm::vec4(0.0f), 0};
-
-    const double step = data.step_world;
-    // The constructor bounds chord / step by max_samples_per_ray, so the count fits an int.
-    const int count = static_cast<int>(std::max(1.0, std::ceil(chord / step)));
-    const double last_length = chord - static_cast<double>(count - 1) * step;
-    const float last_fraction = static_cast<float>(std::clamp(last_length / step, 0.0, 1.0));
-
-    const glm::vec3 start(index_ray.origin + index_ray.direction * interval->t_enter);
-    const glm::vec3 delta(index_ray.direction * step);
-    const ClassificationTable& table = *data.table;
-    const float termination = data.early_termination;
-
-    glm::vec3 colour(0.0f);
+/// Accumulates samples front to back (Porter & Duff 1984 "over"; thesis eq. 3.10-3.11):
+/// C += (1 - A) * c_assoc, A += (1 - A) * alpha.
+struct Accumulator {
+    glm::vec3 colour{0.0f};
     float opacity = 0.0f;
-    int n = 0;
-    for (; n < count; ++n) {
-        const glm::vec3 p = start + delta * static_cast<float>(n);
-        float value;
-        Cell cell{};
-        if constexpr (filter == Filter::nearest) {
-            cell.base = nearest_index(data.grid, p);
-            value = static_cast<float>(voxels[cell.base]);
-        } else {
-            cell = locate(data.grid, p);
-            value = sample_trilinear(voxels, data.grid, cell);
+    void add(const glm::vec3& associated_colour, float alpha) {
+        const float transparency = 1.0f - opacity;
+        colour += transparency * associated_colour;
+        opacity += transparency * alpha;
+    }
+};
+
+/// A segment shorter than the step: its opacity is 1 - (1 - alpha_step)^fraction (exact for a homogeneous
+/// segment) and its associated colour scales with the opacity.
+inline Sample shorten(const Sample& full, float fraction) {
+    const float alpha = -std::expm1(std::log1p(-full.alpha) * fraction);
+    return {full.colour * (alpha / full.alpha), alpha};
+}
+
+struct RayOutcome {
+    glm::vec4 rgba{0.0f};
+    std::uint64_t samples = 0;
+    std::uint64_t skipped = 0;
+    bool entered = false;
+    bool terminated = false;
+};
+
+/// The lattice of one ray: samples at t_first + n*step (n < count), plus a leading sample at t_enter for the part
+/// of the chord before t_first when the lattice is jittered. Segment lengths add up to the chord exactly.
+struct RayLattice {
+    Ray index_ray;        ///< index space; t measures world distance
+    double t_enter = 0.0;
+    double t_first = 0.0;
+    double lead_length = 0.0;  ///< world length before t_first (0 without jitter)
+    int count = 0;
+    float last_fraction = 1.0f;  ///< length of the last lattice segment over the step
+    glm::vec3 start{0.0f};       ///< index-space position of t_first
+    glm::vec3 delta{0.0f};       ///< index-space step
+    glm::dvec3 inverse_direction{0.0};  ///< 1 / index_ray.direction (inf where a component is 0)
+};
+
+std::optional<RayLattice> make_lattice(const CpuRaycasterData& data, const Ray& world_ray, float jitter) {
+    RayLattice lattice;
+    lattice.index_ray = Ray{(world_ray.origin - data.origin) / data.spacing, world_ray.direction / data.spacing};
+    const auto interval = intersect_box(lattice.index_ray, glm::dvec3(0.0), glm::dvec3(data.grid.dims - 1));
+    if (!interval) return std::nullopt;
+    const double chord = interval->t_exit - interval->t_enter;
+    if (!(chord > 0.0)) return std::nullopt;
+    const double step = data.step_world;
+    lattice.t_enter = interval->t_enter;
+    lattice.lead_length = std::min(static_cast<double>(jitter) * step, chord);
+    lattice.t_first = lattice.t_enter + lattice.lead_length;
+    const double remaining = chord - lattice.lead_length;
+    // The constructor bounds chord / step by max_samples_per_ray, so the count fits an int.
+    lattice.count = remaining > 0.0 ? static_cast<int>(std::max(1.0, std::ceil(remaining / step))) : 0;
+    const double last_length = remaining - static_cast<double>(lattice.count - 1) * step;
+    lattice.last_fraction = static_cast<float>(std::clamp(last_length / step, 0.0, 1.0));
+    lattice.start = glm::vec3(lattice.index_ray.origin + lattice.index_ray.direction * lattice.t_first);
+    lattice.delta = glm::vec3(lattice.index_ray.direction * step);
+    for (int axis = 0; axis < 3; ++axis) {
+        const double d = lattice.index_ray.direction[axis];
+        lattice.inverse_direction[axis] = d != 0.0 ? 1.0 / d : std::numeric_limits<double>::infinity();
+    }
+    return lattice;
+}
+
+/// The first lattice index at or after n that may lie outside empty cell `cell`: every sample in [n, result) is
+/// inside the cell with at least one step of margin (or is sample n itself, located in the cell).
+inline int skip_past(const CpuRaycasterData& data, const RayLattice& lattice, const glm::ivec3& cell, int n) {
+    const double t_exit = data.macrocells.exit_t(cell, lattice.index_ray.origin, lattice.inverse_direction);
+    const double x = (t_exit - lattice.t_first) / data.step_world;
+    const double last_inside = std::ceil(x) - 2.0;
+    return last_inside >= n ? static_cast<int>(last_inside) + 1 : n + 1;
+}
+
+// Marches one ray with a point-sampling classifier (pre, pre_grey, post): classify(p, sample) returns false for a
+// transparent sample. Sample n stands for the segment up to sample n+1; the last for what is left of the chord.
+template <class Classifier>
+RayOutcome march_points(const CpuRaycasterData& data, const Classifier& classify, const Ray& world_ray,
+                        float jitter) {
+    RayOutcome outcome;
+    const auto lattice_or_miss = make_lattice(data, world_ray, jitter);
+    if (!lattice_or_miss) return outcome;
+    const RayLattice& lattice = *lattice_or_miss;
+    outcome.entered = true;
+    Accumulator accumulator;
+    const float termination = data.early_termination;
+    const bool skipping = !data.macrocells.empty();
+    Sample sample;
+
+    if (lattice.lead_length > 0.0) {
+        ++outcome.samples;
+        const glm::vec3 p(lattice.index_ray.origin + lattice.index_ray.direction * lattice.t_enter);
+        if (classify(p, sample)) {
+            sample = shorten(sample, static_cast<float>(lattice.lead_length / data.step_world));
+            accumulator.add(sample.colour, sample.alpha);
         }
-        // A reconstruction that touches a NaN or Inf voxel is not finite: such a sample is transparent.
-        if constexpr (std::is_floating_point_v<Voxel>)
-            if (!std::isfinite(value)) continue;
-        const glm::vec4& entry = table.lookup(value);
-        float alpha = entry.a;
-        if (alpha <= 0.0f) continue;
-        if (n + 1 == count && last_fraction < 1.0f)
-            alpha = -std::expm1(std::log1p(-alpha) * last_fraction);  // the last, shorter segment
-        glm::vec3 sample_colour(entry);
-        if constexpr (shaded) {
-            glm::vec3 gradient;
-            if constexpr (filter == Filter::nearest) gradient = data.gradients[cell.base];
-            else gradient = trilinear(data.gradients.data(), data.grid, cell);
-            sample_colour = shade(sample_colour, gradient, terms);
-        }
-        // Front-to-back compositing with associated colours (Porter & Duff 1984 "over"; thesis eq. 3.10-3.11).
-        const float weight = (1.0f - opacity) * alpha;
-        colour += weight * sample_colour;
-        opacity += weight;
-        if (opacity >= termination) {
-            ++n;
+    }
+    for (int n = 0; n < lattice.count; ++n) {
+        if (accumulator.opacity >= termination) {
+            outcome.terminated = true;  // samples n.. are not taken
             break;
         }
+        const glm::vec3 p = lattice.start + lattice.delta * static_cast<float>(n);
+        if (skipping) {
+            const glm::ivec3 cell = data.macrocells.cell_of(p);
+            if (data.macrocells.is_empty(cell)) {
+                const int next = std::min(skip_past(data, lattice, cell, n), lattice.count);
+                outcome.skipped += static_cast<std::uint64_t>(next - n);
+                n = next - 1;
+                continue;
+            }
+        }
+        ++outcome.samples;
+        if (!classify(p, sample)) continue;
+        if (n + 1 == lattice.count && lattice.last_fraction < 1.0f) sample = shorten(sample, lattice.last_fraction);
+        accumulator.add(sample.colour, sample.alpha);
     }
-    return {glm::vec4(colour, opacity), static_cast<std::uint64_t>(std::min(n, count))};
+    outcome.rgba = glm::vec4(accumulator.colour, accumulator.opacity);
+    return outcome;
 }
 
-template <class Voxel, Filter filter, bool shaded>
-void render_tiles(const CpuRaycasterData& data, const CameraRays& rays, const ImageSettings& settings,
-                  const RenderOptions& options, Image& image, std::atomic<std::uint64_t>& ray_count,
-                  std::atomic<std::uint64_t>& sample_count) {
-    const Voxel* voxels = data.volume->data<Voxel>().data();
-    ShadingTerms terms{};
-    if (data.shading) {
-        const PhongShading& phong = *data.shading;
-        terms.ambient = static_cast<float>(phong.ambient);
-        terms.diffuse = static_cast<float>(phong.diffuse);
-        terms.specular = static_cast<float>(phong.specular);
-        terms.shininess = static_cast<float>(phong.shininess);
-        terms.to_viewer = glm::vec3(-rays.view_direction());
-        terms.to_light = phong.headlight ? terms.to_viewer : glm::vec3(phong.light_direction);
-        terms.halfway = glm::normalize(terms.to_light + terms.to_viewer + glm::vec3(0.0f, 0.0f, 1e-12f));
+// Post-classification: reconstruct the scalar (and gradient), look the table up, shade.
+template <class Voxel, FilterKind filter, bool shaded, bool two_dimensional> struct PostClassifier {
+    const CpuRaycasterData& data;
+    const Voxel* voxels;
+    ShadingTerms terms;
+
+    bool operator()(const glm::vec3& p, Sample& sample) const {
+        const auto footprint = locate<filter>(data.grid, p, data.cubic);
+        const float value = reconstruct<float, filter>(voxels, data.grid, footprint);
+        // A reconstruction touching a NaN or Inf voxel is not finite: such a sample is transparent.
+        if constexpr (std::is_floating_point_v<Voxel>)
+            if (!std::isfinite(value)) return false;
+        glm::vec4 entry;
+        glm::vec3 gradient(0.0f);
+        if constexpr (two_dimensional) {
+            gradient = reconstruct<glm::vec3, filter>(data.gradients.data(), data.grid, footprint);
+            entry = data.table_2d->lookup(value, glm::length(gradient));
+        } else {
+            entry = data.table_1d->lookup(value);
+        }
+        if (entry.a <= 0.0f) return false;
+        glm::vec3 colour(entry);
+        if constexpr (shaded) {
+            if constexpr (!two_dimensional)
+                gradient = reconstruct<glm::vec3, filter>(data.gradients.data(), data.grid, footprint);
+            colour = shade(colour, gradient, terms);
+        }
+        sample = {colour * entry.a, entry.a};
+        return true;
     }
+};
+
+// Pre-classification (Levoy 1988 with Wittenbrink et al. 1998): interpolate associated colour and opacity, then
+// correct the opacity for the step; the associated colour scales by the same factor.
+template <FilterKind filter, bool grey> struct PreClassifier {
+    const CpuRaycasterData& data;
+    const PreclassifiedVolume& volume;
+
+    bool operator()(const glm::vec3& p, Sample& sample) const {
+        const auto footprint = locate<filter>(data.grid, p, data.cubic);
+        glm::vec3 colour;
+        float alpha;
+        if constexpr (grey) {
+            const glm::vec2 v = reconstruct<glm::vec2, filter>(volume.grey.data(), data.grid, footprint);
+            colour = glm::vec3(v.x);
+            alpha = v.y;
+        } else {
+            const glm::vec4 v = reconstruct<glm::vec4, filter>(volume.rgba.data(), data.grid, footprint);
+            colour = glm::vec3(v);
+            alpha = v.a;
+        }
+        // Catmull-Rom's negative lobes can overshoot: keep opacity in [0,1] and colour within it.
+        alpha = std::min(alpha, 1.0f);
+        if (!(alpha > 0.0f)) return false;
+        colour = glm::clamp(colour, glm::vec3(0.0f), glm::vec3(alpha));
+        const float ratio = data.opacity_ratio.at(alpha);
+        sample = {colour * ratio, alpha * ratio};
+        return true;
+    }
+};
+
+// Pre-integrated classification (Engel, Kraus & Ertl 2001): per segment, the table entry for the scalar at its
+// front and back. Shading uses the mean of the gradients at both ends (see docs/pipelines.md).
+template <class Voxel, FilterKind filter, bool shaded>
+RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, const ShadingTerms& terms,
+                          const Ray& world_ray, float jitter) {
+    RayOutcome outcome;
+    const auto lattice_or_miss = make_lattice(data, world_ray, jitter);
+    if (!lattice_or_miss) return outcome;
+    const RayLattice& lattice = *lattice_or_miss;
+    outcome.entered = true;
+    const PreintegrationTable& table = *data.preintegration;
+    const float termination = data.early_termination;
+    const bool skipping = !data.macrocells.empty();
+
+    struct End {
+        float value;
+        glm::vec3 gradient;
+    };
+    auto read = [&](const glm::vec3& p) {
+        const auto footprint = locate<filter>(data.grid, p, data.cubic);
+        End end{reconstruct<float, filter>(voxels, data.grid, footprint), glm::vec3(0.0f)};
+        if constexpr (shaded) end.gradient = reconstruct<glm::vec3, filter>(data.gradients.data(), data.grid, footprint);
+        return end;
+    };
+    Accumulator accumulator;
+    auto composite = [&](const End& front, const End& back, float fraction) {
+        ++outcome.samples;
+        if constexpr (std::is_floating_point_v<Voxel>)
+            if (!std::isfinite(front.value) || !std::isfinite(back.value)) return;
+        const glm::vec4& entry = table.lookup(front.value, back.value);
+        if (!(entry.a > 0.0f)) return;
+        Sample sample{glm::vec3(entry), entry.a};
+        if (fraction < 1.0f) sample = shorten(sample, fraction);
+        if constexpr (shaded) {
+            const Lighting lighting = light(0.5f * (front.gradient + back.gradient), terms);
+            sample.colour = glm::min(sample.colour * lighting.colour_scale + lighting.specular * sample.alpha,
+                                     glm::vec3(sample.alpha));
+        }
+        accumulator.add(sample.colour, sample.alpha);
+    };
+
+    const glm::vec3 entry_point(lattice.index_ray.origin + lattice.index_ray.direction * lattice.t_enter);
+    End front = read(entry_point);
+    if (lattice.lead_length > 0.0) {
+        const End back = read(lattice.start);
+        composite(front, back, static_cast<float>(lattice.lead_length / data.step_world));
+        front = back;
+    }
+    // Segment n runs from lattice point n to point n + 1; the last one ends at the exit.
+    const glm::vec3 exit_point(lattice.index_ray.origin +
+                               lattice.index_ray.direction *
+                                   (lattice.t_first + (lattice.count - 1 + lattice.last_fraction) * data.step_world));
+    for (int n = 0; n < lattice.count; ++n) {
+        if (accumulator.opacity >= termination) {
+            outcome.terminated = true;
+            break;
+        }
+        if (skipping) {
+            const glm::vec3 p = lattice.start + lattice.delta * static_cast<float>(n);
+            const glm::ivec3 cell = data.macrocells.cell_of(p);
+            if (data.macrocells.is_empty(cell)) {
+                // Segments with both ends inside an empty cell contribute exactly nothing.
+                const int next = std::min(skip_past(data, lattice, cell, n) - 1, lattice.count - 1);
+                if (next > n) {
+                    outcome.skipped += static_cast<std::uint64_t>(next - n);
+                    front = read(lattice.start + lattice.delta * static_cast<float>(next));
+                    n = next - 1;
+                    continue;
+                }
+            }
+        }
+        const bool last = n + 1 == lattice.count;
+        const End back = read(last ? exit_point : lattice.start + lattice.delta * static_cast<float>(n + 1));
+        composite(front, back, last ? lattice.last_fraction : 1.0f);
+        front = back;
+    }
+    outcome.rgba = glm::vec4(accumulator.colour, accumulator.opacity);
+    return outcome;
+}
+
+// A stratified offset of each ray's lattice in [0,1), fixed per pixel (a hash, not a random generator) so that
+// frames are reproducible and thread counts do not matter.
+inline float pixel_jitter(int x, int y) {
+    std::uint32_t h = static_cast<std::uint32_t>(x) * 0x8da6b343u ^ static_cast<std::uint32_t>(y) * 0xd8163841u;
+    h ^= h >> 16;
+    h *= 0x7feb352du;
+    h ^= h >> 15;
+    h *= 0x846ca68bu;
+    h ^= h >> 16;
+    return static_cast<float>(h >> 8) * (1.0f / 16777216.0f);
+}
+
+struct FrameCounters {
+    std::atomic<std::uint64_t> rays{0}, samples{0}, skipped{0}, terminated{0};
+};
+
+template <class MarchRay>
+void render_tiles(const CameraRays& rays, const ImageSettings& settings, const RenderOptions& options, bool jitter,
+                  const MarchRay& march_ray, Image& image, FrameCounters& counters) {
     const glm::vec3 background(settings.background);
     const int tiles_x = (settings.width + tile_size - 1) / tile_size;
     const int tiles_y = (settings.height + tile_size - 1) / tile_size;
     const int tile_count = tiles_x * tiles_y;
     std::atomic<int> tiles_done{0};
-
     tbb::parallel_for(tbb::blocked_range<int>(0, tile_count, 1), [&](const tbb::blocked_range<int>& range) {
         for (int tile = range.begin(); tile != range.end(); ++tile) {
             const int x0 = (tile % tiles_x) * tile_size, y0 = (tile / tiles_x) * tile_size;
             const int x1 = std::min(x0 + tile_size, settings.width), y1 = std::min(y0 + tile_size, settings.height);
-            std::uint64_t tile_rays = 0, tile_samples = 0;
+            std::uint64_t tile_rays = 0, tile_samples = 0, tile_skipped = 0, tile_terminated = 0;
             for (int y = y0; y < y1; ++y)
                 for (int x = x0; x < x1; ++x) {
-                    const RayResult result = march<Voxel, filter, shaded>(data, voxels, rays.pixel_ray(x, y), terms);
-                    tile_rays += result.samples > 0 ? 1 : 0;
-                    tile_samples += result.samples;
-                    const float transmittance = 1.0f - result.rgba.a;
-                    image.at(x, y) = glm::vec4(glm::vec3(result.rgba) + transmittance * background, result.rgba.a);
+                    const RayOutcome outcome = march_ray(rays.pixel_ray(x, y), jitter ? pixel_jitter(x, y) : 0.0f);
+                    tile_rays += outcome.entered;
+                    tile_samples += outcome.samples;
+                    tile_skipped += outcome.skipped;
+                    tile_terminated += outcome.terminated;
+                    const float transparency = 1.0f - outcome.rgba.a;
+                    image.at(x, y) = glm::vec4(glm::vec3(outcome.rgba) + transparency * background, outcome.rgba.a);
                 }
-            ray_count += tile_rays;
-            sample_count += tile_samples;
+            counters.rays += tile_rays;
+            counters.samples += tile_samples;
+            counters.skipped += tile_skipped;
+            counters.terminated += tile_terminated;
             const int done = ++tiles_done;
             if (options.progress) options.progress(static_cast<double>(done) / tile_count);
         }
     });
 }
 
-template <class Voxel>
-void dispatch_kernel(const CpuRaycasterData& data, const CameraRays& rays, const ImageSettings& settings,
-                     const RenderOptions& options, Image& image, std::atomic<std::uint64_t>& ray_count,
-                     std::atomic<std::uint64_t>& sample_count) {
-    const bool shaded = data.shading.has_value();
-    if (data.filter == Filter::nearest) {
-        if (shaded) render_tiles<Voxel, Filter::nearest, true>(data, rays, settings, options, image, ray_count, sample_count);
-        else render_tiles<Voxel, Filter::nearest, false>(data, rays, settings, options, image, ray_count, sample_count);
-    } else {
-        if (shaded) render_tiles<Voxel, Filter::trilinear, true>(data, rays, settings, options, image, ray_count, sample_count);
-        else render_tiles<Voxel, Filter::trilinear, false>(data, rays, settings, options, image, ray_count, sample_count);
+// The frame's kernel, chosen once per frame by pipeline, voxel type, filter and shading: the inner loops see only
+// compile-time constants.
+struct Frame {
+    const CpuRaycasterData& data;
+    const CameraRays& rays;
+    const ImageSettings& settings;
+    const RenderOptions& options;
+    const ShadingTerms& terms;
+    const PreclassifiedVolume* preclassified;
+    Image& image;
+    FrameCounters& counters;
+
+    template <class Classifier> void points(const Classifier& classifier) const {
+        render_tiles(rays, settings, options, data.jitter,
+                     [&](const Ray& ray, float jitter) { return march_points(data, classifier, ray, jitter); }, image,
+                     counters);
     }
-}
+
+    template <class Voxel, FilterKind filter, bool shaded> void with_shading(const Voxel* voxels) const {
+        switch (data.classification) {
+        case Classification::post:
+            if (data.table_2d) points(PostClassifier<Voxel, filter, shaded, true>{data, voxels, terms});
+            else points(PostClassifier<Voxel, filter, shaded, false>{data, voxels, terms});
+            break;
+        case Classification::preintegrated:
+            render_tiles(rays, settings, options, data.jitter,
+                         [&](const Ray& ray, float jitter) {
+                             return march_segments<Voxel, filter, shaded>(data, voxels, terms, ray, jitter);
+                         },
+                         image, counters);
+            break;
+        case Classification::pre:
+        case Classification::pre_grey: break;  // handled in with_filter: no voxel type, shading baked in
+        }
+    }
+
+    template <class Voxel, FilterKind filter> void with_filter(const Voxel* voxels) const {
+        if (data.classification == Classification::pre) return points(PreClassifier<filter, false>{data, *preclassified});
+        if (data.classification == Classification::pre_grey)
+            return points(PreClassifier<filter, true>{data, *preclassified});
+        if (data.shading) with_shading<Voxel, filter, true>(voxels);
+        else with_shading<Voxel, filter, false>(voxels);
+    }
+
+    template <class Voxel> void with_voxels(const Voxel* voxels) const {
+        switch (data.filter_kind) {
+        case FilterKind::nearest: with_filter<Voxel, FilterKind::nearest>(voxels); break;
+        case FilterKind::trilinear: with_filter<Voxel, FilterKind::trilinear>(voxels); break;
+        case FilterKind::cubic: with_filter<Voxel, FilterKind::cubic>(voxels); break;
+        }
+    }
+
+    void run() const {
+        if (data.volume->type() == ScalarType::uint8) with_voxels(data.volume->data<std::uint8_t>().data());
+        else with_voxels(data.float_voxels());
+    }
+};
 
 } // namespace
 
-CpuRaycaster::CpuRaycaster(const Scene& scene) : data_(std::make_unique<CpuRaycasterData>()) {
-    const auto start = Clock::now();
-    if (!scene.volume) throw Error("cpu renderer: the scene's volume is not loaded");
-    if (scene.classification != Classification::post)
-        throw Error("cpu renderer: classification '" + std::string(to_string(scene.classification)) +
-                    "' is not supported");
-    CpuRaycasterData& data = *data_;
-    data.volume = scene.volume;
-    data.grid = make_grid(scene.volume->dims());
-    data.spacing = scene.volume->spacing();
-    data.origin = scene.volume->origin();
-    data.shading = scene.shading;
-    data.filter = scene.filter;
-    data.early_termination = static_cast<float>(scene.sampling.early_termination);
-    const double smallest_spacing = std::min({data.spacing.x, data.spacing.y, data.spacing.z});
-    data.step_world = scene.sampling.step * smallest_spacing;
-    if (!(data.step_world > 0.0) || !std::isfinite(data.step_world))
-        throw Error("sampling.step: gives a world step of " + std::to_string(data.step_world) + ", not positive");
-    // A bound on the work per ray, so that an absurdly small step is an error rather than a render that never ends.
-    const glm::dvec3 extent = scene.volume->bounds_max() - scene.volume->bounds_min();
-    constexpr double max_samples_per_ray = 1e8;  // also keeps the per-ray sample count within an int
-    if (glm::length(extent) / data.step_world > max_samples_per_ray)
-        throw Error("sampling.step: " + std::to_string(scene.sampling.step) + " voxels would take more than 1e8 "
-                    "samples per ray through this volume");
-
-    const VolumeStatistics stats = scene.volume->statistics();
-    const bool integer_data = scene.volume->type() != ScalarType::float32;
-    data.table.emplace(scene.transfer_function, stats.min, stats.max, data.step_world,
-                       ClassificationTable::recommended_entries(stats.min, stats.max, integer_data));
-    if (data.shading) data.gradients = compute_gradients(*scene.volume, scene.gradient);
-    data.setup_seconds = seconds_since(start);
-}
-
+CpuRaycaster::CpuRaycaster(const Scene& scene) : data_(std::make_unique<CpuRaycasterData>(scene)) {}
 CpuRaycaster::~CpuRaycaster() = default;
 CpuRaycaster::CpuRaycaster(CpuRaycaster&&) noexcept = default;
 CpuRaycaster& CpuRaycaster::operator=(CpuRaycaster&&) noexcept = default;
@@ -308,31 +425,33 @@ Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, 
                            RenderStats* stats) const {
     const CameraRays rays(camera, settings.width, settings.height);
     Image image(settings.width, settings.height);
-    std::atomic<std::uint64_t> ray_count{0}, sample_count{0};
+    FrameCounters counters;
     const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
     const auto start = Clock::now();
+    ShadingTerms terms;
+    if (data_->shading) terms = make_shading_terms(*data_->shading, rays.view_direction());
+    double classify_seconds = 0.0;
     tbb::task_arena arena(threads);
     arena.execute([&] {
-        switch (data_->volume->type()) {
-        case ScalarType::uint8:
-            dispatch_kernel<std::uint8_t>(*data_, rays, settings, options, image, ray_count, sample_count);
-            break;
-        case ScalarType::uint16:
-            dispatch_kernel<std::uint16_t>(*data_, rays, settings, options, image, ray_count, sample_count);
-            break;
-        case ScalarType::int16:
-            dispatch_kernel<std::int16_t>(*data_, rays, settings, options, image, ray_count, sample_count);
-            break;
-        case ScalarType::float32:
-            dispatch_kernel<float>(*data_, rays, settings, options, image, ray_count, sample_count);
-            break;
+        // Pre-classification that depends on the view (a headlight) runs per frame; otherwise it was done once.
+        const PreclassifiedVolume* preclassified = data_->preclassified ? &*data_->preclassified : nullptr;
+        std::optional<PreclassifiedVolume> per_frame;
+        if (data_->needs_per_frame_preclassification()) {
+            const auto classify_start = Clock::now();
+            per_frame = preclassify(*data_, &terms);
+            preclassified = &*per_frame;
+            classify_seconds = seconds_since(classify_start);
         }
+        Frame{*data_, rays, settings, options, terms, preclassified, image, counters}.run();
     });
     if (stats) {
         stats->seconds = seconds_since(start);
         stats->setup_seconds = data_->setup_seconds;
-        stats->rays = ray_count;
-        stats->samples = sample_count;
+        stats->classify_seconds = classify_seconds;
+        stats->rays = counters.rays;
+        stats->samples = counters.samples;
+        stats->samples_skipped = counters.skipped;
+        stats->rays_terminated_early = counters.terminated;
         stats->threads = threads;
     }
     return image;

@@ -20,6 +20,9 @@ Volume linear_volume(glm::dvec3 spacing) {
     return volume;
 }
 
+constexpr GradientOperator all_operators[] = {GradientOperator::central, GradientOperator::sobel,
+                                              GradientOperator::zucker_hummel};
+
 class LinearFieldGradient : public ::testing::TestWithParam<GradientOperator> {};
 
 TEST_P(LinearFieldGradient, IsExactInWorldUnitsEverywhere) {
@@ -33,14 +36,15 @@ TEST_P(LinearFieldGradient, IsExactInWorldUnitsEverywhere) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Operators, LinearFieldGradient,
-                         ::testing::Values(GradientOperator::central, GradientOperator::sobel));
+                         ::testing::Values(GradientOperator::central, GradientOperator::sobel,
+                                           GradientOperator::zucker_hummel));
 
 TEST(Gradient, ConstantVolumeHasZeroGradient) {
     Volume volume({3, 3, 3}, ScalarType::uint8);
     for (int k = 0; k < 3; ++k)
         for (int j = 0; j < 3; ++j)
             for (int i = 0; i < 3; ++i) volume.set_value(i, j, k, 7);
-    for (GradientOperator op : {GradientOperator::central, GradientOperator::sobel})
+    for (GradientOperator op : all_operators)
         for (const glm::vec3& g : compute_gradients(volume, op)) EXPECT_EQ(g, glm::vec3(0.0f));
 }
 
@@ -48,7 +52,7 @@ TEST(Gradient, SingleVoxelAxisGivesZeroComponent) {
     Volume volume({4, 1, 4}, ScalarType::float32);
     for (int k = 0; k < 4; ++k)
         for (int i = 0; i < 4; ++i) volume.set_value(i, 0, k, i);
-    for (GradientOperator op : {GradientOperator::central, GradientOperator::sobel})
+    for (GradientOperator op : all_operators)
         for (const glm::vec3& g : compute_gradients(volume, op)) {
             EXPECT_NEAR(g.x, 1.0f, 1e-6f);
             EXPECT_EQ(g.y, 0.0f);
@@ -62,7 +66,7 @@ TEST(Gradient, NonFiniteNeighboursGiveZeroNotNan) {
     volume.set_value(0, 0, 0, std::numeric_limits<double>::infinity());
     volume.set_value(4, 4, 4, 3e38);
     volume.set_value(3, 4, 4, -3e38);
-    for (GradientOperator op : {GradientOperator::central, GradientOperator::sobel})
+    for (GradientOperator op : all_operators)
         for (const glm::vec3& g : compute_gradients(volume, op)) {
             EXPECT_TRUE(std::isfinite(g.x) && std::isfinite(g.y) && std::isfinite(g.z));
         }
@@ -79,6 +83,44 @@ TEST(Gradient, SobelSmoothsAcrossTheAxis) {
     EXPECT_EQ(central[volume.index(1, 3, 2)].x, 0.0f);
     EXPECT_NEAR(sobel[volume.index(1, 3, 2)].x, 16.0f * 2.0f / (16.0f * 2.0f), 1e-6f);
     EXPECT_NEAR(sobel[volume.index(1, 2, 2)].x, 16.0f * 4.0f / (16.0f * 2.0f), 1e-6f);
+}
+
+TEST(Gradient, ZuckerHummelWeightsNeighboursByDistanceFromTheAxis) {
+    // A single bright voxel seen from its x neighbours: the face pair weighs 1, an edge pair 1/sqrt(2), a corner
+    // pair 1/sqrt(3), all over the total weight W = 1 + 4/sqrt(2) + 4/sqrt(3) and the 2-voxel distance.
+    Volume volume({5, 5, 5}, ScalarType::float32, {0.5, 1.0, 1.0});
+    volume.set_value(2, 2, 2, 1.0);
+    const auto g = compute_gradients(volume, GradientOperator::zucker_hummel);
+    const double total = 1.0 + 4.0 / std::sqrt(2.0) + 4.0 / std::sqrt(3.0);
+    const double scale = 1.0 / (total * 2.0 * 0.5);
+    EXPECT_NEAR(g[volume.index(1, 2, 2)].x, 1.0 * scale, 1e-6);
+    EXPECT_NEAR(g[volume.index(1, 3, 2)].x, scale / std::sqrt(2.0), 1e-6);
+    EXPECT_NEAR(g[volume.index(1, 3, 3)].x, scale / std::sqrt(3.0), 1e-6);
+    EXPECT_NEAR(g[volume.index(3, 1, 3)].x, -scale / std::sqrt(3.0), 1e-6);
+    EXPECT_EQ(g[volume.index(2, 2, 2)].x, 0.0f);
+}
+
+TEST(Gradient, ZuckerHummelNanNeighbourGivesZero) {
+    // A linear ramp with one NaN voxel: every voxel whose 3x3x3 stencil reaches it gets a zero gradient (a corner
+    // neighbour included), the others keep the exact slope.
+    Volume volume({6, 6, 6}, ScalarType::float32);
+    for (int k = 0; k < 6; ++k)
+        for (int j = 0; j < 6; ++j)
+            for (int i = 0; i < 6; ++i) volume.set_value(i, j, k, 2.0 * i);
+    volume.set_value(2, 2, 2, std::numeric_limits<double>::quiet_NaN());
+    const auto g = compute_gradients(volume, GradientOperator::zucker_hummel);
+    EXPECT_EQ(g[volume.index(1, 1, 1)], glm::vec3(0.0f));  // corner neighbour
+    EXPECT_EQ(g[volume.index(3, 2, 2)], glm::vec3(0.0f));  // face neighbour
+    EXPECT_EQ(g[volume.index(2, 3, 3)], glm::vec3(0.0f));  // the NaN enters the y and z differences only
+    EXPECT_NEAR(g[volume.index(4, 4, 4)].x, 2.0f, 1e-6f);  // out of reach
+    EXPECT_EQ(g[volume.index(4, 4, 4)].y, 0.0f);
+    for (const glm::vec3& v : g) EXPECT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z));
+}
+
+TEST(Gradient, ZuckerHummelNameRoundTrips) {
+    EXPECT_EQ(to_string(GradientOperator::zucker_hummel), "zucker_hummel");
+    EXPECT_EQ(parse_gradient_operator("zucker_hummel"), GradientOperator::zucker_hummel);
+    EXPECT_EQ(parse_gradient_operator("zucker-hummel"), std::nullopt);
 }
 
 } // namespace

@@ -106,7 +106,7 @@ TEST(Scene, ErrorsNameTheFileAndKey) {
     EXPECT_TRUE(contains(error_of(with(R"("image": {"background": [0, 2, 0]})")), "image.background"));
     EXPECT_TRUE(contains(error_of(with(R"("filter": "cubic")")), "filter: unknown filter 'cubic'"));
     EXPECT_TRUE(contains(error_of(with(R"("gradient": "prewitt")")), "gradient: unknown gradient operator"));
-    EXPECT_TRUE(contains(error_of(with(R"("classification": "pre")")), "classification: unknown classification"));
+    EXPECT_TRUE(contains(error_of(with(R"("classification": "pre_colour")")), "classification: unknown classification"));
     EXPECT_TRUE(contains(error_of(with(R"("renderer": "gl9")")), "renderer: unknown renderer 'gl9'"));
     EXPECT_TRUE(contains(error_of(with(R"("shading": {"ambient": -0.1})")), "shading.ambient"));
     EXPECT_TRUE(contains(error_of(with(R"("shading": {"light": [0, 0, 0]})")), "shading.light"));

@@ -1,0 +1,158 @@
+#include "raycaster_data.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include <volren/error.h>
+#include <volren/gradient.h>
+
+#include "preclassification.h"
+
+namespace volren {
+
+namespace cpu {
+OpacityRatio::OpacityRatio(double step_ratio) : ratio_(intervals + 1) {
+    ratio_[0] = static_cast<float>(step_ratio);  // the limit of (1 - (1 - a)^k) / a as a -> 0
+    for (int n = 1; n <= intervals; ++n) {
+        const double alpha = static_cast<double>(n) / intervals;
+        ratio_[n] = static_cast<float>(corrected_opacity(alpha, step_ratio, 1.0) / alpha);
+    }
+}
+} // namespace cpu
+
+namespace {
+
+std::string format_number(double value) {
+    std::ostringstream out;
+    out << std::setprecision(6) << value;
+    return out.str();
+}
+
+// Catmull-Rom's weights sum to 1 but reach an absolute sum of 1.25 per axis: a reconstruction can leave the
+// voxel range by up to 1.25^3 times its half-width around the midpoint.
+constexpr float catmull_rom_overshoot = 1.25f * 1.25f * 1.25f;
+
+cpu::CellRange widen_for_overshoot(cpu::CellRange range) {
+    const float mid = 0.5f * (range.value_min + range.value_max);
+    const float half = 0.5f * (range.value_max - range.value_min) * catmull_rom_overshoot;
+    return {mid - half, mid + half, range.gradient_max * catmull_rom_overshoot};
+}
+
+} // namespace
+
+glm::vec4 CpuRaycasterData::base_classification(std::size_t n) const {
+    const double value = volume->value(n);
+    if (!std::isfinite(value)) return glm::vec4(0.0f);
+    if (base_table_2d) return base_table_2d->lookup(static_cast<float>(value), glm::length(gradients[n]));
+    return base_table_1d->lookup(static_cast<float>(value));
+}
+
+CpuRaycasterData::CpuRaycasterData(const Scene& scene) {
+    const auto start = std::chrono::steady_clock::now();
+    if (!scene.volume) throw Error("cpu renderer: the scene's volume is not loaded");
+    if (scene.classification == Classification::preintegrated && scene.transfer_function_2d)
+        throw Error("classification: preintegrated needs a 1d transfer function");
+    volume = scene.volume;
+    grid = cpu::SampleGrid(volume->dims());
+    spacing = volume->spacing();
+    origin = volume->origin();
+    classification = scene.classification;
+    shading = scene.shading;
+    // A threshold of 1 switches termination off: every sample is taken even once a ray is opaque (what the
+    // thesis's "ERT off" sample counts measure). Opacity never exceeds 1, so 2 is never reached.
+    early_termination = scene.sampling.early_termination >= 1.0 ? 2.0f
+                                                                 : static_cast<float>(scene.sampling.early_termination);
+    jitter = scene.sampling.jitter;
+    function_1d = scene.transfer_function;
+    function_2d = scene.transfer_function_2d;
+    switch (scene.filter) {
+    case Filter::nearest: filter_kind = cpu::FilterKind::nearest; break;
+    case Filter::trilinear: filter_kind = cpu::FilterKind::trilinear; break;
+    case Filter::tricubic_bspline:
+        filter_kind = cpu::FilterKind::cubic;
+        cubic = &cpu::bspline_kernel;
+        break;
+    case Filter::catmull_rom:
+        filter_kind = cpu::FilterKind::cubic;
+        cubic = &cpu::catmull_rom_kernel;
+        break;
+    }
+
+    const double smallest_spacing = std::min({spacing.x, spacing.y, spacing.z});
+    step_world = scene.sampling.step * smallest_spacing;
+    if (!(step_world > 0.0) || !std::isfinite(step_world))
+        throw Error("sampling.step: gives a world step that is not a positive number");
+    // A bound on the work per ray, so that an absurdly small step is an error rather than a render that never ends.
+    const glm::dvec3 extent = volume->bounds_max() - volume->bounds_min();
+    constexpr double max_samples_per_ray = 1e8;  // also keeps the per-ray sample count within an int
+    if (glm::length(extent) / step_world > max_samples_per_ray)
+        throw Error("sampling.step: " + format_number(scene.sampling.step) +
+                    " voxels would take more than 1e8 samples per ray through this volume");
+
+    statistics = volume->statistics();
+    const double value_min = statistics.min, value_max = statistics.max;
+    if (volume->type() == ScalarType::uint16 || volume->type() == ScalarType::int16) {
+        converted_voxels.resize(volume->voxel_count());
+        for (std::size_t n = 0; n < converted_voxels.size(); ++n)
+            converted_voxels[n] = static_cast<float>(volume->value(n));
+    }
+    if (shading || function_2d) {
+        gradients = compute_gradients(*volume, scene.gradient);
+        for (const glm::vec3& g : gradients) max_gradient_magnitude = std::max(max_gradient_magnitude, glm::length(g));
+    }
+
+    const bool integer_data = volume->type() != ScalarType::float32;
+    const std::size_t entries = ClassificationTable::recommended_entries(value_min, value_max, integer_data);
+    const double unit = function_1d.opacity_unit_distance;
+    switch (classification) {
+    case Classification::post:
+        if (function_2d)
+            table_2d.emplace(*function_2d, value_min, value_max, max_gradient_magnitude, step_world, unit);
+        else table_1d.emplace(function_1d, value_min, value_max, step_world, entries);
+        break;
+    case Classification::preintegrated:
+        preintegration.emplace(function_1d, value_min, value_max, step_world, scene.preintegration.resolution);
+        break;
+    case Classification::pre:
+    case Classification::pre_grey:
+        // A table for a step of one opacity unit distance holds the uncorrected opacity.
+        if (function_2d) base_table_2d.emplace(*function_2d, value_min, value_max, max_gradient_magnitude, unit, unit);
+        else base_table_1d.emplace(function_1d, value_min, value_max, unit, entries);
+        opacity_ratio = cpu::OpacityRatio(step_world / unit);
+        if (!shading) preclassified = cpu::preclassify(*this, nullptr);
+        break;
+    }
+
+    if (scene.sampling.empty_space_skipping) {
+        const int behind = filter_kind == cpu::FilterKind::cubic ? 1 : 0;
+        const int reach = filter_kind == cpu::FilterKind::cubic ? 2 : 1;
+        const bool overshoot = cubic == &cpu::catmull_rom_kernel;
+        if (pre_classified()) {
+            // Opacity is fixed per voxel: a cell is empty when every voxel its samples can read is transparent.
+            macrocells = cpu::MacrocellGrid(grid, [this](std::size_t n) { return base_classification(n).a; }, {},
+                                            behind, reach);
+            macrocells.classify([](const cpu::CellRange& range) { return !(range.value_max > 0.0f); });
+        } else {
+            std::function<float(std::size_t)> gradient_magnitude;
+            if (function_2d) gradient_magnitude = [this](std::size_t n) { return glm::length(gradients[n]); };
+            macrocells = cpu::MacrocellGrid(grid, [this](std::size_t n) { return float(volume->value(n)); },
+                                            gradient_magnitude, behind, reach);
+            macrocells.classify([&](cpu::CellRange range) {
+                if (overshoot) range = widen_for_overshoot(range);
+                if (table_2d) return table_2d->transparent_over(range.value_min, range.value_max, 0.0f,
+                                                                range.gradient_max);
+                if (preintegration) return preintegration->transparent_over(range.value_min, range.value_max);
+                return table_1d->transparent_over(range.value_min, range.value_max);
+            });
+        }
+    }
+    setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+} // namespace volren

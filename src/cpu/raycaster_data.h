@@ -1,0 +1,96 @@
+#pragma once
+// Internal: what a CpuRaycaster prepares once per scene, read by every frame.
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include <volren/classification_table.h>
+#include <volren/preintegration_table.h>
+#include <volren/scene.h>
+#include <volren/transfer_function_2d.h>
+
+#include "macrocells.h"
+#include "reconstruction.h"
+
+namespace volren {
+namespace cpu {
+
+/// 1 - (1 - alpha)^k over alpha, for the step ratio k = step_world / opacity_unit_distance, tabulated on [0,1]
+/// and linearly interpolated: the per-sample opacity correction of the pre-classified pipelines without a
+/// log1p/expm1 pair per sample. The quotient is smooth (it tends to k as alpha -> 0 and is 1 at alpha = 1), so
+/// 4096 intervals keep the corrected opacity within 1e-6 relative.
+class OpacityRatio {
+public:
+    OpacityRatio() = default;
+    explicit OpacityRatio(double step_ratio);
+    /// corrected(alpha) / alpha for alpha in (0, 1].
+    float at(float alpha) const {
+        const float position = alpha * static_cast<float>(intervals);
+        const int n = std::min(static_cast<int>(position), intervals - 1);
+        const float t = position - static_cast<float>(n);
+        return ratio_[n] + (ratio_[n + 1] - ratio_[n]) * t;
+    }
+
+private:
+    static constexpr int intervals = 4096;
+    std::vector<float> ratio_;
+};
+
+/// Associated (opacity-weighted) colour and opacity per voxel: RGBA for "pre", (luminance, alpha) for "pre_grey".
+struct PreclassifiedVolume {
+    std::vector<glm::vec4> rgba;
+    std::vector<glm::vec2> grey;
+};
+
+} // namespace cpu
+
+class CpuRaycasterData {
+public:
+    explicit CpuRaycasterData(const Scene& scene);
+
+    std::shared_ptr<const Volume> volume;
+    cpu::SampleGrid grid;
+    glm::dvec3 spacing{1.0};
+    glm::dvec3 origin{0.0};
+    Classification classification = Classification::post;
+    cpu::FilterKind filter_kind = cpu::FilterKind::trilinear;
+    const cpu::CubicKernel* cubic = nullptr;
+    std::optional<PhongShading> shading;
+    double step_world = 0.0;
+    float early_termination = 0.99f;
+    bool jitter = false;
+
+    VolumeStatistics statistics;
+    std::vector<float> converted_voxels;  ///< float copy of uint16/int16 data (uint8 and float32 are read directly)
+    std::vector<glm::vec3> gradients;     ///< when shading or classifying by gradient magnitude
+    float max_gradient_magnitude = 0.0f;
+
+    TransferFunction1D function_1d;
+    std::optional<TransferFunction2D> function_2d;
+    std::optional<ClassificationTable> table_1d;          ///< post, 1D: colour and step-corrected opacity
+    std::optional<ClassificationTable2D> table_2d;        ///< post, 2D
+    std::optional<PreintegrationTable> preintegration;    ///< preintegrated
+    std::optional<ClassificationTable> base_table_1d;     ///< pre, pre_grey: uncorrected opacity per voxel
+    std::optional<ClassificationTable2D> base_table_2d;
+    cpu::OpacityRatio opacity_ratio;                      ///< pre, pre_grey
+    std::optional<cpu::PreclassifiedVolume> preclassified;  ///< pre without shading: built once
+    cpu::MacrocellGrid macrocells;                        ///< empty unless empty-space skipping is on
+
+    double setup_seconds = 0.0;
+
+    const float* float_voxels() const {
+        return volume->type() == ScalarType::float32 ? volume->data<float>().data() : converted_voxels.data();
+    }
+    bool pre_classified() const {
+        return classification == Classification::pre || classification == Classification::pre_grey;
+    }
+    /// Shaded pre-classification depends on the view (two-sided normals, the highlight): it runs per frame.
+    bool needs_per_frame_preclassification() const { return pre_classified() && shading.has_value(); }
+    /// The base (uncorrected) colour and opacity of voxel n, for pre-classification.
+    glm::vec4 base_classification(std::size_t n) const;
+};
+
+} // namespace volren

@@ -1,0 +1,146 @@
+#pragma once
+// Internal: reconstructing a voxel channel at a point in index space with nearest, trilinear or cubic filters.
+//
+// A "footprint" (which voxels, with which weights) is computed once per sample and reused for every channel read
+// there (the scalar and its gradient), so the filter choice costs one set of weights per sample.
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+
+#include <glm/common.hpp>
+#include <glm/vec3.hpp>
+
+namespace volren::cpu {
+
+/// Index-space geometry of a voxel grid.
+struct SampleGrid {
+    glm::ivec3 dims{1};
+    glm::ivec3 max_base{0};  ///< largest lower-corner index per axis (dims - 2, or 0 on a 1-voxel axis)
+    glm::vec3 max_position{0.0f};  ///< dims - 1
+    std::size_t stride_x = 0;  ///< offset to the +x neighbour (0 on a 1-voxel axis, so it reads itself)
+    std::size_t stride_y = 0;
+    std::size_t stride_z = 0;
+    std::size_t row = 0;    ///< dims.x
+    std::size_t slice = 0;  ///< dims.x * dims.y
+
+    explicit SampleGrid(glm::ivec3 grid_dims = glm::ivec3(1));
+    std::size_t index(int i, int j, int k) const {
+        return static_cast<std::size_t>(i) + row * static_cast<std::size_t>(j) + slice * static_cast<std::size_t>(k);
+    }
+};
+
+inline SampleGrid::SampleGrid(glm::ivec3 grid_dims)
+    : dims(grid_dims),
+      max_base(glm::max(grid_dims - 2, glm::ivec3(0))),
+      max_position(glm::vec3(grid_dims - 1)),
+      stride_x(grid_dims.x > 1 ? 1 : 0),
+      row(static_cast<std::size_t>(grid_dims.x)),
+      slice(static_cast<std::size_t>(grid_dims.x) * static_cast<std::size_t>(grid_dims.y)) {
+    stride_y = grid_dims.y > 1 ? row : 0;
+    stride_z = grid_dims.z > 1 ? slice : 0;
+}
+
+enum class FilterKind { nearest, trilinear, cubic };
+
+/// Cubic weights w_n(t) = sum_m coefficients[n][m] t^(3-m) for the four voxels at offsets -1, 0, 1, 2.
+struct CubicKernel {
+    float coefficients[4][4];
+};
+// Uniform cubic B-spline: C2, non-negative weights, approximating (it smooths the voxels).
+inline constexpr CubicKernel bspline_kernel{{{-1 / 6.0f, 3 / 6.0f, -3 / 6.0f, 1 / 6.0f},
+                                              {3 / 6.0f, -6 / 6.0f, 0.0f, 4 / 6.0f},
+                                              {-3 / 6.0f, 3 / 6.0f, 3 / 6.0f, 1 / 6.0f},
+                                              {1 / 6.0f, 0.0f, 0.0f, 0.0f}}};
+// Catmull-Rom spline: C1, interpolating, with negative lobes (can overshoot the voxel range by up to 25% per axis).
+inline constexpr CubicKernel catmull_rom_kernel{{{-0.5f, 1.0f, -0.5f, 0.0f},
+                                                  {1.5f, -2.5f, 0.0f, 1.0f},
+                                                  {-1.5f, 2.0f, 0.5f, 0.0f},
+                                                  {0.5f, -0.5f, 0.0f, 0.0f}}};
+
+template <FilterKind kind> struct Footprint;
+
+template <> struct Footprint<FilterKind::nearest> {
+    std::size_t index;
+};
+
+template <> struct Footprint<FilterKind::trilinear> {
+    std::size_t base;
+    glm::vec3 fraction;
+};
+
+template <> struct Footprint<FilterKind::cubic> {
+    std::array<std::size_t, 4> x, y, z;  ///< per-axis offsets (already multiplied by the axis stride)
+    std::array<float, 4> wx, wy, wz;
+};
+
+/// The footprint of position p (index space, clamped into the grid).
+template <FilterKind kind>
+inline Footprint<kind> locate(const SampleGrid& grid, glm::vec3 p, const CubicKernel* cubic = nullptr) {
+    p = glm::clamp(p, glm::vec3(0.0f), grid.max_position);
+    if constexpr (kind == FilterKind::nearest) {
+        const glm::ivec3 n = glm::min(glm::ivec3(p + 0.5f), grid.dims - 1);
+        return {grid.index(n.x, n.y, n.z)};
+    } else if constexpr (kind == FilterKind::trilinear) {
+        const glm::ivec3 lower = glm::min(glm::ivec3(p), grid.max_base);
+        return {grid.index(lower.x, lower.y, lower.z), p - glm::vec3(lower)};
+    } else {
+        Footprint<FilterKind::cubic> footprint;
+        const glm::ivec3 lower = glm::min(glm::ivec3(p), grid.max_base);
+        const glm::vec3 t = p - glm::vec3(lower);
+        const std::size_t strides[3] = {1, grid.row, grid.slice};
+        std::array<std::size_t, 4>* offsets[3] = {&footprint.x, &footprint.y, &footprint.z};
+        std::array<float, 4>* weights[3] = {&footprint.wx, &footprint.wy, &footprint.wz};
+        for (int axis = 0; axis < 3; ++axis) {
+            const float s = t[axis];
+            const float powers[4] = {s * s * s, s * s, s, 1.0f};
+            for (int n = 0; n < 4; ++n) {
+                // Border voxels are replicated: indices clamp into the grid.
+                const int index = std::clamp(lower[axis] - 1 + n, 0, grid.dims[axis] - 1);
+                (*offsets[axis])[n] = static_cast<std::size_t>(index) * strides[axis];
+                float w = 0.0f;
+                for (int m = 0; m < 4; ++m) w += cubic->coefficients[n][m] * powers[m];
+                (*weights[axis])[n] = w;
+            }
+        }
+        return footprint;
+    }
+}
+
+/// Converts a stored voxel to the arithmetic type of its channel.
+template <class Out, class Stored> inline Out load(const Stored& stored) { return static_cast<Out>(stored); }
+
+/// The channel reconstructed over a footprint: Out is float for scalars, glm::vec2/3/4 for vector channels.
+template <class Out, FilterKind kind, class Stored>
+inline Out reconstruct(const Stored* data, const SampleGrid& grid, const Footprint<kind>& footprint) {
+    if constexpr (kind == FilterKind::nearest) {
+        return load<Out>(data[footprint.index]);
+    } else if constexpr (kind == FilterKind::trilinear) {
+        const std::size_t b = footprint.base, sx = grid.stride_x, sy = grid.stride_y, sz = grid.stride_z;
+        const glm::vec3 f = footprint.fraction;
+        auto v = [&](std::size_t n) { return load<Out>(data[n]); };
+        // Along x, then y, then z.
+        const Out c00 = v(b) + (v(b + sx) - v(b)) * f.x;
+        const Out c10 = v(b + sy) + (v(b + sy + sx) - v(b + sy)) * f.x;
+        const Out c01 = v(b + sz) + (v(b + sz + sx) - v(b + sz)) * f.x;
+        const Out c11 = v(b + sz + sy) + (v(b + sz + sy + sx) - v(b + sz + sy)) * f.x;
+        const Out c0 = c00 + (c10 - c00) * f.y;
+        const Out c1 = c01 + (c11 - c01) * f.y;
+        return c0 + (c1 - c0) * f.z;
+    } else {
+        Out sum(0.0f);
+        for (int k = 0; k < 4; ++k) {
+            Out plane(0.0f);
+            for (int j = 0; j < 4; ++j) {
+                const Stored* row = data + footprint.z[k] + footprint.y[j];
+                Out line = load<Out>(row[footprint.x[0]]) * footprint.wx[0];
+                for (int i = 1; i < 4; ++i) line += load<Out>(row[footprint.x[i]]) * footprint.wx[i];
+                plane += line * footprint.wy[j];
+            }
+            sum += plane * footprint.wz[k];
+        }
+        return sum;
+    }
+}
+
+} // namespace volren::cpu

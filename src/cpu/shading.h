@@ -1,0 +1,65 @@
+#pragma once
+// Internal: Blinn-Phong shading of a sample from its gradient.
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <volren/scene.h>
+
+namespace volren::cpu {
+
+struct ShadingTerms {
+    float ambient = 0.0f, diffuse = 0.0f, specular = 0.0f, shininess = 1.0f;
+    glm::vec3 to_light{0.0f, 0.0f, 1.0f};   ///< unit, world space
+    glm::vec3 to_viewer{0.0f, 0.0f, 1.0f};  ///< unit, world space: minus the camera's view direction
+    glm::vec3 halfway{0.0f, 0.0f, 1.0f};    ///< Blinn's half vector of the two
+};
+
+/// The terms for a view direction (camera forward, world space).
+inline ShadingTerms make_shading_terms(const PhongShading& phong, const glm::dvec3& view_direction) {
+    ShadingTerms terms;
+    terms.ambient = static_cast<float>(phong.ambient);
+    terms.diffuse = static_cast<float>(phong.diffuse);
+    terms.specular = static_cast<float>(phong.specular);
+    terms.shininess = static_cast<float>(phong.shininess);
+    terms.to_viewer = glm::vec3(-view_direction);
+    terms.to_light = phong.headlight ? terms.to_viewer : glm::vec3(phong.light_direction);
+    const glm::vec3 sum = terms.to_light + terms.to_viewer;
+    // A light exactly behind the surface from the viewer has no half vector; any unit vector then gives 0.
+    terms.halfway = glm::dot(sum, sum) > 0.0f ? glm::normalize(sum) : terms.to_viewer;
+    return terms;
+}
+
+/// Blinn-Phong (Phong 1975, Blinn 1977) with the negated gradient as the normal (Levoy 1988, eq. 5-6), turned to
+/// face the viewer so that a surface is lit from whichever side it is seen (two-sided lighting). Returns the
+/// factors (diffuse-and-ambient multiplier of the colour, additive white specular).
+/// A zero gradient has no surface: it is lit as if facing the light (ambient + diffuse, no highlight) so that
+/// homogeneous regions are not turned black.
+struct Lighting {
+    float colour_scale;
+    float specular;
+};
+
+inline Lighting light(const glm::vec3& gradient, const ShadingTerms& terms) {
+    const float length_squared = glm::dot(gradient, gradient);
+    if (!(length_squared > 0.0f) || !std::isfinite(length_squared)) return {terms.ambient + terms.diffuse, 0.0f};
+    glm::vec3 normal = gradient * (-1.0f / std::sqrt(length_squared));
+    if (glm::dot(normal, terms.to_viewer) < 0.0f) normal = -normal;
+    const float diffuse = std::max(glm::dot(normal, terms.to_light), 0.0f);
+    const float specular_base = std::max(glm::dot(normal, terms.halfway), 0.0f);
+    const float specular = terms.specular > 0.0f && specular_base > 0.0f
+                               ? terms.specular * std::pow(specular_base, terms.shininess)
+                               : 0.0f;
+    return {terms.ambient + terms.diffuse * diffuse, specular};
+}
+
+/// A shaded colour, clamped to [0,1].
+inline glm::vec3 shade(const glm::vec3& colour, const glm::vec3& gradient, const ShadingTerms& terms) {
+    const Lighting lighting = light(gradient, terms);
+    return glm::min(colour * lighting.colour_scale + glm::vec3(lighting.specular), glm::vec3(1.0f));
+}
+
+} // namespace volren::cpu

@@ -268,7 +268,7 @@ PreintegrationTable::PreintegrationTable(const TransferFunction1D& function, dou
         std::sort(cuts.begin() + static_cast<std::ptrdiff_t>(first_inner), cuts.end());
         cuts.erase(std::unique(cuts.begin() + static_cast<std::ptrdiff_t>(first_inner), cuts.end()), cuts.end());
     }
-    // Per cell: the alpha, extinction and colour at both ends, its width and its exact int tau ds.
+    // Per cell: alpha, -ln(1 - alpha) and the colour at both ends, the exact mean of -ln(1 - alpha), the width.
     struct Cell {
         CellEnds ends;
         double thickness_lo, thickness_hi, thickness_mean, width;

@@ -346,7 +346,7 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     if (document.contains("shading")) scene.shading = read_shading(reader.child("shading"), document["shading"]);
     const std::string gradient = reader.string(document, "gradient", "central");
     const auto op = parse_gradient_operator(gradient);
-    if (!op) reader.fail("gradient", "unknown gradient operator '" + gradient + "' (use central or sobel)");
+    if (!op) reader.fail("gradient", "unknown gradient operator '" + gradient + "' (use central, sobel or zucker_hummel)");
     scene.gradient = *op;
     const std::string filter = reader.string(document, "filter", "trilinear");
     const auto parsed_filter = parse_filter(filter);

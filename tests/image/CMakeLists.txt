@@ -51,5 +51,27 @@ volren_image_test(mni_head_step_2_voxels ${scenes}/mni_head.json ARGS "${small} 
 volren_image_test(mni_side_perspective ${local_scenes}/mni_side_perspective.json)
 volren_image_test(sphere_anisotropic ${local_scenes}/sphere_anisotropic.json)
 
+# Every classification pipeline x every transfer function type it supports, on engine_like; and each pipeline on
+# the MNI head. preintegrated takes 1d functions only (a 2D one is an error, tested in pipelines_test).
+set(engine_scenes "1d=${scenes}/engine_like.json" "isovalue=${scenes}/engine_isovalue_contours.json"
+                  "regions=${scenes}/engine_region_boundaries.json" "widgets=${scenes}/engine_2d_widgets.json")
+foreach(classification pre pre_grey post preintegrated)
+  foreach(entry ${engine_scenes})
+    string(REPLACE "=" ";" pair ${entry})
+    list(GET pair 0 function)
+    list(GET pair 1 scene)
+    if(classification STREQUAL "preintegrated" AND NOT function STREQUAL "1d")
+      continue()
+    endif()
+    volren_image_test(engine_${function}_${classification} ${scene}
+                      ARGS "${small} --set classification=${classification}")
+  endforeach()
+  volren_image_test(mni_head_${classification} ${scenes}/mni_head.json ARGS "${small} --set classification=${classification}")
+endforeach()
+volren_image_test(engine_like_tricubic_bspline ${scenes}/engine_like.json ARGS "${small} --set filter=tricubic_bspline")
+volren_image_test(marschner_lobb_catmull_rom ${scenes}/marschner_lobb.json ARGS "${small} --set filter=catmull_rom")
+volren_image_test(marschner_lobb_zucker_hummel_jitter ${scenes}/marschner_lobb.json
+                  ARGS "${small} --set gradient=zucker_hummel --set sampling.jitter=true")
+
 add_custom_target(bless_references ${bless_commands} DEPENDS volren
                   COMMENT "Re-rendering the image-regression references into tests/references/")

@@ -18,9 +18,18 @@ struct RenderOptions {
     std::function<void(double fraction_done)> progress;
 };
 
+/// Where a raycaster's one-time set-up went, in seconds.
+struct SetupBreakdown {
+    double gradients = 0.0;          ///< gradient operator over the volume (shading, gradient-magnitude functions)
+    double tables = 0.0;             ///< classification, 2D and pre-integration tables
+    double preclassification = 0.0;  ///< pre / pre_grey without shading (shaded ones classify per frame)
+    double macrocells = 0.0;         ///< empty-space skipping's min-max grid and its classification
+};
+
 struct RenderStats {
     double seconds = 0.0;           ///< the frame, excluding set-up (per-frame pre-classification included)
-    double setup_seconds = 0.0;     ///< once per raycaster: gradients, tables, macrocells, fixed-light pre-classification
+    double setup_seconds = 0.0;     ///< once per raycaster: the sum of setup below and conversions
+    SetupBreakdown setup;
     double classify_seconds = 0.0;  ///< per frame: pre-classification that depends on the view (headlight), else 0
     std::uint64_t rays = 0;         ///< rays that entered the volume
     std::uint64_t samples = 0;      ///< samples (or, pre-integrated, segments) classified

@@ -31,7 +31,13 @@ namespace {
 // Values as float in one array, so the stencils below read a single type.
 std::vector<float> values_as_float(const Volume& volume) {
     std::vector<float> values(volume.voxel_count());
-    for (std::size_t n = 0; n < values.size(); ++n) values[n] = static_cast<float>(volume.value(n));
+    auto convert = [&](auto typed) { std::copy(typed.begin(), typed.end(), values.begin()); };
+    switch (volume.type()) {
+    case ScalarType::uint8: convert(volume.data<std::uint8_t>()); break;
+    case ScalarType::uint16: convert(volume.data<std::uint16_t>()); break;
+    case ScalarType::int16: convert(volume.data<std::int16_t>()); break;
+    case ScalarType::float32: convert(volume.data<float>()); break;
+    }
     return values;
 }
 
@@ -110,6 +116,31 @@ const CrossWeights zucker_hummel_weights{{{corner_weight, edge_weight, corner_we
                                           {edge_weight, 1.0, edge_weight},
                                           {corner_weight, edge_weight, corner_weight}}};
 
+// Central differences over one row (fixed j, k): the same arithmetic as central_difference, with the row's
+// neighbour rows and divisors found once instead of per voxel.
+void central_difference_row(const Grid& grid, int j, int k, const glm::dvec3& spacing, glm::vec3* out) {
+    const glm::ivec3 dims = grid.dims;
+    const AxisStencil sy = stencil(j, dims.y), sz = stencil(k, dims.z);
+    auto row_at = [&](int y, int z) { return &grid.values[static_cast<std::size_t>(dims.x) *
+                                                          (static_cast<std::size_t>(y) +
+                                                           static_cast<std::size_t>(dims.y) * z)]; };
+    const float* row = row_at(j, k);
+    const float* y_plus = row_at(sy.plus, k);
+    const float* y_minus = row_at(sy.minus, k);
+    const float* z_plus = row_at(j, sz.plus);
+    const float* z_minus = row_at(j, sz.minus);
+    const double y_scale = sy.distance > 0 ? 1.0 / (sy.distance * spacing.y) : 0.0;
+    const double z_scale = sz.distance > 0 ? 1.0 / (sz.distance * spacing.z) : 0.0;
+    const double x_inner = 1.0 / (2.0 * spacing.x), x_border = 1.0 / spacing.x;
+    for (int i = 0; i < dims.x; ++i) {
+        const int minus = std::max(i - 1, 0), plus = std::min(i + 1, dims.x - 1);
+        const double x_scale = plus - minus == 2 ? x_inner : (plus > minus ? x_border : 0.0);
+        out[i] = glm::vec3(glm::dvec3((row[plus] - double(row[minus])) * x_scale,
+                                      (y_plus[i] - double(y_minus[i])) * y_scale,
+                                      (z_plus[i] - double(z_minus[i])) * z_scale));
+    }
+}
+
 glm::dvec3 gradient_at(GradientOperator op, const Grid& grid, int i, int j, int k, const glm::dvec3& spacing) {
     switch (op) {
     case GradientOperator::central: return central_difference(grid, i, j, k, spacing);
@@ -130,15 +161,17 @@ std::vector<glm::vec3> compute_gradients(const Volume& volume, GradientOperator 
     std::vector<glm::vec3> gradients(volume.voxel_count());
     tbb::parallel_for(tbb::blocked_range<int>(0, dims.z), [&](const tbb::blocked_range<int>& slices) {
         for (int k = slices.begin(); k != slices.end(); ++k)
-            for (int j = 0; j < dims.y; ++j)
-                for (int i = 0; i < dims.x; ++i) {
-                    const glm::dvec3 g = gradient_at(op, grid, i, j, k, spacing);
-                    // A stencil touching NaN/Inf gives a non-finite difference: such a voxel has no usable
-                    // gradient, and zero keeps shading finite.
-                    const glm::vec3 single(g);
-                    const bool finite = std::isfinite(single.x) && std::isfinite(single.y) && std::isfinite(single.z);
-                    gradients[volume.index(i, j, k)] = finite ? single : glm::vec3(0.0f);
-                }
+            for (int j = 0; j < dims.y; ++j) {
+                glm::vec3* row = &gradients[volume.index(0, j, k)];
+                if (op == GradientOperator::central) central_difference_row(grid, j, k, spacing, row);
+                else
+                    for (int i = 0; i < dims.x; ++i) row[i] = glm::vec3(gradient_at(op, grid, i, j, k, spacing));
+                // A stencil touching NaN/Inf gives a non-finite difference: such a voxel has no usable
+                // gradient, and zero keeps shading finite.
+                for (int i = 0; i < dims.x; ++i)
+                    if (!std::isfinite(row[i].x) || !std::isfinite(row[i].y) || !std::isfinite(row[i].z))
+                        row[i] = glm::vec3(0.0f);
+            }
     });
     return gradients;
 }

@@ -10,10 +10,14 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <algorithm>
 #include <functional>
 #include <vector>
 
 #include <glm/vec3.hpp>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <volren/ray.h>
 
@@ -32,11 +36,13 @@ public:
     static constexpr int cell_size = 8;
 
     MacrocellGrid() = default;
-    /// value(n) gives voxel n's scalar (NaN/Inf voxels are ignored: a sample touching them is transparent anyway);
-    /// gradient_magnitude may be empty. filter_reach is how many voxels beyond the lower corner a filter reads
-    /// (1 for nearest/trilinear, 2 for cubic), filter_behind how many before it (0, or 1 for cubic).
-    MacrocellGrid(const SampleGrid& grid, const std::function<float(std::size_t)>& value,
-                  const std::function<float(std::size_t)>& gradient_magnitude, int filter_behind, int filter_reach);
+    /// value(n) gives voxel n's scalar, gradient_magnitude(n) its gradient magnitude. filter_reach is how many
+    /// voxels beyond the lower corner a filter reads (1 for nearest/trilinear, 2 for cubic), filter_behind how
+    /// many before it (0, or 1 for cubic).
+    /// Value and GradientMagnitude are callables float(std::size_t); track_gradient false ignores the latter.
+    template <class Value, class GradientMagnitude>
+    MacrocellGrid(const SampleGrid& grid, const Value& value, const GradientMagnitude& gradient_magnitude,
+                  bool track_gradient, int filter_behind, int filter_reach);
 
     /// Marks each cell empty or not with predicate(range); cheap (one call per cell).
     void classify(const std::function<bool(const CellRange&)>& is_empty);
@@ -75,5 +81,44 @@ private:
     std::vector<CellRange> ranges_;
     std::vector<std::uint8_t> cells_;  ///< 1 = empty under the current transfer function
 };
+
+template <class Value, class GradientMagnitude>
+MacrocellGrid::MacrocellGrid(const SampleGrid& grid, const Value& value, const GradientMagnitude& gradient_magnitude,
+                             bool track_gradient, int filter_behind, int filter_reach)
+    : cell_dims_((grid.dims + cell_size - 1) / cell_size), max_position_(grid.max_position) {
+    ranges_.resize(static_cast<std::size_t>(cell_dims_.x) * cell_dims_.y * cell_dims_.z);
+    cells_.assign(ranges_.size(), 0);
+    // One voxel of margin beyond what the filter reads, on each side.
+    const int behind = filter_behind + 1, reach = filter_reach + 1;
+    tbb::parallel_for(tbb::blocked_range<int>(0, cell_dims_.z), [&](const tbb::blocked_range<int>& slabs) {
+        for (int c = slabs.begin(); c != slabs.end(); ++c)
+            for (int b = 0; b < cell_dims_.y; ++b)
+                for (int a = 0; a < cell_dims_.x; ++a) {
+                    const glm::ivec3 cell(a, b, c);
+                    const glm::ivec3 lo = glm::max(cell * cell_size - behind, glm::ivec3(0));
+                    const glm::ivec3 hi = glm::min(cell * cell_size + (cell_size - 1) + reach, grid.dims - 1);
+                    float value_min = std::numeric_limits<float>::infinity();
+                    float value_max = -std::numeric_limits<float>::infinity();
+                    float gradient_max = 0.0f;
+                    for (int k = lo.z; k <= hi.z; ++k)
+                        for (int j = lo.y; j <= hi.y; ++j) {
+                            const std::size_t row = grid.index(0, j, k);
+                            for (int i = lo.x; i <= hi.x; ++i) {
+                                const float v = value(row + static_cast<std::size_t>(i));
+                                // NaN/Inf voxels are ignored: a sample touching them is transparent anyway.
+                                if (std::isfinite(v)) {
+                                    value_min = std::min(value_min, v);
+                                    value_max = std::max(value_max, v);
+                                }
+                                if (track_gradient)
+                                    gradient_max = std::max(gradient_max,
+                                                            gradient_magnitude(row + static_cast<std::size_t>(i)));
+                            }
+                        }
+                    if (!(value_min <= value_max)) value_min = value_max = 0.0f;
+                    ranges_[index(a, b, c)] = CellRange{value_min, value_max, gradient_max};
+                }
+    });
+}
 
 } // namespace volren::cpu

@@ -447,6 +447,7 @@ Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, 
     if (stats) {
         stats->seconds = seconds_since(start);
         stats->setup_seconds = data_->setup_seconds;
+        stats->setup = data_->setup_breakdown;
         stats->classify_seconds = classify_seconds;
         stats->rays = counters.rays;
         stats->samples = counters.samples;

@@ -102,11 +102,16 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene) {
         for (std::size_t n = 0; n < converted_voxels.size(); ++n)
             converted_voxels[n] = static_cast<float>(volume->value(n));
     }
+    using Clock = std::chrono::steady_clock;
+    auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+    auto stage = Clock::now();
     if (shading || function_2d) {
         gradients = compute_gradients(*volume, scene.gradient);
         for (const glm::vec3& g : gradients) max_gradient_magnitude = std::max(max_gradient_magnitude, glm::length(g));
     }
 
+    setup_breakdown.gradients = since(stage);
+    stage = Clock::now();
     const bool integer_data = volume->type() != ScalarType::float32;
     const std::size_t entries = ClassificationTable::recommended_entries(value_min, value_max, integer_data);
     const double unit = function_1d.opacity_unit_distance;
@@ -125,9 +130,16 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene) {
         if (function_2d) base_table_2d.emplace(*function_2d, value_min, value_max, max_gradient_magnitude, unit, unit);
         else base_table_1d.emplace(function_1d, value_min, value_max, unit, entries);
         opacity_ratio = cpu::OpacityRatio(step_world / unit);
-        if (!shading) preclassified = cpu::preclassify(*this, nullptr);
+        if (!shading) {
+            setup_breakdown.tables = since(stage);
+            stage = Clock::now();
+            preclassified = cpu::preclassify(*this, nullptr);
+            setup_breakdown.preclassification = since(stage);
+        }
         break;
     }
+    if (!preclassified) setup_breakdown.tables = since(stage);
+    stage = Clock::now();
 
     if (scene.sampling.empty_space_skipping) {
         const int behind = filter_kind == cpu::FilterKind::cubic ? 1 : 0;
@@ -135,14 +147,22 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene) {
         const bool overshoot = cubic == &cpu::catmull_rom_kernel;
         if (pre_classified()) {
             // Opacity is fixed per voxel: a cell is empty when every voxel its samples can read is transparent.
-            macrocells = cpu::MacrocellGrid(grid, [this](std::size_t n) { return base_classification(n).a; }, {},
-                                            behind, reach);
+            macrocells = cpu::MacrocellGrid(
+                grid, [this](std::size_t n) { return base_classification(n).a; },
+                [](std::size_t) { return 0.0f; }, false, behind, reach);
             macrocells.classify([](const cpu::CellRange& range) { return !(range.value_max > 0.0f); });
         } else {
-            std::function<float(std::size_t)> gradient_magnitude;
-            if (function_2d) gradient_magnitude = [this](std::size_t n) { return glm::length(gradients[n]); };
-            macrocells = cpu::MacrocellGrid(grid, [this](std::size_t n) { return float(volume->value(n)); },
-                                            gradient_magnitude, behind, reach);
+            const bool by_gradient = function_2d.has_value();
+            auto gradient_magnitude = [this](std::size_t n) { return glm::length(gradients[n]); };
+            if (volume->type() == ScalarType::uint8) {
+                const std::uint8_t* voxels = volume->data<std::uint8_t>().data();
+                macrocells = cpu::MacrocellGrid(grid, [voxels](std::size_t n) { return float(voxels[n]); },
+                                                gradient_magnitude, by_gradient, behind, reach);
+            } else {
+                const float* voxels = float_voxels();
+                macrocells = cpu::MacrocellGrid(grid, [voxels](std::size_t n) { return voxels[n]; },
+                                                gradient_magnitude, by_gradient, behind, reach);
+            }
             macrocells.classify([&](cpu::CellRange range) {
                 if (overshoot) range = widen_for_overshoot(range);
                 if (table_2d) return table_2d->transparent_over(range.value_min, range.value_max, 0.0f,
@@ -152,6 +172,7 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene) {
             });
         }
     }
+    setup_breakdown.macrocells = since(stage);
     setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 

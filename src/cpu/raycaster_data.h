@@ -9,6 +9,7 @@
 
 #include <volren/classification_table.h>
 #include <volren/preintegration_table.h>
+#include <volren/raycaster.h>
 #include <volren/scene.h>
 #include <volren/transfer_function_2d.h>
 
@@ -80,6 +81,7 @@ public:
     cpu::MacrocellGrid macrocells;                        ///< empty unless empty-space skipping is on
 
     double setup_seconds = 0.0;
+    SetupBreakdown setup_breakdown;
 
     const float* float_voxels() const {
         return volume->type() == ScalarType::float32 ? volume->data<float>().data() : converted_voxels.data();

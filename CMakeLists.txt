@@ -3,6 +3,7 @@ cmake_minimum_required(VERSION 3.25)
 project(volren VERSION 0.1.0 LANGUAGES C CXX)
 
 option(VOLREN_BUILD_TESTS "Build the test suite" ON)
+option(VOLREN_WITH_GL "Build the OpenGL backend (OSMesa and EGL headless contexts)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -34,6 +35,9 @@ find_package(VTK 9.1 REQUIRED COMPONENTS IOImage IOXML CommonCore CommonDataMode
 
 add_subdirectory(src/core)
 add_subdirectory(src/cpu)
+if(VOLREN_WITH_GL)
+  add_subdirectory(src/gl)
+endif()
 add_subdirectory(src/cli)
 
 if(VOLREN_BUILD_TESTS)

@@ -61,6 +61,15 @@ struct Sampling {
     bool jitter = false;              ///< offset each ray's sample lattice by a deterministic per-pixel fraction
 };
 
+/// Options of the OpenGL renderers ("gl" in the scene).
+struct GlOptions {
+    enum class Framebuffer { rgba8, rgba16f, rgba32f };
+    Framebuffer framebuffer = Framebuffer::rgba16f;  ///< precision of the render target blending accumulates into
+    bool interpolate_slices = false;                 ///< gl2d: blend adjacent slices into intermediate ones
+};
+
+std::string_view to_string(GlOptions::Framebuffer framebuffer);
+
 struct Preintegration {
     std::size_t resolution = 256;  ///< the table is resolution x resolution over the data range
 };
@@ -95,9 +104,10 @@ struct Scene {
     Filter filter = Filter::trilinear;
     Sampling sampling;
     Preintegration preintegration;
+    GlOptions gl;
     CameraSetting camera = OrbitView{};
     ImageSettings image;
-    std::string renderer = "cpu";
+    std::string renderer = "cpu";  ///< "cpu", "gl2d" or "gl3d"
 };
 
 /// Parses scene JSON. Relative paths resolve against scene_path's directory. Each override is

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,10 @@
 #include <volren/image.h>
 #include <volren/raycaster.h>
 #include <volren/scene.h>
+#if VOLREN_WITH_GL
+#include <volren/gl_context.h>
+#include <volren/gl_renderer.h>
+#endif
 
 #include "commands.h"
 #include "memory_option.h"
@@ -29,6 +34,7 @@ struct RenderArguments {
     bool quiet = false;
     int threads = 0;
     std::string max_memory;
+    std::string gl_context;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -55,9 +61,29 @@ int run_render(const RenderArguments& arguments) {
     options.progress = [&progress](double fraction) { progress.update(fraction); };
     RenderStats stats;
     Image image;
+    nlohmann::json gl_fields;
     try {
-        const CpuRaycaster raycaster(scene);
-        image = raycaster.render(resolve_camera(scene), scene.image, options, &stats);
+        if (scene.renderer == "cpu") {
+            const CpuRaycaster raycaster(scene);
+            image = raycaster.render(resolve_camera(scene), scene.image, options, &stats);
+        } else {
+#if VOLREN_WITH_GL
+            std::optional<GlContextKind> kind;
+            if (!arguments.gl_context.empty()) {
+                kind = parse_gl_context_kind(arguments.gl_context);
+                if (!kind) throw Error("--gl-context: unknown context '" + arguments.gl_context + "' (use egl or osmesa)");
+            }
+            const auto context = create_gl_context(kind);
+            GlRenderer renderer(scene, *context);
+            GlRenderStats gl_stats;
+            image = renderer.render(resolve_camera(scene), scene.image, &stats, &gl_stats);
+            gl_fields = {{"slices", gl_stats.slices_drawn},           {"framebuffer", gl_stats.framebuffer},
+                         {"context", gl_stats.context},              {"gl_renderer", gl_stats.gl_renderer},
+                         {"gl_version", gl_stats.gl_version},        {"upload_seconds", gl_stats.upload_seconds}};
+#else
+            throw Error("renderer " + scene.renderer + ": this build has no OpenGL backend (VOLREN_WITH_GL=OFF)");
+#endif
+        }
     } catch (const Error& e) {
         // Settings that only fail when rendering (a degenerate camera, an impossible step) belong to the scene.
         throw Error(arguments.scene + ": " + e.what());
@@ -83,7 +109,9 @@ int run_render(const RenderArguments& arguments) {
                                      {"height", image.height()},
                                      {"threads", stats.threads},
                                      {"output", arguments.output}};
-        std::cout << line.dump() << std::endl;
+        nlohmann::json full = line;
+        if (!gl_fields.is_null()) full["gl"] = gl_fields;
+        std::cout << full.dump() << std::endl;
     }
     return 0;
 }
@@ -94,7 +122,9 @@ Action add_render_command(CLI::App& app) {
     CLI::App* command = app.add_subcommand("render", "Render a scene file to a PNG (8-bit) or EXR (float RGBA) image");
     command->add_option("scene", arguments->scene, "Scene JSON file (docs/scene-format.md)")->required();
     command->add_option("-o,--output", arguments->output, "Output image, .png or .exr")->required();
-    command->add_option("--renderer", arguments->renderer, "Override the scene's renderer (available: cpu)");
+    command->add_option("--renderer", arguments->renderer, "Override the scene's renderer: cpu, gl2d or gl3d");
+    command->add_option("--gl-context", arguments->gl_context,
+                        "GL renderers: egl or osmesa (default: EGL when it gives a context, else OSMesa)");
     command->add_option("--set", arguments->overrides,
                         "Override one scene value, key.path=value (value as JSON or a bare word); repeatable")
         ->take_all();

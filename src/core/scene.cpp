@@ -34,6 +34,15 @@ std::string_view to_string(Filter filter) {
     return "unknown";
 }
 
+std::string_view to_string(GlOptions::Framebuffer framebuffer) {
+    switch (framebuffer) {
+    case GlOptions::Framebuffer::rgba8: return "rgba8";
+    case GlOptions::Framebuffer::rgba16f: return "rgba16f";
+    case GlOptions::Framebuffer::rgba32f: return "rgba32f";
+    }
+    return "unknown";
+}
+
 std::optional<Classification> parse_classification(std::string_view name) {
     for (Classification c : {Classification::pre, Classification::pre_grey, Classification::post,
                              Classification::preintegrated})
@@ -327,7 +336,7 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     if (document.contains("description") && !document["description"].is_string())
         reader.fail("description", "must be a string");
     reader.check_keys(document, {"description", "volume", "transfer_function", "classification", "shading",
-                                 "gradient", "filter", "sampling", "preintegration", "camera", "image", "renderer"});
+                                 "gradient", "filter", "sampling", "preintegration", "gl", "camera", "image", "renderer"});
     const std::filesystem::path base = scene_path.empty() ? std::filesystem::path(".") : scene_path.parent_path();
     Scene scene;
     scene.source = scene_path;
@@ -383,8 +392,25 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
         scene.image.height = image.integer(object, "height", scene.image.height, 1, 16384);
         scene.image.background = image.unit_vec3(object, "background", scene.image.background);
     }
+    if (document.contains("gl")) {
+        const Reader gl = reader.child("gl");
+        const json& object = document["gl"];
+        gl.require_object(object);
+        gl.check_keys(object, {"framebuffer", "interpolate_slices"});
+        const std::string framebuffer = gl.string(object, "framebuffer", "rgba16f");
+        bool known = false;
+        for (auto format : {GlOptions::Framebuffer::rgba8, GlOptions::Framebuffer::rgba16f,
+                            GlOptions::Framebuffer::rgba32f})
+            if (framebuffer == to_string(format)) {
+                scene.gl.framebuffer = format;
+                known = true;
+            }
+        if (!known) gl.fail("framebuffer", "unknown framebuffer '" + framebuffer + "' (use rgba8, rgba16f or rgba32f)");
+        scene.gl.interpolate_slices = gl.boolean(object, "interpolate_slices", false);
+    }
     scene.renderer = reader.string(document, "renderer", "cpu");
-    if (scene.renderer != "cpu") reader.fail("renderer", "unknown renderer '" + scene.renderer + "' (available: cpu)");
+    if (scene.renderer != "cpu" && scene.renderer != "gl2d" && scene.renderer != "gl3d")
+        reader.fail("renderer", "unknown renderer '" + scene.renderer + "' (use cpu, gl2d or gl3d)");
     return scene;
 }
 

@@ -1,0 +1,105 @@
+// Classification by dependent texture lookup after interpolation, per-fragment Blinn-Phong, premultiplied output
+// for glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA). Variants by #define (set by the program before #line 1):
+//   STACK_2D        gl2d: 2D array textures, one layer per voxel slice along stack_axis; otherwise a 3D texture
+//   CLASSIFY_2D     table over (value, gradient magnitude); otherwise a 1D table over the value
+//   PREINTEGRATED   table over (front value, back value) of associated colour and opacity (Engel et al. 2001)
+//   SHADING         Phong with the gradient texture
+in vec3 texcoord;
+layout(location = 0) out vec4 fragment;
+
+#if STACK_2D
+uniform sampler2DArray value_layers;
+uniform sampler2DArray gradient_layers;
+uniform int stack_axis;     // the axis the layers follow
+uniform ivec2 plane_axes;   // the two axes of each layer's image
+uniform int layer_count;
+
+// Texture coordinate t along the stack axis -> layer index; between layers (intermediate slices) the two
+// neighbouring layers are blended linearly, on a layer exactly the layer itself.
+vec4 stack_sample(sampler2DArray layers, vec3 coordinate) {
+    vec2 uv = vec2(coordinate[plane_axes.x], coordinate[plane_axes.y]);
+    float layer = clamp(coordinate[stack_axis] * float(layer_count) - 0.5, 0.0, float(layer_count - 1));
+    float lower = floor(layer + 1e-4);
+    float fraction = clamp(layer - lower, 0.0, 1.0);
+    vec4 a = texture(layers, vec3(uv, lower));
+    if (fraction < 1e-4) return a;
+    vec4 b = texture(layers, vec3(uv, min(lower + 1.0, float(layer_count - 1))));
+    return mix(a, b, fraction);
+}
+float sample_value(vec3 coordinate) { return stack_sample(value_layers, coordinate).r; }
+vec3 sample_gradient(vec3 coordinate) { return stack_sample(gradient_layers, coordinate).rgb; }
+#else
+uniform sampler3D value_texture;
+uniform sampler3D gradient_texture;
+float sample_value(vec3 coordinate) { return texture(value_texture, coordinate).r; }
+vec3 sample_gradient(vec3 coordinate) { return texture(gradient_texture, coordinate).rgb; }
+#endif
+
+uniform sampler1D transfer_1d;
+uniform sampler2D transfer_2d;
+uniform sampler2D preintegration_table;
+uniform vec2 value_mapping;    // t = (value - value_mapping.x) * value_mapping.y maps the data range to [0,1]
+uniform float gradient_scale;  // 1 / the 2D table's largest gradient magnitude
+uniform vec3 back_offset;      // texture-coordinate offset from a slab's front to its back (pre-integration)
+
+uniform vec4 phong;            // ambient, diffuse, specular, shininess
+uniform vec3 to_light;
+uniform vec3 to_viewer;
+uniform vec3 halfway;
+
+// The entry of an n-entry table for t in [0,1], entries at t = k / (n - 1) (nearest, like the CPU tables).
+float table_coordinate(float t, float n) { return (clamp(t, 0.0, 1.0) * (n - 1.0) + 0.5) / n; }
+
+// The CPU raycaster's shading (src/cpu/shading.h): normal = -gradient turned towards the viewer, a zero gradient
+// lit as ambient + diffuse. Returns (colour scale, specular).
+vec2 lighting(vec3 gradient) {
+    float length_squared = dot(gradient, gradient);
+    if (!(length_squared > 0.0)) return vec2(phong.x + phong.y, 0.0);
+    vec3 normal = -gradient * inversesqrt(length_squared);
+    if (dot(normal, to_viewer) < 0.0) normal = -normal;
+    float diffuse = max(dot(normal, to_light), 0.0);
+    float specular_base = max(dot(normal, halfway), 0.0);
+    float specular = phong.z > 0.0 && specular_base > 0.0 ? phong.z * pow(specular_base, phong.w) : 0.0;
+    return vec2(phong.x + phong.y * diffuse, specular);
+}
+
+void main() {
+    float value = sample_value(texcoord);
+    // NaN/Inf voxels reconstruct to NaN/Inf: transparent, as on the CPU.
+    if (isnan(value) || isinf(value)) discard;
+    float t = (value - value_mapping.x) * value_mapping.y;
+#if PREINTEGRATED
+    float back = sample_value(texcoord + back_offset);
+    if (isnan(back) || isinf(back)) discard;
+    vec2 size = vec2(textureSize(preintegration_table, 0));
+    vec4 entry = texture(preintegration_table,
+                         vec2(table_coordinate(t, size.x),
+                              table_coordinate((back - value_mapping.x) * value_mapping.y, size.y)));
+    if (!(entry.a > 0.0)) discard;
+    vec3 associated = entry.rgb;
+#if SHADING
+    vec2 light = lighting(0.5 * (sample_gradient(texcoord) + sample_gradient(texcoord + back_offset)));
+    associated = min(associated * light.x + vec3(light.y * entry.a), vec3(entry.a));
+#endif
+    fragment = vec4(associated, entry.a);
+#else
+#if CLASSIFY_2D
+    vec3 gradient = sample_gradient(texcoord);
+    vec2 size = vec2(textureSize(transfer_2d, 0));
+    vec4 entry = texture(transfer_2d, vec2(table_coordinate(t, size.x),
+                                           table_coordinate(length(gradient) * gradient_scale, size.y)));
+#else
+    vec4 entry = texture(transfer_1d, table_coordinate(t, float(textureSize(transfer_1d, 0))));
+#endif
+    if (!(entry.a > 0.0)) discard;
+    vec3 colour = entry.rgb;
+#if SHADING
+#if !CLASSIFY_2D
+    vec3 gradient = sample_gradient(texcoord);
+#endif
+    vec2 light = lighting(gradient);
+    colour = min(colour * light.x + vec3(light.y), vec3(1.0));
+#endif
+    fragment = vec4(colour * entry.a, entry.a);
+#endif
+}

@@ -1,0 +1,37 @@
+#pragma once
+// Internal: compiling and linking the embedded shaders with a #define preamble.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glad/gl.h>
+
+namespace volren::gl {
+
+/// The text of an embedded shader (shaders/NAME), generated at build time.
+std::string_view shader_source(std::string_view name);
+
+struct ShaderDefine {
+    std::string name;
+    int value;
+};
+
+/// A linked program. Throws volren::Error with the GL info log when compiling or linking fails.
+class Program {
+public:
+    Program(const GladGLContext& gl, std::string_view vertex_file, std::string_view fragment_file,
+            const std::vector<ShaderDefine>& defines);
+    ~Program();
+    Program(const Program&) = delete;
+    Program& operator=(const Program&) = delete;
+
+    GLuint id() const { return program_; }
+    GLint uniform(const char* name) const { return gl_.GetUniformLocation(program_, name); }
+
+private:
+    const GladGLContext& gl_;
+    GLuint program_ = 0;
+};
+
+} // namespace volren::gl

@@ -1,0 +1,500 @@
+#include <volren/gl_renderer.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glad/gl.h>
+#include <glm/ext/matrix_clip_space.hpp>
+#include <glm/ext/matrix_transform.hpp>
+#include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
+
+#include <volren/classification_table.h>
+#include <volren/error.h>
+#include <volren/gradient.h>
+#include <volren/preintegration_table.h>
+#include <volren/transfer_function_2d.h>
+
+#include "gl_program.h"
+#include "slice_geometry.h"
+
+namespace volren {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+GLADapiproc load_procedure(void* context, const char* name) {
+    return reinterpret_cast<GLADapiproc>(static_cast<GlContext*>(context)->procedure(name));
+}
+
+// Texture units, fixed per sampler.
+enum Unit : GLint { value_unit = 0, gradient_unit = 1, transfer_1d_unit = 2, transfer_2d_unit = 3, preintegration_unit = 4 };
+
+} // namespace
+
+class GlRendererState {
+public:
+    GlRendererState(const Scene& scene, GlContext& context);
+    ~GlRendererState();
+    Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats, GlRenderStats* gl_stats);
+
+private:
+    void check(const char* what) const;
+    GLuint make_texture(GLenum target);
+    void upload_volume();
+    void upload_tables();
+    void bind_common(const Camera& camera, const glm::dvec3& forward, const ImageSettings& settings);
+    int draw_3d(const glm::dvec3& forward);
+    int draw_2d(const glm::dvec3& forward);
+    void ensure_framebuffer(int width, int height);
+
+    GlContext& context_;
+    GladGLContext gl_{};
+    bool stack_2d_;
+    Classification classification_;
+    std::optional<PhongShading> shading_;
+    GradientOperator gradient_operator_;
+    Filter filter_;
+    GlOptions options_;
+    TransferFunction1D function_1d_;
+    std::optional<TransferFunction2D> function_2d_;
+    std::size_t preintegration_resolution_;
+    std::shared_ptr<const Volume> volume_;
+    VolumeStatistics statistics_;
+    glm::dvec3 centre_{0.0};
+    double step_world_ = 0.0;
+    float max_gradient_magnitude_ = 0.0f;
+    bool needs_gradients_ = false;
+
+    std::optional<gl::Program> program_;
+    GLuint value_texture_ = 0, gradient_texture_ = 0;  // gl3d
+    GLuint value_layers_[3] = {0, 0, 0}, gradient_layers_[3] = {0, 0, 0};  // gl2d: one stack per axis
+    GLuint transfer_1d_ = 0, transfer_2d_ = 0, preintegration_ = 0;
+    GLuint vertex_array_ = 0, vertex_buffer_ = 0;
+    GLuint framebuffer_ = 0, colour_texture_ = 0;
+    int framebuffer_width_ = 0, framebuffer_height_ = 0;
+    double upload_seconds_ = 0.0;
+    std::string gl_renderer_, gl_version_;
+};
+
+GlRendererState::GlRendererState(const Scene& scene, GlContext& context)
+    : context_(context),
+      stack_2d_(scene.renderer == "gl2d"),
+      classification_(scene.classification),
+      shading_(scene.shading),
+      gradient_operator_(scene.gradient),
+      filter_(scene.filter),
+      options_(scene.gl),
+      function_1d_(scene.transfer_function),
+      function_2d_(scene.transfer_function_2d),
+      preintegration_resolution_(scene.preintegration.resolution),
+      volume_(scene.volume) {
+    const std::string name = stack_2d_ ? "gl2d" : "gl3d";
+    if (scene.renderer != "gl2d" && scene.renderer != "gl3d") throw Error("gl: renderer '" + scene.renderer + "' is not a GL renderer");
+    if (!volume_) throw Error(name + ": the scene's volume is not loaded");
+    if (filter_ != Filter::nearest && filter_ != Filter::trilinear)
+        throw Error(name + ": filter '" + std::string(to_string(filter_)) +
+                    "' is not available (the texture units filter nearest or trilinear)");
+    if (stack_2d_ && (classification_ != Classification::post || function_2d_))
+        throw Error("gl2d: supports post-classification with a 1d transfer function only (as in the thesis)");
+    if (!stack_2d_ && classification_ != Classification::post && classification_ != Classification::preintegrated)
+        throw Error("gl3d: classification '" + std::string(to_string(classification_)) +
+                    "' is not available (use post or preintegrated)");
+    if (classification_ == Classification::preintegrated && function_2d_)
+        throw Error("gl3d: preintegrated needs a 1d transfer function");
+
+    context_.make_current();
+    const int version = gladLoadGLContextUserPtr(&gl_, load_procedure, &context_);
+    if (!version) throw Error(name + ": cannot load OpenGL functions from the " + context_.description() + " context");
+    if (GLAD_VERSION_MAJOR(version) * 10 + GLAD_VERSION_MINOR(version) < 45)
+        throw Error(name + ": the context gives OpenGL " + std::to_string(GLAD_VERSION_MAJOR(version)) + "." +
+                    std::to_string(GLAD_VERSION_MINOR(version)) + ", 4.5 is needed");
+    gl_renderer_ = reinterpret_cast<const char*>(gl_.GetString(GL_RENDERER));
+    gl_version_ = reinterpret_cast<const char*>(gl_.GetString(GL_VERSION));
+
+    const glm::ivec3 dims = volume_->dims();
+    GLint max_3d = 0, max_2d = 0, max_layers = 0;
+    gl_.GetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max_3d);
+    gl_.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_2d);
+    gl_.GetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
+    const int largest = std::max({dims.x, dims.y, dims.z});
+    if (!stack_2d_ && largest > max_3d)
+        throw Error("gl3d: the volume's " + std::to_string(largest) + " voxels along an axis exceed GL_MAX_3D_TEXTURE_SIZE " +
+                    std::to_string(max_3d));
+    if (stack_2d_ && (largest > max_2d || largest > max_layers))
+        throw Error("gl2d: the volume's " + std::to_string(largest) + " voxels along an axis exceed GL_MAX_TEXTURE_SIZE " +
+                    std::to_string(max_2d) + " or GL_MAX_ARRAY_TEXTURE_LAYERS " + std::to_string(max_layers));
+
+    statistics_ = volume_->statistics();
+    centre_ = 0.5 * (volume_->bounds_min() + volume_->bounds_max());
+    const glm::dvec3 spacing = volume_->spacing();
+    step_world_ = scene.sampling.step * std::min({spacing.x, spacing.y, spacing.z});
+    const double diagonal = glm::length(volume_->bounds_max() - volume_->bounds_min());
+    if (!stack_2d_ && diagonal / step_world_ > 1e5)
+        throw Error("gl3d: sampling.step " + std::to_string(scene.sampling.step) +
+                    " would need more than 1e5 slices through this volume");
+    needs_gradients_ = shading_.has_value() || function_2d_.has_value();
+
+    program_.emplace(gl_, "slice.vert.glsl", "slice.frag.glsl",
+                     std::vector<gl::ShaderDefine>{{"STACK_2D", stack_2d_ ? 1 : 0},
+                                                   {"CLASSIFY_2D", function_2d_ ? 1 : 0},
+                                                   {"PREINTEGRATED", classification_ == Classification::preintegrated},
+                                                   {"SHADING", shading_ ? 1 : 0}});
+    const auto start = Clock::now();
+    upload_volume();
+    upload_tables();
+    gl_.GenVertexArrays(1, &vertex_array_);
+    gl_.GenBuffers(1, &vertex_buffer_);
+    gl_.BindVertexArray(vertex_array_);
+    gl_.BindBuffer(GL_ARRAY_BUFFER, vertex_buffer_);
+    gl_.EnableVertexAttribArray(0);
+    gl_.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
+    gl_.Finish();
+    check("uploading the volume");
+    upload_seconds_ = seconds_since(start);
+}
+
+GlRendererState::~GlRendererState() {
+    if (!gl_.DeleteTextures) return;
+    GLuint textures[] = {value_texture_, gradient_texture_, value_layers_[0], value_layers_[1], value_layers_[2],
+                         gradient_layers_[0], gradient_layers_[1], gradient_layers_[2], transfer_1d_, transfer_2d_,
+                         preintegration_, colour_texture_};
+    for (GLuint texture : textures)
+        if (texture) gl_.DeleteTextures(1, &texture);
+    if (framebuffer_) gl_.DeleteFramebuffers(1, &framebuffer_);
+    if (vertex_buffer_) gl_.DeleteBuffers(1, &vertex_buffer_);
+    if (vertex_array_) gl_.DeleteVertexArrays(1, &vertex_array_);
+    program_.reset();
+}
+
+void GlRendererState::check(const char* what) const {
+    const GLenum error = gl_.GetError();
+    if (error == GL_OUT_OF_MEMORY) throw Error(std::string("gl: out of GPU memory while ") + what);
+    if (error != GL_NO_ERROR) throw Error(std::string("gl: error ") + std::to_string(error) + " while " + what);
+}
+
+GLuint GlRendererState::make_texture(GLenum target) {
+    GLuint texture = 0;
+    gl_.GenTextures(1, &texture);
+    gl_.BindTexture(target, texture);
+    const GLint filter = filter_ == Filter::nearest ? GL_NEAREST : GL_LINEAR;
+    gl_.TexParameteri(target, GL_TEXTURE_MIN_FILTER, filter);
+    gl_.TexParameteri(target, GL_TEXTURE_MAG_FILTER, filter);
+    gl_.TexParameteri(target, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl_.TexParameteri(target, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    gl_.TexParameteri(target, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    return texture;
+}
+
+void GlRendererState::upload_volume() {
+    const glm::ivec3 dims = volume_->dims();
+    // Values as 32-bit float (NaN kept, so the shader sees it), gradients as float RGB in world units.
+    std::vector<float> values(volume_->voxel_count());
+    for (std::size_t n = 0; n < values.size(); ++n) values[n] = static_cast<float>(volume_->value(n));
+    std::vector<glm::vec3> gradients;
+    if (needs_gradients_) {
+        gradients = compute_gradients(*volume_, gradient_operator_);
+        for (const glm::vec3& g : gradients) max_gradient_magnitude_ = std::max(max_gradient_magnitude_, glm::length(g));
+    }
+    gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    if (!stack_2d_) {
+        gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
+        value_texture_ = make_texture(GL_TEXTURE_3D);
+        gl_.TexImage3D(GL_TEXTURE_3D, 0, GL_R32F, dims.x, dims.y, dims.z, 0, GL_RED, GL_FLOAT, values.data());
+        if (needs_gradients_) {
+            gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
+            gradient_texture_ = make_texture(GL_TEXTURE_3D);
+            gl_.TexImage3D(GL_TEXTURE_3D, 0, GL_RGB32F, dims.x, dims.y, dims.z, 0, GL_RGB, GL_FLOAT, gradients.data());
+        }
+        return;
+    }
+    // Three stacks: for axis a, layers along a, each layer an image over the other two axes (plane_axes).
+    for (int axis = 0; axis < 3; ++axis) {
+        const int u_axis = axis == 0 ? 1 : 0, v_axis = axis == 2 ? 1 : 2;
+        const int width = dims[u_axis], height = dims[v_axis], layers = dims[axis];
+        std::vector<float> layer_values(values.size());
+        std::vector<glm::vec3> layer_gradients(needs_gradients_ ? values.size() : 0);
+        for (int layer = 0; layer < layers; ++layer)
+            for (int v = 0; v < height; ++v)
+                for (int u = 0; u < width; ++u) {
+                    glm::ivec3 voxel;
+                    voxel[axis] = layer;
+                    voxel[u_axis] = u;
+                    voxel[v_axis] = v;
+                    const std::size_t source = volume_->index(voxel.x, voxel.y, voxel.z);
+                    const std::size_t target = static_cast<std::size_t>(u) +
+                                               static_cast<std::size_t>(width) *
+                                                   (static_cast<std::size_t>(v) + static_cast<std::size_t>(height) * layer);
+                    layer_values[target] = values[source];
+                    if (needs_gradients_) layer_gradients[target] = gradients[source];
+                }
+        gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
+        value_layers_[axis] = make_texture(GL_TEXTURE_2D_ARRAY);
+        gl_.TexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_R32F, width, height, layers, 0, GL_RED, GL_FLOAT, layer_values.data());
+        if (needs_gradients_) {
+            gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
+            gradient_layers_[axis] = make_texture(GL_TEXTURE_2D_ARRAY);
+            gl_.TexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_RGB32F, width, height, layers, 0, GL_RGB, GL_FLOAT,
+                           layer_gradients.data());
+        }
+    }
+}
+
+void GlRendererState::upload_tables() {
+    auto nearest_texture = [&](GLenum target, GLint unit) {
+        GLuint texture = 0;
+        gl_.ActiveTexture(GL_TEXTURE0 + unit);
+        gl_.GenTextures(1, &texture);
+        gl_.BindTexture(target, texture);
+        // Nearest entries, as the CPU tables are read.
+        gl_.TexParameteri(target, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        gl_.TexParameteri(target, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        gl_.TexParameteri(target, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        gl_.TexParameteri(target, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        return texture;
+    };
+    const double value_min = statistics_.min, value_max = statistics_.max;
+    if (classification_ == Classification::preintegrated) {
+        const PreintegrationTable table(function_1d_, value_min, value_max, step_world_, preintegration_resolution_);
+        const std::size_t n = table.resolution();
+        std::vector<glm::vec4> entries(n * n);
+        for (std::size_t back = 0; back < n; ++back)
+            for (std::size_t front = 0; front < n; ++front) entries[front + n * back] = table.entry(front, back);
+        preintegration_ = nearest_texture(GL_TEXTURE_2D, preintegration_unit);
+        gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, GLsizei(n), GLsizei(n), 0, GL_RGBA, GL_FLOAT, entries.data());
+    } else if (function_2d_) {
+        const ClassificationTable2D table(*function_2d_, value_min, value_max, max_gradient_magnitude_, step_world_,
+                                          function_1d_.opacity_unit_distance);
+        const std::size_t nv = table.value_entries(), ng = table.gradient_entries();
+        std::vector<glm::vec4> entries(nv * ng);
+        for (std::size_t g = 0; g < ng; ++g)
+            for (std::size_t v = 0; v < nv; ++v) {
+                const double value = table.value_min() + (table.value_max() - table.value_min()) * double(v) / double(nv - 1);
+                const double gradient = table.gradient_max() * double(g) / double(ng - 1);
+                entries[v + nv * g] = table.lookup(static_cast<float>(value), static_cast<float>(gradient));
+            }
+        transfer_2d_ = nearest_texture(GL_TEXTURE_2D, transfer_2d_unit);
+        gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, GLsizei(nv), GLsizei(ng), 0, GL_RGBA, GL_FLOAT, entries.data());
+    } else {
+        transfer_1d_ = nearest_texture(GL_TEXTURE_1D, transfer_1d_unit);  // filled per frame (gl2d) or once below
+        if (!stack_2d_) {
+            const bool integer = volume_->type() != ScalarType::float32;
+            const ClassificationTable table(function_1d_, value_min, value_max, step_world_,
+                                            ClassificationTable::recommended_entries(value_min, value_max, integer));
+            std::vector<glm::vec4> entries(table.size());
+            for (std::size_t n = 0; n < entries.size(); ++n) entries[n] = table.entry(n);
+            gl_.TexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, GLsizei(entries.size()), 0, GL_RGBA, GL_FLOAT, entries.data());
+        }
+    }
+}
+
+void GlRendererState::ensure_framebuffer(int width, int height) {
+    if (framebuffer_ && width == framebuffer_width_ && height == framebuffer_height_) return;
+    if (colour_texture_) gl_.DeleteTextures(1, &colour_texture_);
+    if (!framebuffer_) gl_.GenFramebuffers(1, &framebuffer_);
+    gl_.GenTextures(1, &colour_texture_);
+    gl_.BindTexture(GL_TEXTURE_2D, colour_texture_);
+    const GLenum format = options_.framebuffer == GlOptions::Framebuffer::rgba8     ? GL_RGBA8
+                          : options_.framebuffer == GlOptions::Framebuffer::rgba16f ? GL_RGBA16F
+                                                                                    : GL_RGBA32F;
+    gl_.TexStorage2D(GL_TEXTURE_2D, 1, format, width, height);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+    gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colour_texture_, 0);
+    if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        throw Error("gl: the " + std::string(to_string(options_.framebuffer)) + " framebuffer of " + std::to_string(width) +
+                    "x" + std::to_string(height) + " is incomplete");
+    framebuffer_width_ = width;
+    framebuffer_height_ = height;
+}
+
+void GlRendererState::bind_common(const Camera& camera, const glm::dvec3& forward, const ImageSettings& settings) {
+    const GLuint id = program_->id();
+    gl_.UseProgram(id);
+    // Camera relative to the volume's centre: the same rays as the CPU raycaster's CameraRays.
+    const glm::dvec3 eye = camera.position - centre_;
+    const glm::dmat4 view = glm::lookAt(eye, camera.look_at - centre_, camera.up);
+    const double radius = 0.5 * glm::length(volume_->bounds_max() - volume_->bounds_min()) + 1e-6;
+    const double distance = glm::dot(-eye, forward);  // the centre's depth in front of the camera
+    const double aspect = static_cast<double>(settings.width) / settings.height;
+    glm::dmat4 projection;
+    if (camera.projection == Projection::orthographic) {
+        // Orthographic rays start on the camera's plane (t >= 0), so nothing behind it is drawn.
+        const double half_height = 0.5 * camera.height;
+        projection = glm::ortho(-half_height * aspect, half_height * aspect, -half_height, half_height, 0.0,
+                                std::max(distance + radius * 1.01, 1e-6));
+    } else {
+        const double near_plane = std::max(distance - radius * 1.01, radius * 1e-4);
+        projection = glm::perspective(glm::radians(camera.fov_y), aspect, near_plane,
+                                      std::max(distance + radius * 1.01, near_plane * 2.0));
+    }
+    const glm::mat4 view_projection(projection * view);
+    gl_.UniformMatrix4fv(program_->uniform("view_projection"), 1, GL_FALSE, &view_projection[0][0]);
+    const glm::dvec3 dims(volume_->dims());
+    const glm::dvec3 texture_scale = 1.0 / (volume_->spacing() * dims);
+    const glm::dvec3 texture_offset = ((centre_ - volume_->origin()) / volume_->spacing() + 0.5) / dims;
+    gl_.Uniform3f(program_->uniform("texture_scale"), float(texture_scale.x), float(texture_scale.y), float(texture_scale.z));
+    gl_.Uniform3f(program_->uniform("texture_offset"), float(texture_offset.x), float(texture_offset.y),
+                  float(texture_offset.z));
+    const double value_min = statistics_.min;
+    const double value_width = statistics_.max > statistics_.min ? statistics_.max - statistics_.min : 1.0;
+    gl_.Uniform2f(program_->uniform("value_mapping"), float(value_min), float(1.0 / value_width));
+    gl_.Uniform1f(program_->uniform("gradient_scale"), max_gradient_magnitude_ > 0 ? 1.0f / max_gradient_magnitude_ : 0.0f);
+    const glm::dvec3 back = forward * step_world_ * texture_scale;
+    gl_.Uniform3f(program_->uniform("back_offset"), float(back.x), float(back.y), float(back.z));
+    if (shading_) {
+        const glm::vec3 to_viewer(-forward);
+        const glm::vec3 to_light = shading_->headlight ? to_viewer : glm::vec3(shading_->light_direction);
+        const glm::vec3 sum = to_light + to_viewer;
+        const glm::vec3 halfway = glm::dot(sum, sum) > 0.0f ? glm::normalize(sum) : to_viewer;
+        gl_.Uniform4f(program_->uniform("phong"), float(shading_->ambient), float(shading_->diffuse),
+                      float(shading_->specular), float(shading_->shininess));
+        gl_.Uniform3f(program_->uniform("to_light"), to_light.x, to_light.y, to_light.z);
+        gl_.Uniform3f(program_->uniform("to_viewer"), to_viewer.x, to_viewer.y, to_viewer.z);
+        gl_.Uniform3f(program_->uniform("halfway"), halfway.x, halfway.y, halfway.z);
+    }
+    gl_.Uniform1i(program_->uniform(stack_2d_ ? "value_layers" : "value_texture"), value_unit);
+    gl_.Uniform1i(program_->uniform(stack_2d_ ? "gradient_layers" : "gradient_texture"), gradient_unit);
+    gl_.Uniform1i(program_->uniform("transfer_1d"), transfer_1d_unit);
+    gl_.Uniform1i(program_->uniform("transfer_2d"), transfer_2d_unit);
+    gl_.Uniform1i(program_->uniform("preintegration_table"), preintegration_unit);
+}
+
+int GlRendererState::draw_3d(const glm::dvec3& forward) {
+    // View-aligned slices step_world apart, back to front, each the plane's polygon inside the volume's box.
+    const glm::dvec3 lo = volume_->bounds_min(), hi = volume_->bounds_max();
+    std::vector<glm::vec3> triangles;
+    int slices = 0;
+    for (double offset : gl::slice_offsets(lo, hi, forward, step_world_)) {
+        const std::vector<glm::dvec3> polygon = gl::slice_polygon(lo, hi, forward, offset);
+        if (polygon.size() < 3) continue;
+        ++slices;
+        for (std::size_t n = 1; n + 1 < polygon.size(); ++n)
+            for (const glm::dvec3& vertex : {polygon[0], polygon[n], polygon[n + 1]})
+                triangles.emplace_back(vertex - centre_);
+    }
+    gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
+    gl_.BindTexture(GL_TEXTURE_3D, value_texture_);
+    gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
+    gl_.BindTexture(GL_TEXTURE_3D, gradient_texture_);
+    gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(triangles.size() * sizeof(glm::vec3)), triangles.data(), GL_STREAM_DRAW);
+    gl_.DrawArrays(GL_TRIANGLES, 0, GLsizei(triangles.size()));
+    return slices;
+}
+
+int GlRendererState::draw_2d(const glm::dvec3& forward) {
+    // The stack most facing the view: the axis with the largest |forward| component (switching at 45 degrees).
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+        if (std::abs(forward[a]) > std::abs(forward[axis])) axis = a;
+    const int u_axis = axis == 0 ? 1 : 0, v_axis = axis == 2 ? 1 : 2;
+    const glm::ivec3 dims = volume_->dims();
+    const glm::dvec3 lo = volume_->bounds_min(), hi = volume_->bounds_max();
+    const double spacing = volume_->spacing()[axis];
+    // With interpolated slices, intermediate slices between voxel layers at about sampling.step apart.
+    const int per_gap = options_.interpolate_slices ? std::max(1, int(std::lround(spacing / step_world_))) : 1;
+    const int slice_count = (dims[axis] - 1) * per_gap + 1;
+    // Opacity for the distance between slices along the view direction (it grows as the view turns from the axis).
+    const double along_view = (spacing / per_gap) / std::max(std::abs(forward[axis]), 1e-6);
+    const bool integer = volume_->type() != ScalarType::float32;
+    const ClassificationTable table(function_1d_, statistics_.min, statistics_.max, along_view,
+                                    ClassificationTable::recommended_entries(statistics_.min, statistics_.max, integer));
+    std::vector<glm::vec4> entries(table.size());
+    for (std::size_t n = 0; n < entries.size(); ++n) entries[n] = table.entry(n);
+    gl_.ActiveTexture(GL_TEXTURE0 + transfer_1d_unit);
+    gl_.BindTexture(GL_TEXTURE_1D, transfer_1d_);
+    gl_.TexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, GLsizei(entries.size()), 0, GL_RGBA, GL_FLOAT, entries.data());
+
+    std::vector<glm::vec3> triangles;
+    triangles.reserve(std::size_t(slice_count) * 6);
+    for (int s = 0; s < slice_count; ++s) {
+        // Back to front: looking along +axis, the far slices have the largest index.
+        const int slice = forward[axis] > 0 ? slice_count - 1 - s : s;
+        const double position = lo[axis] + spacing * double(slice) / per_gap;
+        glm::dvec3 corner[4];
+        for (int c = 0; c < 4; ++c) {
+            corner[c][axis] = position;
+            corner[c][u_axis] = (c == 1 || c == 2) ? hi[u_axis] : lo[u_axis];
+            corner[c][v_axis] = (c >= 2) ? hi[v_axis] : lo[v_axis];
+        }
+        for (int index : {0, 1, 2, 0, 2, 3}) triangles.emplace_back(corner[index] - centre_);
+    }
+    gl_.Uniform1i(program_->uniform("stack_axis"), axis);
+    gl_.Uniform2i(program_->uniform("plane_axes"), u_axis, v_axis);
+    gl_.Uniform1i(program_->uniform("layer_count"), dims[axis]);
+    gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
+    gl_.BindTexture(GL_TEXTURE_2D_ARRAY, value_layers_[axis]);
+    gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
+    gl_.BindTexture(GL_TEXTURE_2D_ARRAY, gradient_layers_[axis]);
+    gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(triangles.size() * sizeof(glm::vec3)), triangles.data(), GL_STREAM_DRAW);
+    gl_.DrawArrays(GL_TRIANGLES, 0, GLsizei(triangles.size()));
+    return slice_count;
+}
+
+Image GlRendererState::render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
+                              GlRenderStats* gl_stats) {
+    const CameraRays rays(camera, settings.width, settings.height);  // validates the camera like the CPU path
+    const glm::dvec3 forward = rays.view_direction();
+    context_.make_current();
+    const auto start = Clock::now();
+    ensure_framebuffer(settings.width, settings.height);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+    gl_.Viewport(0, 0, settings.width, settings.height);
+    gl_.Disable(GL_DEPTH_TEST);
+    gl_.Disable(GL_CULL_FACE);
+    gl_.Disable(GL_MULTISAMPLE);  // multisampling seams the box edges
+    // Clear to (background, 0) and blend "over" with premultiplied colours: the result is C + (1 - A) * background
+    // with A the accumulated opacity, the CPU raycaster's convention.
+    gl_.ClearColor(float(settings.background.r), float(settings.background.g), float(settings.background.b), 0.0f);
+    gl_.Clear(GL_COLOR_BUFFER_BIT);
+    gl_.Enable(GL_BLEND);
+    gl_.BlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    gl_.BindVertexArray(vertex_array_);
+    gl_.BindBuffer(GL_ARRAY_BUFFER, vertex_buffer_);
+    bind_common(camera, forward, settings);
+    const int slices = stack_2d_ ? draw_2d(forward) : draw_3d(forward);
+
+    std::vector<glm::vec4> pixels(std::size_t(settings.width) * settings.height);
+    gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl_.ReadPixels(0, 0, settings.width, settings.height, GL_RGBA, GL_FLOAT, pixels.data());
+    check("rendering");
+    const double seconds = seconds_since(start);
+    Image image(settings.width, settings.height);
+    // GL rows run bottom-up; the image's row 0 is the top.
+    for (int y = 0; y < settings.height; ++y)
+        for (int x = 0; x < settings.width; ++x) {
+            glm::vec4 pixel = pixels[std::size_t(settings.height - 1 - y) * settings.width + x];
+            for (int c = 0; c < 4; ++c) pixel[c] = std::isfinite(pixel[c]) ? std::clamp(pixel[c], 0.0f, 1.0f) : 0.0f;
+            image.at(x, y) = pixel;
+        }
+    if (stats) {
+        *stats = RenderStats{};
+        stats->seconds = seconds;
+        stats->setup_seconds = upload_seconds_;
+        stats->threads = 1;
+    }
+    if (gl_stats) {
+        gl_stats->slices_drawn = slices;
+        gl_stats->framebuffer = std::string(to_string(options_.framebuffer));
+        gl_stats->context = context_.description();
+        gl_stats->gl_renderer = gl_renderer_;
+        gl_stats->gl_version = gl_version_;
+        gl_stats->upload_seconds = upload_seconds_;
+    }
+    return image;
+}
+
+GlRenderer::GlRenderer(const Scene& scene, GlContext& context)
+    : state_(std::make_unique<GlRendererState>(scene, context)) {}
+GlRenderer::~GlRenderer() = default;
+
+Image GlRenderer::render(const Camera& camera, const ImageSettings& image, RenderStats* stats, GlRenderStats* gl_stats) {
+    return state_->render(camera, image, stats, gl_stats);
+}
+
+} // namespace volren

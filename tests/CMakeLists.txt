@@ -32,3 +32,11 @@ volren_add_unit_test(pipelines_test cpu/pipelines_test.cpp)
 target_link_libraries(pipelines_test PRIVATE volren::cpu)
 volren_add_unit_test(slice_geometry_test gl/slice_geometry_test.cpp ${PROJECT_SOURCE_DIR}/src/gl/slice_geometry.cpp)
 target_include_directories(slice_geometry_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+
+if(VOLREN_WITH_GL)
+  # Needs a GL context: skipped (not passed) without one.
+  add_executable(gl_renderer_gl_test gl/gl_renderer_gl_test.cpp)
+  target_link_libraries(gl_renderer_gl_test PRIVATE volren::gl volren::cpu volren_warnings GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(gl_renderer_gl_test DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 LABELS gl SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endif()

@@ -64,7 +64,9 @@ struct Sampling {
 /// Options of the OpenGL renderers ("gl" in the scene).
 struct GlOptions {
     enum class Framebuffer { rgba8, rgba16f, rgba32f };
-    Framebuffer framebuffer = Framebuffer::rgba16f;  ///< precision of the render target blending accumulates into
+    /// Precision of the render target the blending accumulates into. Float by default: 8 and 16 bits lose faint
+    /// slices entirely (docs/gl-backend.md).
+    Framebuffer framebuffer = Framebuffer::rgba32f;
     bool interpolate_slices = false;                 ///< gl2d: blend adjacent slices into intermediate ones
 };
 

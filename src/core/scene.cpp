@@ -397,7 +397,7 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
         const json& object = document["gl"];
         gl.require_object(object);
         gl.check_keys(object, {"framebuffer", "interpolate_slices"});
-        const std::string framebuffer = gl.string(object, "framebuffer", "rgba16f");
+        const std::string framebuffer = gl.string(object, "framebuffer", "rgba32f");
         bool known = false;
         for (auto format : {GlOptions::Framebuffer::rgba8, GlOptions::Framebuffer::rgba16f,
                             GlOptions::Framebuffer::rgba32f})

@@ -34,7 +34,14 @@ GLADapiproc load_procedure(void* context, const char* name) {
 }
 
 // Texture units, fixed per sampler.
-enum Unit : GLint { value_unit = 0, gradient_unit = 1, transfer_1d_unit = 2, transfer_2d_unit = 3, preintegration_unit = 4 };
+enum Unit : GLint {
+    value_unit = 0,
+    gradient_unit = 1,
+    transfer_1d_unit = 2,
+    transfer_2d_unit = 3,
+    preintegration_unit = 4,
+    scratch_unit = 7,  ///< for binding textures while creating them, so no sampler's binding is disturbed
+};
 
 } // namespace
 
@@ -53,6 +60,11 @@ private:
     int draw_3d(const glm::dvec3& forward);
     int draw_2d(const glm::dvec3& forward);
     void ensure_framebuffer(int width, int height);
+    /// The CPU's table size, capped at GL_MAX_TEXTURE_SIZE (a 1D texture holds no more; 16384 on llvmpipe).
+    std::size_t table_entries(double value_min, double value_max, bool integer) const {
+        return std::min(ClassificationTable::recommended_entries(value_min, value_max, integer),
+                        static_cast<std::size_t>(max_texture_size_));
+    }
 
     GlContext& context_;
     GladGLContext gl_{};
@@ -80,6 +92,7 @@ private:
     GLuint framebuffer_ = 0, colour_texture_ = 0;
     int framebuffer_width_ = 0, framebuffer_height_ = 0;
     double upload_seconds_ = 0.0;
+    GLint max_texture_size_ = 4096;
     std::string gl_renderer_, gl_version_;
 };
 
@@ -122,6 +135,7 @@ GlRendererState::GlRendererState(const Scene& scene, GlContext& context)
     GLint max_3d = 0, max_2d = 0, max_layers = 0;
     gl_.GetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max_3d);
     gl_.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_2d);
+    max_texture_size_ = max_2d;
     gl_.GetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
     const int largest = std::max({dims.x, dims.y, dims.z});
     if (!stack_2d_ && largest > max_3d)
@@ -286,7 +300,7 @@ void GlRendererState::upload_tables() {
         if (!stack_2d_) {
             const bool integer = volume_->type() != ScalarType::float32;
             const ClassificationTable table(function_1d_, value_min, value_max, step_world_,
-                                            ClassificationTable::recommended_entries(value_min, value_max, integer));
+                                            table_entries(value_min, value_max, integer));
             std::vector<glm::vec4> entries(table.size());
             for (std::size_t n = 0; n < entries.size(); ++n) entries[n] = table.entry(n);
             gl_.TexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, GLsizei(entries.size()), 0, GL_RGBA, GL_FLOAT, entries.data());
@@ -298,6 +312,7 @@ void GlRendererState::ensure_framebuffer(int width, int height) {
     if (framebuffer_ && width == framebuffer_width_ && height == framebuffer_height_) return;
     if (colour_texture_) gl_.DeleteTextures(1, &colour_texture_);
     if (!framebuffer_) gl_.GenFramebuffers(1, &framebuffer_);
+    gl_.ActiveTexture(GL_TEXTURE0 + scratch_unit);
     gl_.GenTextures(1, &colour_texture_);
     gl_.BindTexture(GL_TEXTURE_2D, colour_texture_);
     const GLenum format = options_.framebuffer == GlOptions::Framebuffer::rgba8     ? GL_RGBA8
@@ -403,7 +418,7 @@ int GlRendererState::draw_2d(const glm::dvec3& forward) {
     const double along_view = (spacing / per_gap) / std::max(std::abs(forward[axis]), 1e-6);
     const bool integer = volume_->type() != ScalarType::float32;
     const ClassificationTable table(function_1d_, statistics_.min, statistics_.max, along_view,
-                                    ClassificationTable::recommended_entries(statistics_.min, statistics_.max, integer));
+                                    table_entries(statistics_.min, statistics_.max, integer));
     std::vector<glm::vec4> entries(table.size());
     for (std::size_t n = 0; n < entries.size(); ++n) entries[n] = table.entry(n);
     gl_.ActiveTexture(GL_TEXTURE0 + transfer_1d_unit);
@@ -457,6 +472,15 @@ Image GlRendererState::render(const Camera& camera, const ImageSettings& setting
     gl_.BindVertexArray(vertex_array_);
     gl_.BindBuffer(GL_ARRAY_BUFFER, vertex_buffer_);
     bind_common(camera, forward, settings);
+    // Every sampler's texture, bound each frame: nothing else may have left another texture on its unit.
+    const std::pair<GLint, std::pair<GLenum, GLuint>> tables[] = {
+        {transfer_1d_unit, {GL_TEXTURE_1D, transfer_1d_}},
+        {transfer_2d_unit, {GL_TEXTURE_2D, transfer_2d_}},
+        {preintegration_unit, {GL_TEXTURE_2D, preintegration_}}};
+    for (const auto& [unit, texture] : tables) {
+        gl_.ActiveTexture(GL_TEXTURE0 + unit);
+        gl_.BindTexture(texture.first, texture.second);
+    }
     const int slices = stack_2d_ ? draw_2d(forward) : draw_3d(forward);
 
     std::vector<glm::vec4> pixels(std::size_t(settings.width) * settings.height);

@@ -21,7 +21,7 @@ set(bless_commands)
 
 # volren_image_test(NAME SCENE [ARGS "..."] [RMSE r] [MAX_ABS m] [REASON "why these limits"])
 function(volren_image_test name scene)
-  cmake_parse_arguments(PARSE_ARGV 2 case "" "ARGS;RMSE;MAX_ABS;REASON" "")
+  cmake_parse_arguments(PARSE_ARGV 2 case "GL" "ARGS;RMSE;MAX_ABS;REASON" "")
   foreach(field RMSE MAX_ABS)
     if(NOT DEFINED case_${field})
       string(TOLOWER ${field} lower)
@@ -34,6 +34,10 @@ function(volren_image_test name scene)
              -DPIXEL_THRESHOLD=${default_pixel_threshold} -DMAX_FAIL_FRACTION=${default_fail_fraction})
   add_test(NAME image.${name} COMMAND ${CMAKE_COMMAND} ${common} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_image_test.cmake)
   set_tests_properties(image.${name} PROPERTIES LABELS image TIMEOUT 300)
+  if(case_GL)
+    # Without a GL 4.5 context the CLI says so in one line: the case is skipped, not passed.
+    set_tests_properties(image.${name} PROPERTIES LABELS "image;gl" SKIP_REGULAR_EXPRESSION "no OpenGL 4.5 context")
+  endif()
   set(bless_commands ${bless_commands} COMMAND ${CMAKE_COMMAND} ${common} -DBLESS=ON
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/run_image_test.cmake PARENT_SCOPE)
 endfunction()
@@ -72,6 +76,22 @@ volren_image_test(engine_like_tricubic_bspline ${scenes}/engine_like.json ARGS "
 volren_image_test(marschner_lobb_catmull_rom ${scenes}/marschner_lobb.json ARGS "${small} --set filter=catmull_rom")
 volren_image_test(marschner_lobb_zucker_hummel_jitter ${scenes}/marschner_lobb.json
                   ARGS "${small} --set gradient=zucker_hummel --set sampling.jitter=true")
+
+# The OpenGL renderers (llvmpipe under EGL or OSMesa here, a GPU where there is one).
+if(VOLREN_WITH_GL)
+  foreach(renderer gl2d gl3d)
+    volren_image_test(engine_like_${renderer} ${scenes}/engine_like.json GL ARGS "${small} --renderer ${renderer}")
+    volren_image_test(mni_head_${renderer} ${scenes}/mni_head.json GL ARGS "${small} --renderer ${renderer}")
+    volren_image_test(marschner_lobb_${renderer} ${scenes}/marschner_lobb.json GL ARGS "${small} --renderer ${renderer}")
+  endforeach()
+  volren_image_test(engine_isovalue_gl3d ${scenes}/engine_isovalue_contours.json GL ARGS "${small} --renderer gl3d")
+  volren_image_test(engine_widgets_gl3d ${scenes}/engine_2d_widgets.json GL ARGS "${small} --renderer gl3d")
+  volren_image_test(engine_like_gl3d_preintegrated ${scenes}/engine_like.json GL
+                    ARGS "${small} --renderer gl3d --set classification=preintegrated")
+  volren_image_test(mni_side_perspective_gl3d ${local_scenes}/mni_side_perspective.json GL ARGS "--renderer gl3d")
+  volren_image_test(engine_like_gl2d_interpolated ${scenes}/engine_like.json GL
+                    ARGS "${small} --renderer gl2d --set gl.interpolate_slices=true")
+endif()
 
 add_custom_target(bless_references ${bless_commands} DEPENDS volren
                   COMMENT "Re-rendering the image-regression references into tests/references/")

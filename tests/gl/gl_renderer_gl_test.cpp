@@ -1,0 +1,239 @@
+// The OpenGL renderers against the CPU raycaster and known answers. Needs a GL 4.5 context (EGL or OSMesa):
+// without one every test is skipped, which ctest reports as skipped (SKIP_REGULAR_EXPRESSION), not passed.
+
+#include <volren/gl_renderer.h>
+
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include <volren/error.h>
+#include <volren/generators.h>
+#include <volren/raycaster.h>
+
+namespace volren {
+namespace {
+
+class GlTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        try {
+            context_ = create_gl_context().release();
+        } catch (const Error& e) {
+            skip_reason_ = e.what();
+        }
+    }
+    static void TearDownTestSuite() {
+        delete context_;
+        context_ = nullptr;
+    }
+    void SetUp() override {
+        if (!context_) GTEST_SKIP() << "no OpenGL 4.5 context: " << skip_reason_;
+    }
+    static GlContext* context_;
+    static std::string skip_reason_;
+};
+GlContext* GlTest::context_ = nullptr;
+std::string GlTest::skip_reason_;
+
+double rmse(const Image& a, const Image& b) {
+    double sum = 0.0;
+    for (std::size_t n = 0; n < a.pixels().size(); ++n)
+        for (int c = 0; c < 3; ++c) sum += std::pow(a.pixels()[n][c] - b.pixels()[n][c], 2.0);
+    return std::sqrt(sum / (3.0 * a.pixels().size()));
+}
+
+void expect_finite_unit(const Image& image) {
+    for (const glm::vec4& pixel : image.pixels())
+        for (int c = 0; c < 4; ++c) {
+            ASSERT_TRUE(std::isfinite(pixel[c]));
+            ASSERT_GE(pixel[c], 0.0f);
+            ASSERT_LE(pixel[c], 1.0f);
+        }
+}
+
+Image render_gl(const Scene& scene, GlContext& context, GlRenderStats* stats = nullptr) {
+    GlRenderer renderer(scene, context);
+    return renderer.render(resolve_camera(scene), scene.image, nullptr, stats);
+}
+
+Scene engine_scene() {
+    Scene scene;
+    GeneratorOptions options;
+    options.dims = {96, 96, 42};
+    scene.volume = std::make_shared<const Volume>(generate("engine_like", options));
+    scene.transfer_function.points = {{0, {0, 0, 0}, 0}, {60, {0.8, 0.5, 0.3}, 0.0}, {100, {0.9, 0.6, 0.4}, 0.05},
+                                      {150, {0.9, 0.6, 0.4}, 0.05}, {200, {0.7, 0.8, 1.0}, 0.8}};
+    scene.shading = PhongShading{};
+    scene.sampling.early_termination = 1.0;  // slicing has no early termination
+    scene.image = {128, 128, {0.05, 0.05, 0.08}};
+    scene.camera = OrbitView{30.0, 25.0, 1.2};
+    return scene;
+}
+
+struct AgreementCase {
+    const char* name;
+    const char* renderer;
+    Classification classification;
+    bool two_dimensional;
+    double max_rmse;  // measured on llvmpipe, with about 2x headroom (see the comment below)
+};
+
+// Remaining differences, and why: slices sample the volume on planes (gl3d) or voxel layers (gl2d) while rays
+// sample at a lattice from each ray's entry, so the sample phases differ by up to a step; gl2d interpolates
+// bilinearly within a layer instead of trilinearly, and its opacity correction assumes the view-axis spacing;
+// gl3d and gl2d read NaN-free tables capped at GL_MAX_TEXTURE_SIZE entries. Measured RMSE (llvmpipe, rgba32f,
+// 2026-12-13): gl3d post 0.0023, gl3d isovalue contours 0.0022, gl3d preintegrated 0.0016, gl2d post 0.0103.
+class CpuAgreement : public GlTest, public ::testing::WithParamInterface<AgreementCase> {};
+
+TEST_P(CpuAgreement, GlImageIsCloseToTheCpuImage) {
+    const AgreementCase& c = GetParam();
+    Scene scene = engine_scene();
+    scene.renderer = c.renderer;
+    scene.classification = c.classification;
+    if (c.two_dimensional)
+        scene.transfer_function_2d = IsovalueContours{{{60.0, {0.9, 0.6, 0.4}, 0.35, 1.5}, {170.0, {0.7, 0.8, 1.0}, 1.0, 1.0}}};
+    const Image cpu = render_cpu(scene);
+    GlRenderStats stats;
+    const Image gl = render_gl(scene, *context_, &stats);
+    expect_finite_unit(gl);
+    const double error = rmse(cpu, gl);
+    RecordProperty("rmse", std::to_string(error));
+    std::printf("%s: RMSE %.5f against the CPU, %d slices, %s\n", c.name, error, stats.slices_drawn,
+                stats.gl_renderer.c_str());
+    EXPECT_LE(error, c.max_rmse);
+    EXPECT_GT(stats.slices_drawn, 10);
+}
+
+const AgreementCase agreement_cases[] = {
+    {"gl3d_post_1d", "gl3d", Classification::post, false, 0.005},
+    {"gl3d_post_isovalue", "gl3d", Classification::post, true, 0.005},
+    {"gl3d_preintegrated", "gl3d", Classification::preintegrated, false, 0.004},
+    {"gl2d_post_1d", "gl2d", Classification::post, false, 0.02},
+};
+INSTANTIATE_TEST_SUITE_P(Renderers, CpuAgreement, ::testing::ValuesIn(agreement_cases),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST_F(GlTest, StackSwitchAt45DegreesLeavesNoHoles) {
+    // Either side of the switch the two stacks must both cover the volume: the images agree with each other and
+    // with the CPU's silhouette.
+    Scene scene = engine_scene();
+    scene.renderer = "gl2d";
+    Image images[2];
+    int index = 0;
+    for (double azimuth : {44.999, 45.001}) {
+        scene.camera = OrbitView{azimuth, 0.0, 1.2};
+        images[index] = render_gl(scene, *context_);
+        expect_finite_unit(images[index]);
+        const Image cpu = render_cpu(scene);
+        int gl_covered = 0, cpu_covered = 0;
+        for (std::size_t n = 0; n < cpu.pixels().size(); ++n) {
+            gl_covered += images[index].pixels()[n].a > 0.02f;
+            cpu_covered += cpu.pixels()[n].a > 0.02f;
+        }
+        EXPECT_NEAR(gl_covered, cpu_covered, 0.02 * cpu_covered) << "azimuth " << azimuth;
+        ++index;
+    }
+    EXPECT_LT(rmse(images[0], images[1]), 0.02);
+}
+
+TEST_F(GlTest, ConstantVolumeMatchesTheClosedFormWithinOneSlice) {
+    // Orthographic view along -z through a constant slab 39 voxels deep: each pixel must be c(1-T) + bg T,
+    // T = (1-alpha)^(L/d), to within one slice's opacity (the slice planes need not start at the box face).
+    Scene scene;
+    GeneratorOptions options;
+    options.dims = {16, 16, 40};
+    scene.volume = std::make_shared<const Volume>(generate("constant", options));
+    const glm::dvec3 colour(0.9, 0.5, 0.1), background(0.2, 0.4, 0.9);
+    const double alpha = 0.05;
+    scene.transfer_function.points = {{0.0, colour, alpha}};
+    scene.sampling.step = 0.5;
+    scene.image = {16, 16, background};
+    Camera camera;
+    camera.position = {7.5, 7.5, 100.0};
+    camera.look_at = {7.5, 7.5, 0.0};
+    camera.up = {0.0, 1.0, 0.0};
+    camera.height = 10.0;
+    scene.camera = camera;
+    const double transmittance = std::pow(1.0 - alpha, 39.0);
+    const glm::dvec3 expected = colour * (1.0 - transmittance) + background * transmittance;
+    const double one_slice = corrected_opacity(alpha, 0.5, 1.0);
+    for (const char* renderer : {"gl3d", "gl2d"}) {
+        scene.renderer = renderer;
+        const Image image = render_gl(scene, *context_);
+        for (const glm::vec4& pixel : image.pixels())
+            for (int c = 0; c < 3; ++c) ASSERT_NEAR(pixel[c], expected[c], one_slice) << renderer;
+    }
+}
+
+TEST_F(GlTest, FramebufferPrecisionShowsInManyFaintSlices) {
+    // 10,000 slices of opacity 1e-4 each (the accumulation case of the stability suite): the closed form is
+    // 1 - (1 - 1e-4)^10000 = 0.632. An 8-bit target rounds every blend, so faint slices are lost or overcounted.
+    Scene scene;
+    GeneratorOptions options;
+    options.dims = {4, 4, 1001};
+    scene.volume = std::make_shared<const Volume>(generate("constant", options));
+    scene.transfer_function.points = {{0.0, {1, 1, 1}, 1e-4}};
+    scene.transfer_function.opacity_unit_distance = 0.1;
+    scene.sampling.step = 0.1;  // 10,000 slices through the 1000-voxel depth, each alpha 1e-4
+    scene.renderer = "gl3d";
+    scene.image = {4, 4, {0, 0, 0}};
+    Camera camera;
+    camera.position = {1.5, 1.5, 2000.0};
+    camera.look_at = {1.5, 1.5, 0.0};
+    camera.up = {0.0, 1.0, 0.0};
+    camera.height = 2.0;
+    scene.camera = camera;
+    const double expected = 1.0 - std::pow(1.0 - 1e-4, 10000.0);
+    double errors[3];
+    int n = 0;
+    for (auto format : {GlOptions::Framebuffer::rgba8, GlOptions::Framebuffer::rgba16f, GlOptions::Framebuffer::rgba32f}) {
+        scene.gl.framebuffer = format;
+        GlRenderStats stats;
+        const Image image = render_gl(scene, *context_, &stats);
+        errors[n] = std::abs(image.at(2, 2).r - expected);
+        RecordProperty(std::string("error_") + std::string(to_string(format)), std::to_string(errors[n]));
+        std::printf("%s: %d slices, value %.6f, closed form %.6f, error %.6f\n", std::string(to_string(format)).c_str(),
+                    stats.slices_drawn, image.at(2, 2).r, expected, errors[n]);
+        ++n;
+    }
+    EXPECT_LT(errors[2], 2e-3);  // float blending: the slice count rounding dominates
+    EXPECT_GT(errors[0], 10.0 * errors[2]) << "8-bit accumulation must show its error here";
+}
+
+TEST_F(GlTest, UnsupportedSettingsAreErrors) {
+    Scene scene = engine_scene();
+    scene.renderer = "gl3d";
+    scene.classification = Classification::pre;
+    EXPECT_THROW(GlRenderer(scene, *context_), Error);
+    scene.classification = Classification::post;
+    scene.filter = Filter::tricubic_bspline;
+    EXPECT_THROW(GlRenderer(scene, *context_), Error);
+    scene.filter = Filter::trilinear;
+    scene.renderer = "gl2d";
+    scene.transfer_function_2d = Widgets2D{};
+    EXPECT_THROW(GlRenderer(scene, *context_), Error);
+    scene.transfer_function_2d.reset();
+    scene.renderer = "cpu";
+    EXPECT_THROW(GlRenderer(scene, *context_), Error);
+}
+
+TEST_F(GlTest, NanVoxelsNeverReachPixels) {
+    Scene scene;
+    auto volume = std::make_shared<Volume>(glm::ivec3(9, 9, 9), ScalarType::float32);
+    for (int k = 0; k < 9; ++k)
+        for (int j = 0; j < 9; ++j)
+            for (int i = 0; i < 9; ++i) volume->set_value(i, j, k, i == 4 ? std::nan("") : 50.0 + i);
+    scene.volume = volume;
+    scene.transfer_function.points = {{0.0, {1, 0.5, 0.2}, 0.2}, {100.0, {0.2, 0.5, 1}, 0.6}};
+    scene.shading = PhongShading{};
+    scene.image = {24, 24, {0.3, 0.3, 0.3}};
+    for (const char* renderer : {"gl2d", "gl3d"}) {
+        scene.renderer = renderer;
+        expect_finite_unit(render_gl(scene, *context_));
+    }
+}
+
+} // namespace
+} // namespace volren

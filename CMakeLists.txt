@@ -37,6 +37,7 @@ add_subdirectory(src/core)
 add_subdirectory(src/cpu)
 if(VOLREN_WITH_GL)
   add_subdirectory(src/gl)
+  add_subdirectory(src/viewer)
 endif()
 add_subdirectory(src/cli)
 

@@ -40,3 +40,17 @@ if(VOLREN_WITH_GL)
   gtest_discover_tests(gl_renderer_gl_test DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300 LABELS gl SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endif()
+
+if(VOLREN_WITH_GL)
+  # A window context needs a display: run under xvfb-run when there is none (xvfb comes with ./run's packages).
+  add_executable(glfw_context_gl_test gl/glfw_context_gl_test.cpp)
+  target_link_libraries(glfw_context_gl_test PRIVATE volren_glfw_context volren::gl volren_warnings GTest::gtest
+                                                     GTest::gtest_main)
+  find_program(VOLREN_XVFB_RUN xvfb-run)
+  if(VOLREN_XVFB_RUN)
+    add_test(NAME glfw_context_gl_test COMMAND ${VOLREN_XVFB_RUN} -a $<TARGET_FILE:glfw_context_gl_test>)
+  else()
+    add_test(NAME glfw_context_gl_test COMMAND glfw_context_gl_test)
+  endif()
+  set_tests_properties(glfw_context_gl_test PROPERTIES LABELS gl TIMEOUT 120 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endif()

@@ -13,6 +13,7 @@ namespace volren {
 enum class GlContextKind {
     egl,     ///< EGL without a window: the NVIDIA or Mesa device platform, else Mesa's surfaceless platform
     osmesa,  ///< Mesa's off-screen rendering (llvmpipe); removed in Mesa 25.1, kept behind this interface
+    glfw,    ///< a GLFW window (src/viewer/glfw_context.h): made by the viewer, not by create_gl_context
 };
 
 std::string_view to_string(GlContextKind kind);

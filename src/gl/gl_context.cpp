@@ -12,6 +12,7 @@ std::string_view to_string(GlContextKind kind) {
     switch (kind) {
     case GlContextKind::egl: return "egl";
     case GlContextKind::osmesa: return "osmesa";
+    case GlContextKind::glfw: return "glfw";
     }
     return "unknown";
 }
@@ -25,6 +26,8 @@ std::optional<GlContextKind> parse_gl_context_kind(std::string_view name) {
 std::unique_ptr<GlContext> create_gl_context(std::optional<GlContextKind> kind) {
     if (kind == GlContextKind::osmesa) return gl::create_osmesa_context();
     if (kind == GlContextKind::egl) return gl::create_egl_context();
+    if (kind == GlContextKind::glfw)
+        throw Error("a GLFW window context is made by the viewer (volren::viewer::GlfwContext), not headless");
     try {
         return gl::create_egl_context();
     } catch (const Error& egl_error) {

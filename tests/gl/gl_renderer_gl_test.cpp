@@ -202,6 +202,29 @@ TEST_F(GlTest, FramebufferPrecisionShowsInManyFaintSlices) {
     EXPECT_GT(errors[0], 10.0 * errors[2]) << "8-bit accumulation must show its error here";
 }
 
+TEST(GlContexts, EglAndOsmesaRenderTheSameImage) {
+    // Both headless paths, explicitly: each must give a 4.5 context here and render the same gl3d image.
+    std::unique_ptr<GlContext> contexts[2];
+    try {
+        contexts[0] = create_gl_context(GlContextKind::egl);
+        contexts[1] = create_gl_context(GlContextKind::osmesa);
+    } catch (const Error& e) {
+        GTEST_SKIP() << "both headless contexts are needed: " << e.what();
+    }
+    Scene scene = engine_scene();
+    scene.renderer = "gl3d";
+    scene.image = {64, 64, {0.05, 0.05, 0.08}};
+    Image images[2];
+    for (int n = 0; n < 2; ++n) {
+        contexts[n]->make_current();
+        GlRenderStats stats;
+        images[n] = render_gl(scene, *contexts[n], &stats);
+        EXPECT_NE(stats.context.find(n == 0 ? "egl" : "osmesa"), std::string::npos);
+        expect_finite_unit(images[n]);
+    }
+    EXPECT_LT(rmse(images[0], images[1]), 1e-4);
+}
+
 TEST_F(GlTest, UnsupportedSettingsAreErrors) {
     Scene scene = engine_scene();
     scene.renderer = "gl3d";

@@ -54,3 +54,13 @@ if(VOLREN_WITH_GL)
   endif()
   set_tests_properties(glfw_context_gl_test PROPERTIES LABELS gl TIMEOUT 120 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endif()
+volren_add_unit_test(determinism_test cpu/determinism_test.cpp)
+target_link_libraries(determinism_test PRIVATE volren::cpu)
+
+# The numerical stability suite (all renderers; the GL configurations skip themselves without a context).
+volren_add_unit_test(stability_test stability/stability_test.cpp)
+target_link_libraries(stability_test PRIVATE volren::cpu)
+if(VOLREN_WITH_GL)
+  target_link_libraries(stability_test PRIVATE volren::gl)
+  target_compile_definitions(stability_test PRIVATE VOLREN_WITH_GL=1)
+endif()

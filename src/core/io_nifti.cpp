@@ -174,7 +174,9 @@ NiftiHeader read_nifti_header(const std::filesystem::path& path, const LoadOptio
     check_budget(path, header.dims, std::max<std::uint64_t>(header.source_bytes_per_voxel, scalar_size(header.type)),
                  options);
     const double vox_offset = h.f32(off_vox_offset);
-    if (!(vox_offset >= 348.0) || !std::isfinite(vox_offset)) fail(path, "bad vox_offset (must be at least 348)");
+    // Bounded above as well: a float as large as 1e29 does not convert to a 64-bit offset (undefined behaviour).
+    if (!(vox_offset >= 348.0) || !(vox_offset <= 0x1p62))
+        fail(path, "bad vox_offset (must be at least 348 and at most 2^62)");
     const std::uint64_t data_bytes = static_cast<std::uint64_t>(header.dims.x) *
                                      static_cast<std::uint64_t>(header.dims.y) *
                                      static_cast<std::uint64_t>(header.dims.z) * header.source_bytes_per_voxel;

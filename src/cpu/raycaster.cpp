@@ -219,8 +219,8 @@ template <FilterKind filter, bool grey> struct PreClassifier {
         alpha = std::min(alpha, 1.0f);
         if (!(alpha > 0.0f)) return false;
         colour = glm::clamp(colour, glm::vec3(0.0f), glm::vec3(alpha));
-        const float ratio = data.opacity_ratio.at(alpha);
-        sample = {colour * ratio, alpha * ratio};
+        const float corrected = data.opacity_ratio.corrected(alpha);
+        sample = {colour * (corrected / alpha), corrected};
         return true;
     }
 };

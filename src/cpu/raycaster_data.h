@@ -1,6 +1,8 @@
 #pragma once
 // Internal: what a CpuRaycaster prepares once per scene, read by every frame.
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -19,25 +21,30 @@
 namespace volren {
 namespace cpu {
 
-/// 1 - (1 - alpha)^k over alpha, for the step ratio k = step_world / opacity_unit_distance, tabulated on [0,1]
-/// and linearly interpolated: the per-sample opacity correction of the pre-classified pipelines without a
-/// log1p/expm1 pair per sample. The quotient is smooth (it tends to k as alpha -> 0 and is 1 at alpha = 1), so
-/// 4096 intervals keep the corrected opacity within 1e-6 relative.
+/// The per-sample opacity correction of the pre-classified pipelines, 1 - (1 - alpha)^k for the step ratio
+/// k = step_world / opacity_unit_distance, without a log1p/expm1 pair per sample where that is safe: for
+/// 1/16 <= k <= 16 the quotient (1 - (1 - alpha)^k) / alpha is smooth (it tends to k as alpha -> 0 and is 1 at
+/// alpha = 1) and 4096 linearly interpolated intervals keep the result within 1e-6 relative. Outside that range
+/// the quotient changes too fast near alpha = 0 for a table (interpolating it could even exceed opacity 1), so
+/// the correction is computed exactly.
 class OpacityRatio {
 public:
     OpacityRatio() = default;
     explicit OpacityRatio(double step_ratio);
-    /// corrected(alpha) / alpha for alpha in (0, 1].
-    float at(float alpha) const {
+    /// The corrected opacity for alpha in (0, 1], always in [0, 1].
+    float corrected(float alpha) const {
+        if (exact_) return -std::expm1(std::log1p(-alpha) * step_ratio_);
         const float position = alpha * static_cast<float>(intervals);
         const int n = std::min(static_cast<int>(position), intervals - 1);
         const float t = position - static_cast<float>(n);
-        return ratio_[n] + (ratio_[n + 1] - ratio_[n]) * t;
+        return std::min(alpha * (ratio_[n] + (ratio_[n + 1] - ratio_[n]) * t), 1.0f);
     }
 
 private:
     static constexpr int intervals = 4096;
     std::vector<float> ratio_;
+    float step_ratio_ = 1.0f;
+    bool exact_ = true;
 };
 
 /// Associated (opacity-weighted) colour and opacity per voxel: RGBA for "pre", (luminance, alpha) for "pre_grey".

@@ -62,3 +62,12 @@ volren_cli_test(unknown_generator error "unknown generator 'cube'" COMMAND ${cli
 volren_cli_test(info_missing_file error "absent.nrrd" COMMAND ${cli} info ${work}/absent.nrrd)
 volren_cli_test(memory_budget error "memory budget"
                 COMMAND ${cli} info --max-memory 1M ${PROJECT_SOURCE_DIR}/datasets/mni152_t1_1mm.nii.gz)
+# render refuses a volume over --max-memory before allocating it: a generated one (512^3 uint16 = 256 MiB against
+# 100M) and a file whose header alone says it is over the budget (64^3 uint16 = 512 KiB against 100K).
+volren_cli_test(render_memory_budget_generated error "volume: generate: sphere.*exceeds the memory budget"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 100M
+                        "--set" "volume.dims=[512,512,512]" --set volume.type=uint16)
+volren_cli_test(render_memory_budget_file error "budget64.nrrd.*memory budget"
+                SETUP ${cli} generate sphere -o ${work}/budget64.nrrd --dims 64 64 64 --type uint16
+                COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 100K
+                        "--set" "volume={\"path\":\"${work}/budget64.nrrd\"}")

@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang-14, ASan + UBSan) into build-fuzz/ and runs each for SECONDS.
+#   tests/fuzz/build_and_run.sh [SECONDS [TARGET...]]     (default: 60 seconds, every target)
+# Targets: raw nrrd metaimage nifti scene. Each starts from a copy of tests/fuzz/corpus/TARGET (the repository's
+# corpus is never written to) and runs with -max_total_time=SECONDS; up to $(nproc) targets run at a time
+# (VOLREN_FUZZ_JOBS overrides). Crashing inputs are kept in build-fuzz/findings/TARGET/; replay one with
+#   build-fuzz/fuzz_TARGET FILE
+# and, once fixed, commit it to tests/fuzz/regressions/TARGET/ (tests/core/fuzz_regression_test.cpp replays it).
+# Prints a markdown table of executions and crashes per target; exits 1 when any target crashed.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+seconds=${1:-60}
+[[ $# -gt 0 ]] && shift
+all_targets=(raw nrrd metaimage nifti scene)
+targets=("$@")
+((${#targets[@]})) || targets=("${all_targets[@]}")
+for target in "${targets[@]}"; do
+    [[ " ${all_targets[*]} " == *" $target "* ]] || { echo "build_and_run: unknown target '$target' (${all_targets[*]})" >&2; exit 2; }
+done
+[[ $seconds =~ ^[0-9]+$ && $seconds -gt 0 ]] || { echo "build_and_run: SECONDS must be a positive integer" >&2; exit 2; }
+
+build=${VOLREN_FUZZ_BUILD_DIR:-$root/build-fuzz}
+if [[ ! -f $build/build.ninja ]]; then
+    CC=clang-14 CXX=clang++-14 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >&2
+fi
+cmake --build "$build" --parallel "$(nproc)" >&2
+
+scratch=$(mktemp -d "${TMPDIR:-/tmp}/volren-fuzz.XXXXXX")
+trap 'rm -rf "$scratch"' EXIT
+# Leak checking stays on; UBSan prints the stack of the report that stopped the run.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+
+fuzz_one() {
+    local target=$1
+    local corpus=$scratch/corpus/$target artifacts=$build/findings/$target
+    mkdir -p "$corpus" "$artifacts"
+    cp "$here/corpus/$target/"* "$corpus/"
+    local options=(-max_total_time="$seconds" -print_final_stats=1 -artifact_prefix="$artifacts/" -timeout=20
+                   -rss_limit_mb=2048 -max_len=8192)
+    [[ -f $here/dict/$target.dict ]] && options+=(-dict="$here/dict/$target.dict")
+    "$build/fuzz_$target" "${options[@]}" "$corpus" >"$scratch/$target.log" 2>&1 || true
+    cp "$scratch/$target.log" "$build/findings/$target.log"
+}
+
+jobs=${VOLREN_FUZZ_JOBS:-$(nproc)}
+for target in "${targets[@]}"; do
+    while (($(jobs -rp | wc -l) >= jobs)); do wait -n || true; done
+    echo "build_and_run: fuzzing $target for $seconds s" >&2
+    fuzz_one "$target" &
+done
+wait
+
+crashed=0
+echo "| target | seconds | executions | exec/s | corpus entries (start -> end) | crashes |"
+echo "| --- | ---: | ---: | ---: | --- | ---: |"
+for target in "${targets[@]}"; do
+    log=$build/findings/$target.log
+    executions=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+    [[ -n $executions ]] || executions=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#')
+    per_second=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+    start=$(ls "$here/corpus/$target" | wc -l)
+    end=$(ls "$scratch/corpus/$target" | wc -l)
+    # Artifacts of this run: libFuzzer names them crash-, leak-, oom-, timeout- followed by the input's hash.
+    # (one crash can write the same unit twice: the sanitizer's report, then the abort's deadly signal).
+    crashes=$(sed -n 's/^artifact_prefix=.*; Test unit written to //p' "$log" | sort -u | wc -l)
+    if ((crashes > 0)); then
+        crashed=1
+        grep -E 'Test unit written to|^SUMMARY:' "$log" | sort -u | sed "s/^/  $target: /" >&2
+    fi
+    echo "| $target | $seconds | ${executions:-?} | ${per_second:-?} | $start -> $end | $crashes |"
+done
+exit $crashed

@@ -47,7 +47,9 @@ int run_render(const RenderArguments& arguments) {
     if (!arguments.renderer.empty()) overrides.push_back("renderer=" + arguments.renderer);
     LoadOptions load_options;
     if (!arguments.max_memory.empty()) load_options.max_memory_bytes = parse_memory_size(arguments.max_memory);
-    // Checked before any work: a typo in the output name should not cost a render.
+    // Checked before any work: a typo in the output name or an option should not cost a load and a render.
+    if (!arguments.gl_context.empty() && arguments.gl_context != "egl" && arguments.gl_context != "osmesa")
+        throw Error("--gl-context: unknown context '" + arguments.gl_context + "' (use egl or osmesa)");
     std::string extension = std::filesystem::path(arguments.output).extension().string();
     std::transform(extension.begin(), extension.end(), extension.begin(), ::tolower);
     if (extension != ".png" && extension != ".exr")
@@ -130,7 +132,8 @@ Action add_render_command(CLI::App& app) {
         ->take_all();
     command->add_flag("--stats", arguments->stats,
                       "Print one JSON line: renderer, classification, seconds, load_seconds, setup_seconds, classify_seconds, "
-                      "rays, samples, samples_skipped, rays_terminated_early, width, height, threads");
+                      "setup (split), rays, samples, samples_skipped, rays_terminated_early, width, height, threads, output, "
+                      "and for GL renderers gl (slices, framebuffer, context, gl_renderer, gl_version, upload_seconds)");
     command->add_option("--threads", arguments->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(0, 1024));
     command->add_flag("-q,--quiet", arguments->quiet, "No progress bar");

@@ -16,8 +16,31 @@
 
 namespace volren::io {
 
+namespace {
+// The message must stay one line whatever the path or the file holds: control characters other than tab (a
+// newline in a file name, a NUL or CR in a header value) are written as C escapes. Idempotent, so nested
+// messages stay readable.
+std::string one_line(const std::string& text) {
+    std::string result;
+    result.reserve(text.size());
+    for (const char c : text) {
+        const auto byte = static_cast<unsigned char>(c);
+        if (c == '\n') result += "\\n";
+        else if (c == '\r') result += "\\r";
+        else if (c != '\t' && (byte < 0x20 || byte == 0x7f)) {
+            char escape[8];
+            std::snprintf(escape, sizeof escape, "\\x%02x", byte);
+            result += escape;
+        } else {
+            result += c;
+        }
+    }
+    return result;
+}
+} // namespace
+
 std::string message(const std::filesystem::path& path, std::string_view problem) {
-    return path.string() + ": " + std::string(problem);
+    return one_line(path.string() + ": " + std::string(problem));
 }
 
 void fail(const std::filesystem::path& path, std::string_view problem) { throw Error(message(path, problem)); }

@@ -112,11 +112,12 @@ void parse_field(const std::filesystem::path& path, MetaHeader& header, const st
         header.compressed = parse_bool(path, key, value);
     } else if (name == "compresseddatasize") {
         const auto n = parse_numbers(path, key, value, 1)[0];
-        if (n < 0) fail(path, "bad CompressedDataSize '" + value + "'");
+        // Bounded so that the conversion to an integer is defined (1e30 would be undefined behaviour).
+        if (n < 0 || n != std::floor(n) || n > 0x1p62) fail(path, "bad CompressedDataSize '" + value + "'");
         header.compressed_size = static_cast<std::uint64_t>(n);
     } else if (name == "headersize") {
         const auto n = parse_numbers(path, key, value, 1)[0];
-        if (n < -1 || n != std::floor(n)) fail(path, "bad HeaderSize '" + value + "'");
+        if (n < -1 || n != std::floor(n) || n > 0x1p62) fail(path, "bad HeaderSize '" + value + "'");
         header.header_size = static_cast<long long>(n);
     } else if (name == "elementdatafile") {
         const std::string text = lower(value);

@@ -105,10 +105,16 @@ NiftiHeader read_nifti_header(const std::filesystem::path& path, const LoadOptio
             fail(path, "dimensions must be positive, got dim[" + std::to_string(axis + 1) + "] = " +
                            std::to_string(header.dims[axis]));
     }
-    for (int extra = 4; extra <= ndim; ++extra)
-        if (h.i16(off_dim + 2 * extra) > 1)
-            fail(path, "dim[" + std::to_string(extra) + "] = " + std::to_string(h.i16(off_dim + 2 * extra)) +
+    for (int extra = 4; extra <= ndim; ++extra) {
+        const int size = h.i16(off_dim + 2 * extra);
+        if (size > 1)
+            fail(path, "dim[" + std::to_string(extra) + "] = " + std::to_string(size) +
                            ": only single 3D volumes are supported (no time series or vectors)");
+        // 0 or negative: an empty 4D..7D image. vtkNIFTIImageReader crashes on dim[5..7] = 0.
+        if (size < 1)
+            fail(path, "dim[" + std::to_string(extra) + "] = " + std::to_string(size) +
+                           ": every dimension beyond the third must be 1");
+    }
 
     header.datatype = h.i16(off_datatype);
     const Datatype* datatype = nullptr;

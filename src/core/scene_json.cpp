@@ -1,6 +1,7 @@
 #include "scene_json.h"
 
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <sstream>
 
@@ -11,6 +12,26 @@ namespace volren::scene_json {
 using nlohmann::json;
 
 namespace {
+// Errors are one line: control characters other than tab, from the document (a "\n" or "\u0000" inside a JSON
+// string; a NUL would also cut the message short) or from a --set argument, are written as C escapes.
+std::string one_line(const std::string& text) {
+    std::string result;
+    result.reserve(text.size());
+    for (const char c : text) {
+        const auto byte = static_cast<unsigned char>(c);
+        if (c == '\n') result += "\\n";
+        else if (c == '\r') result += "\\r";
+        else if (c != '\t' && (byte < 0x20 || byte == 0x7f)) {
+            char escape[8];
+            std::snprintf(escape, sizeof escape, "\\x%02x", byte);
+            result += escape;
+        } else {
+            result += c;
+        }
+    }
+    return result;
+}
+
 std::string describe(double v) {
     std::ostringstream out;
     out << std::setprecision(12) << v;
@@ -26,7 +47,7 @@ std::string Reader::join(std::string_view key) const {
 
 void Reader::fail(std::string_view key, const std::string& problem) const {
     const std::string where = join(key);
-    throw Error(file_ + ": " + (where.empty() ? std::string("scene") : where) + ": " + problem);
+    throw Error(one_line(file_ + ": " + (where.empty() ? std::string("scene") : where) + ": " + problem));
 }
 
 void Reader::require_object(const json& value) const {
@@ -131,7 +152,7 @@ glm::ivec3 Reader::dims(const json& object, std::string_view key, std::optional<
 void apply_override(json& document, const std::string& assignment, const std::string& file) {
     const auto equals = assignment.find('=');
     if (equals == std::string::npos || equals == 0)
-        throw Error(file + ": --set '" + assignment + "': expected key.path=value");
+        throw Error(one_line(file + ": --set '" + assignment + "': expected key.path=value"));
     const std::string path = assignment.substr(0, equals);
     const std::string text = assignment.substr(equals + 1);
     json value = json::parse(text, nullptr, /*allow_exceptions=*/false);
@@ -142,20 +163,23 @@ void apply_override(json& document, const std::string& assignment, const std::st
     while (true) {
         const auto dot = path.find('.', start);
         const std::string part = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-        if (part.empty()) throw Error(file + ": --set '" + assignment + "': empty key in the path");
+        if (part.empty()) throw Error(one_line(file + ": --set '" + assignment + "': empty key in the path"));
         if (node->is_array()) {
             std::size_t index = 0;
             if (part.empty() || part.find_first_not_of("0123456789") != std::string::npos)
-                throw Error(file + ": --set '" + assignment + "': '" + part + "' is not an array index");
+                throw Error(
+                    one_line(file + ": --set '" + assignment + "': '" + part + "' is not an array index"));
             try {
                 std::size_t used = 0;
                 index = std::stoul(part, &used);
                 if (used != part.size()) throw std::invalid_argument(part);
             } catch (const std::exception&) {
-                throw Error(file + ": --set '" + assignment + "': '" + part + "' is not an array index");
+                throw Error(
+                    one_line(file + ": --set '" + assignment + "': '" + part + "' is not an array index"));
             }
             if (index >= node->size())
-                throw Error(file + ": --set '" + assignment + "': index " + part + " is past the end of the array");
+                throw Error(one_line(file + ": --set '" + assignment + "': index " + part +
+                                     " is past the end of the array"));
             node = &(*node)[index];
         } else {
             // A key that holds a non-object (e.g. "shading": "none") becomes an object when a sub-key is set.

@@ -55,17 +55,21 @@ public:
     glm::ivec3 cell_of(const glm::vec3& p) const {
         return glm::min(glm::ivec3(glm::clamp(p, glm::vec3(0.0f), max_position_)) / cell_size, cell_dims_ - 1);
     }
-    bool is_empty(const glm::ivec3& cell) const { return cells_[index(cell.x, cell.y, cell.z)] != 0; }
+    /// 0 when the cell is not empty; otherwise r >= 1 such that every cell within Chebyshev distance r - 1 of it
+    /// is empty too (a distance map over the empty cells), so a ray can leap the whole (2r - 1)^3 block at once.
+    int empty_radius(const glm::ivec3& cell) const { return cells_[index(cell.x, cell.y, cell.z)]; }
+    bool is_empty(const glm::ivec3& cell) const { return empty_radius(cell) != 0; }
 
-    /// The parameter t at which a ray leaves the cell's box [8a, 8a+8) x ...: origin and inverse_direction are
-    /// the index-space ray's (inverse_direction components are +-inf for zero direction components).
-    double exit_t(const glm::ivec3& cell, const glm::dvec3& origin, const glm::dvec3& inverse_direction) const {
+    /// The parameter t at which a ray leaves the empty block of `radius` around the cell: the box
+    /// [8(a - radius + 1), 8(a + radius)) x ... in index space. origin and inverse_direction are the index-space
+    /// ray's (inverse_direction components are +-inf for zero direction components).
+    double exit_t(const glm::ivec3& cell, int radius, const glm::dvec3& origin, const glm::dvec3& inverse_direction) const {
         double t_exit = std::numeric_limits<double>::infinity();
         for (int axis = 0; axis < 3; ++axis) {
             const double inverse = inverse_direction[axis];
             if (std::isinf(inverse)) continue;
-            const double boundary = (cell[axis] + (inverse > 0.0 ? 1 : 0)) * double(cell_size);
-            t_exit = std::min(t_exit, (boundary - origin[axis]) * inverse);
+            const int bound = inverse > 0.0 ? cell[axis] + radius : cell[axis] - radius + 1;
+            t_exit = std::min(t_exit, (bound * double(cell_size) - origin[axis]) * inverse);
         }
         return t_exit;
     }
@@ -79,7 +83,7 @@ private:
     glm::ivec3 cell_dims_{0};
     glm::vec3 max_position_{0.0f};
     std::vector<CellRange> ranges_;
-    std::vector<std::uint8_t> cells_;  ///< 1 = empty under the current transfer function
+    std::vector<std::uint8_t> cells_;  ///< empty radius under the current transfer function (0 = not empty)
 };
 
 template <class Value, class GradientMagnitude>

@@ -108,10 +108,11 @@ std::optional<RayLattice> make_lattice(const CpuRaycasterData& data, const Ray& 
     return lattice;
 }
 
-/// The first lattice index at or after n that may lie outside empty cell `cell`: every sample in [n, result) is
-/// inside the cell with at least one step of margin (or is sample n itself, located in the cell).
+/// The first lattice index at or after n that may lie outside the empty block around `cell`: every sample in
+/// [n, result) is inside the block with at least one step of margin (or is sample n itself, located in the cell).
 inline int skip_past(const CpuRaycasterData& data, const RayLattice& lattice, const glm::ivec3& cell, int n) {
-    const double t_exit = data.macrocells.exit_t(cell, lattice.index_ray.origin, lattice.inverse_direction);
+    const double t_exit = data.macrocells.exit_t(cell, data.macrocells.empty_radius(cell), lattice.index_ray.origin,
+                                                 lattice.inverse_direction);
     const double x = (t_exit - lattice.t_first) / data.step_world;
     const double last_inside = std::ceil(x) - 2.0;
     return last_inside >= n ? static_cast<int>(last_inside) + 1 : n + 1;

@@ -13,6 +13,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -181,19 +183,30 @@ inline void run_scene(std::span<const std::uint8_t> bytes) {
     }
 }
 
+/// Runs one input through a target; throws what the library throws.
+inline void run_target(Target target, std::span<const std::uint8_t> bytes) {
+    switch (target) {
+    case Target::raw: run_raw(bytes); break;
+    case Target::nrrd: run_nrrd(bytes); break;
+    case Target::metaimage: run_metaimage(bytes); break;
+    case Target::nifti: run_nifti(bytes); break;
+    case Target::scene: run_scene(bytes); break;
+    }
+}
+
 /// Runs one input through a target. True: it loaded (or parsed); false: volren::Error, the expected outcome
 /// for bad input. Any other exception propagates: that is a bug.
 inline bool run(Target target, std::span<const std::uint8_t> bytes) {
     try {
-        switch (target) {
-        case Target::raw: run_raw(bytes); break;
-        case Target::nrrd: run_nrrd(bytes); break;
-        case Target::metaimage: run_metaimage(bytes); break;
-        case Target::nifti: run_nifti(bytes); break;
-        case Target::scene: run_scene(bytes); break;
-        }
+        run_target(target, bytes);
         return true;
-    } catch (const volren::Error&) {
+    } catch (const volren::Error& error) {
+        // The contract's other half: the error is one non-empty line. A fuzzer counts anything else as a crash.
+        const std::string_view message = error.what();
+        if (message.empty() || message.find_first_of("\r\n") != std::string_view::npos) {
+            std::fprintf(stderr, "volren_fuzz: the error is not one line: %s\n", error.what());
+            std::abort();
+        }
         return false;
     }
 }

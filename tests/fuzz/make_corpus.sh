@@ -45,7 +45,8 @@ put("raw", "broken_negative_dims", raw_layout((-4, 3, 2), 0) + ramp(24))
 put("raw", "broken_huge_dims", raw_layout((32767, 32767, 32767), 3) + ramp(8))
 put("raw", "broken_offset_past_end", raw_layout((2, 2, 2), 0, flags=2, offset=1) + ramp(8))
 put("raw", "broken_nan_spacing", raw_layout((2, 2, 2), 0, spacing=float("nan")) + ramp(8))
-put("raw", "broken_short_layout", b"\x04\x00\x03")
+# Under 16 bytes: no layout, nothing is loaded (neither valid nor broken).
+put("raw", "short_layout", b"\x04\x00\x03")
 
 # ---- NRRD (the driver also writes the input as data.raw beside it, for "data file: data.raw").
 def nrrd(fields, data=b"", magic="NRRD0004"):
@@ -150,6 +151,7 @@ put("nifti", "valid_float32_scaled_sform.nii", nifti((2, 3, 2), 16, 32, slope=2.
     srow=[1, 0, 0, -98, 0, 1, 0, -134, 0, 0, 1, -72]))
 put("nifti", "valid_uint16_flipped_qfac.nii", nifti((2, 2, 2), 512, 16, pixdim=(-1.0, 1.0, 1.0, 1.0), qform=1))
 put("nifti", "valid_int8_dim4.nii", nifti((2, 2, 2), 256, 8, ndim=4, data=ramp(8)))
+put("nifti", "valid_uint8_dim7.nii", nifti((2, 2, 2), ndim=7, data=ramp(8)))
 put("nifti", "valid_uint8.nii.gz", gzip.compress(nifti(), mtime=0))
 put("nifti", "broken_truncated_header.nii", nifti()[:200])
 put("nifti", "broken_magic.nii", nifti(magic=b"ni1\0"))

@@ -1,0 +1,139 @@
+// Replays the fuzzers' inputs through the main (gcc) build: every file in tests/fuzz/regressions/TARGET/ (inputs
+// that once crashed a loader or the scene parser) and tests/fuzz/corpus/TARGET/ (the seeds, valid_* and broken_*)
+// goes through exactly the code the libFuzzer target runs (tests/fuzz/fuzz_driver.h). Passing means no crash, no
+// exception other than volren::Error, and an error message of one line; the seeds must also load (valid_*) or be
+// refused (broken_*).
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "../fuzz/fuzz_driver.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path fuzz_dir = fs::path(VOLREN_SOURCE_DIR) / "tests" / "fuzz";
+
+std::vector<fs::path> files_in(const fs::path& directory) {
+    std::vector<fs::path> files;
+    std::error_code error;
+    if (!fs::is_directory(directory, error)) return files;
+    for (const auto& entry : fs::directory_iterator(directory))
+        if (entry.is_regular_file()) files.push_back(entry.path());
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+std::vector<std::uint8_t> read_bytes(const fs::path& path) {
+    std::ifstream file(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>()};
+}
+
+enum class Expect { anything, loads, refused };
+
+// Runs every file of a folder; returns how many there were.
+std::size_t replay(const std::string& target_name, const fs::path& directory, bool seeds) {
+    const auto target = volren_fuzz::target_from_name(target_name);
+    EXPECT_TRUE(target.has_value()) << target_name;
+    if (!target) return 0;
+    const auto files = files_in(directory);
+    for (const fs::path& file : files) {
+        SCOPED_TRACE(file.string());
+        const std::string name = file.filename().string();
+        Expect expect = Expect::anything;
+        if (seeds && name.starts_with("valid_")) expect = Expect::loads;
+        if (seeds && name.starts_with("broken_")) expect = Expect::refused;
+        bool loaded = false;
+        std::string message;
+        // volren::Error is the expected outcome; anything else escaping is the bug this test guards against.
+        EXPECT_NO_THROW({
+            try {
+                volren_fuzz::run_target(*target, read_bytes(file));
+                loaded = true;
+            } catch (const volren::Error& error) {
+                message = error.what();
+            }
+        });
+        // The contract's other half: the error is one non-empty line.
+        if (!loaded) {
+            EXPECT_FALSE(message.empty());
+            EXPECT_EQ(message.find_first_of("\r\n"), std::string::npos) << "not one line: " << message;
+        }
+        if (expect == Expect::loads) {
+            EXPECT_TRUE(loaded) << "a valid seed was refused";
+        } else if (expect == Expect::refused) {
+            EXPECT_FALSE(loaded) << "a broken seed was accepted";
+        }
+    }
+    return files.size();
+}
+
+class FuzzInputs : public testing::TestWithParam<std::string> {};
+
+TEST_P(FuzzInputs, RegressionsNeverCrash) {
+    // A target may have no regressions yet (nothing crashed it); the folder is then absent or empty.
+    replay(GetParam(), fuzz_dir / "regressions" / GetParam(), false);
+}
+
+TEST_P(FuzzInputs, SeedsLoadOrAreRefusedCleanly) {
+    EXPECT_GT(replay(GetParam(), fuzz_dir / "corpus" / GetParam(), true), 0u) << "no seed corpus";
+}
+
+INSTANTIATE_TEST_SUITE_P(Targets, FuzzInputs, testing::Values("raw", "nrrd", "metaimage", "nifti", "scene"),
+                         [](const testing::TestParamInfo<std::string>& info) { return info.param; });
+
+// The regressions found so far, each pinned to the one-line error it must now give.
+std::string error_of(const std::string& target_name, const fs::path& file) {
+    try {
+        volren_fuzz::run_target(*volren_fuzz::target_from_name(target_name), read_bytes(file));
+    } catch (const volren::Error& error) {
+        return error.what();
+    }
+    return "(no error)";
+}
+
+TEST(FuzzRegressions, NiftiHugeVoxOffsetIsRefused) {
+    // vox_offset 1.09e29 was converted to uint64 (undefined behaviour, UBSan float-cast-overflow).
+    EXPECT_NE(error_of("nifti", fuzz_dir / "regressions/nifti/vox_offset_1e29_float_cast_overflow.nii")
+                  .find("bad vox_offset"),
+              std::string::npos);
+}
+
+TEST(FuzzRegressions, NiftiZeroExtraDimIsRefused) {
+    // dim[0] = 7 with dim[5..7] = 0 crashed vtkNIFTIImageReader (SEGV in RequestData).
+    EXPECT_NE(error_of("nifti", fuzz_dir / "regressions/nifti/dim5_zero_vtk_segv.nii").find("dim[5] = 0"),
+              std::string::npos);
+}
+
+TEST(FuzzRegressions, MetaImageHugeSizesAreRefused) {
+    // HeaderSize = 1e30 and CompressedDataSize = 1e30 were converted to integers (undefined behaviour).
+    EXPECT_NE(error_of("metaimage", fuzz_dir / "regressions/metaimage/headersize_1e30_float_cast_overflow.mha")
+                  .find("bad HeaderSize"),
+              std::string::npos);
+    EXPECT_NE(error_of("metaimage",
+                       fuzz_dir / "regressions/metaimage/compresseddatasize_1e30_float_cast_overflow.mha")
+                  .find("bad CompressedDataSize"),
+              std::string::npos);
+}
+
+TEST(FuzzRegressions, ControlCharactersInErrorsAreEscaped) {
+    // A "\n" or "\u0000" inside a JSON string, or a CR inside a NRRD header value, went into the message as is:
+    // two lines on stderr, or a message cut short at the NUL.
+    EXPECT_EQ(error_of("scene", fuzz_dir / "regressions/scene/newline_in_generator_name_two_line_error.json"),
+              "fuzz/scene.json: volume.generate: unknown generator 'sp\\nhere'");
+    EXPECT_NE(error_of("scene", fuzz_dir / "regressions/scene/nul_newline_in_key_truncated_error.json")
+                  .find("a\\x00b\\nc: unknown key"),
+              std::string::npos);
+    EXPECT_NE(error_of("nrrd", fuzz_dir / "regressions/nrrd/carriage_return_in_type_value.nrrd")
+                  .find("unsupported type 'ui\\rnt8'"),
+              std::string::npos);
+}
+
+} // namespace

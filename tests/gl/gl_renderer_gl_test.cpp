@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <string>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -85,10 +86,17 @@ struct AgreementCase {
 // bilinearly within a layer instead of trilinearly, and its opacity correction assumes the view-axis spacing;
 // gl3d and gl2d read NaN-free tables capped at GL_MAX_TEXTURE_SIZE entries. Measured RMSE (llvmpipe, rgba32f,
 // 2026-12-13): gl3d post 0.0023, gl3d isovalue contours 0.0022, gl3d preintegrated 0.0016, gl2d post 0.0103.
-class CpuAgreement : public GlTest, public ::testing::WithParamInterface<AgreementCase> {};
+// Each case runs on both headless paths (EGL and OSMesa), each skipped where it gives no context.
+class CpuAgreement : public ::testing::TestWithParam<std::tuple<AgreementCase, GlContextKind>> {};
 
 TEST_P(CpuAgreement, GlImageIsCloseToTheCpuImage) {
-    const AgreementCase& c = GetParam();
+    const auto& [c, kind] = GetParam();
+    std::unique_ptr<GlContext> context;
+    try {
+        context = create_gl_context(kind);
+    } catch (const Error& e) {
+        GTEST_SKIP() << "no " << to_string(kind) << " context: " << e.what();
+    }
     Scene scene = engine_scene();
     scene.renderer = c.renderer;
     scene.classification = c.classification;
@@ -96,12 +104,12 @@ TEST_P(CpuAgreement, GlImageIsCloseToTheCpuImage) {
         scene.transfer_function_2d = IsovalueContours{{{60.0, {0.9, 0.6, 0.4}, 0.35, 1.5}, {170.0, {0.7, 0.8, 1.0}, 1.0, 1.0}}};
     const Image cpu = render_cpu(scene);
     GlRenderStats stats;
-    const Image gl = render_gl(scene, *context_, &stats);
+    const Image gl = render_gl(scene, *context, &stats);
     expect_finite_unit(gl);
     const double error = rmse(cpu, gl);
     RecordProperty("rmse", std::to_string(error));
-    std::printf("%s: RMSE %.5f against the CPU, %d slices, %s\n", c.name, error, stats.slices_drawn,
-                stats.gl_renderer.c_str());
+    std::printf("%s on %s: RMSE %.5f against the CPU, %d slices, %s\n", c.name, stats.context.c_str(), error,
+                stats.slices_drawn, stats.gl_renderer.c_str());
     EXPECT_LE(error, c.max_rmse);
     EXPECT_GT(stats.slices_drawn, 10);
 }
@@ -112,8 +120,13 @@ const AgreementCase agreement_cases[] = {
     {"gl3d_preintegrated", "gl3d", Classification::preintegrated, false, 0.004},
     {"gl2d_post_1d", "gl2d", Classification::post, false, 0.02},
 };
-INSTANTIATE_TEST_SUITE_P(Renderers, CpuAgreement, ::testing::ValuesIn(agreement_cases),
-                         [](const auto& info) { return std::string(info.param.name); });
+INSTANTIATE_TEST_SUITE_P(Renderers, CpuAgreement,
+                         ::testing::Combine(::testing::ValuesIn(agreement_cases),
+                                            ::testing::Values(GlContextKind::egl, GlContextKind::osmesa)),
+                         [](const auto& info) {
+                             return std::string(std::get<0>(info.param).name) + "_" +
+                                    std::string(to_string(std::get<1>(info.param)));
+                         });
 
 TEST_F(GlTest, StackSwitchAt45DegreesLeavesNoHoles) {
     // Either side of the switch the two stacks must both cover the volume: the images agree with each other and

@@ -440,7 +440,11 @@ Volume load_scene_volume(const VolumeSource& source, const LoadOptions& load_opt
         if (!bytes || *bytes > load_options.max_memory_bytes)
             throw Error("generate: " + generated.name + " of the requested dims exceeds the memory budget");
     }
-    return generate(generated.name, generated.options);
+    Volume volume = generate(generated.name, generated.options);
+    // Without dims the generator picks its own (at most 256x256x110), known only now: the budget holds for them too.
+    if (volume.size_bytes() > load_options.max_memory_bytes)
+        throw Error("generate: " + generated.name + " at its default dims exceeds the memory budget");
+    return volume;
 }
 
 Camera resolve_camera(const Scene& scene) {

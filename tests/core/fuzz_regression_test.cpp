@@ -136,4 +136,16 @@ TEST(FuzzRegressions, ControlCharactersInErrorsAreEscaped) {
               std::string::npos);
 }
 
+TEST(FuzzRegressions, GeneratorDefaultDimsRespectTheBudget) {
+    // Found with tests/fuzz/bad_inputs.sh: without "dims" the generator's own size (engine_like: 256x256x110
+    // uint8, 7 MiB) bypassed --max-memory.
+    volren::LoadOptions options;
+    options.max_memory_bytes = 1 << 20;
+    volren::VolumeFromGenerator generated;
+    generated.name = "engine_like";
+    EXPECT_THROW(volren::load_scene_volume(generated, options), volren::Error);
+    generated.options.dims = glm::ivec3(8);
+    EXPECT_NO_THROW(volren::load_scene_volume(generated, options));
+}
+
 } // namespace

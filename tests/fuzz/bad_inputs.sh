@@ -157,6 +157,8 @@ render("scene: --set image.width=0", "ok.json", {"volume": sphere, "transfer_fun
 render("scene: --set past the end of an array", "ok.json", None, "--set", "transfer_function.points.7.alpha=1")
 render("scene: generated 1024^3 over --max-memory 16M", "big_generate.json",
        {"volume": {"generate": "sphere", "dims": [1024, 1024, 1024]}, "transfer_function": tf}, "--max-memory", "16M")
+render("scene: generator at its default dims (256x256x110) over --max-memory 1M", "default_generate.json",
+       {"volume": {"generate": "engine_like"}, "transfer_function": tf}, "--max-memory", "1M")
 render("scene: top level is an array", "array.json", [1, 2, 3])
 render("scene: file missing", "no_such_scene.json")
 render("scene: empty file", "empty.json", "")

@@ -11,9 +11,14 @@ ROOT=$PWD
 TSAN_DIR=${VOLREN_TSAN_BUILD_DIR:-$ROOT/build-tsan}
 flags="-fsanitize=thread -fno-omit-frame-pointer"
 
+# Debian's libtbb.so is not instrumented: TSan cannot see the happens-before edges of TBB's task hand-off and join
+# (they live inside libtbb.so), so every parallel_for reports false races. Point VOLREN_TSAN_TBB_DIR at the
+# lib/cmake/TBB directory of a oneTBB built with -DTBB_SANITIZE=thread for a meaningful run (docs/robustness.md).
+tbb_arg=()
+[[ -n ${VOLREN_TSAN_TBB_DIR:-} ]] && tbb_arg=(-DTBB_DIR="$VOLREN_TSAN_TBB_DIR")
 if [[ ! -f $TSAN_DIR/build.ninja ]]; then
     # No GL backend: not part of the CPU renderer, and Mesa's own threads would only add noise.
-    cmake -S "$ROOT" -B "$TSAN_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVOLREN_WITH_GL=OFF \
+    cmake -S "$ROOT" -B "$TSAN_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVOLREN_WITH_GL=OFF "${tbb_arg[@]}" \
           -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
           -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=thread"
 fi

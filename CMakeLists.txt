@@ -4,6 +4,7 @@ project(volren VERSION 0.1.0 LANGUAGES C CXX)
 
 option(VOLREN_BUILD_TESTS "Build the test suite" ON)
 option(VOLREN_WITH_GL "Build the OpenGL backend (OSMesa and EGL headless contexts)" ON)
+option(VOLREN_STD_THREADS "Spread work with std::thread instead of oneTBB (for ThreadSanitizer builds)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

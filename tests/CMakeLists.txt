@@ -7,7 +7,12 @@ function(volren_add_unit_test name)
   target_link_libraries(${name} PRIVATE volren::core volren_warnings GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE VOLREN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              VOLREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # VOLREN_TEST_LABELS (set by the caller) labels every case, e.g. "gl" for tests that open a GL context.
+  if(VOLREN_TEST_LABELS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS "${VOLREN_TEST_LABELS}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
 endfunction()
 
 volren_add_unit_test(volume_test core/volume_test.cpp)
@@ -58,7 +63,9 @@ volren_add_unit_test(determinism_test cpu/determinism_test.cpp)
 target_link_libraries(determinism_test PRIVATE volren::cpu)
 
 # The numerical stability suite (all renderers; the GL configurations skip themselves without a context).
+set(VOLREN_TEST_LABELS "stability;gl")
 volren_add_unit_test(stability_test stability/stability_test.cpp)
+unset(VOLREN_TEST_LABELS)
 target_link_libraries(stability_test PRIVATE volren::cpu)
 if(VOLREN_WITH_GL)
   target_link_libraries(stability_test PRIVATE volren::gl)

@@ -20,6 +20,9 @@ add_library(volren_core SHARED
   scene_json.cpp
 )
 add_library(volren::core ALIAS volren_core)
+if(VOLREN_STD_THREADS)
+  target_compile_definitions(volren_core PRIVATE VOLREN_STD_THREADS=1)
+endif()
 set_target_properties(volren_core PROPERTIES OUTPUT_NAME volren_core EXPORT_NAME core)
 target_include_directories(volren_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

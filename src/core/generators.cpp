@@ -5,10 +5,10 @@
 #include <numbers>
 #include <string>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <volren/error.h>
+
+#include "parallel.h"
 
 namespace volren {
 
@@ -86,8 +86,8 @@ Volume generate(std::string_view name, const GeneratorOptions& options) {
     if (options.axis < 0 || options.axis > 2) throw Error("generator axis must be 0, 1 or 2");
     const glm::ivec3 dims = options.dims == glm::ivec3(0) ? default_dims(name) : options.dims;
     Volume volume(dims, options.type, options.spacing, options.origin);
-    tbb::parallel_for(tbb::blocked_range<int>(0, dims.z), [&](const tbb::blocked_range<int>& slices) {
-        for (int k = slices.begin(); k != slices.end(); ++k)
+    detail::parallel_for(0, dims.z, 1, [&](int first_slice, int end_slice) {
+        for (int k = first_slice; k != end_slice; ++k)
             for (int j = 0; j < dims.y; ++j)
                 for (int i = 0; i < dims.x; ++i) {
                     const double x = normalised(i, dims.x), y = normalised(j, dims.y), z = normalised(k, dims.z);

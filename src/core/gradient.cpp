@@ -4,8 +4,7 @@
 #include <array>
 #include <cmath>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+#include "parallel.h"
 
 namespace volren {
 
@@ -159,8 +158,8 @@ std::vector<glm::vec3> compute_gradients(const Volume& volume, GradientOperator 
     const glm::dvec3 spacing = volume.spacing();
     const glm::ivec3 dims = volume.dims();
     std::vector<glm::vec3> gradients(volume.voxel_count());
-    tbb::parallel_for(tbb::blocked_range<int>(0, dims.z), [&](const tbb::blocked_range<int>& slices) {
-        for (int k = slices.begin(); k != slices.end(); ++k)
+    detail::parallel_for(0, dims.z, 1, [&](int first_slice, int end_slice) {
+        for (int k = first_slice; k != end_slice; ++k)
             for (int j = 0; j < dims.y; ++j) {
                 glm::vec3* row = &gradients[volume.index(0, j, k)];
                 if (op == GradientOperator::central) central_difference_row(grid, j, k, spacing, row);

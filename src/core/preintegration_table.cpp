@@ -6,8 +6,8 @@
 
 #include <glm/common.hpp>
 #include <glm/vec3.hpp>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+
+#include "parallel.h"
 
 // Pre-integrated classification, Engel, Kraus & Ertl 2001, with the exact emission-absorption integral over a
 // segment (thesis eq. 3.6) instead of the thesis's eq. 4.4/4.5 approximation.
@@ -283,8 +283,8 @@ PreintegrationTable::PreintegrationTable(const TransferFunction1D& function, dou
         cell.width = cuts[c + 1] - cuts[c];
     }
 
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, resolution), [&](const tbb::blocked_range<std::size_t>& rows) {
-        for (std::size_t back = rows.begin(); back != rows.end(); ++back)
+    detail::parallel_for(std::size_t(0), resolution, std::size_t(1), [&](std::size_t first_row, std::size_t end_row) {
+        for (std::size_t back = first_row; back != end_row; ++back)
             for (std::size_t front = 0; front < resolution; ++front) {
                 glm::dvec4 rgba;
                 if (front == back) {

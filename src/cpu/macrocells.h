@@ -16,8 +16,7 @@
 
 #include <glm/vec3.hpp>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+#include "parallel.h"
 
 #include <volren/ray.h>
 
@@ -94,8 +93,8 @@ MacrocellGrid::MacrocellGrid(const SampleGrid& grid, const Value& value, const G
     cells_.assign(ranges_.size(), 0);
     // One voxel of margin beyond what the filter reads, on each side.
     const int behind = filter_behind + 1, reach = filter_reach + 1;
-    tbb::parallel_for(tbb::blocked_range<int>(0, cell_dims_.z), [&](const tbb::blocked_range<int>& slabs) {
-        for (int c = slabs.begin(); c != slabs.end(); ++c)
+    detail::parallel_for(0, cell_dims_.z, 1, [&](int first_slab, int end_slab) {
+        for (int c = first_slab; c != end_slab; ++c)
             for (int b = 0; b < cell_dims_.y; ++b)
                 for (int a = 0; a < cell_dims_.x; ++a) {
                     const glm::ivec3 cell(a, b, c);

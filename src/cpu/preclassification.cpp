@@ -1,7 +1,6 @@
 #include "preclassification.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+#include "parallel.h"
 
 namespace volren::cpu {
 
@@ -11,9 +10,9 @@ PreclassifiedVolume preclassify(const CpuRaycasterData& data, const ShadingTerms
     PreclassifiedVolume volume;
     if (grey) volume.grey.assign(voxel_count, glm::vec2(0.0f));
     else volume.rgba.assign(voxel_count, glm::vec4(0.0f));
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, voxel_count, 1 << 14),
-                      [&](const tbb::blocked_range<std::size_t>& range) {
-                          for (std::size_t n = range.begin(); n != range.end(); ++n) {
+    detail::parallel_for(std::size_t(0), voxel_count, std::size_t(1) << 14,
+                      [&](std::size_t first, std::size_t end) {
+                          for (std::size_t n = first; n != end; ++n) {
                               const glm::vec4 base = data.base_classification(n);
                               if (!(base.a > 0.0f)) continue;
                               glm::vec3 colour(base);

@@ -9,9 +9,6 @@
 #include <type_traits>
 
 #include <glm/geometric.hpp>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include <volren/classification_table.h>
 #include <volren/error.h>
@@ -20,6 +17,7 @@
 #include <volren/transfer_function_2d.h>
 
 #include "macrocells.h"
+#include "parallel.h"
 #include "preclassification.h"
 #include "raycaster_data.h"
 #include "reconstruction.h"
@@ -330,8 +328,8 @@ void render_tiles(const CameraRays& rays, const ImageSettings& settings, const R
     const int tiles_y = (settings.height + tile_size - 1) / tile_size;
     const int tile_count = tiles_x * tiles_y;
     std::atomic<int> tiles_done{0};
-    tbb::parallel_for(tbb::blocked_range<int>(0, tile_count, 1), [&](const tbb::blocked_range<int>& range) {
-        for (int tile = range.begin(); tile != range.end(); ++tile) {
+    detail::parallel_for(0, tile_count, 1, [&](int first_tile, int end_tile) {
+        for (int tile = first_tile; tile != end_tile; ++tile) {
             const int x0 = (tile % tiles_x) * tile_size, y0 = (tile / tiles_x) * tile_size;
             const int x1 = std::min(x0 + tile_size, settings.width), y1 = std::min(y0 + tile_size, settings.height);
             std::uint64_t tile_rays = 0, tile_samples = 0, tile_skipped = 0, tile_terminated = 0;
@@ -427,13 +425,12 @@ Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, 
     const CameraRays rays(camera, settings.width, settings.height);
     Image image(settings.width, settings.height);
     FrameCounters counters;
-    const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+    const int threads = options.threads > 0 ? options.threads : detail::max_concurrency();
     const auto start = Clock::now();
     ShadingTerms terms;
     if (data_->shading) terms = make_shading_terms(*data_->shading, rays.view_direction());
     double classify_seconds = 0.0;
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
+    detail::run_with_threads(threads, [&] {
         // Pre-classification that depends on the view (a headlight) runs per frame; otherwise it was done once.
         const PreclassifiedVolume* preclassified = data_->preclassified ? &*data_->preclassified : nullptr;
         std::optional<PreclassifiedVolume> per_frame;

@@ -12,11 +12,13 @@ TSAN_DIR=${VOLREN_TSAN_BUILD_DIR:-$ROOT/build-tsan}
 flags="-fsanitize=thread -fno-omit-frame-pointer"
 
 # Debian's libtbb.so is not instrumented: TSan cannot see the happens-before edges of TBB's task hand-off and join
-# (they live inside libtbb.so), so every parallel_for reports false races. Point VOLREN_TSAN_TBB_DIR at the
-# lib/cmake/TBB directory of a oneTBB built with -DTBB_SANITIZE=thread for a meaningful run (docs/robustness.md).
-tbb_arg=()
-[[ -n ${VOLREN_TSAN_TBB_DIR:-} ]] && tbb_arg=(-DTBB_DIR="$VOLREN_TSAN_TBB_DIR")
-if [[ ! -f $TSAN_DIR/build.ninja ]]; then
+# (they live inside libtbb.so), so every parallel_for would report false races. This build therefore spreads the
+# work with std::thread (VOLREN_STD_THREADS, src/core/parallel.h: the same chunks, the same images), which TSan
+# understands. With VOLREN_TSAN_TBB_DIR pointing at the lib/cmake/TBB of a oneTBB built with
+# -DTBB_SANITIZE=thread, the run checks the TBB scheduling path instead.
+tbb_arg=(-DVOLREN_STD_THREADS=ON)
+[[ -n ${VOLREN_TSAN_TBB_DIR:-} ]] && tbb_arg=(-DVOLREN_STD_THREADS=OFF -DTBB_DIR="$VOLREN_TSAN_TBB_DIR")
+if [[ ! -f $TSAN_DIR/build.ninja ]] || ! grep -q "VOLREN_STD_THREADS" "$TSAN_DIR/CMakeCache.txt"; then
     # No GL backend: not part of the CPU renderer, and Mesa's own threads would only add noise.
     cmake -S "$ROOT" -B "$TSAN_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVOLREN_WITH_GL=OFF "${tbb_arg[@]}" \
           -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \

@@ -63,7 +63,7 @@ volren_add_unit_test(determinism_test cpu/determinism_test.cpp)
 target_link_libraries(determinism_test PRIVATE volren::cpu)
 
 # The numerical stability suite (all renderers; the GL configurations skip themselves without a context).
-set(VOLREN_TEST_LABELS "stability;gl")
+set(VOLREN_TEST_LABELS gl)  # a single label: gtest_discover_tests splits lists in PROPERTIES
 volren_add_unit_test(stability_test stability/stability_test.cpp)
 unset(VOLREN_TEST_LABELS)
 target_link_libraries(stability_test PRIVATE volren::cpu)

@@ -5,6 +5,7 @@ include(GoogleTest)
 function(volren_add_unit_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE volren::core volren_warnings GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/
   target_compile_definitions(${name} PRIVATE VOLREN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              VOLREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # VOLREN_TEST_LABELS (set by the caller) labels every case, e.g. "gl" for tests that open a GL context.

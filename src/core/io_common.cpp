@@ -16,7 +16,6 @@
 
 namespace volren::io {
 
-namespace {
 // The message must stay one line whatever the path or the file holds: control characters other than tab (a
 // newline in a file name, a NUL or CR in a header value) are written as C escapes. Idempotent, so nested
 // messages stay readable.
@@ -37,7 +36,6 @@ std::string one_line(const std::string& text) {
     }
     return result;
 }
-} // namespace
 
 std::string message(const std::filesystem::path& path, std::string_view problem) {
     return one_line(path.string() + ": " + std::string(problem));

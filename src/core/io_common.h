@@ -18,6 +18,9 @@ namespace volren::io {
 
 /// "PATH: problem" with the path as the user typed it.
 std::string message(const std::filesystem::path& path, std::string_view problem);
+/// text with control characters other than tab written as C escapes (\n, \r, \xNN), so that an error message
+/// stays one line whatever a path, a header or a JSON string holds. Idempotent.
+std::string one_line(const std::string& text);
 [[noreturn]] void fail(const std::filesystem::path& path, std::string_view problem);
 
 /// "6x5x4".

@@ -7,30 +7,16 @@
 
 #include <volren/error.h>
 
+#include "io_common.h"
+
 namespace volren::scene_json {
 
 using nlohmann::json;
 
 namespace {
-// Errors are one line: control characters other than tab, from the document (a "\n" or "\u0000" inside a JSON
-// string; a NUL would also cut the message short) or from a --set argument, are written as C escapes.
-std::string one_line(const std::string& text) {
-    std::string result;
-    result.reserve(text.size());
-    for (const char c : text) {
-        const auto byte = static_cast<unsigned char>(c);
-        if (c == '\n') result += "\\n";
-        else if (c == '\r') result += "\\r";
-        else if (c != '\t' && (byte < 0x20 || byte == 0x7f)) {
-            char escape[8];
-            std::snprintf(escape, sizeof escape, "\\x%02x", byte);
-            result += escape;
-        } else {
-            result += c;
-        }
-    }
-    return result;
-}
+// Errors are one line: control characters from the document (a "\n" or "\u0000" inside a JSON string; a NUL
+// would also cut the message short) or from a --set argument are escaped by the loaders' one_line.
+using io::one_line;
 
 std::string describe(double v) {
     std::ostringstream out;

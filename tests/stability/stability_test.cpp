@@ -15,6 +15,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/chord_length.h"
+
 #include <volren/error.h>
 #include <volren/generators.h>
 #include <volren/raycaster.h>
@@ -73,23 +75,7 @@ std::optional<Image> render_with(Scene scene, const Configuration& configuration
 #endif
 }
 
-double chord_length(glm::dvec3 origin, glm::dvec3 direction, glm::dvec3 lo, glm::dvec3 hi) {
-    double t0 = 0.0, t1 = 1e300;
-    for (int axis = 0; axis < 3; ++axis) {
-        const double p[2] = {-direction[axis], direction[axis]};
-        const double q[2] = {origin[axis] - lo[axis], hi[axis] - origin[axis]};
-        for (int side = 0; side < 2; ++side) {
-            if (p[side] == 0.0) {
-                if (q[side] < 0.0) return 0.0;
-                continue;
-            }
-            const double r = q[side] / p[side];
-            if (p[side] < 0.0) t0 = std::max(t0, r);
-            else t1 = std::min(t1, r);
-        }
-    }
-    return std::max(0.0, t1 - t0);
-}
+using test::chord_length;
 
 ::testing::AssertionResult finite_unit(const Image& image) {
     for (int y = 0; y < image.height(); ++y)

@@ -42,6 +42,7 @@ target_include_directories(slice_geometry_test PRIVATE ${PROJECT_SOURCE_DIR}/src
 if(VOLREN_WITH_GL)
   # Needs a GL context: skipped (not passed) without one.
   add_executable(gl_renderer_gl_test gl/gl_renderer_gl_test.cpp)
+  target_include_directories(gl_renderer_gl_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/
   target_link_libraries(gl_renderer_gl_test PRIVATE volren::gl volren::cpu volren_warnings GTest::gtest GTest::gtest_main)
   gtest_discover_tests(gl_renderer_gl_test DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300 LABELS gl SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
@@ -50,6 +51,7 @@ endif()
 if(VOLREN_WITH_GL)
   # A window context needs a display: run under xvfb-run when there is none (xvfb comes with ./run's packages).
   add_executable(glfw_context_gl_test gl/glfw_context_gl_test.cpp)
+  target_include_directories(glfw_context_gl_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/
   target_link_libraries(glfw_context_gl_test PRIVATE volren_glfw_context volren::gl volren_warnings GTest::gtest
                                                      GTest::gtest_main)
   find_program(VOLREN_XVFB_RUN xvfb-run)

@@ -9,11 +9,17 @@
 
 #include <gtest/gtest.h>
 
+#include "support/image_checks.h"
+
 #include <volren/error.h>
 #include <volren/generators.h>
 
 namespace volren {
 namespace {
+
+using test::finite_unit;
+using test::max_abs_difference;
+using test::rmse;
 
 const Classification all_classifications[] = {Classification::pre, Classification::pre_grey, Classification::post,
                                               Classification::preintegrated};
@@ -28,29 +34,6 @@ std::shared_ptr<const Volume> make_volume(const char* name, glm::ivec3 dims, Sca
 
 Camera front_camera(const Volume& volume) {
     return orbit_camera(OrbitView{25.0, 20.0, 1.1}, volume.bounds_min(), volume.bounds_max());
-}
-
-double max_abs_difference(const Image& a, const Image& b) {
-    double worst = 0.0;
-    for (std::size_t n = 0; n < a.pixels().size(); ++n)
-        for (int c = 0; c < 4; ++c) worst = std::max(worst, double(std::abs(a.pixels()[n][c] - b.pixels()[n][c])));
-    return worst;
-}
-
-double rmse(const Image& a, const Image& b) {
-    double sum = 0.0;
-    for (std::size_t n = 0; n < a.pixels().size(); ++n)
-        for (int c = 0; c < 3; ++c) sum += std::pow(a.pixels()[n][c] - b.pixels()[n][c], 2.0);
-    return std::sqrt(sum / (3.0 * a.pixels().size()));
-}
-
-void expect_finite_unit(const Image& image, const std::string& what) {
-    for (const glm::vec4& pixel : image.pixels())
-        for (int c = 0; c < 4; ++c) {
-            ASSERT_TRUE(std::isfinite(pixel[c])) << what;
-            ASSERT_GE(pixel[c], 0.0f) << what;
-            ASSERT_LE(pixel[c], 1.0f) << what;
-        }
 }
 
 bool identical(const Image& a, const Image& b) {
@@ -159,7 +142,7 @@ TEST(EmptySpaceSkipping, LeavesTheImageBitIdentical) {
                 EXPECT_GT(skipping_stats.samples_skipped, 0u) << what;
                 EXPECT_EQ(plain_stats.samples_skipped, 0u) << what;
                 EXPECT_LT(skipping_stats.samples, plain_stats.samples) << what;
-                expect_finite_unit(skipping, what);
+                EXPECT_TRUE(finite_unit(skipping)) << what;
             }
 }
 
@@ -257,7 +240,7 @@ TEST(Stability, ExtremeStepsAndOpacitiesStayFinite) {
                 const Image image = render_cpu(scene);
                 const std::string what = std::string(to_string(classification)) + " step " + std::to_string(step) +
                                          " alpha " + std::to_string(alpha);
-                expect_finite_unit(image, what);
+                EXPECT_TRUE(finite_unit(image)) << what;
                 if (alpha == 0.0) {
                     for (const glm::vec4& pixel : image.pixels()) {
                         ASSERT_EQ(pixel, glm::vec4(0.3f, 0.3f, 0.3f, 0.0f));
@@ -284,18 +267,18 @@ TEST(Stability, ConstantVolumeUnderPhongAndGradientTransferFunctions) {
         scene.classification = classification;
         scene.transfer_function_2d = IsovalueContours{{{50.0, {1, 1, 1}, 0.5, 1.0}}};
         const Image on_value = render_cpu(scene);
-        expect_finite_unit(on_value, "isovalue at the value");
+        EXPECT_TRUE(finite_unit(on_value)) << "isovalue at the value";
         EXPECT_GT(on_value.at(5, 5).a, 0.5f);
         scene.transfer_function_2d = IsovalueContours{{{60.0, {1, 1, 1}, 0.5, 1.0}}};
         const Image off_value = render_cpu(scene);
         EXPECT_EQ(off_value.at(5, 5).a, 0.0f);
         scene.transfer_function_2d = RegionBoundaries{{{0.0, {1, 0, 0}, 0.2}, {100.0, {0, 1, 0}, 0.9}}};
         const Image regions = render_cpu(scene);
-        expect_finite_unit(regions, "region boundaries");
+        EXPECT_TRUE(finite_unit(regions)) << "region boundaries";
         EXPECT_EQ(regions.at(5, 5).a, 0.0f) << "no gradient, no boundary";
         scene.transfer_function_2d.reset();
         scene.transfer_function.points = {{0, {1, 1, 1}, 0.3}};
-        expect_finite_unit(render_cpu(scene), "phong on zero gradients");
+        EXPECT_TRUE(finite_unit(render_cpu(scene))) << "phong on zero gradients";
     }
 }
 

@@ -9,12 +9,17 @@
 
 #include <gtest/gtest.h>
 
+#include "support/image_checks.h"
+
 #include <volren/error.h>
 #include <volren/generators.h>
 #include <volren/raycaster.h>
 
 namespace volren {
 namespace {
+
+using test::finite_unit;
+using test::rmse;
 
 class GlTest : public ::testing::Test {
 protected:
@@ -37,22 +42,6 @@ protected:
 };
 GlContext* GlTest::context_ = nullptr;
 std::string GlTest::skip_reason_;
-
-double rmse(const Image& a, const Image& b) {
-    double sum = 0.0;
-    for (std::size_t n = 0; n < a.pixels().size(); ++n)
-        for (int c = 0; c < 3; ++c) sum += std::pow(a.pixels()[n][c] - b.pixels()[n][c], 2.0);
-    return std::sqrt(sum / (3.0 * a.pixels().size()));
-}
-
-void expect_finite_unit(const Image& image) {
-    for (const glm::vec4& pixel : image.pixels())
-        for (int c = 0; c < 4; ++c) {
-            ASSERT_TRUE(std::isfinite(pixel[c]));
-            ASSERT_GE(pixel[c], 0.0f);
-            ASSERT_LE(pixel[c], 1.0f);
-        }
-}
 
 Image render_gl(const Scene& scene, GlContext& context, GlRenderStats* stats = nullptr) {
     GlRenderer renderer(scene, context);
@@ -105,7 +94,7 @@ TEST_P(CpuAgreement, GlImageIsCloseToTheCpuImage) {
     const Image cpu = render_cpu(scene);
     GlRenderStats stats;
     const Image gl = render_gl(scene, *context, &stats);
-    expect_finite_unit(gl);
+    EXPECT_TRUE(finite_unit(gl));
     const double error = rmse(cpu, gl);
     RecordProperty("rmse", std::to_string(error));
     std::printf("%s on %s: RMSE %.5f against the CPU, %d slices, %s\n", c.name, stats.context.c_str(), error,
@@ -138,7 +127,7 @@ TEST_F(GlTest, StackSwitchAt45DegreesLeavesNoHoles) {
     for (double azimuth : {44.999, 45.001}) {
         scene.camera = OrbitView{azimuth, 0.0, 1.2};
         images[index] = render_gl(scene, *context_);
-        expect_finite_unit(images[index]);
+        EXPECT_TRUE(finite_unit(images[index]));
         const Image cpu = render_cpu(scene);
         int gl_covered = 0, cpu_covered = 0;
         for (std::size_t n = 0; n < cpu.pixels().size(); ++n) {
@@ -233,7 +222,7 @@ TEST(GlContexts, EglAndOsmesaRenderTheSameImage) {
         GlRenderStats stats;
         images[n] = render_gl(scene, *contexts[n], &stats);
         EXPECT_NE(stats.context.find(n == 0 ? "egl" : "osmesa"), std::string::npos);
-        expect_finite_unit(images[n]);
+        EXPECT_TRUE(finite_unit(images[n]));
     }
     EXPECT_LT(rmse(images[0], images[1]), 1e-4);
 }
@@ -267,7 +256,7 @@ TEST_F(GlTest, NanVoxelsNeverReachPixels) {
     scene.image = {24, 24, {0.3, 0.3, 0.3}};
     for (const char* renderer : {"gl2d", "gl3d"}) {
         scene.renderer = renderer;
-        expect_finite_unit(render_gl(scene, *context_));
+        EXPECT_TRUE(finite_unit(render_gl(scene, *context_)));
     }
 }
 

@@ -10,6 +10,7 @@
 #include <volren/gl_renderer.h>
 
 #include "glfw_context.h"
+#include "support/image_checks.h"
 
 namespace volren {
 namespace {
@@ -42,10 +43,7 @@ TEST(GlfwContext, RendersTheSameImageAsAHeadlessContext) {
     const auto headless = create_gl_context();
     GlRenderer off_screen(scene, *headless);
     const Image reference = off_screen.render(resolve_camera(scene), scene.image);
-    double sum = 0.0;
-    for (std::size_t n = 0; n < reference.pixels().size(); ++n)
-        for (int c = 0; c < 3; ++c) sum += std::pow(windowed.pixels()[n][c] - reference.pixels()[n][c], 2.0);
-    const double rmse = std::sqrt(sum / (3.0 * reference.pixels().size()));
+    const double rmse = test::rmse(windowed, reference);
     // The same rasteriser behind GLX and EGL: only float rounding may differ.
     EXPECT_LT(rmse, 1e-4);
     EXPECT_GT(reference.at(24, 20).a, 0.5f);

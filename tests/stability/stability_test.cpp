@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "support/chord_length.h"
+#include "support/image_checks.h"
 
 #include <volren/error.h>
 #include <volren/generators.h>
@@ -76,17 +77,7 @@ std::optional<Image> render_with(Scene scene, const Configuration& configuration
 }
 
 using test::chord_length;
-
-::testing::AssertionResult finite_unit(const Image& image) {
-    for (int y = 0; y < image.height(); ++y)
-        for (int x = 0; x < image.width(); ++x)
-            for (int c = 0; c < 4; ++c) {
-                const float v = image.at(x, y)[c];
-                if (!std::isfinite(v) || v < 0.0f || v > 1.0f)
-                    return ::testing::AssertionFailure() << "pixel " << x << "," << y << " channel " << c << " = " << v;
-            }
-    return ::testing::AssertionSuccess();
-}
+using test::finite_unit;
 
 /// Largest deviation from the constant-volume closed form over the image.
 double closed_form_error(const Scene& scene, const Image& image, glm::dvec3 colour, double alpha) {

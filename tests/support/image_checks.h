@@ -1,0 +1,41 @@
+#pragma once
+// Test support: comparisons of rendered images shared by the renderer, GL and stability tests.
+
+#include <algorithm>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include <volren/image.h>
+
+namespace volren::test {
+
+/// RMSE over the RGB channels of two images of the same size.
+inline double rmse(const Image& a, const Image& b) {
+    double sum = 0.0;
+    for (std::size_t n = 0; n < a.pixels().size(); ++n)
+        for (int c = 0; c < 3; ++c) sum += std::pow(a.pixels()[n][c] - b.pixels()[n][c], 2.0);
+    return std::sqrt(sum / (3.0 * a.pixels().size()));
+}
+
+/// The largest absolute difference of any channel, alpha included.
+inline double max_abs_difference(const Image& a, const Image& b) {
+    double worst = 0.0;
+    for (std::size_t n = 0; n < a.pixels().size(); ++n)
+        for (int c = 0; c < 4; ++c) worst = std::max(worst, double(std::abs(a.pixels()[n][c] - b.pixels()[n][c])));
+    return worst;
+}
+
+/// Success when every channel of every pixel is finite and in [0,1]; otherwise names the first bad one.
+inline ::testing::AssertionResult finite_unit(const Image& image) {
+    for (int y = 0; y < image.height(); ++y)
+        for (int x = 0; x < image.width(); ++x)
+            for (int c = 0; c < 4; ++c) {
+                const float v = image.at(x, y)[c];
+                if (!std::isfinite(v) || v < 0.0f || v > 1.0f)
+                    return ::testing::AssertionFailure() << "pixel " << x << "," << y << " channel " << c << " = " << v;
+            }
+    return ::testing::AssertionSuccess();
+}
+
+} // namespace volren::test

@@ -1,7 +1,7 @@
 // volren: render volumes to images, inspect and generate volumes.
 //
 // Errors from the library arrive as volren::Error with a one-line message; here they become that line on stderr
-// and exit status 1. Usage errors exit with CLI11's code (106 and up).
+// and exit status 1. Usage errors are one line too and exit with CLI11's code (106 and up).
 
 #include <cstdio>
 #include <exception>
@@ -22,7 +22,10 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        // --help and --version print their text; a usage error is one line like every other error.
+        if (e.get_exit_code() == 0) return app.exit(e);
+        std::cerr << "volren: error: " << e.what() << " (see --help)\n";
+        return e.get_exit_code();
     }
     try {
         if (app.got_subcommand("render")) return render();

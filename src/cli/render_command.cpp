@@ -33,12 +33,31 @@ struct RenderArguments {
     bool stats = false;
     bool quiet = false;
     int threads = 0;
+    int repeat = 1;
     std::string max_memory;
     std::string gl_context;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// Renders `repeat` frames with one prepared renderer and keeps the median frame's statistics: one frame's time
+/// is noisy on a shared machine, and the set-up is paid once, as in an interactive session.
+template <typename RenderFrame>
+Image render_repeated(int repeat, RenderStats& stats, std::vector<double>& frame_seconds, RenderFrame&& render_frame) {
+    Image image;
+    std::vector<RenderStats> runs;
+    for (int run = 0; run < repeat; ++run) {
+        RenderStats run_stats;
+        image = render_frame(run_stats);
+        runs.push_back(run_stats);
+        frame_seconds.push_back(run_stats.seconds);
+    }
+    std::vector<RenderStats> sorted = runs;
+    std::sort(sorted.begin(), sorted.end(), [](const RenderStats& a, const RenderStats& b) { return a.seconds < b.seconds; });
+    stats = sorted[sorted.size() / 2];
+    return image;
 }
 
 int run_render(const RenderArguments& arguments) {
@@ -62,12 +81,16 @@ int run_render(const RenderArguments& arguments) {
     options.threads = arguments.threads;
     options.progress = [&progress](double fraction) { progress.update(fraction); };
     RenderStats stats;
+    std::vector<double> frame_seconds;
     Image image;
     nlohmann::json gl_fields;
     try {
         if (scene.renderer == "cpu") {
             const CpuRaycaster raycaster(scene);
-            image = raycaster.render(resolve_camera(scene), scene.image, options, &stats);
+            const Camera camera = resolve_camera(scene);
+            image = render_repeated(arguments.repeat, stats, frame_seconds, [&](RenderStats& run_stats) {
+                return raycaster.render(camera, scene.image, options, &run_stats);
+            });
         } else {
 #if VOLREN_WITH_GL
             std::optional<GlContextKind> kind;
@@ -78,7 +101,10 @@ int run_render(const RenderArguments& arguments) {
             const auto context = create_gl_context(kind);
             GlRenderer renderer(scene, *context);
             GlRenderStats gl_stats;
-            image = renderer.render(resolve_camera(scene), scene.image, &stats, &gl_stats);
+            const Camera camera = resolve_camera(scene);
+            image = render_repeated(arguments.repeat, stats, frame_seconds, [&](RenderStats& run_stats) {
+                return renderer.render(camera, scene.image, &run_stats, &gl_stats);
+            });
             gl_fields = {{"slices", gl_stats.slices_drawn},           {"framebuffer", gl_stats.framebuffer},
                          {"context", gl_stats.context},              {"gl_renderer", gl_stats.gl_renderer},
                          {"gl_version", gl_stats.gl_version},        {"upload_seconds", gl_stats.upload_seconds}};
@@ -95,6 +121,7 @@ int run_render(const RenderArguments& arguments) {
     if (arguments.stats) {
         const nlohmann::json line = {{"renderer", scene.renderer},
                                      {"seconds", stats.seconds},
+                                     {"frame_seconds", frame_seconds},
                                      {"load_seconds", load_seconds},
                                      {"setup_seconds", stats.setup_seconds},
                                      {"rays", stats.rays},
@@ -131,11 +158,15 @@ Action add_render_command(CLI::App& app) {
                         "Override one scene value, key.path=value (value as JSON or a bare word); repeatable")
         ->take_all();
     command->add_flag("--stats", arguments->stats,
-                      "Print one JSON line: renderer, classification, seconds, load_seconds, setup_seconds, classify_seconds, "
+                      "Print one JSON line: renderer, classification, seconds, frame_seconds, load_seconds, setup_seconds, classify_seconds, "
                       "setup (split), rays, samples, samples_skipped, rays_terminated_early, width, height, threads, output, "
                       "and for GL renderers gl (slices, framebuffer, context, gl_renderer, gl_version, upload_seconds)");
     command->add_option("--threads", arguments->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(0, 1024));
+    command->add_option("--repeat", arguments->repeat,
+                        "Render the frame this many times with one prepared renderer; --stats reports the median frame "
+                        "(seconds) and every frame's time (frame_seconds)")
+        ->check(CLI::Range(1, 1000));
     command->add_flag("-q,--quiet", arguments->quiet, "No progress bar");
     command->add_option("--max-memory", arguments->max_memory,
                         "Largest volume to load, bytes or with a K/M/G suffix (default: half of physical memory)");

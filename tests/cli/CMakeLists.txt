@@ -37,6 +37,10 @@ volren_cli_test(render_stats success
                 "\"load_seconds\":[0-9.e-]+.*\"rays\":[1-9][0-9]*.*\"renderer\":\"cpu\".*\"samples\":[1-9][0-9]*.*\"seconds\":.*\"setup_seconds\":.*\"width\":64"
                 COMMAND ${cli} render ${data}/small.json -o ${work}/small.exr --stats --threads 1
                 CHECK_FILE ${work}/small.exr)
+volren_cli_test(render_repeat success "\"frame_seconds\":\\[[0-9.e-]+,[0-9.e-]+,[0-9.e-]+\\]"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/repeat.png --stats --repeat 3 --quiet)
+volren_cli_test(render_repeat_zero error "--repeat"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/repeat.png --repeat 0)
 volren_cli_test(render_set_and_renderer success "\"height\":24.*\"width\":32"
                 COMMAND ${cli} render ${data}/small.json -o ${work}/set.png --renderer cpu --set image.width=32
                         --set image.height=24 --set shading=none --set filter=nearest --stats)

@@ -4,6 +4,7 @@ project(volren VERSION 0.1.0 LANGUAGES C CXX)
 
 option(VOLREN_BUILD_TESTS "Build the test suite" ON)
 option(VOLREN_WITH_GL "Build the OpenGL backend (OSMesa and EGL headless contexts)" ON)
+option(VOLREN_BUILD_BENCH "Build the benchmark programs in bench/ (the VTK peer)" ON)
 option(VOLREN_STD_THREADS "Spread work with std::thread instead of oneTBB (for ThreadSanitizer builds)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -32,7 +33,13 @@ find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(ZLIB REQUIRED)
-find_package(VTK 9.1 REQUIRED COMPONENTS IOImage IOXML CommonCore CommonDataModel)
+set(volren_vtk_components IOImage IOXML CommonCore CommonDataModel)
+if(VOLREN_BUILD_BENCH)
+  # The benchmark's VTK peer renders with VTK; asked for here, at the top, so that VTK's config also finds the
+  # rendering modules' own dependencies (X11, GLEW) in the scope its imported targets live in.
+  list(APPEND volren_vtk_components RenderingCore RenderingOpenGL2 RenderingVolume RenderingVolumeOpenGL2)
+endif()
+find_package(VTK 9.1 REQUIRED COMPONENTS ${volren_vtk_components})
 
 add_subdirectory(src/core)
 add_subdirectory(src/cpu)
@@ -41,6 +48,9 @@ if(VOLREN_WITH_GL)
   add_subdirectory(src/viewer)
 endif()
 add_subdirectory(src/cli)
+if(VOLREN_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(VOLREN_BUILD_TESTS)
   enable_testing()

@@ -75,3 +75,26 @@ if(VOLREN_WITH_GL)
   target_compile_definitions(stability_test PRIVATE VOLREN_WITH_GL=1)
 endif()
 volren_add_unit_test(fuzz_regression_test core/fuzz_regression_test.cpp)
+
+# The VTK peer of the benchmarks (bench/peer_vtk) must render the scene volren renders. Unshaded, both mappers
+# agree with volren to within the renderers' sampling differences (measured on engine_like at 128x128, RGBA:
+# RMSE 0.013 fixed point, 0.002 GPU); shaded, only the GPU mapper's lighting matches volren's Blinn-Phong closely
+# (RMSE 0.013; the fixed-point mapper's quantised-normal shading is darker, RMSE 0.08: docs/vtk-race.md).
+if(VOLREN_BUILD_BENCH AND VOLREN_XVFB_RUN)
+  set(peer_scene ${PROJECT_SOURCE_DIR}/datasets/scenes/engine_like.json)
+  foreach(case "fixed;unshaded;shading=none;0.02;0.35" "gpu;unshaded;shading=none;0.006;0.1"
+               "gpu;shaded;image.width=128;0.03;0.3")
+    list(GET case 0 mapper)
+    list(GET case 1 name)
+    list(GET case 2 extra)
+    list(GET case 3 max_rmse)
+    list(GET case 4 max_abs)
+    add_test(NAME bench.peer_vtk_${mapper}_${name}
+             COMMAND ${CMAKE_COMMAND} -DVOLREN=$<TARGET_FILE:volren> -DPEER=$<TARGET_FILE:volren_peer_vtk>
+                     -DCOMPARE=$<TARGET_FILE:volren_image_compare> -DXVFB_RUN=${VOLREN_XVFB_RUN} -DSCENE=${peer_scene}
+                     -DMAPPER=${mapper} "-DSETS=image.width=128\\;image.height=128\\;${extra}"
+                     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/bench/${mapper}_${name} -DMAX_RMSE=${max_rmse}
+                     -DMAX_ABS=${max_abs} -P ${CMAKE_CURRENT_SOURCE_DIR}/bench/peer_vtk_test.cmake)
+    set_tests_properties(bench.peer_vtk_${mapper}_${name} PROPERTIES LABELS gl TIMEOUT 300)
+  endforeach()
+endif()

@@ -1,0 +1,116 @@
+#!/usr/bin/python3
+"""Side by side with VTK: volren's cpu and gl3d renderers against vtkFixedPointVolumeRayCastMapper and
+vtkGPUVolumeRayCastMapper (Debian's VTK 9.1, through bench/peer_vtk), on the same volume, transfer function,
+opacity unit distance, camera, image size and sample distance.
+
+Usage: bench/vtk_race.py BUILD_DIR DOCS_DIR [--rounds 3]   (./run bench vtk; runs under the Xvfb display that
+./run starts, since Debian's VTK renders through GLX)
+
+The four renderers run in alternating rounds (volren cpu, VTK fixed point, volren gl3d, VTK GPU, then again), each
+round rendering 3 timed frames after its set-up; a renderer's time is the median over all its timed frames, so
+that a slow moment of the shared machine does not land on one renderer only. The GL renderers of both run on the
+same Mesa (llvmpipe here). Each image is compared with the converged reference of bench/accuracy.py at the same
+size (post, Catmull-Rom, 1/16 voxel, no early termination). Writes DOCS_DIR/vtk_race.csv and the table in
+DOCS_DIR/vtk-race.md between its markers.
+"""
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import json
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import benchlib  # noqa: E402
+import accuracy  # noqa: E402
+
+CASES = [
+    # (scene key in accuracy.SCENES, case name, overrides)
+    ("engine_like", "engine_like 512x512 shaded", []),
+    ("engine_like", "engine_like 512x512 unshaded", ["shading=none"]),
+    ("mni_head", "MNI head 512x512 shaded", []),
+]
+SIZE = 512
+
+
+def peer(build_dir, scene, output, sets, mapper, repeat, threads):
+    command = [os.path.join(build_dir, "bin", "volren_peer_vtk"), scene, "-o", output, "--mapper", mapper,
+               "--repeat", str(repeat)]
+    if threads:
+        command += ["--threads", str(threads)]
+    for override in sets:
+        command += ["--set", override]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=3600)
+    if result.returncode != 0:
+        raise RuntimeError(f"{' '.join(command)}: {result.stderr.strip()}")
+    return json.loads(result.stdout.strip().splitlines()[-1])
+
+
+def main():
+    arguments = benchlib.parse_arguments(__doc__, lambda parser: parser.add_argument("--rounds", type=int, default=3))
+    if not os.environ.get("DISPLAY"):
+        sys.exit("bench: vtk_race.py needs an X display for VTK (./run bench vtk starts Xvfb)")
+    volren = benchlib.Volren(arguments.build_dir)
+    threads = os.cpu_count()
+    rows = []
+    with tempfile.TemporaryDirectory() as work:
+        for scene_key, case, extra in CASES:
+            scene = accuracy.SCENES[scene_key]["path"]
+            size_sets = [f"image.width={SIZE}", f"image.height={SIZE}"]
+            sets = size_sets + extra
+            # The reference at this size, with the case's own shading.
+            accuracy.SIZE = SIZE
+            reference_sets = accuracy.common_sets() + extra + ["renderer=cpu", "classification=post",
+                                                                "filter=catmull_rom", "sampling.early_termination=1",
+                                                                "sampling.step=0.0625"]
+            reference_path = os.path.join(work, "reference.exr")
+            print(f"[{case}] reference ...", flush=True)
+            volren.render(scene, reference_path, reference_sets, repeat=1)
+            reference = benchlib.read_rgb(reference_path)
+            runners = {
+                "volren cpu": lambda out: volren.render(scene, out, sets + ["renderer=cpu"], repeat=3, threads=threads),
+                "vtkFixedPointVolumeRayCastMapper": lambda out: peer(arguments.build_dir, scene, out, sets, "fixed", 3,
+                                                                     threads),
+                "volren gl3d": lambda out: volren.render(scene, out, sets + ["renderer=gl3d"], repeat=3),
+                "vtkGPUVolumeRayCastMapper": lambda out: peer(arguments.build_dir, scene, out, sets, "gpu", 3, 0),
+            }
+            frames = {name: [] for name in runners}
+            errors = {}
+            details = {}
+            for round_index in range(arguments.rounds):
+                for name, run in runners.items():
+                    output = os.path.join(work, name.replace(" ", "_") + ".exr")
+                    stats = run(output)
+                    frames[name] += stats["frame_seconds"]
+                    details[name] = stats
+                    if round_index == 0:
+                        errors[name] = benchlib.compare(benchlib.read_rgb(output), reference)
+                    print(f"  round {round_index + 1} {name:34s} {statistics.median(stats['frame_seconds']):.4f} s",
+                          flush=True)
+            medians = {name: statistics.median(values) for name, values in frames.items()}
+            for name in runners:
+                peer_name = {"volren cpu": "vtkFixedPointVolumeRayCastMapper",
+                             "volren gl3d": "vtkGPUVolumeRayCastMapper"}.get(name)
+                row = {"case": case, "renderer": name, "seconds": medians[name], "frames": len(frames[name]),
+                       **errors[name],
+                       "speedup_vs_peer": (medians[peer_name] / medians[name]) if peer_name else "",
+                       "gl_renderer": details[name].get("gl_renderer", details[name].get("gl", {}).get("gl_renderer",
+                                                                                                       "")).strip()}
+                rows.append(row)
+    columns = ["case", "renderer", "seconds", "frames", "rmse", "max_error", "ssim", "speedup_vs_peer", "gl_renderer"]
+    benchlib.write_csv(os.path.join(arguments.docs_dir, "vtk_race.csv"), rows, columns)
+    table = benchlib.markdown_table(rows, ["case", "renderer", "seconds", "rmse", "max_error", "ssim",
+                                           "speedup_vs_peer"],
+                                    ["case", "renderer", "median frame (s)", "RMSE", "max", "SSIM",
+                                     "volren speed-up over the VTK peer"],
+                                    {"seconds": ".4f", "rmse": ".4f", "max_error": ".3f", "ssim": ".4f",
+                                     "speedup_vs_peer": ".2f"})
+    benchlib.replace_section(os.path.join(arguments.docs_dir, "vtk-race.md"), "vtk race",
+                             f"Measured on {benchlib.machine()}; `./run bench vtk` ({arguments.rounds} alternating "
+                             f"rounds of 3 frames each; GL renderers on "
+                             f"{rows[2]['gl_renderer'] or 'Mesa'}).\n\n" + table)
+    print(table)
+
+
+if __name__ == "__main__":
+    main()

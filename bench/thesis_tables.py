@@ -111,13 +111,15 @@ def main():
                 row = {"dataset": dataset, **configuration, "samples": stats["samples"],
                        "samples_skipped": stats["samples_skipped"], "seconds": stats["seconds"],
                        "fps": 1.0 / stats["seconds"], "samples_per_second": stats["samples"] / stats["seconds"],
+                       "lattice_samples": stats["samples"] + stats["samples_skipped"],
+                       "slices": stats.get("gl", {}).get("slices", ""),
                        "setup_seconds": stats["setup_seconds"], "threads": stats["threads"]}
                 rows.append(row)
                 print(f"  {dataset:12s} {row['renderer']:6s} {row['mode']:14s} {row['tf']:9s} {row['transparency']:12s}"
                       f" et={int(row['early_termination'])} shaded={int(row['shaded'])} {row['size']}  "
                       f"{row['samples']:>11,} samples {row['seconds']:.3f} s", flush=True)
     columns = ["dataset", "renderer", "mode", "tf", "transparency", "early_termination", "shaded", "size", "samples",
-               "samples_skipped", "seconds", "fps", "samples_per_second", "setup_seconds", "threads"]
+               "samples_skipped", "lattice_samples", "slices", "seconds", "fps", "samples_per_second", "setup_seconds", "threads"]
     benchlib.write_csv(os.path.join(arguments.docs_dir, "thesis_tables.csv"), rows, columns)
 
     def find(**keys):
@@ -141,7 +143,8 @@ def main():
                 if not shown:
                     continue
                 line = {"mode": MODE_NAMES[mode], "tf": {"surfaces": "Surfaces", "isovalue": "Isovalue"}[tf],
-                        "screen": f"{size} * {size}", "samples": shown["samples"], "seconds": shown["seconds"],
+                        "screen": f"{size} * {size}", "samples": shown["samples"],
+                        "lattice": shown["lattice_samples"], "seconds": shown["seconds"],
                         "rate": shown["samples_per_second"] / 1e6,
                         "unshaded": unshaded["seconds"] if unshaded else ""}
                 if dataset == "engine_like":
@@ -157,12 +160,13 @@ def main():
                                     early_termination=early, shaded=False, size=size)
                     if shown:
                         lines.append({"mode": MODE_NAMES[mode], "tf": "1D", "screen": f"{size} * {size}",
-                                      "samples": shown["samples"], "seconds": shown["seconds"],
+                                      "samples": shown["samples"], "lattice": shown["lattice_samples"],
+                                      "seconds": shown["seconds"],
                                       "rate": shown["samples_per_second"] / 1e6,
                                       "unshaded": unshaded["seconds"] if unshaded else ""})
-            columns = ["mode", "tf", "screen", "samples", "seconds", "unshaded", "rate"]
-            headers = ["Render mode", "Transfer function", "Screen res", "Samples", "Seconds", "Seconds unshaded",
-                       "M samples/s"]
+            columns = ["mode", "tf", "screen", "samples", "lattice", "seconds", "unshaded", "rate"]
+            headers = ["Render mode", "Transfer function", "Screen res", "Samples", "Lattice samples", "Seconds",
+                       "Seconds unshaded", "M samples/s"]
             if dataset == "engine_like":
                 columns += ["thesis_samples", "thesis_seconds", "thesis_rate", "speedup"]
                 headers += ["Thesis samples", "Thesis seconds", "Thesis M samples/s", "Speed-up"]
@@ -171,7 +175,7 @@ def main():
                      "8.3": "high transparency, early ray termination off"}[table]
             sections += ["", f"### Table {table} ({title}): {dataset}", "",
                          benchlib.markdown_table(lines, columns, headers,
-                                                 {"samples": ",", "seconds": ".3f", "unshaded": ".3f", "rate": ".1f",
+                                                 {"samples": ",", "lattice": ",", "seconds": ".3f", "unshaded": ".3f", "rate": ".1f",
                                                   "thesis_samples": ",", "thesis_seconds": ".1f",
                                                   "thesis_rate": ".2f", "speedup": ".0f"})]
     for shaded in (False, True):
@@ -186,18 +190,20 @@ def main():
                     continue
                 line = {"mode": f"{renderer} {MODE_NAMES[mode].lower()}",
                         "tf": {"1d": "1D TF", "surfaces": "2D surfaces", "isovalue": "2D isovalue"}[tf],
-                        "screen": "500 * 500", "fps": shown["fps"], "samples": shown["samples"]}
+                        "screen": "500 * 500", "fps": shown["fps"], "slices": shown["slices"] or "",
+                        "samples": shown["samples"] or ""}
                 thesis_fps = THESIS_GL.get((shaded, renderer, tf)) if mode == "post" else None
                 if dataset == "engine_like" and thesis_fps:
                     line["thesis_fps"] = thesis_fps
                 lines.append(line)
-            columns = ["mode", "tf", "screen", "fps", "samples"] + (["thesis_fps"] if dataset == "engine_like" else [])
-            headers = ["Render mode", "Transfer function", "Screen res", "FPS (llvmpipe)", "Samples"] + \
+            columns = ["mode", "tf", "screen", "fps", "slices", "samples"] + \
+                (["thesis_fps"] if dataset == "engine_like" else [])
+            headers = ["Render mode", "Transfer function", "Screen res", "FPS (llvmpipe)", "Slices", "Samples"] + \
                 (["Thesis FPS (GeForce 3)"] if dataset == "engine_like" else [])
             number = "8.5" if shaded else "8.4"
             sections += ["", f"### Table {number} ({'shading on' if shaded else 'no shading'}): {dataset}", "",
                          benchlib.markdown_table(lines, columns, headers,
-                                                 {"fps": ".2f", "samples": ",", "thesis_fps": ".1f"})]
+                                                 {"fps": ".2f", "thesis_fps": ".1f"})]
     if skipped:
         sections += ["", "Not measured (the renderer rejects the setting):", ""] + [f"- {s}" for s in skipped]
     benchlib.replace_section(os.path.join(arguments.docs_dir, "results.md"), "thesis tables", "\n".join(sections))

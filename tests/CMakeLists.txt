@@ -62,6 +62,8 @@ if(VOLREN_WITH_GL)
   endif()
   set_tests_properties(glfw_context_gl_test PROPERTIES LABELS gl TIMEOUT 120 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endif()
+volren_add_unit_test(shading_test cpu/shading_test.cpp)
+target_include_directories(shading_test PRIVATE ${PROJECT_SOURCE_DIR}/src/cpu)  # the internal shading.h
 volren_add_unit_test(determinism_test cpu/determinism_test.cpp)
 target_link_libraries(determinism_test PRIVATE volren::cpu)
 

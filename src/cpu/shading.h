@@ -2,6 +2,7 @@
 // Internal: Blinn-Phong shading of a sample from its gradient.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -11,11 +12,20 @@
 
 namespace volren::cpu {
 
+/// Intervals of the specular table over N.H in [0, 1].
+inline constexpr int specular_table_intervals = 4096;
+/// Above this shininess the highlight is too narrow for the table (its error would pass 1/255): powf is used.
+inline constexpr float specular_table_max_shininess = 256.0f;
+
 struct ShadingTerms {
     float ambient = 0.0f, diffuse = 0.0f, specular = 0.0f, shininess = 1.0f;
     glm::vec3 to_light{0.0f, 0.0f, 1.0f};   ///< unit, world space
     glm::vec3 to_viewer{0.0f, 0.0f, 1.0f};  ///< unit, world space: minus the camera's view direction
     glm::vec3 halfway{0.0f, 0.0f, 1.0f};    ///< Blinn's half vector of the two
+    /// specular * (n / intervals)^shininess at n = 0..intervals, read with linear interpolation: powf was a fifth
+    /// of a shaded frame's time (perf, docs/vtk-race.md). The table's error grows with the shininess, as the
+    /// square of the interval times the power's curvature: tests/cpu/shading_test.cpp bounds it.
+    std::array<float, specular_table_intervals + 1> specular_table{};
 };
 
 /// The terms for a view direction (camera forward, world space).
@@ -30,6 +40,9 @@ inline ShadingTerms make_shading_terms(const PhongShading& phong, const glm::dve
     const glm::vec3 sum = terms.to_light + terms.to_viewer;
     // A light exactly behind the surface from the viewer has no half vector; any unit vector then gives 0.
     terms.halfway = glm::dot(sum, sum) > 0.0f ? glm::normalize(sum) : terms.to_viewer;
+    for (int n = 0; n <= specular_table_intervals; ++n)
+        terms.specular_table[n] = static_cast<float>(
+            phong.specular * std::pow(static_cast<double>(n) / specular_table_intervals, phong.shininess));
     return terms;
 }
 
@@ -43,6 +56,15 @@ struct Lighting {
     float specular;
 };
 
+/// specular * cos_halfway^shininess for cos_halfway in (0, 1], from the table.
+inline float specular_term(float cos_halfway, const ShadingTerms& terms) {
+    if (terms.shininess > specular_table_max_shininess) return terms.specular * std::pow(cos_halfway, terms.shininess);
+    const float position = std::min(cos_halfway, 1.0f) * specular_table_intervals;
+    const int below = std::min(static_cast<int>(position), specular_table_intervals - 1);
+    const float fraction = position - static_cast<float>(below);
+    return terms.specular_table[below] + fraction * (terms.specular_table[below + 1] - terms.specular_table[below]);
+}
+
 inline Lighting light(const glm::vec3& gradient, const ShadingTerms& terms) {
     const float length_squared = glm::dot(gradient, gradient);
     if (!(length_squared > 0.0f) || !std::isfinite(length_squared)) return {terms.ambient + terms.diffuse, 0.0f};
@@ -50,9 +72,7 @@ inline Lighting light(const glm::vec3& gradient, const ShadingTerms& terms) {
     if (glm::dot(normal, terms.to_viewer) < 0.0f) normal = -normal;
     const float diffuse = std::max(glm::dot(normal, terms.to_light), 0.0f);
     const float specular_base = std::max(glm::dot(normal, terms.halfway), 0.0f);
-    const float specular = terms.specular > 0.0f && specular_base > 0.0f
-                               ? terms.specular * std::pow(specular_base, terms.shininess)
-                               : 0.0f;
+    const float specular = terms.specular > 0.0f && specular_base > 0.0f ? specular_term(specular_base, terms) : 0.0f;
     return {terms.ambient + terms.diffuse * diffuse, specular};
 }
 

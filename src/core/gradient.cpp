@@ -62,46 +62,54 @@ AxisStencil stencil(int n, int size) {
     return {minus, plus, static_cast<double>(plus - minus)};
 }
 
-glm::dvec3 central_difference(const Grid& grid, int i, int j, int k, const glm::dvec3& spacing) {
-    const AxisStencil sx = stencil(i, grid.dims.x), sy = stencil(j, grid.dims.y), sz = stencil(k, grid.dims.z);
-    glm::dvec3 g(0.0);
-    if (sx.distance > 0) g.x = (grid.at(sx.plus, j, k) - double(grid.at(sx.minus, j, k))) / (sx.distance * spacing.x);
-    if (sy.distance > 0) g.y = (grid.at(i, sy.plus, k) - double(grid.at(i, sy.minus, k))) / (sy.distance * spacing.y);
-    if (sz.distance > 0) g.z = (grid.at(i, j, sz.plus) - double(grid.at(i, j, sz.minus))) / (sz.distance * spacing.z);
-    return g;
-}
-
 // Weights of the 3x3 neighbour pairs across the axis, indexed [d1 + 1][d2 + 1] by the offsets across it.
 using CrossWeights = std::array<std::array<double, 3>, 3>;
 
 // A central difference along each axis, averaged over the 3x3 neighbour pairs across it with the given weights
-// and divided by their total, so that a linear field gives its exact slope; border voxels replicated.
-glm::dvec3 weighted_difference(const Grid& grid, int i, int j, int k, const glm::dvec3& spacing,
-                               const CrossWeights& weight) {
-    const AxisStencil s[3] = {stencil(i, grid.dims.x), stencil(j, grid.dims.y), stencil(k, grid.dims.z)};
-    const int centre[3] = {i, j, k};
+// and divided by their total, so that a linear field gives its exact slope; border voxels replicated. Done a row
+// (fixed j, k) at a time: the 3x3 neighbour rows and the divisors are found once per row, and each voxel then
+// costs 27 differences (per voxel, the index arithmetic cost ten times the arithmetic).
+void weighted_difference_row(const Grid& grid, int j, int k, const glm::dvec3& spacing, const CrossWeights& weight,
+                             glm::vec3* out) {
+    const glm::ivec3 dims = grid.dims;
     double total_weight = 0.0;
     for (const auto& row : weight)
         for (double w : row) total_weight += w;
-    glm::dvec3 g(0.0);
-    for (int axis = 0; axis < 3; ++axis) {
-        if (s[axis].distance == 0) continue;
-        const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-        const int size1 = grid.dims[a1], size2 = grid.dims[a2];
-        double sum = 0.0;
-        for (int d1 = -1; d1 <= 1; ++d1)
-            for (int d2 = -1; d2 <= 1; ++d2) {
-                int plus[3], minus[3];
-                plus[axis] = s[axis].plus;
-                minus[axis] = s[axis].minus;
-                plus[a1] = minus[a1] = std::clamp(centre[a1] + d1, 0, size1 - 1);
-                plus[a2] = minus[a2] = std::clamp(centre[a2] + d2, 0, size2 - 1);
-                sum += weight[d1 + 1][d2 + 1] *
-                       (grid.at(plus[0], plus[1], plus[2]) - double(grid.at(minus[0], minus[1], minus[2])));
-            }
-        g[axis] = sum / (total_weight * s[axis].distance * spacing[axis]);
+    auto row_at = [&](int y, int z) {
+        return &grid.values[static_cast<std::size_t>(dims.x) *
+                            (static_cast<std::size_t>(std::clamp(y, 0, dims.y - 1)) +
+                             static_cast<std::size_t>(dims.y) * static_cast<std::size_t>(std::clamp(z, 0, dims.z - 1)))];
+    };
+    const AxisStencil sy = stencil(j, dims.y), sz = stencil(k, dims.z);
+    // rows[dy + 1][dz + 1]: the row at (j + dy, k + dz) for the x difference; y_plus/y_minus[dz + 1] and
+    // z_plus/z_minus[dy + 1]: the rows the y and z differences take across their axes.
+    const float* rows[3][3];
+    const float *y_plus[3], *y_minus[3], *z_plus[3], *z_minus[3];
+    for (int d = -1; d <= 1; ++d) {
+        for (int e = -1; e <= 1; ++e) rows[d + 1][e + 1] = row_at(j + d, k + e);
+        y_plus[d + 1] = row_at(sy.plus, k + d);
+        y_minus[d + 1] = row_at(sy.minus, k + d);
+        z_plus[d + 1] = row_at(j + d, sz.plus);
+        z_minus[d + 1] = row_at(j + d, sz.minus);
     }
-    return g;
+    const double y_scale = sy.distance > 0 ? 1.0 / (total_weight * sy.distance * spacing.y) : 0.0;
+    const double z_scale = sz.distance > 0 ? 1.0 / (total_weight * sz.distance * spacing.z) : 0.0;
+    for (int i = 0; i < dims.x; ++i) {
+        const AxisStencil sx = stencil(i, dims.x);
+        const int column[3] = {sx.minus, i, sx.plus};  // i - 1, i, i + 1 clamped: the x offsets across y and z
+        double gx = 0.0, gy = 0.0, gz = 0.0;
+        // The weight index order follows the axes: across x it is [dy][dz], across y [dz][dx], across z [dx][dy].
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) {
+                gx += weight[a][b] * (rows[a][b][sx.plus] - double(rows[a][b][sx.minus]));
+                gy += weight[a][b] * (y_plus[a][column[b]] - double(y_minus[a][column[b]]));
+                gz += weight[a][b] * (z_plus[b][column[a]] - double(z_minus[b][column[a]]));
+            }
+        const double x_scale = sx.distance > 0 ? 1.0 / (total_weight * sx.distance * spacing.x) : 0.0;
+        out[i] = glm::vec3(static_cast<float>(x_scale > 0 ? gx * x_scale : 0.0),
+                           static_cast<float>(y_scale > 0 ? gy * y_scale : 0.0),
+                           static_cast<float>(z_scale > 0 ? gz * z_scale : 0.0));
+    }
 }
 
 // The 3x3x3 Sobel operator: [1,2,1] x [1,2,1] across the axis (total weight 16).
@@ -140,15 +148,6 @@ void central_difference_row(const Grid& grid, int j, int k, const glm::dvec3& sp
     }
 }
 
-glm::dvec3 gradient_at(GradientOperator op, const Grid& grid, int i, int j, int k, const glm::dvec3& spacing) {
-    switch (op) {
-    case GradientOperator::central: return central_difference(grid, i, j, k, spacing);
-    case GradientOperator::sobel: return weighted_difference(grid, i, j, k, spacing, sobel_weights);
-    case GradientOperator::zucker_hummel:
-        return weighted_difference(grid, i, j, k, spacing, zucker_hummel_weights);
-    }
-    return central_difference(grid, i, j, k, spacing);
-}
 
 } // namespace
 
@@ -162,9 +161,13 @@ std::vector<glm::vec3> compute_gradients(const Volume& volume, GradientOperator 
         for (int k = first_slice; k != end_slice; ++k)
             for (int j = 0; j < dims.y; ++j) {
                 glm::vec3* row = &gradients[volume.index(0, j, k)];
-                if (op == GradientOperator::central) central_difference_row(grid, j, k, spacing, row);
-                else
-                    for (int i = 0; i < dims.x; ++i) row[i] = glm::vec3(gradient_at(op, grid, i, j, k, spacing));
+                switch (op) {
+                case GradientOperator::central: central_difference_row(grid, j, k, spacing, row); break;
+                case GradientOperator::sobel: weighted_difference_row(grid, j, k, spacing, sobel_weights, row); break;
+                case GradientOperator::zucker_hummel:
+                    weighted_difference_row(grid, j, k, spacing, zucker_hummel_weights, row);
+                    break;
+                }
                 // A stencil touching NaN/Inf gives a non-finite difference: such a voxel has no usable
                 // gradient, and zero keeps shading finite.
                 for (int i = 0; i < dims.x; ++i)

@@ -1,5 +1,6 @@
 #include <volren/gradient.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -83,6 +84,61 @@ TEST(Gradient, SobelSmoothsAcrossTheAxis) {
     EXPECT_EQ(central[volume.index(1, 3, 2)].x, 0.0f);
     EXPECT_NEAR(sobel[volume.index(1, 3, 2)].x, 16.0f * 2.0f / (16.0f * 2.0f), 1e-6f);
     EXPECT_NEAR(sobel[volume.index(1, 2, 2)].x, 16.0f * 4.0f / (16.0f * 2.0f), 1e-6f);
+}
+
+// An independent per-voxel evaluation of the weighted operators (thesis section 5.3; Sobel's and Zucker-Hummel's
+// 3x3 cross weights w(d1, d2)): g_axis = sum w * (v(+) - v(-)) / (sum w * distance * spacing), indices clamped.
+glm::dvec3 weighted_oracle(const Volume& v, int i, int j, int k, double (*w)(int, int)) {
+    const glm::ivec3 n = v.dims();
+    auto at = [&](int x, int y, int z) {
+        return v.value(std::clamp(x, 0, n.x - 1), std::clamp(y, 0, n.y - 1), std::clamp(z, 0, n.z - 1));
+    };
+    glm::dvec3 g(0.0);
+    const int c[3] = {i, j, k};
+    for (int axis = 0; axis < 3; ++axis) {
+        const int minus = std::max(c[axis] - 1, 0), plus = std::min(c[axis] + 1, n[axis] - 1);
+        if (plus == minus) continue;
+        double sum = 0.0, total = 0.0;
+        for (int d1 = -1; d1 <= 1; ++d1)
+            for (int d2 = -1; d2 <= 1; ++d2) {
+                int p[3] = {i, j, k}, m[3] = {i, j, k};
+                p[axis] = plus;
+                m[axis] = minus;
+                p[(axis + 1) % 3] += d1;
+                m[(axis + 1) % 3] += d1;
+                p[(axis + 2) % 3] += d2;
+                m[(axis + 2) % 3] += d2;
+                sum += w(d1, d2) * (at(p[0], p[1], p[2]) - at(m[0], m[1], m[2]));
+                total += w(d1, d2);
+            }
+        g[axis] = sum / (total * (plus - minus) * v.spacing()[axis]);
+    }
+    return g;
+}
+
+TEST(Gradient, WeightedOperatorsMatchAPerVoxelEvaluationEverywhere) {
+    Volume volume({7, 5, 4}, ScalarType::float32, {0.5, 2.0, 1.5});
+    unsigned state = 12345u;
+    for (std::size_t n = 0; n < volume.voxel_count(); ++n) {
+        state = state * 1664525u + 1013904223u;  // a fixed LCG: the same "random" volume on every run
+        volume.set_value(static_cast<int>(n % 7), static_cast<int>(n / 7 % 5), static_cast<int>(n / 35),
+                         (state >> 8) % 1000 / 10.0);
+    }
+    double (*sobel)(int, int) = [](int a, int b) { return (a == 0 ? 2.0 : 1.0) * (b == 0 ? 2.0 : 1.0); };
+    double (*zucker_hummel)(int, int) = [](int a, int b) { return 1.0 / std::sqrt(1.0 + a * a + b * b); };
+    const auto sobel_gradients = compute_gradients(volume, GradientOperator::sobel);
+    const auto zh_gradients = compute_gradients(volume, GradientOperator::zucker_hummel);
+    for (int k = 0; k < 4; ++k)
+        for (int j = 0; j < 5; ++j)
+            for (int i = 0; i < 7; ++i)
+                for (int axis = 0; axis < 3; ++axis) {
+                    EXPECT_NEAR(sobel_gradients[volume.index(i, j, k)][axis],
+                                weighted_oracle(volume, i, j, k, sobel)[axis], 1e-4)
+                        << "sobel at " << i << "," << j << "," << k << " axis " << axis;
+                    EXPECT_NEAR(zh_gradients[volume.index(i, j, k)][axis],
+                                weighted_oracle(volume, i, j, k, zucker_hummel)[axis], 1e-4)
+                        << "zucker_hummel at " << i << "," << j << "," << k << " axis " << axis;
+                }
 }
 
 TEST(Gradient, ZuckerHummelWeightsNeighboursByDistanceFromTheAxis) {

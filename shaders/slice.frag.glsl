@@ -42,26 +42,8 @@ uniform vec2 value_mapping;    // t = (value - value_mapping.x) * value_mapping.
 uniform float gradient_scale;  // 1 / the 2D table's largest gradient magnitude
 uniform vec3 back_offset;      // texture-coordinate offset from a slab's front to its back (pre-integration)
 
-uniform vec4 phong;            // ambient, diffuse, specular, shininess
-uniform vec3 to_light;
-uniform vec3 to_viewer;
-uniform vec3 halfway;
-
 // The entry of an n-entry table for t in [0,1], entries at t = k / (n - 1) (nearest, like the CPU tables).
 float table_coordinate(float t, float n) { return (clamp(t, 0.0, 1.0) * (n - 1.0) + 0.5) / n; }
-
-// The CPU raycaster's shading (src/cpu/shading.h): normal = -gradient turned towards the viewer, a zero gradient
-// lit as ambient + diffuse. Returns (colour scale, specular).
-vec2 lighting(vec3 gradient) {
-    float length_squared = dot(gradient, gradient);
-    if (!(length_squared > 0.0)) return vec2(phong.x + phong.y, 0.0);
-    vec3 normal = -gradient * inversesqrt(length_squared);
-    if (dot(normal, to_viewer) < 0.0) normal = -normal;
-    float diffuse = max(dot(normal, to_light), 0.0);
-    float specular_base = max(dot(normal, halfway), 0.0);
-    float specular = phong.z > 0.0 && specular_base > 0.0 ? phong.z * pow(specular_base, phong.w) : 0.0;
-    return vec2(phong.x + phong.y * diffuse, specular);
-}
 
 void main() {
     float value = sample_value(texcoord);

@@ -49,6 +49,15 @@ if(VOLREN_WITH_GL)
 endif()
 
 if(VOLREN_WITH_GL)
+  # glray against the CPU raycaster; skipped (not passed) without a GL context.
+  add_executable(gl_raycaster_gl_test gl/gl_raycaster_gl_test.cpp)
+  target_include_directories(gl_raycaster_gl_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/
+  target_link_libraries(gl_raycaster_gl_test PRIVATE volren::gl volren::cpu volren_warnings GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(gl_raycaster_gl_test DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 LABELS gl SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endif()
+
+if(VOLREN_WITH_GL)
   # A window context needs a display: run under xvfb-run when there is none (xvfb comes with ./run's packages).
   add_executable(glfw_context_gl_test gl/glfw_context_gl_test.cpp)
   target_include_directories(glfw_context_gl_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/

@@ -109,7 +109,7 @@ struct Scene {
     GlOptions gl;
     CameraSetting camera = OrbitView{};
     ImageSettings image;
-    std::string renderer = "cpu";  ///< "cpu", "gl2d" or "gl3d"
+    std::string renderer = "cpu";  ///< "cpu", "gl2d", "gl3d" or "glray"
 };
 
 /// Parses scene JSON. Relative paths resolve against scene_path's directory. Each override is

@@ -82,6 +82,7 @@ int run_render(const RenderArguments& arguments) {
             gl_fields = {{"slices", gl_stats.slices_drawn},           {"framebuffer", gl_stats.framebuffer},
                          {"context", gl_stats.context},              {"gl_renderer", gl_stats.gl_renderer},
                          {"gl_version", gl_stats.gl_version},        {"upload_seconds", gl_stats.upload_seconds}};
+            if (scene.renderer == "glray") gl_fields["shader_variant"] = gl_stats.shader_variant;
 #else
             throw Error("renderer " + scene.renderer + ": this build has no OpenGL backend (VOLREN_WITH_GL=OFF)");
 #endif
@@ -124,7 +125,7 @@ Action add_render_command(CLI::App& app) {
     CLI::App* command = app.add_subcommand("render", "Render a scene file to a PNG (8-bit) or EXR (float RGBA) image");
     command->add_option("scene", arguments->scene, "Scene JSON file (docs/scene-format.md)")->required();
     command->add_option("-o,--output", arguments->output, "Output image, .png or .exr")->required();
-    command->add_option("--renderer", arguments->renderer, "Override the scene's renderer: cpu, gl2d or gl3d");
+    command->add_option("--renderer", arguments->renderer, "Override the scene's renderer: cpu, gl2d, gl3d or glray");
     command->add_option("--gl-context", arguments->gl_context,
                         "GL renderers: egl or osmesa (default: EGL when it gives a context, else OSMesa)");
     command->add_option("--set", arguments->overrides,
@@ -133,7 +134,8 @@ Action add_render_command(CLI::App& app) {
     command->add_flag("--stats", arguments->stats,
                       "Print one JSON line: renderer, classification, seconds, load_seconds, setup_seconds, classify_seconds, "
                       "setup (split), rays, samples, samples_skipped, rays_terminated_early, width, height, threads, output, "
-                      "and for GL renderers gl (slices, framebuffer, context, gl_renderer, gl_version, upload_seconds)");
+                      "and for GL renderers gl (slices, framebuffer, context, gl_renderer, gl_version, upload_seconds; glray also "
+                      "shader_variant)");
     command->add_option("--threads", arguments->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(0, 1024));
     command->add_flag("-q,--quiet", arguments->quiet, "No progress bar");

@@ -409,8 +409,8 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
         scene.gl.interpolate_slices = gl.boolean(object, "interpolate_slices", false);
     }
     scene.renderer = reader.string(document, "renderer", "cpu");
-    if (scene.renderer != "cpu" && scene.renderer != "gl2d" && scene.renderer != "gl3d")
-        reader.fail("renderer", "unknown renderer '" + scene.renderer + "' (use cpu, gl2d or gl3d)");
+    if (scene.renderer != "cpu" && scene.renderer != "gl2d" && scene.renderer != "gl3d" && scene.renderer != "glray")
+        reader.fail("renderer", "unknown renderer '" + scene.renderer + "' (use cpu, gl2d, gl3d or glray)");
     return scene;
 }
 

@@ -1,4 +1,5 @@
-# The OpenGL backend (volren::gl): headless contexts (OSMesa, EGL), the gl2d and gl3d slicing renderers.
+# The OpenGL backend (volren::gl): headless contexts (OSMesa, EGL), the gl2d and gl3d slicing renderers and the
+# glray raycaster.
 #
 # GL functions are loaded through one glad loader generated at build time by Debian's python3-glad, in its
 # multi-context form (a table of function pointers per context, no global state), from whichever
@@ -43,6 +44,8 @@ add_library(volren_gl SHARED
   context_egl.cpp
   gl_context.cpp
   gl_renderer.cpp
+  gl_raycaster.cpp
+  gl_resources.cpp
   gl_program.cpp
   slice_geometry.cpp
   ${shader_cpp})

@@ -6,12 +6,20 @@ namespace volren::gl {
 
 namespace {
 
-GLuint compile(const GladGLContext& gl, GLenum stage, std::string_view file, const std::vector<ShaderDefine>& defines) {
+GLuint compile(const GladGLContext& gl, GLenum stage, const std::vector<std::string_view>& files,
+               const std::vector<ShaderDefine>& defines) {
     std::string text = "#version 450 core\n";
     for (const ShaderDefine& define : defines) text += "#define " + define.name + " " + std::to_string(define.value) + "\n";
-    // Error lines then count from the file's first line.
-    text += "#line 1\n";
-    text += shader_source(file);
+    // Error lines then count from each file's first line, with the file's position in the list as the source
+    // string number ("1:23" is line 23 of the second file).
+    std::string file;
+    for (std::size_t n = 0; n < files.size(); ++n) {
+        text += "#line 1 " + std::to_string(n) + "\n";
+        text += shader_source(files[n]);
+        text += "\n";
+        if (n) file += '+';
+        file += files[n];
+    }
     const GLuint shader = gl.CreateShader(stage);
     const char* source = text.c_str();
     gl.ShaderSource(shader, 1, &source, nullptr);
@@ -33,35 +41,44 @@ GLuint compile(const GladGLContext& gl, GLenum stage, std::string_view file, con
 
 } // namespace
 
-Program::Program(const GladGLContext& gl, std::string_view vertex_file, std::string_view fragment_file,
-                 const std::vector<ShaderDefine>& defines)
+Program::Program(const GladGLContext& gl, std::string_view vertex_file,
+                 const std::vector<std::string_view>& fragment_files, const std::vector<ShaderDefine>& defines)
     : gl_(gl) {
-    const GLuint vertex = compile(gl, GL_VERTEX_SHADER, vertex_file, defines);
+    const GLuint vertex = compile(gl, GL_VERTEX_SHADER, {vertex_file}, defines);
     GLuint fragment = 0;
     try {
-        fragment = compile(gl, GL_FRAGMENT_SHADER, fragment_file, defines);
+        fragment = compile(gl, GL_FRAGMENT_SHADER, fragment_files, defines);
     } catch (...) {
         gl.DeleteShader(vertex);
         throw;
     }
-    program_ = gl.CreateProgram();
-    gl.AttachShader(program_, vertex);
-    gl.AttachShader(program_, fragment);
-    gl.LinkProgram(program_);
-    gl.DeleteShader(vertex);
-    gl.DeleteShader(fragment);
+    std::string names;
+    for (std::string_view file : fragment_files) names += " + " + std::string(file);
+    link({vertex, fragment}, "shaders " + std::string(vertex_file) + names + " do not");
+}
+
+Program::Program(const GladGLContext& gl, std::string_view compute_file, const std::vector<ShaderDefine>& defines)
+    : gl_(gl) {
+    link({compile(gl, GL_COMPUTE_SHADER, {compute_file}, defines)}, "shader " + std::string(compute_file) + " does not");
+}
+
+void Program::link(const std::vector<GLuint>& shaders, const std::string& what) {
+    program_ = gl_.CreateProgram();
+    for (GLuint shader : shaders) gl_.AttachShader(program_, shader);
+    gl_.LinkProgram(program_);
+    for (GLuint shader : shaders) gl_.DeleteShader(shader);
     GLint ok = GL_FALSE;
-    gl.GetProgramiv(program_, GL_LINK_STATUS, &ok);
+    gl_.GetProgramiv(program_, GL_LINK_STATUS, &ok);
     if (!ok) {
         GLint length = 0;
-        gl.GetProgramiv(program_, GL_INFO_LOG_LENGTH, &length);
+        gl_.GetProgramiv(program_, GL_INFO_LOG_LENGTH, &length);
         std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
-        gl.GetProgramInfoLog(program_, length, nullptr, log.data());
-        gl.DeleteProgram(program_);
+        gl_.GetProgramInfoLog(program_, length, nullptr, log.data());
+        gl_.DeleteProgram(program_);
+        program_ = 0;
         for (char& c : log)
             if (c == '\n') c = ' ';
-        throw Error("gl: shaders " + std::string(vertex_file) + " + " + std::string(fragment_file) +
-                    " do not link: " + log.c_str());
+        throw Error("gl: " + what + " link: " + log.c_str());
     }
 }
 

@@ -20,8 +20,11 @@ struct ShaderDefine {
 /// A linked program. Throws volren::Error with the GL info log when compiling or linking fails.
 class Program {
 public:
-    Program(const GladGLContext& gl, std::string_view vertex_file, std::string_view fragment_file,
+    /// The fragment stage is the files concatenated in order (shared functions first, e.g. phong.glsl).
+    Program(const GladGLContext& gl, std::string_view vertex_file, const std::vector<std::string_view>& fragment_files,
             const std::vector<ShaderDefine>& defines);
+    /// A compute program (glray's macrocell passes).
+    Program(const GladGLContext& gl, std::string_view compute_file, const std::vector<ShaderDefine>& defines);
     ~Program();
     Program(const Program&) = delete;
     Program& operator=(const Program&) = delete;
@@ -30,6 +33,7 @@ public:
     GLint uniform(const char* name) const { return gl_.GetUniformLocation(program_, name); }
 
 private:
+    void link(const std::vector<GLuint>& shaders, const std::string& what);
     const GladGLContext& gl_;
     GLuint program_ = 0;
 };

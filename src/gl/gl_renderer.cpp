@@ -20,6 +20,8 @@
 #include <volren/transfer_function_2d.h>
 
 #include "gl_program.h"
+#include "gl_resources.h"
+#include "renderer_state.h"
 #include "slice_geometry.h"
 
 namespace volren {
@@ -27,11 +29,7 @@ namespace volren {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-GLADapiproc load_procedure(void* context, const char* name) {
-    return reinterpret_cast<GLADapiproc>(static_cast<GlContext*>(context)->procedure(name));
-}
+using gl::seconds_since;
 
 // Texture units, fixed per sampler.
 enum Unit : GLint {
@@ -45,21 +43,23 @@ enum Unit : GLint {
 
 } // namespace
 
-class GlRendererState {
+class SlicingRenderer final : public GlRendererState {
 public:
-    GlRendererState(const Scene& scene, GlContext& context);
-    ~GlRendererState();
-    Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats, GlRenderStats* gl_stats);
+    SlicingRenderer(const Scene& scene, GlContext& context);
+    ~SlicingRenderer() override;
+    Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
+                 GlRenderStats* gl_stats) override;
 
 private:
-    void check(const char* what) const;
-    GLuint make_texture(GLenum target);
+    void check(const char* what) const { gl::check_error(gl_, what); }
+    GLuint make_texture(GLenum target) {
+        return gl::make_texture(gl_, target, filter_ == Filter::nearest ? GL_NEAREST : GL_LINEAR);
+    }
     void upload_volume();
     void upload_tables();
     void bind_common(const Camera& camera, const glm::dvec3& forward, const ImageSettings& settings);
     int draw_3d(const glm::dvec3& forward);
     int draw_2d(const glm::dvec3& forward);
-    void ensure_framebuffer(int width, int height);
     /// The CPU's table size, capped at GL_MAX_TEXTURE_SIZE (a 1D texture holds no more; 16384 on llvmpipe).
     std::size_t table_entries(double value_min, double value_max, bool integer) const {
         return std::min(ClassificationTable::recommended_entries(value_min, value_max, integer),
@@ -89,14 +89,13 @@ private:
     GLuint value_layers_[3] = {0, 0, 0}, gradient_layers_[3] = {0, 0, 0};  // gl2d: one stack per axis
     GLuint transfer_1d_ = 0, transfer_2d_ = 0, preintegration_ = 0;
     GLuint vertex_array_ = 0, vertex_buffer_ = 0;
-    GLuint framebuffer_ = 0, colour_texture_ = 0;
-    int framebuffer_width_ = 0, framebuffer_height_ = 0;
+    std::optional<gl::RenderTarget> target_;
     double upload_seconds_ = 0.0;
     GLint max_texture_size_ = 4096;
     std::string gl_renderer_, gl_version_;
 };
 
-GlRendererState::GlRendererState(const Scene& scene, GlContext& context)
+SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     : context_(context),
       stack_2d_(scene.renderer == "gl2d"),
       classification_(scene.classification),
@@ -122,12 +121,8 @@ GlRendererState::GlRendererState(const Scene& scene, GlContext& context)
     if (classification_ == Classification::preintegrated && function_2d_)
         throw Error("gl3d: preintegrated needs a 1d transfer function");
 
-    context_.make_current();
-    const int version = gladLoadGLContextUserPtr(&gl_, load_procedure, &context_);
-    if (!version) throw Error(name + ": cannot load OpenGL functions from the " + context_.description() + " context");
-    if (GLAD_VERSION_MAJOR(version) * 10 + GLAD_VERSION_MINOR(version) < 45)
-        throw Error(name + ": the context gives OpenGL " + std::to_string(GLAD_VERSION_MAJOR(version)) + "." +
-                    std::to_string(GLAD_VERSION_MINOR(version)) + ", 4.5 is needed");
+    gl_ = gl::load_functions(context_, name);
+    target_.emplace(gl_);
     gl_renderer_ = reinterpret_cast<const char*>(gl_.GetString(GL_RENDERER));
     gl_version_ = reinterpret_cast<const char*>(gl_.GetString(GL_VERSION));
 
@@ -155,7 +150,7 @@ GlRendererState::GlRendererState(const Scene& scene, GlContext& context)
                     " would need more than 1e5 slices through this volume");
     needs_gradients_ = shading_.has_value() || function_2d_.has_value();
 
-    program_.emplace(gl_, "slice.vert.glsl", "slice.frag.glsl",
+    program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "slice.frag.glsl"},
                      std::vector<gl::ShaderDefine>{{"STACK_2D", stack_2d_ ? 1 : 0},
                                                    {"CLASSIFY_2D", function_2d_ ? 1 : 0},
                                                    {"PREINTEGRATED", classification_ == Classification::preintegrated},
@@ -174,43 +169,23 @@ GlRendererState::GlRendererState(const Scene& scene, GlContext& context)
     upload_seconds_ = seconds_since(start);
 }
 
-GlRendererState::~GlRendererState() {
+SlicingRenderer::~SlicingRenderer() {
     if (!gl_.DeleteTextures) return;
     GLuint textures[] = {value_texture_, gradient_texture_, value_layers_[0], value_layers_[1], value_layers_[2],
                          gradient_layers_[0], gradient_layers_[1], gradient_layers_[2], transfer_1d_, transfer_2d_,
-                         preintegration_, colour_texture_};
+                         preintegration_};
     for (GLuint texture : textures)
         if (texture) gl_.DeleteTextures(1, &texture);
-    if (framebuffer_) gl_.DeleteFramebuffers(1, &framebuffer_);
     if (vertex_buffer_) gl_.DeleteBuffers(1, &vertex_buffer_);
     if (vertex_array_) gl_.DeleteVertexArrays(1, &vertex_array_);
     program_.reset();
+    target_.reset();
 }
 
-void GlRendererState::check(const char* what) const {
-    const GLenum error = gl_.GetError();
-    if (error == GL_OUT_OF_MEMORY) throw Error(std::string("gl: out of GPU memory while ") + what);
-    if (error != GL_NO_ERROR) throw Error(std::string("gl: error ") + std::to_string(error) + " while " + what);
-}
-
-GLuint GlRendererState::make_texture(GLenum target) {
-    GLuint texture = 0;
-    gl_.GenTextures(1, &texture);
-    gl_.BindTexture(target, texture);
-    const GLint filter = filter_ == Filter::nearest ? GL_NEAREST : GL_LINEAR;
-    gl_.TexParameteri(target, GL_TEXTURE_MIN_FILTER, filter);
-    gl_.TexParameteri(target, GL_TEXTURE_MAG_FILTER, filter);
-    gl_.TexParameteri(target, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    gl_.TexParameteri(target, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    gl_.TexParameteri(target, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
-    return texture;
-}
-
-void GlRendererState::upload_volume() {
+void SlicingRenderer::upload_volume() {
     const glm::ivec3 dims = volume_->dims();
     // Values as 32-bit float (NaN kept, so the shader sees it), gradients as float RGB in world units.
-    std::vector<float> values(volume_->voxel_count());
-    for (std::size_t n = 0; n < values.size(); ++n) values[n] = static_cast<float>(volume_->value(n));
+    const std::vector<float> values = gl::float_values(*volume_);
     std::vector<glm::vec3> gradients;
     if (needs_gradients_) {
         gradients = compute_gradients(*volume_, gradient_operator_);
@@ -260,39 +235,23 @@ void GlRendererState::upload_volume() {
     }
 }
 
-void GlRendererState::upload_tables() {
+void SlicingRenderer::upload_tables() {
     auto nearest_texture = [&](GLenum target, GLint unit) {
-        GLuint texture = 0;
         gl_.ActiveTexture(GL_TEXTURE0 + unit);
-        gl_.GenTextures(1, &texture);
-        gl_.BindTexture(target, texture);
-        // Nearest entries, as the CPU tables are read.
-        gl_.TexParameteri(target, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        gl_.TexParameteri(target, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-        gl_.TexParameteri(target, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        gl_.TexParameteri(target, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-        return texture;
+        return gl::make_texture(gl_, target, GL_NEAREST);  // nearest entries, as the CPU tables are read
     };
     const double value_min = statistics_.min, value_max = statistics_.max;
     if (classification_ == Classification::preintegrated) {
         const PreintegrationTable table(function_1d_, value_min, value_max, step_world_, preintegration_resolution_);
         const std::size_t n = table.resolution();
-        std::vector<glm::vec4> entries(n * n);
-        for (std::size_t back = 0; back < n; ++back)
-            for (std::size_t front = 0; front < n; ++front) entries[front + n * back] = table.entry(front, back);
+        const std::vector<glm::vec4> entries = gl::preintegration_entries(table);
         preintegration_ = nearest_texture(GL_TEXTURE_2D, preintegration_unit);
         gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, GLsizei(n), GLsizei(n), 0, GL_RGBA, GL_FLOAT, entries.data());
     } else if (function_2d_) {
         const ClassificationTable2D table(*function_2d_, value_min, value_max, max_gradient_magnitude_, step_world_,
                                           function_1d_.opacity_unit_distance);
         const std::size_t nv = table.value_entries(), ng = table.gradient_entries();
-        std::vector<glm::vec4> entries(nv * ng);
-        for (std::size_t g = 0; g < ng; ++g)
-            for (std::size_t v = 0; v < nv; ++v) {
-                const double value = table.value_min() + (table.value_max() - table.value_min()) * double(v) / double(nv - 1);
-                const double gradient = table.gradient_max() * double(g) / double(ng - 1);
-                entries[v + nv * g] = table.lookup(static_cast<float>(value), static_cast<float>(gradient));
-            }
+        const std::vector<glm::vec4> entries = gl::table_2d_entries(table);
         transfer_2d_ = nearest_texture(GL_TEXTURE_2D, transfer_2d_unit);
         gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, GLsizei(nv), GLsizei(ng), 0, GL_RGBA, GL_FLOAT, entries.data());
     } else {
@@ -308,27 +267,7 @@ void GlRendererState::upload_tables() {
     }
 }
 
-void GlRendererState::ensure_framebuffer(int width, int height) {
-    if (framebuffer_ && width == framebuffer_width_ && height == framebuffer_height_) return;
-    if (colour_texture_) gl_.DeleteTextures(1, &colour_texture_);
-    if (!framebuffer_) gl_.GenFramebuffers(1, &framebuffer_);
-    gl_.ActiveTexture(GL_TEXTURE0 + scratch_unit);
-    gl_.GenTextures(1, &colour_texture_);
-    gl_.BindTexture(GL_TEXTURE_2D, colour_texture_);
-    const GLenum format = options_.framebuffer == GlOptions::Framebuffer::rgba8     ? GL_RGBA8
-                          : options_.framebuffer == GlOptions::Framebuffer::rgba16f ? GL_RGBA16F
-                                                                                    : GL_RGBA32F;
-    gl_.TexStorage2D(GL_TEXTURE_2D, 1, format, width, height);
-    gl_.BindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
-    gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colour_texture_, 0);
-    if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-        throw Error("gl: the " + std::string(to_string(options_.framebuffer)) + " framebuffer of " + std::to_string(width) +
-                    "x" + std::to_string(height) + " is incomplete");
-    framebuffer_width_ = width;
-    framebuffer_height_ = height;
-}
-
-void GlRendererState::bind_common(const Camera& camera, const glm::dvec3& forward, const ImageSettings& settings) {
+void SlicingRenderer::bind_common(const Camera& camera, const glm::dvec3& forward, const ImageSettings& settings) {
     const GLuint id = program_->id();
     gl_.UseProgram(id);
     // Camera relative to the volume's centre: the same rays as the CPU raycaster's CameraRays.
@@ -362,17 +301,7 @@ void GlRendererState::bind_common(const Camera& camera, const glm::dvec3& forwar
     gl_.Uniform1f(program_->uniform("gradient_scale"), max_gradient_magnitude_ > 0 ? 1.0f / max_gradient_magnitude_ : 0.0f);
     const glm::dvec3 back = forward * step_world_ * texture_scale;
     gl_.Uniform3f(program_->uniform("back_offset"), float(back.x), float(back.y), float(back.z));
-    if (shading_) {
-        const glm::vec3 to_viewer(-forward);
-        const glm::vec3 to_light = shading_->headlight ? to_viewer : glm::vec3(shading_->light_direction);
-        const glm::vec3 sum = to_light + to_viewer;
-        const glm::vec3 halfway = glm::dot(sum, sum) > 0.0f ? glm::normalize(sum) : to_viewer;
-        gl_.Uniform4f(program_->uniform("phong"), float(shading_->ambient), float(shading_->diffuse),
-                      float(shading_->specular), float(shading_->shininess));
-        gl_.Uniform3f(program_->uniform("to_light"), to_light.x, to_light.y, to_light.z);
-        gl_.Uniform3f(program_->uniform("to_viewer"), to_viewer.x, to_viewer.y, to_viewer.z);
-        gl_.Uniform3f(program_->uniform("halfway"), halfway.x, halfway.y, halfway.z);
-    }
+    if (shading_) gl::set_phong_uniforms(gl_, *program_, *shading_, forward);
     gl_.Uniform1i(program_->uniform(stack_2d_ ? "value_layers" : "value_texture"), value_unit);
     gl_.Uniform1i(program_->uniform(stack_2d_ ? "gradient_layers" : "gradient_texture"), gradient_unit);
     gl_.Uniform1i(program_->uniform("transfer_1d"), transfer_1d_unit);
@@ -380,7 +309,7 @@ void GlRendererState::bind_common(const Camera& camera, const glm::dvec3& forwar
     gl_.Uniform1i(program_->uniform("preintegration_table"), preintegration_unit);
 }
 
-int GlRendererState::draw_3d(const glm::dvec3& forward) {
+int SlicingRenderer::draw_3d(const glm::dvec3& forward) {
     // View-aligned slices step_world apart, back to front, each the plane's polygon inside the volume's box.
     const glm::dvec3 lo = volume_->bounds_min(), hi = volume_->bounds_max();
     std::vector<glm::vec3> triangles;
@@ -402,7 +331,7 @@ int GlRendererState::draw_3d(const glm::dvec3& forward) {
     return slices;
 }
 
-int GlRendererState::draw_2d(const glm::dvec3& forward) {
+int SlicingRenderer::draw_2d(const glm::dvec3& forward) {
     // The stack most facing the view: the axis with the largest |forward| component (switching at 45 degrees).
     int axis = 0;
     for (int a = 1; a < 3; ++a)
@@ -451,15 +380,13 @@ int GlRendererState::draw_2d(const glm::dvec3& forward) {
     return slice_count;
 }
 
-Image GlRendererState::render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
+Image SlicingRenderer::render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
                               GlRenderStats* gl_stats) {
     const CameraRays rays(camera, settings.width, settings.height);  // validates the camera like the CPU path
     const glm::dvec3 forward = rays.view_direction();
     context_.make_current();
     const auto start = Clock::now();
-    ensure_framebuffer(settings.width, settings.height);
-    gl_.BindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
-    gl_.Viewport(0, 0, settings.width, settings.height);
+    target_->bind(settings.width, settings.height, options_.framebuffer, scratch_unit);
     gl_.Disable(GL_DEPTH_TEST);
     gl_.Disable(GL_CULL_FACE);
     gl_.Disable(GL_MULTISAMPLE);  // multisampling seams the box edges
@@ -483,19 +410,9 @@ Image GlRendererState::render(const Camera& camera, const ImageSettings& setting
     }
     const int slices = stack_2d_ ? draw_2d(forward) : draw_3d(forward);
 
-    std::vector<glm::vec4> pixels(std::size_t(settings.width) * settings.height);
-    gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);
-    gl_.ReadPixels(0, 0, settings.width, settings.height, GL_RGBA, GL_FLOAT, pixels.data());
+    const Image image = target_->read();
     check("rendering");
     const double seconds = seconds_since(start);
-    Image image(settings.width, settings.height);
-    // GL rows run bottom-up; the image's row 0 is the top.
-    for (int y = 0; y < settings.height; ++y)
-        for (int x = 0; x < settings.width; ++x) {
-            glm::vec4 pixel = pixels[std::size_t(settings.height - 1 - y) * settings.width + x];
-            for (int c = 0; c < 4; ++c) pixel[c] = std::isfinite(pixel[c]) ? std::clamp(pixel[c], 0.0f, 1.0f) : 0.0f;
-            image.at(x, y) = pixel;
-        }
     if (stats) {
         *stats = RenderStats{};
         stats->seconds = seconds;
@@ -513,8 +430,12 @@ Image GlRendererState::render(const Camera& camera, const ImageSettings& setting
     return image;
 }
 
+std::unique_ptr<GlRendererState> gl::make_slicing_renderer(const Scene& scene, GlContext& context) {
+    return std::make_unique<SlicingRenderer>(scene, context);
+}
+
 GlRenderer::GlRenderer(const Scene& scene, GlContext& context)
-    : state_(std::make_unique<GlRendererState>(scene, context)) {}
+    : state_(scene.renderer == "glray" ? gl::make_raycaster(scene, context) : gl::make_slicing_renderer(scene, context)) {}
 GlRenderer::~GlRenderer() = default;
 
 Image GlRenderer::render(const Camera& camera, const ImageSettings& image, RenderStats* stats, GlRenderStats* gl_stats) {

@@ -1,0 +1,323 @@
+// glray: single-pass raycasting in the fragment shader (Krüger & Westermann 2003; Röttger et al. 2003), one ray per
+// pixel through a full-screen triangle, with the CPU raycaster's lattice, classification, shading and compositing
+// (src/cpu/raycaster.cpp), so that the two agree to float rounding and texture filtering. Variants by #define:
+//   FILTER          0 nearest, 1 trilinear (hardware), 2 tricubic B-spline from 8 trilinear fetches
+//                   (Sigg & Hadwiger 2005, GPU Gems 2 ch. 20)
+//   CLASSIFY_2D     table over (value, gradient magnitude); otherwise a 1D table over the value
+//   PREINTEGRATED   segments classified by (front, back) value (Engel, Kraus & Ertl 2001)
+//   SHADING         Blinn-Phong with the gradient texture
+layout(location = 0) out vec4 fragment;
+
+uniform sampler3D value_texture;
+uniform sampler3D gradient_texture;
+uniform samplerBuffer table_1d;        // ClassificationTable entries
+uniform samplerBuffer table_2d;        // ClassificationTable2D entries, value fastest
+uniform samplerBuffer preintegration;  // PreintegrationTable entries, front fastest
+uniform usampler3D cell_empty;         // 1 where the macrocell is transparent under the current table
+
+// Table indexing, as the CPU tables compute it: entry = clamp((value - minimum) * scale + 0.5, 0, last).
+uniform vec3 value_index;     // minimum, scale, last entry
+uniform vec3 gradient_index;  // 2D table: 0, scale, last entry along the gradient magnitude
+uniform int value_entries;    // 2D table row length
+
+// The ray of pixel (i, j), j from the top, as CameraRays gives it; world units relative to the volume's origin.
+uniform ivec2 image_size;
+uniform bool perspective;
+uniform vec3 eye;
+uniform vec3 forward;
+uniform vec3 right;   // world length of the image width
+uniform vec3 down;    // world length of the image height
+uniform vec3 spacing;
+uniform float step_world;
+uniform float termination;  // early ray termination threshold (2 when off)
+uniform bool jitter;
+uniform vec3 background;
+uniform int cell_size;
+// Empty-space skipping over the macrocells the table makes transparent. A uniform, not a variant, so that the
+// image with and without it comes from the same instructions: bit-identical (skipped samples are transparent).
+uniform bool skipping;
+
+// Per image row: samples (low, high word), skipped (low, high), rays that entered, rays terminated early.
+layout(std430, binding = 0) buffer Counters { uint counters[]; };
+
+ivec3 dims;
+vec3 inverse_dims;
+
+// ---- Reconstruction, at index-space position p (voxel centres at integers) ----
+#if FILTER == 2
+// Sigg & Hadwiger 2005: the cubic B-spline's four weights per axis folded into two linear fetches, at positions
+// h0 (between voxels lower - 1 and lower) and h1 (between lower + 1 and lower + 2) with weights g0 and g1.
+struct CubicFetch {
+    vec3 h0, h1, g0;
+};
+CubicFetch cubic_fetch(vec3 p) {
+    vec3 lower = floor(p);
+    vec3 t = p - lower;
+    vec3 t2 = t * t, t3 = t2 * t;
+    // Uniform cubic B-spline weights for offsets -1, 0, 1, 2 (src/cpu/reconstruction.h, bspline_kernel).
+    vec3 w0 = (-t3 + 3.0 * t2 - 3.0 * t + 1.0) / 6.0;
+    vec3 w1 = (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0;
+    vec3 w2 = (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0;
+    vec3 w3 = t3 / 6.0;
+    vec3 g0 = w0 + w1, g1 = w2 + w3;
+    CubicFetch f;
+    f.h0 = (lower - 1.0 + w1 / g0 + 0.5) * inverse_dims;
+    f.h1 = (lower + 1.0 + w3 / g1 + 0.5) * inverse_dims;
+    f.g0 = g0;
+    return f;
+}
+#define CUBIC_SAMPLE(sampler, f, swizzle)                                                                      \
+    mix(mix(mix(texture(sampler, vec3(f.h1.x, f.h1.y, f.h1.z)).swizzle,                                     \
+                texture(sampler, vec3(f.h0.x, f.h1.y, f.h1.z)).swizzle, f.g0.x),                            \
+            mix(texture(sampler, vec3(f.h1.x, f.h0.y, f.h1.z)).swizzle,                                     \
+                texture(sampler, vec3(f.h0.x, f.h0.y, f.h1.z)).swizzle, f.g0.x), f.g0.y),                   \
+        mix(mix(texture(sampler, vec3(f.h1.x, f.h1.y, f.h0.z)).swizzle,                                     \
+                texture(sampler, vec3(f.h0.x, f.h1.y, f.h0.z)).swizzle, f.g0.x),                            \
+            mix(texture(sampler, vec3(f.h1.x, f.h0.y, f.h0.z)).swizzle,                                     \
+                texture(sampler, vec3(f.h0.x, f.h0.y, f.h0.z)).swizzle, f.g0.x), f.g0.y), f.g0.z)
+float sample_value(vec3 p) {
+    CubicFetch f = cubic_fetch(p);
+    return CUBIC_SAMPLE(value_texture, f, r);
+}
+vec3 sample_gradient(vec3 p) {
+    CubicFetch f = cubic_fetch(p);
+    return CUBIC_SAMPLE(gradient_texture, f, rgb);
+}
+#else
+// Nearest and trilinear: the texture unit's filter; voxel i of an axis sits at texture coordinate (i + 0.5) / n.
+float sample_value(vec3 p) { return texture(value_texture, (p + 0.5) * inverse_dims).r; }
+vec3 sample_gradient(vec3 p) { return texture(gradient_texture, (p + 0.5) * inverse_dims).rgb; }
+#endif
+
+// ---- Classification and shading (lighting() from phong.glsl) ----
+int table_entry(float value, vec3 index) { return int(clamp((value - index.x) * index.y + 0.5, 0.0, index.z)); }
+
+// Post-classification of the sample at p: associated colour and opacity for one full step; false if transparent.
+bool classify_point(vec3 p, out vec4 sample_rgba) {
+#if FILTER == 2
+    CubicFetch f = cubic_fetch(p);
+    float value = CUBIC_SAMPLE(value_texture, f, r);
+#define GRADIENT_AT_P CUBIC_SAMPLE(gradient_texture, f, rgb)
+#else
+    float value = sample_value(p);
+#define GRADIENT_AT_P sample_gradient(p)
+#endif
+    // A reconstruction touching a NaN or Inf voxel is not finite: such a sample is transparent, as on the CPU.
+    if (isnan(value) || isinf(value)) return false;
+#if CLASSIFY_2D
+    vec3 gradient = GRADIENT_AT_P;
+    vec4 entry = texelFetch(table_2d, table_entry(length(gradient), gradient_index) * value_entries +
+                                          table_entry(value, value_index));
+#else
+    vec4 entry = texelFetch(table_1d, table_entry(value, value_index));
+#endif
+    if (!(entry.a > 0.0)) return false;
+    vec3 colour = entry.rgb;
+#if SHADING
+#if !CLASSIFY_2D
+    vec3 gradient = GRADIENT_AT_P;
+#endif
+    vec2 light = lighting(gradient);
+    colour = min(colour * light.x + vec3(light.y), vec3(1.0));
+#endif
+    sample_rgba = vec4(colour * entry.a, entry.a);
+    return true;
+}
+
+// A segment shorter than the step: opacity 1 - (1 - alpha)^fraction, associated colour scaled with it.
+vec4 shorten(vec4 full, float fraction) {
+    float alpha = full.a >= 1.0 ? 1.0 : 1.0 - exp2(log2(1.0 - full.a) * fraction);
+    return vec4(full.rgb * (alpha / full.a), alpha);
+}
+
+// Front to back (Porter & Duff 1984 "over"; thesis eq. 3.10-3.11): C += (1 - A) c, A += (1 - A) alpha.
+void composite(inout vec4 accumulated, vec4 sample_rgba) {
+    float transparency = 1.0 - accumulated.a;
+    accumulated.rgb += transparency * sample_rgba.rgb;
+    accumulated.a += transparency * sample_rgba.a;
+}
+
+// The CPU's per-pixel lattice offset (src/cpu/raycaster.cpp, pixel_jitter): the same hash, the same fraction.
+float pixel_jitter(uint x, uint y) {
+    uint h = x * 0x8da6b343u ^ y * 0xd8163841u;
+    h ^= h >> 16;
+    h *= 0x7feb352du;
+    h ^= h >> 15;
+    h *= 0x846ca68bu;
+    h ^= h >> 16;
+    return float(h >> 8) * (1.0 / 16777216.0);
+}
+
+// Slab method (Kay & Kajiya 1986) on the index-space box [0, dims - 1], clipped to t >= 0, zero direction
+// components handled as in src/core/ray.cpp. Returns false on a miss.
+bool intersect_box(vec3 origin, vec3 direction, out float t_enter, out float t_exit) {
+    t_enter = 0.0;
+    t_exit = 3.4e38;
+    vec3 box_max = vec3(dims - 1);
+    for (int axis = 0; axis < 3; ++axis) {
+        float o = origin[axis], d = direction[axis];
+        if (d == 0.0) {
+            if (o < 0.0 || o > box_max[axis]) return false;
+            continue;
+        }
+        float t0 = (0.0 - o) / d, t1 = (box_max[axis] - o) / d;
+        t_enter = max(t_enter, min(t0, t1));
+        t_exit = min(t_exit, max(t0, t1));
+        if (t_enter > t_exit) return false;
+    }
+    return t_exit < 3.4e38;
+}
+
+struct Lattice {
+    vec3 origin, direction;  // index space; t measures world distance
+    vec3 inverse_direction;
+    float t_enter, t_first, lead_length, last_fraction;
+    int count;
+    vec3 start, delta;
+};
+
+// Lattice point n. precise: no contraction into a fused multiply-add, so that every place computing point n gets
+// the same position (as the CPU does: start + delta * n in float).
+vec3 lattice_point(Lattice lattice, int n) {
+    precise vec3 p = lattice.start + lattice.delta * float(n);
+    return p;
+}
+
+// The first lattice index at or after n that may lie outside the empty cell: every sample in [n, result) is
+// inside the cell with at least one step of margin (src/cpu/raycaster.cpp, skip_past, for a block of one cell).
+int skip_past(Lattice lattice, ivec3 cell, int n) {
+    float t_exit = 3.4e38;
+    for (int axis = 0; axis < 3; ++axis) {
+        float inverse = lattice.inverse_direction[axis];
+        if (isinf(inverse)) continue;
+        int bound = inverse > 0.0 ? cell[axis] + 1 : cell[axis];
+        t_exit = min(t_exit, (float(bound * cell_size) - lattice.origin[axis]) * inverse);
+    }
+    float last_inside = ceil((t_exit - lattice.t_first) / step_world) - 2.0;
+    return last_inside >= float(n) ? int(last_inside) + 1 : n + 1;
+}
+
+bool cell_is_empty(vec3 p, out ivec3 cell) {
+    cell = min(ivec3(clamp(p, vec3(0.0), vec3(dims - 1))) / cell_size, textureSize(cell_empty, 0) - 1);
+    return texelFetch(cell_empty, cell, 0).r != 0u;
+}
+
+void add_wide(uint row_offset, uint value) {
+    uint before = atomicAdd(counters[row_offset], value);
+    if (before + value < before) atomicAdd(counters[row_offset + 1u], 1u);  // carry into the high word
+}
+
+void main() {
+    dims = textureSize(value_texture, 0);
+    inverse_dims = 1.0 / vec3(dims);
+    int i = int(gl_FragCoord.x), j = image_size.y - 1 - int(gl_FragCoord.y);
+    float u = (float(i) + 0.5) / float(image_size.x) - 0.5, v = (float(j) + 0.5) / float(image_size.y) - 0.5;
+    vec3 offset = u * right + v * down;
+    vec3 world_origin = perspective ? eye : eye + offset;
+    vec3 world_direction = perspective ? normalize(forward + offset) : forward;
+
+    Lattice lattice;
+    lattice.origin = world_origin / spacing;
+    lattice.direction = world_direction / spacing;
+    vec4 accumulated = vec4(0.0);
+    uint samples = 0u, skipped = 0u;
+    bool entered = false, terminated = false;
+    float t_exit;
+    if (intersect_box(lattice.origin, lattice.direction, lattice.t_enter, t_exit) && t_exit - lattice.t_enter > 0.0) {
+        // Set up the lattice: samples at t_first + n * step, after a leading part of jitter * step.
+        entered = true;
+        float chord = t_exit - lattice.t_enter;
+        float fraction = jitter ? pixel_jitter(uint(i), uint(j)) : 0.0;
+        lattice.lead_length = min(fraction * step_world, chord);
+        lattice.t_first = lattice.t_enter + lattice.lead_length;
+        float remaining = chord - lattice.lead_length;
+        lattice.count = remaining > 0.0 ? int(max(1.0, ceil(remaining / step_world))) : 0;
+        lattice.last_fraction = clamp((remaining - float(lattice.count - 1) * step_world) / step_world, 0.0, 1.0);
+        lattice.start = lattice.origin + lattice.direction * lattice.t_first;
+        lattice.delta = lattice.direction * step_world;
+        lattice.inverse_direction = 1.0 / lattice.direction;  // +-inf where a component is 0
+        vec3 entry_point = lattice.origin + lattice.direction * lattice.t_enter;
+        ivec3 cell;
+#if PREINTEGRATED
+        // Segments from lattice point n to n + 1 (the last ends at the exit), classified by their end values.
+        vec3 exit_point = lattice.origin + lattice.direction *
+                                           (lattice.t_first + (float(lattice.count - 1) + lattice.last_fraction) * step_world);
+        vec3 front_point = entry_point;
+        float front = sample_value(front_point);
+        int n = lattice.lead_length > 0.0 ? -1 : 0;  // -1: the leading part before t_first
+        while (n < lattice.count) {
+            if (accumulated.a >= termination) {
+                terminated = true;
+                break;
+            }
+            if (skipping && n >= 0 && cell_is_empty(lattice_point(lattice, n), cell)) {
+                // Segments with both ends inside an empty cell contribute exactly nothing.
+                int next = min(skip_past(lattice, cell, n) - 1, lattice.count - 1);
+                if (next > n) {
+                    skipped += uint(next - n);
+                    front_point = lattice_point(lattice, next);
+                    front = sample_value(front_point);
+                    n = next;
+                    continue;
+                }
+            }
+            bool last = n + 1 == lattice.count;
+            vec3 back_point = n < 0 ? lattice.start : last ? exit_point : lattice_point(lattice, n + 1);
+            float back = sample_value(back_point);
+            float segment = n < 0 ? lattice.lead_length / step_world : last ? lattice.last_fraction : 1.0;
+            ++samples;
+            if (!isnan(front) && !isinf(front) && !isnan(back) && !isinf(back)) {
+                vec4 entry = texelFetch(preintegration, table_entry(back, value_index) * value_entries +
+                                                            table_entry(front, value_index));
+                if (entry.a > 0.0) {
+                    if (segment < 1.0) entry = shorten(entry, segment);
+#if SHADING
+                    vec2 light = lighting(0.5 * (sample_gradient(front_point) + sample_gradient(back_point)));
+                    entry.rgb = min(entry.rgb * light.x + vec3(light.y * entry.a), vec3(entry.a));
+#endif
+                    composite(accumulated, entry);
+                }
+            }
+            front = back;
+            front_point = back_point;
+            ++n;
+        }
+#else
+        vec4 sample_rgba;
+        if (lattice.lead_length > 0.0) {
+            ++samples;
+            if (classify_point(entry_point, sample_rgba))
+                composite(accumulated, shorten(sample_rgba, lattice.lead_length / step_world));
+        }
+        int n = 0;
+        while (n < lattice.count) {
+            if (accumulated.a >= termination) {
+                terminated = true;  // samples n.. are not taken
+                break;
+            }
+            vec3 p = lattice_point(lattice, n);
+            if (skipping && cell_is_empty(p, cell)) {
+                int next = min(skip_past(lattice, cell, n), lattice.count);
+                skipped += uint(next - n);
+                n = next;
+                continue;
+            }
+            ++samples;
+            if (classify_point(p, sample_rgba)) {
+                if (n + 1 == lattice.count && lattice.last_fraction < 1.0)
+                    sample_rgba = shorten(sample_rgba, lattice.last_fraction);
+                composite(accumulated, sample_rgba);
+            }
+            ++n;
+        }
+#endif
+    }
+    uint row = uint(j) * 6u;
+    if (entered) {
+        add_wide(row, samples);
+        add_wide(row + 2u, skipped);
+        atomicAdd(counters[row + 4u], 1u);
+        if (terminated) atomicAdd(counters[row + 5u], 1u);
+    }
+    fragment = vec4(accumulated.rgb + (1.0 - accumulated.a) * background, accumulated.a);
+}

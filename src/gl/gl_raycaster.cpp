@@ -1,0 +1,443 @@
+// glray: the single-pass GPU raycaster (Krüger & Westermann 2003; Röttger et al. 2003) behind GlRenderer. A
+// full-screen triangle starts one ray per pixel in shaders/raycast.frag.glsl, which marches the CPU raycaster's
+// lattice front to back with early termination and empty-space skipping. The classification tables are the CPU's
+// own (ClassificationTable, ClassificationTable2D, PreintegrationTable) in texture buffers, indexed as the CPU
+// indexes them; the min-max macrocell grid is built once on the GPU by a compute pass and classified against the
+// current table by a second one (shaders/macrocell_*.comp.glsl).
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glad/gl.h>
+#include <glm/geometric.hpp>
+
+#include <volren/classification_table.h>
+#include <volren/error.h>
+#include <volren/gradient.h>
+#include <volren/preintegration_table.h>
+#include <volren/transfer_function_2d.h>
+
+#include "gl_program.h"
+#include "gl_resources.h"
+#include "renderer_state.h"
+
+namespace volren {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using gl::seconds_since;
+
+// Texture units, fixed per sampler.
+enum Unit : GLint {
+    value_unit = 0,
+    gradient_unit = 1,
+    table_unit = 2,  ///< the 1D, 2D or pre-integration table (one of them per scene)
+    cell_empty_unit = 3,
+    opaque_count_unit = 4,
+    scratch_unit = 7,
+};
+
+constexpr int cell_size = 8;         // voxels per macrocell edge, as the CPU's MacrocellGrid
+constexpr int counters_per_row = 6;  // see the Counters buffer in raycast.frag.glsl
+
+/// A buffer object seen through a buffer texture (samplerBuffer / usamplerBuffer).
+struct BufferTexture {
+    GLuint buffer = 0, texture = 0;
+};
+
+/// Table indexing as the CPU tables do it: entry = clamp((value - minimum) * scale + 0.5, 0, last).
+struct TableIndex {
+    float minimum = 0.0f, scale = 0.0f, last = 0.0f;
+};
+
+class Raycaster final : public GlRendererState {
+public:
+    Raycaster(const Scene& scene, GlContext& context);
+    ~Raycaster() override;
+    Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
+                 GlRenderStats* gl_stats) override;
+
+private:
+    void upload_volume();
+    void build_macrocell_ranges();
+    void upload_tables();
+    void classify_macrocells();
+    BufferTexture make_buffer_texture(GLenum internal_format, const void* data, std::size_t bytes, GLint unit);
+    void delete_buffer_texture(BufferTexture& buffer);
+
+    GlContext& context_;
+    GladGLContext gl_{};
+    Classification classification_;
+    std::optional<PhongShading> shading_;
+    GradientOperator gradient_operator_;
+    Filter filter_;
+    GlOptions options_;
+    Sampling sampling_;
+    TransferFunction1D function_1d_;
+    std::optional<TransferFunction2D> function_2d_;
+    std::size_t preintegration_resolution_;
+    std::shared_ptr<const Volume> volume_;
+    VolumeStatistics statistics_;
+    double step_world_ = 0.0;
+    float max_gradient_magnitude_ = 0.0f;
+    bool needs_gradients_ = false;
+    std::string variant_;
+
+    std::optional<gl::Program> program_, ranges_program_, classify_program_;
+    std::optional<gl::RenderTarget> target_;
+    GLuint value_texture_ = 0, gradient_texture_ = 0;
+    GLuint ranges_texture_ = 0, cell_empty_texture_ = 0;
+    glm::ivec3 cell_dims_{0};
+    BufferTexture table_, opaque_count_;
+    TableIndex value_index_, gradient_index_;
+    int value_entries_ = 0;  ///< row length of the 2D or pre-integration table
+    GLuint vertex_array_ = 0, counters_ = 0;
+    GLint max_buffer_texels_ = 65536;
+    double upload_seconds_ = 0.0, classify_seconds_ = 0.0;
+    std::string gl_renderer_, gl_version_;
+};
+
+std::string variant_name(const Scene& scene) {
+    std::string name = std::string(to_string(scene.classification)) + " " + (scene.transfer_function_2d ? "2d" : "1d") +
+                       " " + std::string(to_string(scene.filter));
+    if (scene.shading) name += " phong";
+    if (scene.sampling.empty_space_skipping) name += " skipping";
+    if (scene.sampling.early_termination < 1.0) name += " early-termination";
+    if (scene.sampling.jitter) name += " jitter";
+    return name;
+}
+
+Raycaster::Raycaster(const Scene& scene, GlContext& context)
+    : context_(context),
+      classification_(scene.classification),
+      shading_(scene.shading),
+      gradient_operator_(scene.gradient),
+      filter_(scene.filter),
+      options_(scene.gl),
+      sampling_(scene.sampling),
+      function_1d_(scene.transfer_function),
+      function_2d_(scene.transfer_function_2d),
+      preintegration_resolution_(scene.preintegration.resolution),
+      volume_(scene.volume),
+      variant_(variant_name(scene)) {
+    if (!volume_) throw Error("glray: the scene's volume is not loaded");
+    if (classification_ != Classification::post && classification_ != Classification::preintegrated)
+        throw Error("classification: '" + std::string(to_string(classification_)) +
+                    "' is not available in glray, which classifies every sample (use post or preintegrated)");
+    if (filter_ == Filter::catmull_rom)
+        throw Error("filter: 'catmull_rom' is not available in glray (use nearest, trilinear or tricubic_bspline)");
+    if (classification_ == Classification::preintegrated && function_2d_)
+        throw Error("classification: preintegrated needs a 1d transfer function");
+    const glm::dvec3 spacing = volume_->spacing();
+    step_world_ = scene.sampling.step * std::min({spacing.x, spacing.y, spacing.z});
+    if (!(step_world_ > 0.0) || !std::isfinite(step_world_))
+        throw Error("sampling.step: gives a world step that is not a positive number");
+    // The CPU raycaster's bound on the work per ray (an absurdly small step is an error, not an endless frame).
+    const double diagonal = glm::length(volume_->bounds_max() - volume_->bounds_min());
+    if (diagonal / step_world_ > 1e8)
+        throw Error("sampling.step: " + std::to_string(scene.sampling.step) +
+                    " voxels would take more than 1e8 samples per ray through this volume");
+
+    gl_ = gl::load_functions(context_, "glray");
+    target_.emplace(gl_);
+    gl_renderer_ = reinterpret_cast<const char*>(gl_.GetString(GL_RENDERER));
+    gl_version_ = reinterpret_cast<const char*>(gl_.GetString(GL_VERSION));
+    const glm::ivec3 dims = volume_->dims();
+    GLint max_3d = 0;
+    gl_.GetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max_3d);
+    gl_.GetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_buffer_texels_);
+    const int largest = std::max({dims.x, dims.y, dims.z});
+    if (largest > max_3d)
+        throw Error("glray: the volume's " + std::to_string(largest) +
+                    " voxels along an axis exceed GL_MAX_3D_TEXTURE_SIZE " + std::to_string(max_3d));
+
+    statistics_ = volume_->statistics();
+    needs_gradients_ = shading_.has_value() || function_2d_.has_value();
+    const int filter_define = filter_ == Filter::nearest ? 0 : filter_ == Filter::trilinear ? 1 : 2;
+    const bool preintegrated = classification_ == Classification::preintegrated;
+    program_.emplace(gl_, "raycast.vert.glsl", std::vector<std::string_view>{"phong.glsl", "raycast.frag.glsl"},
+                     std::vector<gl::ShaderDefine>{{"FILTER", filter_define},
+                                                   {"CLASSIFY_2D", function_2d_ ? 1 : 0},
+                                                   {"PREINTEGRATED", preintegrated ? 1 : 0},
+                                                   {"SHADING", shading_ ? 1 : 0}});
+    const auto start = Clock::now();
+    upload_volume();
+    upload_tables();
+    if (sampling_.empty_space_skipping) {
+        ranges_program_.emplace(gl_, "macrocell_ranges.comp.glsl", std::vector<gl::ShaderDefine>{});
+        classify_program_.emplace(gl_, "macrocell_classify.comp.glsl",
+                                  std::vector<gl::ShaderDefine>{{"CLASSIFY_2D", function_2d_ ? 1 : 0},
+                                                                {"PREINTEGRATED", preintegrated ? 1 : 0}});
+        build_macrocell_ranges();
+    }
+    gl_.GenVertexArrays(1, &vertex_array_);
+    gl_.GenBuffers(1, &counters_);
+    gl_.Finish();
+    gl::check_error(gl_, "uploading the volume");
+    upload_seconds_ = seconds_since(start);
+    const auto classify_start = Clock::now();
+    if (sampling_.empty_space_skipping) classify_macrocells();
+    classify_seconds_ = seconds_since(classify_start);
+}
+
+Raycaster::~Raycaster() {
+    if (!gl_.DeleteTextures) return;
+    for (GLuint texture : {value_texture_, gradient_texture_, ranges_texture_, cell_empty_texture_})
+        if (texture) gl_.DeleteTextures(1, &texture);
+    delete_buffer_texture(table_);
+    delete_buffer_texture(opaque_count_);
+    if (counters_) gl_.DeleteBuffers(1, &counters_);
+    if (vertex_array_) gl_.DeleteVertexArrays(1, &vertex_array_);
+    program_.reset();
+    ranges_program_.reset();
+    classify_program_.reset();
+    target_.reset();
+}
+
+BufferTexture Raycaster::make_buffer_texture(GLenum internal_format, const void* data, std::size_t bytes, GLint unit) {
+    BufferTexture result;
+    gl_.GenBuffers(1, &result.buffer);
+    gl_.BindBuffer(GL_TEXTURE_BUFFER, result.buffer);
+    gl_.BufferData(GL_TEXTURE_BUFFER, GLsizeiptr(bytes), data, GL_STATIC_DRAW);
+    gl_.ActiveTexture(GL_TEXTURE0 + unit);
+    gl_.GenTextures(1, &result.texture);
+    gl_.BindTexture(GL_TEXTURE_BUFFER, result.texture);
+    gl_.TexBuffer(GL_TEXTURE_BUFFER, internal_format, result.buffer);
+    return result;
+}
+
+void Raycaster::delete_buffer_texture(BufferTexture& buffer) {
+    if (buffer.texture) gl_.DeleteTextures(1, &buffer.texture);
+    if (buffer.buffer) gl_.DeleteBuffers(1, &buffer.buffer);
+    buffer = {};
+}
+
+void Raycaster::upload_volume() {
+    const glm::ivec3 dims = volume_->dims();
+    const GLint filter = filter_ == Filter::nearest ? GL_NEAREST : GL_LINEAR;  // the B-spline is built on linear fetches
+    const std::vector<float> values = gl::float_values(*volume_);
+    gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
+    value_texture_ = gl::make_texture(gl_, GL_TEXTURE_3D, filter);
+    gl_.TexImage3D(GL_TEXTURE_3D, 0, GL_R32F, dims.x, dims.y, dims.z, 0, GL_RED, GL_FLOAT, values.data());
+    if (!needs_gradients_) return;
+    const std::vector<glm::vec3> gradients = compute_gradients(*volume_, gradient_operator_);
+    for (const glm::vec3& g : gradients) max_gradient_magnitude_ = std::max(max_gradient_magnitude_, glm::length(g));
+    gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
+    gradient_texture_ = gl::make_texture(gl_, GL_TEXTURE_3D, filter);
+    gl_.TexImage3D(GL_TEXTURE_3D, 0, GL_RGB32F, dims.x, dims.y, dims.z, 0, GL_RGB, GL_FLOAT, gradients.data());
+}
+
+void Raycaster::upload_tables() {
+    // The CPU raycaster's tables, entry for entry (src/cpu/raycaster_data.cpp), and their opaque-entry counts for
+    // the macrocell pass. Index scales are computed as the tables compute them, in double, then rounded to float.
+    const double value_min = statistics_.min, value_max = statistics_.max;
+    auto check_size = [&](std::size_t texels, const char* key) {
+        if (texels > static_cast<std::size_t>(max_buffer_texels_))
+            throw Error(std::string(key) + ": a table of " + std::to_string(texels) +
+                        " entries exceeds GL_MAX_TEXTURE_BUFFER_SIZE " + std::to_string(max_buffer_texels_));
+    };
+    std::vector<glm::vec4> entries;
+    std::vector<std::uint32_t> opaque;
+    if (classification_ == Classification::preintegrated) {
+        check_size(preintegration_resolution_ * preintegration_resolution_, "preintegration.resolution");
+        const PreintegrationTable table(function_1d_, value_min, value_max, step_world_, preintegration_resolution_);
+        const std::size_t n = table.resolution();
+        entries = gl::preintegration_entries(table);
+        value_index_ = {float(table.value_min()), float(double(n - 1) / (table.value_max() - table.value_min())),
+                        float(n - 1)};
+        value_entries_ = int(n);
+    } else if (function_2d_) {
+        const ClassificationTable2D table(*function_2d_, value_min, value_max, max_gradient_magnitude_, step_world_,
+                                          function_1d_.opacity_unit_distance);
+        const std::size_t nv = table.value_entries(), ng = table.gradient_entries();
+        entries = gl::table_2d_entries(table);
+        opaque.assign((nv + 1) * (ng + 1), 0);  // summed-area table of (opacity > 0)
+        for (std::size_t g = 0; g < ng; ++g)
+            for (std::size_t v = 0; v < nv; ++v)
+                opaque[(g + 1) * (nv + 1) + v + 1] = opaque[g * (nv + 1) + v + 1] + opaque[(g + 1) * (nv + 1) + v] -
+                                                     opaque[g * (nv + 1) + v] + (entries[v + nv * g].a > 0.0f ? 1u : 0u);
+        value_index_ = {float(value_min), float(double(nv - 1) / (table.value_max() - value_min)), float(nv - 1)};
+        gradient_index_ = {0.0f, float(double(ng - 1) / table.gradient_max()), float(ng - 1)};
+        value_entries_ = int(nv);
+    } else {
+        const bool integer = volume_->type() != ScalarType::float32;
+        const ClassificationTable table(function_1d_, value_min, value_max, step_world_,
+                                        ClassificationTable::recommended_entries(value_min, value_max, integer));
+        check_size(table.size(), "transfer_function");
+        entries.resize(table.size());
+        opaque.assign(table.size() + 1, 0);
+        for (std::size_t n = 0; n < entries.size(); ++n) {
+            entries[n] = table.entry(n);
+            opaque[n + 1] = opaque[n] + (entries[n].a > 0.0f ? 1u : 0u);
+        }
+        value_index_ = {float(value_min), float(double(table.size() - 1) / (table.value_max() - value_min)),
+                        float(table.size() - 1)};
+    }
+    delete_buffer_texture(table_);
+    delete_buffer_texture(opaque_count_);
+    table_ = make_buffer_texture(GL_RGBA32F, entries.data(), entries.size() * sizeof(glm::vec4), table_unit);
+    if (!opaque.empty())
+        opaque_count_ = make_buffer_texture(GL_R32UI, opaque.data(), opaque.size() * sizeof(std::uint32_t), opaque_count_unit);
+}
+
+void Raycaster::build_macrocell_ranges() {
+    cell_dims_ = (volume_->dims() + cell_size - 1) / cell_size;
+    gl_.ActiveTexture(GL_TEXTURE0 + scratch_unit);
+    ranges_texture_ = gl::make_texture(gl_, GL_TEXTURE_3D, GL_NEAREST);
+    gl_.TexStorage3D(GL_TEXTURE_3D, 1, GL_RGBA32F, cell_dims_.x, cell_dims_.y, cell_dims_.z);
+    cell_empty_texture_ = gl::make_texture(gl_, GL_TEXTURE_3D, GL_NEAREST);
+    gl_.TexStorage3D(GL_TEXTURE_3D, 1, GL_R8UI, cell_dims_.x, cell_dims_.y, cell_dims_.z);
+    // The voxels a sample inside a cell can read, plus one of margin (src/cpu/macrocells.h): nearest and
+    // trilinear read the lower corner and one beyond, the B-spline one before and two beyond.
+    const bool cubic = filter_ == Filter::tricubic_bspline;
+    const GLuint id = ranges_program_->id();
+    gl_.UseProgram(id);
+    gl_.Uniform1i(ranges_program_->uniform("value_texture"), value_unit);
+    gl_.Uniform1i(ranges_program_->uniform("gradient_texture"), gradient_unit);
+    gl_.Uniform1i(ranges_program_->uniform("cell_size"), cell_size);
+    gl_.Uniform1i(ranges_program_->uniform("filter_behind"), cubic ? 2 : 1);
+    gl_.Uniform1i(ranges_program_->uniform("filter_reach"), cubic ? 3 : 2);
+    gl_.Uniform1i(ranges_program_->uniform("track_gradient"), function_2d_ ? 1 : 0);
+    gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
+    gl_.BindTexture(GL_TEXTURE_3D, value_texture_);
+    gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
+    gl_.BindTexture(GL_TEXTURE_3D, gradient_texture_);
+    gl_.BindImageTexture(0, ranges_texture_, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    gl_.DispatchCompute(GLuint(cell_dims_.x + 3) / 4, GLuint(cell_dims_.y + 3) / 4, GLuint(cell_dims_.z + 3) / 4);
+    gl_.MemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+}
+
+void Raycaster::classify_macrocells() {
+    const GLuint id = classify_program_->id();
+    gl_.UseProgram(id);
+    gl_.Uniform1i(classify_program_->uniform("opaque_count"), opaque_count_unit);
+    gl_.Uniform1i(classify_program_->uniform("preintegration"), table_unit);
+    gl_.Uniform3f(classify_program_->uniform("value_index"), value_index_.minimum, value_index_.scale, value_index_.last);
+    gl_.Uniform3f(classify_program_->uniform("gradient_index"), gradient_index_.minimum, gradient_index_.scale,
+                  gradient_index_.last);
+    gl_.Uniform1i(classify_program_->uniform("value_entries"), value_entries_);
+    gl_.ActiveTexture(GL_TEXTURE0 + table_unit);
+    gl_.BindTexture(GL_TEXTURE_BUFFER, table_.texture);
+    gl_.ActiveTexture(GL_TEXTURE0 + opaque_count_unit);
+    gl_.BindTexture(GL_TEXTURE_BUFFER, opaque_count_.texture);
+    gl_.BindImageTexture(0, ranges_texture_, 0, GL_TRUE, 0, GL_READ_ONLY, GL_RGBA32F);
+    gl_.BindImageTexture(1, cell_empty_texture_, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R8UI);
+    gl_.DispatchCompute(GLuint(cell_dims_.x + 3) / 4, GLuint(cell_dims_.y + 3) / 4, GLuint(cell_dims_.z + 3) / 4);
+    gl_.MemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+    gl_.Finish();
+    gl::check_error(gl_, "classifying the macrocells");
+}
+
+Image Raycaster::render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
+                        GlRenderStats* gl_stats) {
+    const CameraRays rays(camera, settings.width, settings.height);  // validates the camera like the CPU path
+    const glm::dvec3 forward = rays.view_direction();
+    context_.make_current();
+    const auto start = Clock::now();
+    target_->bind(settings.width, settings.height, options_.framebuffer, scratch_unit);
+    gl_.Disable(GL_DEPTH_TEST);
+    gl_.Disable(GL_CULL_FACE);
+    gl_.Disable(GL_BLEND);  // the shader composites the background itself
+    gl_.Disable(GL_MULTISAMPLE);
+
+    const std::size_t counter_count = std::size_t(settings.height) * counters_per_row;
+    gl_.BindBuffer(GL_SHADER_STORAGE_BUFFER, counters_);
+    gl_.BufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(counter_count * sizeof(std::uint32_t)), nullptr, GL_STREAM_READ);
+    const std::uint32_t zero = 0;
+    gl_.ClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    gl_.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, counters_);
+
+    const gl::Program& program = *program_;
+    gl_.UseProgram(program.id());
+    // The rays of CameraRays (src/core/camera.cpp), in world units relative to the volume's origin so that a
+    // volume far from the world origin keeps float precision.
+    const glm::dvec3 origin = volume_->origin();
+    const double aspect = static_cast<double>(settings.width) / settings.height;
+    const bool perspective = camera.projection == Projection::perspective;
+    const double view_height = perspective ? 2.0 * std::tan(glm::radians(camera.fov_y) * 0.5) : camera.height;
+    const glm::dvec3 right_unit = glm::normalize(glm::cross(forward, camera.up));
+    const glm::dvec3 up_unit = glm::cross(right_unit, forward);
+    const glm::vec3 eye(camera.position - origin), right(right_unit * (view_height * aspect)), down(-up_unit * view_height);
+    const glm::vec3 spacing(volume_->spacing()), forward_f(forward), background(settings.background);
+    gl_.Uniform2i(program.uniform("image_size"), settings.width, settings.height);
+    gl_.Uniform1i(program.uniform("perspective"), perspective ? 1 : 0);
+    gl_.Uniform3fv(program.uniform("eye"), 1, &eye.x);
+    gl_.Uniform3fv(program.uniform("forward"), 1, &forward_f.x);
+    gl_.Uniform3fv(program.uniform("right"), 1, &right.x);
+    gl_.Uniform3fv(program.uniform("down"), 1, &down.x);
+    gl_.Uniform3fv(program.uniform("spacing"), 1, &spacing.x);
+    gl_.Uniform3fv(program.uniform("background"), 1, &background.x);
+    gl_.Uniform1f(program.uniform("step_world"), float(step_world_));
+    // A threshold of 1 switches termination off (the CPU's convention): opacity never reaches 2.
+    gl_.Uniform1f(program.uniform("termination"),
+                  sampling_.early_termination >= 1.0 ? 2.0f : float(sampling_.early_termination));
+    gl_.Uniform1i(program.uniform("jitter"), sampling_.jitter ? 1 : 0);
+    gl_.Uniform1i(program.uniform("cell_size"), cell_size);
+    gl_.Uniform1i(program.uniform("skipping"), sampling_.empty_space_skipping ? 1 : 0);
+    gl_.Uniform3f(program.uniform("value_index"), value_index_.minimum, value_index_.scale, value_index_.last);
+    gl_.Uniform3f(program.uniform("gradient_index"), gradient_index_.minimum, gradient_index_.scale, gradient_index_.last);
+    gl_.Uniform1i(program.uniform("value_entries"), value_entries_);
+    if (shading_) gl::set_phong_uniforms(gl_, program, *shading_, forward);
+    const bool preintegrated = classification_ == Classification::preintegrated;
+    gl_.Uniform1i(program.uniform("value_texture"), value_unit);
+    gl_.Uniform1i(program.uniform("gradient_texture"), gradient_unit);
+    gl_.Uniform1i(program.uniform(preintegrated ? "preintegration" : function_2d_ ? "table_2d" : "table_1d"), table_unit);
+    gl_.Uniform1i(program.uniform("cell_empty"), cell_empty_unit);
+    // Every sampler's texture, bound each frame: nothing else may have left another texture on its unit.
+    const std::pair<GLint, std::pair<GLenum, GLuint>> textures[] = {
+        {value_unit, {GL_TEXTURE_3D, value_texture_}},
+        {gradient_unit, {GL_TEXTURE_3D, gradient_texture_}},
+        {table_unit, {GL_TEXTURE_BUFFER, table_.texture}},
+        {cell_empty_unit, {GL_TEXTURE_3D, cell_empty_texture_}}};
+    for (const auto& [unit, texture] : textures) {
+        gl_.ActiveTexture(GL_TEXTURE0 + unit);
+        gl_.BindTexture(texture.first, texture.second);
+    }
+    gl_.BindVertexArray(vertex_array_);
+    gl_.DrawArrays(GL_TRIANGLES, 0, 3);
+    const Image image = target_->read();
+    std::vector<std::uint32_t> counters(counter_count);
+    gl_.MemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    gl_.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, GLsizeiptr(counter_count * sizeof(std::uint32_t)), counters.data());
+    gl::check_error(gl_, "rendering");
+    const double seconds = seconds_since(start);
+
+    if (stats) {
+        *stats = RenderStats{};
+        stats->seconds = seconds;
+        stats->setup_seconds = upload_seconds_ + classify_seconds_;
+        stats->setup.macrocells = classify_seconds_;
+        stats->threads = 1;
+        for (std::size_t row = 0; row < counter_count; row += counters_per_row) {
+            stats->samples += counters[row] + (std::uint64_t(counters[row + 1]) << 32);
+            stats->samples_skipped += counters[row + 2] + (std::uint64_t(counters[row + 3]) << 32);
+            stats->rays += counters[row + 4];
+            stats->rays_terminated_early += counters[row + 5];
+        }
+    }
+    if (gl_stats) {
+        *gl_stats = GlRenderStats{};
+        gl_stats->framebuffer = std::string(to_string(options_.framebuffer));
+        gl_stats->context = context_.description();
+        gl_stats->gl_renderer = gl_renderer_;
+        gl_stats->gl_version = gl_version_;
+        gl_stats->upload_seconds = upload_seconds_;
+        gl_stats->shader_variant = variant_;
+    }
+    return image;
+}
+
+} // namespace
+
+std::unique_ptr<GlRendererState> gl::make_raycaster(const Scene& scene, GlContext& context) {
+    return std::make_unique<Raycaster>(scene, context);
+}
+
+} // namespace volren

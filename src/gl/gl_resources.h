@@ -1,0 +1,75 @@
+#pragma once
+// Internal: what the slicing renderers (gl_renderer.cpp) and the raycaster (gl_raycaster.cpp) share: loading the
+// GL functions of a context, GL error checks, textures, the framebuffer object rendered into and its read-back.
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include <glad/gl.h>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include <volren/classification_table.h>
+#include <volren/preintegration_table.h>
+#include <volren/transfer_function_2d.h>
+
+#include <volren/gl_context.h>
+#include <volren/image.h>
+#include <volren/scene.h>
+#include <volren/volume.h>
+
+namespace volren::gl {
+
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// Makes the context current and loads its GL 4.5 functions; throws volren::Error (prefixed by renderer_name)
+/// when they cannot be loaded or the context gives an older version.
+GladGLContext load_functions(GlContext& context, const std::string& renderer_name);
+
+/// Throws volren::Error when GL reports an error (out of memory named as such), naming what was being done.
+void check_error(const GladGLContext& gl, const char* what);
+
+/// A new texture bound to target on the active unit, with the given min/mag filter and clamp-to-edge wrapping.
+GLuint make_texture(const GladGLContext& gl, GLenum target, GLint filter);
+
+/// The volume's values as 32-bit floats (NaN and Inf kept, so that shaders see them).
+std::vector<float> float_values(const Volume& volume);
+
+/// A pre-integration table's entries as a texture holds them: front fastest, entry (front, back) at
+/// front + resolution * back.
+std::vector<glm::vec4> preintegration_entries(const PreintegrationTable& table);
+/// A 2D table's entries, value fastest: entry (v, g) at v + value_entries * g.
+std::vector<glm::vec4> table_2d_entries(const ClassificationTable2D& table);
+
+class Program;
+
+/// Sets the Blinn-Phong uniforms phong (ambient, diffuse, specular, shininess), to_light, to_viewer and halfway of a
+/// program in use, for a camera looking along forward: the CPU raycaster's terms (src/cpu/shading.h).
+void set_phong_uniforms(const GladGLContext& gl, const Program& program, const PhongShading& shading,
+                        const glm::dvec3& forward);
+
+/// A colour-only framebuffer object of the scene's precision, resized on demand, read back into an Image.
+class RenderTarget {
+public:
+    explicit RenderTarget(const GladGLContext& gl) : gl_(gl) {}
+    ~RenderTarget();
+    RenderTarget(const RenderTarget&) = delete;
+    RenderTarget& operator=(const RenderTarget&) = delete;
+
+    /// Binds the target as the draw framebuffer with the viewport covering it (re)creating it at this size.
+    /// texture_unit is used (and left bound) while creating the colour texture.
+    void bind(int width, int height, GlOptions::Framebuffer format, GLint texture_unit);
+    /// The target's pixels, top row first; non-finite channels become 0 and the rest are clamped to [0,1].
+    Image read() const;
+
+private:
+    const GladGLContext& gl_;
+    GLuint framebuffer_ = 0, colour_texture_ = 0;
+    int width_ = 0, height_ = 0;
+    GlOptions::Framebuffer format_ = GlOptions::Framebuffer::rgba32f;
+};
+
+} // namespace volren::gl

@@ -1,0 +1,25 @@
+#pragma once
+// Internal: what GlRenderer (include/volren/gl_renderer.h) holds: one renderer of a scene in one context, the
+// slicing renderers (gl_renderer.cpp) or the raycaster (gl_raycaster.cpp). One virtual call per frame.
+
+#include <memory>
+
+#include <volren/gl_renderer.h>
+
+namespace volren {
+
+class GlRendererState {
+public:
+    virtual ~GlRendererState() = default;
+    virtual Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
+                         GlRenderStats* gl_stats) = 0;
+};
+
+namespace gl {
+/// gl2d and gl3d (gl_renderer.cpp).
+std::unique_ptr<GlRendererState> make_slicing_renderer(const Scene& scene, GlContext& context);
+/// glray (gl_raycaster.cpp).
+std::unique_ptr<GlRendererState> make_raycaster(const Scene& scene, GlContext& context);
+} // namespace gl
+
+} // namespace volren

@@ -211,8 +211,10 @@ void main() {
     dims = textureSize(value_texture, 0);
     inverse_dims = 1.0 / vec3(dims);
     int i = int(gl_FragCoord.x), j = image_size.y - 1 - int(gl_FragCoord.y);
-    float u = (float(i) + 0.5) / float(image_size.x) - 0.5, v = (float(j) + 0.5) / float(image_size.y) - 0.5;
-    vec3 offset = u * right + v * down;
+    // ((i + 0.5) / W - 0.5) * right as (2i + 1 - W) * right / 2W: exact where the CPU's double result is (a ray
+    // meant to run exactly in a face of the box stays in it).
+    vec3 offset = float(2 * i + 1 - image_size.x) * right / float(2 * image_size.x) +
+                  float(2 * j + 1 - image_size.y) * down / float(2 * image_size.y);
     vec3 world_origin = perspective ? eye : eye + offset;
     vec3 world_direction = perspective ? normalize(forward + offset) : forward;
 

@@ -71,3 +71,23 @@ volren_cli_test(render_memory_budget_file error "budget64.nrrd.*memory budget"
                 SETUP ${cli} generate sphere -o ${work}/budget64.nrrd --dims 64 64 64 --type uint16
                 COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 100K
                         "--set" "volume={\"path\":\"${work}/budget64.nrrd\"}")
+
+# glray through the CLI, on each headless context: --stats carries what a benchmark needs (frame seconds, samples,
+# the shader variant); settings it cannot honour are one-line errors naming the key. Skipped without a context.
+if(VOLREN_WITH_GL)
+  foreach(context egl osmesa)
+    volren_cli_test(render_glray_stats_${context} success
+                    "\"gl\":{\"context\":\"${context}.*\"shader_variant\":\"post 1d trilinear phong skipping early-termination\".*\"renderer\":\"glray\".*\"samples\":[1-9][0-9]*.*\"seconds\":[0-9.e-]+"
+                    COMMAND ${cli} render ${data}/small.json -o ${work}/glray_${context}.png --renderer glray
+                            --gl-context ${context} --stats
+                    CHECK_FILE ${work}/glray_${context}.png)
+    set_tests_properties(cli.render_glray_stats_${context} PROPERTIES LABELS "cli;gl"
+                         SKIP_REGULAR_EXPRESSION "OpenGL 4.5 (core )?context|cannot make the context current|eglGetPlatformDisplayEXT")
+  endforeach()
+  volren_cli_test(render_glray_pre error "small.json: classification: 'pre' is not available in glray"
+                  COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --renderer glray --set classification=pre)
+  volren_cli_test(render_glray_catmull_rom error "small.json: filter: 'catmull_rom' is not available in glray"
+                  COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --renderer glray --set filter=catmull_rom)
+  set_tests_properties(cli.render_glray_pre cli.render_glray_catmull_rom PROPERTIES LABELS "cli;gl"
+                       SKIP_REGULAR_EXPRESSION "no OpenGL 4.5 context")
+endif()

@@ -91,6 +91,17 @@ if(VOLREN_WITH_GL)
   volren_image_test(mni_side_perspective_gl3d ${local_scenes}/mni_side_perspective.json GL ARGS "--renderer gl3d")
   volren_image_test(engine_like_gl2d_interpolated ${scenes}/engine_like.json GL
                     ARGS "${small} --renderer gl2d --set gl.interpolate_slices=true")
+  # glray: the GPU raycaster, one row per pipeline and filter it has (its agreement with the CPU is tested in
+  # tests/gl/gl_raycaster_gl_test.cpp; these pin its own images).
+  foreach(scene engine_like mni_head marschner_lobb)
+    volren_image_test(${scene}_glray ${scenes}/${scene}.json GL ARGS "${small} --renderer glray")
+  endforeach()
+  volren_image_test(engine_isovalue_glray ${scenes}/engine_isovalue_contours.json GL ARGS "${small} --renderer glray")
+  volren_image_test(engine_like_glray_preintegrated ${scenes}/engine_like.json GL
+                    ARGS "${small} --renderer glray --set classification=preintegrated")
+  volren_image_test(engine_like_glray_tricubic_bspline ${scenes}/engine_like.json GL
+                    ARGS "${small} --renderer glray --set filter=tricubic_bspline")
+  volren_image_test(mni_side_perspective_glray ${local_scenes}/mni_side_perspective.json GL ARGS "--renderer glray")
 endif()
 
 add_custom_target(bless_references ${bless_commands} DEPENDS volren

@@ -2,8 +2,9 @@
 // channel in [0,1], and meets the closed form where one is known (constant volumes: c(1-T) + bg T,
 // T = (1-alpha)^(L/d), L the ray's chord computed here independently by Liang-Barsky clipping).
 //
-// Renderers: the CPU raycaster with pre, pre_grey, post and preintegrated classification; gl2d (post) and gl3d
-// (post, preintegrated) when a GL 4.5 context exists (otherwise those configurations are skipped, reported once).
+// Renderers: the CPU raycaster with pre, pre_grey, post and preintegrated classification; gl2d (post), gl3d and
+// glray (post, preintegrated) when a GL 4.5 context exists (otherwise those configurations are skipped, reported
+// once). glray marches the CPU's lattice and is held to the CPU's closed-form bounds.
 
 #include <cmath>
 #include <cstdio>
@@ -39,7 +40,8 @@ const std::vector<Configuration>& configurations() {
     static const std::vector<Configuration> all = {
         {"cpu", Classification::pre},  {"cpu", Classification::pre_grey}, {"cpu", Classification::post},
         {"cpu", Classification::preintegrated}, {"gl2d", Classification::post}, {"gl3d", Classification::post},
-        {"gl3d", Classification::preintegrated}};
+        {"gl3d", Classification::preintegrated}, {"glray", Classification::post},
+        {"glray", Classification::preintegrated}};
     return all;
 }
 
@@ -147,7 +149,8 @@ void check_all(const std::string& what, const Scene& scene, std::optional<double
         if (!image) continue;
         EXPECT_TRUE(finite_unit(*image)) << what << " " << configuration.name();
         const bool cpu = configuration.renderer == "cpu";
-        const std::optional<double> bound = cpu ? cpu_bound : gl_bound;
+        // glray marches the CPU's lattice: it is held to the CPU's bound, not the slicers'.
+        const std::optional<double> bound = cpu || configuration.renderer == "glray" ? cpu_bound : gl_bound;
         if (bound) {
             // pre_grey composites the luminance of the colour.
             const glm::dvec3 expected_colour =

@@ -90,7 +90,30 @@ def methods(scene):
     for step in (2, 1, 0.5, 0.25):
         add("glray trilinear", f"{step}", ["renderer=glray", "classification=post", "filter=trilinear",
                                            f"sampling.step={step}"])
+    for step in (1, 0.5):
+        add("glray tricubic_bspline", f"{step}", ["renderer=glray", "classification=post",
+                                                  "filter=tricubic_bspline", f"sampling.step={step}"])
+    for step in (1, 0.5):
+        add("glray preintegrated", f"{step}", ["renderer=glray", "classification=preintegrated",
+                                               "filter=trilinear", f"sampling.step={step}"])
+    # The peers: VTK's own mappers on the same scene (bench/peer_vtk), post-classified trilinear by construction.
+    for mapper, family in (("fixed", "vtkFixedPointVolumeRayCastMapper"), ("gpu", "vtkGPUVolumeRayCastMapper")):
+        for step in (1, 0.5, 0.25):
+            add(family, f"{step}", [f"peer={mapper}", "classification=post", "filter=trilinear",
+                                    f"sampling.step={step}"])
     return out
+
+
+def run_method(volren, scene_path, output, sets, repeat):
+    """Renders one method: volren's CLI, or the VTK peer when sets name one ("peer=fixed|gpu")."""
+    peers = [s.split("=", 1)[1] for s in sets if s.startswith("peer=")]
+    if not peers:
+        return volren.render(scene_path, output, sets, repeat=repeat)
+    if not volren.has_peer():
+        raise RuntimeError("VTK peer: needs build/bin/volren_peer_vtk and an X display (./run bench accuracy has both)")
+    stats = volren.peer(scene_path, output, [s for s in sets if not s.startswith("peer=")], peers[0], repeat,
+                        os.cpu_count() if peers[0] == "fixed" else None)
+    return {"renderer": stats["mapper"], "seconds": stats["seconds"], "samples": ""}
 
 
 def common_sets():
@@ -119,7 +142,12 @@ def pareto_front(rows):
     return front
 
 
-def chart(scene, rows, front, reference_rmse, path):
+def is_gl_family(family):
+    """The families of the GL renderers' chart (docs/gl-backend.md), with the CPU baseline beside them."""
+    return family.startswith(("gl2d", "gl3d", "glray", "vtkGPU")) or family == "cpu post trilinear"
+
+
+def chart(scene, rows, front, reference_rmse, path, title=None):
     figure, axes = plt.subplots(1, 2, figsize=(15, 5.2))
     families = sorted({r["family"] for r in rows}, key=lambda f: [r["family"] for r in rows].index(f))
     colours = plt.cm.tab20.colors
@@ -143,7 +171,7 @@ def chart(scene, rows, front, reference_rmse, path):
         axis.set_xlabel("median frame time, seconds (2 threads; GL renderers on Mesa llvmpipe)")
         axis.set_ylabel(name)
         axis.grid(True, which="both", alpha=0.25)
-    axes[0].set_title(f"{scene}: error against time ({SIZE}x{SIZE})")
+    axes[0].set_title(title or f"{scene}: error against time ({SIZE}x{SIZE})")
     axes[1].set_title("structural error (labels: step in voxels, or the setting)")
     handles, labels = axes[0].get_legend_handles_labels()
     figure.legend(handles, labels, fontsize=7, loc="center right")
@@ -184,9 +212,9 @@ def main():
             for family, label, sets in methods(scene):
                 output = os.path.join(work, "method.exr")
                 try:
-                    stats = volren.render(spec["path"], output,
-                                          common_sets() + [f"sampling.early_termination={EARLY_TERMINATION}"] + sets,
-                                          repeat=arguments.repeat)
+                    stats = run_method(volren, spec["path"], output,
+                                       common_sets() + [f"sampling.early_termination={EARLY_TERMINATION}"] + sets,
+                                       arguments.repeat)
                 except RuntimeError as error:
                     # A renderer that rejects a setting says why; the page lists what was not measured.
                     skipped.append(f"{family} {label}: {str(error).split(': ', 1)[-1]}")
@@ -205,6 +233,10 @@ def main():
             benchlib.write_csv(os.path.join(arguments.docs_dir, f"accuracy_{scene}.csv"), rows, columns)
             chart(scene, rows, front, convergence["rmse"],
                   os.path.join(arguments.docs_dir, "images", f"accuracy_{scene}.png"))
+            gl_rows = [r for r in rows if is_gl_family(r["family"])]
+            chart(scene, gl_rows, pareto_front(gl_rows), convergence["rmse"],
+                  os.path.join(arguments.docs_dir, "images", f"accuracy_gl_{scene}.png"),
+                  f"{scene}: GL renderers (llvmpipe), error against time ({SIZE}x{SIZE})")
             kind = "analytic signal (float, 8x finer grid)" if "analytic" in spec else "post, Catmull-Rom"
             smallest = min(r["rmse"] for r in rows)
             summary = [f"Measured on {benchlib.machine()}; `./run bench accuracy`.", "",

@@ -31,6 +31,7 @@ class Volren:
 
     def __init__(self, build_dir):
         self.binary = os.path.join(build_dir, "bin", "volren")
+        self.peer_binary = os.path.join(build_dir, "bin", "volren_peer_vtk")
         if not os.access(self.binary, os.X_OK):
             sys.exit(f"bench: {self.binary} not found (build first: ./run build)")
 
@@ -47,6 +48,22 @@ class Volren:
         if result.returncode != 0:
             raise RuntimeError(f"{' '.join(command)}: {result.stderr.strip()}")
         return json.loads(result.stdout.strip().splitlines()[-1])
+
+    def peer(self, scene, output, sets=(), mapper="fixed", repeat=3, threads=None):
+        """Renders scene with VTK's mapper ("fixed" or "gpu") through bench/peer_vtk; returns its JSON line.
+        Needs an X display (Debian's VTK renders through GLX)."""
+        command = [self.peer_binary, scene, "-o", output, "--mapper", mapper, "--repeat", str(repeat)]
+        if threads:
+            command += ["--threads", str(threads)]
+        for override in sets:
+            command += ["--set", override]
+        result = subprocess.run(command, capture_output=True, text=True, timeout=3600)
+        if result.returncode != 0:
+            raise RuntimeError(f"{' '.join(command)}: {result.stderr.strip()}")
+        return json.loads(result.stdout.strip().splitlines()[-1])
+
+    def has_peer(self):
+        return os.access(self.peer_binary, os.X_OK) and bool(os.environ.get("DISPLAY"))
 
     def render_with_peak_memory(self, scene, output, sets=(), repeat=1, threads=None):
         """As render, under /usr/bin/time: also returns the peak resident set size in bytes."""

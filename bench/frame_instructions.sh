@@ -10,9 +10,12 @@ shift 2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 run() {
-    valgrind --tool=callgrind --callgrind-out-file="$work/$1.out" "$build/bin/volren" render "$scene" \
-        -o "$work/frame.png" --quiet --threads 1 --repeat "$1" "$@" >/dev/null 2>&1
-    callgrind_annotate "$work/$1.out" 2>/dev/null | awk '/PROGRAM TOTALS/ {gsub(",", "", $1); print $1}'
+    local repeat=$1
+    shift
+    valgrind --tool=callgrind --callgrind-out-file="$work/$repeat.out" "$build/bin/volren" render "$scene" \
+        -o "$work/frame.png" --quiet --threads 1 --repeat "$repeat" "$@" >"$work/$repeat.log" 2>&1 ||
+        { echo "frame_instructions: volren failed:" >&2; cat "$work/$repeat.log" >&2; exit 1; }
+    callgrind_annotate "$work/$repeat.out" 2>/dev/null | awk '/PROGRAM TOTALS/ {gsub(",", "", $1); print $1}'
 }
 one=$(run 1 "$@")
 three=$(run 3 "$@")

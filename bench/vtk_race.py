@@ -15,10 +15,8 @@ DOCS_DIR/vtk-race.md between its markers.
 """
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
-import json
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import benchlib  # noqa: E402
@@ -31,19 +29,6 @@ CASES = [
     ("mni_head", "MNI head 512x512 shaded", []),
 ]
 SIZE = 512
-
-
-def peer(build_dir, scene, output, sets, mapper, repeat, threads):
-    command = [os.path.join(build_dir, "bin", "volren_peer_vtk"), scene, "-o", output, "--mapper", mapper,
-               "--repeat", str(repeat)]
-    if threads:
-        command += ["--threads", str(threads)]
-    for override in sets:
-        command += ["--set", override]
-    result = subprocess.run(command, capture_output=True, text=True, timeout=3600)
-    if result.returncode != 0:
-        raise RuntimeError(f"{' '.join(command)}: {result.stderr.strip()}")
-    return json.loads(result.stdout.strip().splitlines()[-1])
 
 
 def main():
@@ -69,10 +54,9 @@ def main():
             reference = benchlib.read_rgb(reference_path)
             runners = {
                 "volren cpu": lambda out: volren.render(scene, out, sets + ["renderer=cpu"], repeat=3, threads=threads),
-                "vtkFixedPointVolumeRayCastMapper": lambda out: peer(arguments.build_dir, scene, out, sets, "fixed", 3,
-                                                                     threads),
+                "vtkFixedPointVolumeRayCastMapper": lambda out: volren.peer(scene, out, sets, "fixed", 3, threads),
                 "volren gl3d": lambda out: volren.render(scene, out, sets + ["renderer=gl3d"], repeat=3),
-                "vtkGPUVolumeRayCastMapper": lambda out: peer(arguments.build_dir, scene, out, sets, "gpu", 3, 0),
+                "vtkGPUVolumeRayCastMapper": lambda out: volren.peer(scene, out, sets, "gpu", 3),
             }
             frames = {name: [] for name in runners}
             errors = {}

@@ -120,7 +120,9 @@ def git_commit():
     def git(*args):
         return subprocess.run(["git", "-C", ROOT, *args], capture_output=True, text=True).stdout.strip()
     commit = git("rev-parse", "--short=10", "HEAD") or "unknown"
-    return commit + ("+uncommitted" if git("status", "--porcelain", "--untracked-files=no") else "")
+    # Results the benchmarks themselves wrote into docs/ do not make the measured code uncommitted.
+    changed = git("status", "--porcelain", "--untracked-files=no", "--", ".", ":!docs")
+    return commit + ("+uncommitted" if changed else "")
 
 
 def machine():

@@ -4,6 +4,10 @@
 //   CLASSIFY_2D     table over (value, gradient magnitude); otherwise a 1D table over the value
 //   PREINTEGRATED   table over (front value, back value) of associated colour and opacity (Engel et al. 2001)
 //   SHADING         Phong with the gradient texture
+//   ABSORPTION      thesis eq. 3.2: (0, alpha), the colour unused; blended "over", the pixel is background * T
+//   EMISSION        thesis eq. 3.4: (colour * optical depth, 0); blended "over" with alpha 0, emission adds up
+//   MAXIMUM_INTENSITY  1 + the normalised value, kept by glBlendEquation(GL_MAX) and classified after read-back
+//   (none of the three: emission-absorption, eq. 3.6)
 in vec3 texcoord;
 layout(location = 0) out vec4 fragment;
 
@@ -68,6 +72,10 @@ void main() {
     // NaN/Inf voxels reconstruct to NaN/Inf: transparent, as on the CPU.
     if (isnan(value) || isinf(value)) discard;
     float t = (value - value_mapping.x) * value_mapping.y;
+#if MAXIMUM_INTENSITY
+    fragment = vec4(1.0 + clamp(t, 0.0, 1.0), 0.0, 0.0, 0.0);
+    return;
+#endif
 #if PREINTEGRATED
     float back = sample_value(texcoord + back_offset);
     if (isnan(back) || isinf(back)) discard;
@@ -81,7 +89,11 @@ void main() {
     vec2 light = lighting(0.5 * (sample_gradient(texcoord) + sample_gradient(texcoord + back_offset)));
     associated = min(associated * light.x + vec3(light.y * entry.a), vec3(entry.a));
 #endif
+#if ABSORPTION
+    fragment = vec4(0.0, 0.0, 0.0, entry.a);
+#else
     fragment = vec4(associated, entry.a);
+#endif
 #else
 #if CLASSIFY_2D
     vec3 gradient = sample_gradient(texcoord);
@@ -100,6 +112,13 @@ void main() {
     vec2 light = lighting(gradient);
     colour = min(colour * light.x + vec3(light.y), vec3(1.0));
 #endif
+#if ABSORPTION
+    fragment = vec4(0.0, 0.0, 0.0, entry.a);
+#elif EMISSION
+    // The slab's optical depth -ln(1 - alpha), alpha kept below 1 as on the CPU (src/cpu/raycaster.cpp).
+    fragment = vec4(colour * -log(1.0 - min(entry.a, 0.99999994)), 0.0);
+#else
     fragment = vec4(colour * entry.a, entry.a);
+#endif
 #endif
 }

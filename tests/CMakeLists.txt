@@ -29,6 +29,8 @@ volren_add_unit_test(camera_test core/camera_test.cpp)
 volren_add_unit_test(scene_test core/scene_test.cpp)
 volren_add_unit_test(raycaster_test cpu/raycaster_test.cpp)
 target_link_libraries(raycaster_test PRIVATE volren::cpu)
+volren_add_unit_test(effects_test cpu/effects_test.cpp)
+target_link_libraries(effects_test PRIVATE volren::cpu)
 
 find_package(CLI11 REQUIRED)
 add_subdirectory(image)

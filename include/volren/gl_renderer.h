@@ -24,6 +24,7 @@ struct GlRenderStats {
     std::string gl_renderer;  ///< GL_RENDERER
     std::string gl_version;   ///< GL_VERSION
     double upload_seconds = 0.0;  ///< textures and tables, once per renderer
+    std::string variant;          ///< the shader variant: its #defines (e.g. "SHADING EMISSION"), or "base"
 };
 
 class GlRendererState;

@@ -4,9 +4,12 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include <volren/camera.h>
 #include <volren/image.h>
+#include <volren/render_plan.h>
 #include <volren/scene.h>
 
 namespace volren {
@@ -26,6 +29,14 @@ struct SetupBreakdown {
     double macrocells = 0.0;         ///< empty-space skipping's min-max grid and its classification
 };
 
+/// A stage of the render plan that ran, as measured.
+struct StageMeasurement {
+    std::string name;  ///< as in the plan (PlannedStage::name)
+    double seconds = 0.0;
+    std::uint64_t bytes = 0;  ///< memory the stage's result holds
+    bool per_frame = false;
+};
+
 struct RenderStats {
     double seconds = 0.0;           ///< the frame, excluding set-up (per-frame pre-classification included)
     double setup_seconds = 0.0;     ///< once per raycaster: the sum of setup below and conversions
@@ -36,6 +47,8 @@ struct RenderStats {
     std::uint64_t samples_skipped = 0;        ///< lattice samples passed over by empty-space skipping
     std::uint64_t rays_terminated_early = 0;  ///< rays stopped by the early-termination threshold
     int threads = 0;
+    /// Every stage of the plan that ran: the raycaster's set-up ones, then this frame's (per_frame), in order.
+    std::vector<StageMeasurement> stages;
 };
 
 class CpuRaycasterData;
@@ -44,8 +57,9 @@ class CpuRaycasterData;
 /// renders frames from any camera. Rendering is a const function of (this, camera, image settings).
 class CpuRaycaster {
 public:
-    /// Requires scene.volume. Throws volren::Error for settings this renderer cannot honour.
-    explicit CpuRaycaster(const Scene& scene);
+    /// Requires scene.volume. Throws volren::Error for settings this renderer cannot honour. The stages that run
+    /// are those of make_render_plan(scene, forcing).
+    explicit CpuRaycaster(const Scene& scene, const StageForcing& forcing = {});
     ~CpuRaycaster();
     CpuRaycaster(CpuRaycaster&&) noexcept;
     CpuRaycaster& operator=(CpuRaycaster&&) noexcept;
@@ -53,6 +67,7 @@ public:
     Image render(const Camera& camera, const ImageSettings& image, const RenderOptions& options = {},
                  RenderStats* stats = nullptr) const;
     double setup_seconds() const;
+    const RenderPlan& plan() const;
 
 private:
     std::unique_ptr<CpuRaycasterData> data_;

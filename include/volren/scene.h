@@ -37,6 +37,27 @@ enum class Filter {
     catmull_rom,       ///< the interpolating Catmull-Rom cubic: passes through the voxels, may overshoot
 };
 
+/// The optical model a ray integrates (thesis ch. 3; docs/effects.md).
+enum class Optics {
+    emission_absorption,  ///< eq. 3.6: colour emitted and absorbed along the ray (the default)
+    absorption,           ///< eq. 3.2: background * exp(-integral of extinction); the TF's colour is unused
+    emission,             ///< eq. 3.4: background + integral of colour * extinction; nothing is attenuated
+    maximum_intensity,    ///< the largest scalar on the ray, classified once (MIP)
+};
+
+/// Eq. 3.7: each sample's emission is attenuated by the transmittance towards the light, read from a light
+/// volume swept once per light direction and transfer function (docs/effects.md).
+struct Shadows {
+    enum class Quality { high, medium, low };
+    Quality quality = Quality::high;
+    /// Voxels per light-volume cell along each axis: 1 (high), 2 (medium), 4 (low).
+    int stride() const { return quality == Quality::high ? 1 : quality == Quality::medium ? 2 : 4; }
+};
+
+std::optional<Optics> parse_optics(std::string_view name);
+std::string_view to_string(Optics optics);
+std::string_view to_string(Shadows::Quality quality);
+
 std::optional<Classification> parse_classification(std::string_view name);
 std::optional<Filter> parse_filter(std::string_view name);
 
@@ -101,6 +122,8 @@ struct Scene {
     /// "type": "isovalue_contours", "region_boundaries" or "2d"; when set it classifies instead of transfer_function.
     std::optional<TransferFunction2D> transfer_function_2d;
     Classification classification = Classification::post;
+    Optics optics = Optics::emission_absorption;
+    std::optional<Shadows> shadows;  ///< nullopt: no shadows (the default)
     std::optional<PhongShading> shading;  ///< nullopt: "shading": "none"
     GradientOperator gradient = GradientOperator::central;
     Filter filter = Filter::trilinear;

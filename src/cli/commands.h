@@ -12,5 +12,6 @@ using Action = std::function<int()>;
 Action add_render_command(CLI::App& app);
 Action add_info_command(CLI::App& app);
 Action add_generate_command(CLI::App& app);
+Action add_plan_command(CLI::App& app);
 
 } // namespace volren::cli

@@ -81,7 +81,8 @@ int run_render(const RenderArguments& arguments) {
             image = renderer.render(resolve_camera(scene), scene.image, &stats, &gl_stats);
             gl_fields = {{"slices", gl_stats.slices_drawn},           {"framebuffer", gl_stats.framebuffer},
                          {"context", gl_stats.context},              {"gl_renderer", gl_stats.gl_renderer},
-                         {"gl_version", gl_stats.gl_version},        {"upload_seconds", gl_stats.upload_seconds}};
+                         {"gl_version", gl_stats.gl_version},        {"upload_seconds", gl_stats.upload_seconds},
+                         {"variant", gl_stats.variant}};
 #else
             throw Error("renderer " + scene.renderer + ": this build has no OpenGL backend (VOLREN_WITH_GL=OFF)");
 #endif
@@ -112,6 +113,14 @@ int run_render(const RenderArguments& arguments) {
                                      {"threads", stats.threads},
                                      {"output", arguments.output}};
         nlohmann::json full = line;
+        full["optics"] = std::string(to_string(scene.optics));
+        nlohmann::json stages = nlohmann::json::array();
+        for (const StageMeasurement& stage : stats.stages)
+            stages.push_back({{"name", stage.name},
+                              {"seconds", stage.seconds},
+                              {"bytes", stage.bytes},
+                              {"per_frame", stage.per_frame}});
+        full["stages"] = stages;
         if (!gl_fields.is_null()) full["gl"] = gl_fields;
         std::cout << full.dump() << std::endl;
     }
@@ -133,7 +142,8 @@ Action add_render_command(CLI::App& app) {
     command->add_flag("--stats", arguments->stats,
                       "Print one JSON line: renderer, classification, seconds, load_seconds, setup_seconds, classify_seconds, "
                       "setup (split), rays, samples, samples_skipped, rays_terminated_early, width, height, threads, output, "
-                      "and for GL renderers gl (slices, framebuffer, context, gl_renderer, gl_version, upload_seconds)");
+                      "optics, stages (each plan stage that ran: name, seconds, bytes, per_frame), "
+                      "and for GL renderers gl (slices, framebuffer, context, gl_renderer, gl_version, upload_seconds, variant)");
     command->add_option("--threads", arguments->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(0, 1024));
     command->add_flag("-q,--quiet", arguments->quiet, "No progress bar");

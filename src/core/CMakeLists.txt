@@ -13,6 +13,7 @@ add_library(volren_core SHARED
   classification_table.cpp
   transfer_function_2d.cpp
   preintegration_table.cpp
+  render_plan.cpp
   ray.cpp
   camera.cpp
   image.cpp

@@ -43,6 +43,31 @@ std::string_view to_string(GlOptions::Framebuffer framebuffer) {
     return "unknown";
 }
 
+std::string_view to_string(Optics optics) {
+    switch (optics) {
+    case Optics::emission_absorption: return "emission_absorption";
+    case Optics::absorption: return "absorption";
+    case Optics::emission: return "emission";
+    case Optics::maximum_intensity: return "maximum_intensity";
+    }
+    return "unknown";
+}
+
+std::string_view to_string(Shadows::Quality quality) {
+    switch (quality) {
+    case Shadows::Quality::high: return "high";
+    case Shadows::Quality::medium: return "medium";
+    case Shadows::Quality::low: return "low";
+    }
+    return "unknown";
+}
+
+std::optional<Optics> parse_optics(std::string_view name) {
+    for (Optics o : {Optics::emission_absorption, Optics::absorption, Optics::emission, Optics::maximum_intensity})
+        if (name == to_string(o)) return o;
+    return std::nullopt;
+}
+
 std::optional<Classification> parse_classification(std::string_view name) {
     for (Classification c : {Classification::pre, Classification::pre_grey, Classification::post,
                              Classification::preintegrated})
@@ -277,6 +302,39 @@ std::optional<PhongShading> read_shading(const Reader& reader, const json& value
     return shading;
 }
 
+std::optional<Shadows> read_shadows(const Reader& reader, const json& value) {
+    if (value.is_boolean()) return value.get<bool>() ? std::optional<Shadows>(Shadows{}) : std::nullopt;
+    if (!value.is_object()) reader.fail("", "must be true, false or an object with \"quality\"");
+    reader.check_keys(value, {"quality"});
+    Shadows shadows;
+    const std::string quality = reader.string(value, "quality", "high");
+    bool known = false;
+    for (auto q : {Shadows::Quality::high, Shadows::Quality::medium, Shadows::Quality::low})
+        if (quality == to_string(q)) {
+            shadows.quality = q;
+            known = true;
+        }
+    if (!known) reader.fail("quality", "unknown quality '" + quality + "' (use high, medium or low)");
+    return shadows;
+}
+
+// Combinations of optical model, classification and shadows that have no meaning are errors, never ignored.
+void check_optics(const Reader& reader, const Scene& scene) {
+    const Optics optics = scene.optics;
+    if (optics == Optics::maximum_intensity) {
+        if (scene.classification != Classification::post)
+            reader.fail("optics", "maximum_intensity takes the largest scalar on the ray: it needs classification "
+                                  "post, not " + std::string(to_string(scene.classification)));
+        if (scene.transfer_function_2d)
+            reader.fail("optics", "maximum_intensity classifies one scalar: it needs a 1d transfer function");
+    }
+    if (optics == Optics::emission && scene.classification == Classification::preintegrated)
+        reader.fail("optics", "emission with classification preintegrated: the pre-integration table integrates "
+                              "emission with absorption (use post)");
+    if (scene.shadows && (optics == Optics::absorption || optics == Optics::maximum_intensity))
+        reader.fail("shadows", std::string(to_string(optics)) + " has no emission to shadow");
+}
+
 Projection read_projection(const Reader& reader, const json& object) {
     const std::string name = reader.string(object, "projection", "orthographic");
     if (name == "orthographic") return Projection::orthographic;
@@ -336,7 +394,8 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     if (document.contains("description") && !document["description"].is_string())
         reader.fail("description", "must be a string");
     reader.check_keys(document, {"description", "volume", "transfer_function", "classification", "shading",
-                                 "gradient", "filter", "sampling", "preintegration", "gl", "camera", "image", "renderer"});
+                                 "gradient", "filter", "sampling", "preintegration", "gl", "camera", "image", "renderer",
+                                 "optics", "shadows"});
     const std::filesystem::path base = scene_path.empty() ? std::filesystem::path(".") : scene_path.parent_path();
     Scene scene;
     scene.source = scene_path;
@@ -353,6 +412,14 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     if (scene.classification == Classification::preintegrated && scene.transfer_function_2d)
         reader.fail("classification", "preintegrated needs a 1d transfer function (the table is over two scalars)");
     if (document.contains("shading")) scene.shading = read_shading(reader.child("shading"), document["shading"]);
+    const std::string optics = reader.string(document, "optics", "emission_absorption");
+    const auto parsed_optics = parse_optics(optics);
+    if (!parsed_optics)
+        reader.fail("optics", "unknown optical model '" + optics +
+                                  "' (use emission_absorption, absorption, emission or maximum_intensity)");
+    scene.optics = *parsed_optics;
+    if (document.contains("shadows")) scene.shadows = read_shadows(reader.child("shadows"), document["shadows"]);
+    check_optics(reader, scene);
     const std::string gradient = reader.string(document, "gradient", "central");
     const auto op = parse_gradient_operator(gradient);
     if (!op) reader.fail("gradient", "unknown gradient operator '" + gradient + "' (use central, sobel or zucker_hummel)");

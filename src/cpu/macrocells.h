@@ -48,6 +48,7 @@ public:
 
     bool empty() const { return cells_.empty(); }
     glm::ivec3 cell_dims() const { return cell_dims_; }
+    std::size_t bytes() const { return ranges_.size() * sizeof(CellRange) + cells_.size(); }
     const CellRange& range(int a, int b, int c) const { return ranges_[index(a, b, c)]; }
 
     /// The cell holding index-space position p (clamped into the grid).

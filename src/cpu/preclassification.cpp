@@ -4,7 +4,7 @@
 
 namespace volren::cpu {
 
-PreclassifiedVolume preclassify(const CpuRaycasterData& data, const ShadingTerms* terms) {
+PreclassifiedVolume preclassify(const CpuRaycasterData& data, const ShadingTerms* terms, const LightVolume* light) {
     const std::size_t voxel_count = data.volume->voxel_count();
     const bool grey = data.classification == Classification::pre_grey;
     PreclassifiedVolume volume;
@@ -16,7 +16,14 @@ PreclassifiedVolume preclassify(const CpuRaycasterData& data, const ShadingTerms
                               const glm::vec4 base = data.base_classification(n);
                               if (!(base.a > 0.0f)) continue;
                               glm::vec3 colour(base);
-                              if (terms) colour = shade(colour, data.gradients[n], *terms);
+                              float light_transmittance = 1.0f;
+                              if (light) {
+                                  const std::size_t i = n % data.grid.row, j = (n / data.grid.row) % data.grid.dims.y,
+                                                    k = n / data.grid.slice;
+                                  light_transmittance = light->transmittance(glm::vec3(i, j, k));
+                              }
+                              if (terms) colour = shade(colour, data.gradients[n], *terms, light_transmittance);
+                              else colour *= light_transmittance;
                               // Wittenbrink, Malzbender & Goss 1998: store opacity-weighted colours so that
                               // interpolation does not bleed colour from transparent neighbours.
                               if (grey) {

@@ -16,6 +16,7 @@
 #include <volren/preintegration_table.h>
 #include <volren/transfer_function_2d.h>
 
+#include "light_volume.h"
 #include "macrocells.h"
 #include "parallel.h"
 #include "preclassification.h"
@@ -40,9 +41,13 @@ struct Sample {
     float alpha;
 };
 
-/// Accumulates samples front to back (Porter & Duff 1984 "over"; thesis eq. 3.10-3.11):
+/// Accumulates samples along a ray by the scene's optical model, a template parameter so that the inner loops
+/// carry no choice. Each gives the ray's (colour, opacity): the pixel is colour + (1 - opacity) * background.
+template <Optics model> struct Accumulator;
+
+/// Emission-absorption front to back (thesis eq. 3.6 discretised, eq. 3.10-3.11; Porter & Duff 1984 "over"):
 /// C += (1 - A) * c_assoc, A += (1 - A) * alpha.
-struct Accumulator {
+template <> struct Accumulator<Optics::emission_absorption> {
     glm::vec3 colour{0.0f};
     float opacity = 0.0f;
     void add(const glm::vec3& associated_colour, float alpha) {
@@ -50,6 +55,30 @@ struct Accumulator {
         colour += transparency * associated_colour;
         opacity += transparency * alpha;
     }
+    glm::vec4 rgba() const { return glm::vec4(colour, opacity); }
+};
+
+/// Absorption only (thesis eq. 3.2): the transmittance is the product of the samples' (1 - alpha), i.e.
+/// exp(-integral of extinction); colour plays no part, the pixel is background * transmittance.
+template <> struct Accumulator<Optics::absorption> {
+    float opacity = 0.0f;
+    void add(const glm::vec3&, float alpha) { opacity += (1.0f - opacity) * alpha; }
+    glm::vec4 rgba() const { return glm::vec4(0.0f, 0.0f, 0.0f, opacity); }
+};
+
+/// Emission only (thesis eq. 3.4): the integral of colour * extinction, nothing attenuated. A sample of opacity
+/// alpha over its segment has optical depth -ln(1 - alpha) (the extinction integral), so it adds
+/// colour * depth; alpha is kept below 1 so that the depth of an opaque sample stays finite (at most 16.6).
+/// Opacity stays 0: the background shows through unattenuated.
+template <> struct Accumulator<Optics::emission> {
+    static constexpr float max_alpha = 1.0f - 1.0f / 16777216.0f;
+    glm::vec3 colour{0.0f};
+    float opacity = 0.0f;
+    void add(const glm::vec3& associated_colour, float alpha) {
+        const float depth = -std::log1p(-std::min(alpha, max_alpha));
+        colour += associated_colour * (depth / alpha);
+    }
+    glm::vec4 rgba() const { return glm::vec4(colour, 0.0f); }
 };
 
 /// A segment shorter than the step: its opacity is 1 - (1 - alpha_step)^fraction (exact for a homogeneous
@@ -118,7 +147,7 @@ inline int skip_past(const CpuRaycasterData& data, const RayLattice& lattice, co
 
 // Marches one ray with a point-sampling classifier (pre, pre_grey, post): classify(p, sample) returns false for a
 // transparent sample. Sample n stands for the segment up to sample n+1; the last for what is left of the chord.
-template <class Classifier>
+template <Optics model, class Classifier>
 RayOutcome march_points(const CpuRaycasterData& data, const Classifier& classify, const Ray& world_ray,
                         float jitter) {
     RayOutcome outcome;
@@ -126,7 +155,7 @@ RayOutcome march_points(const CpuRaycasterData& data, const Classifier& classify
     if (!lattice_or_miss) return outcome;
     const RayLattice& lattice = *lattice_or_miss;
     outcome.entered = true;
-    Accumulator accumulator;
+    Accumulator<model> accumulator;
     const float termination = data.early_termination;
     const bool skipping = !data.macrocells.empty();
     Sample sample;
@@ -159,15 +188,43 @@ RayOutcome march_points(const CpuRaycasterData& data, const Classifier& classify
         if (n + 1 == lattice.count && lattice.last_fraction < 1.0f) sample = shorten(sample, lattice.last_fraction);
         accumulator.add(sample.colour, sample.alpha);
     }
-    outcome.rgba = glm::vec4(accumulator.colour, accumulator.opacity);
+    outcome.rgba = accumulator.rgba();
+    return outcome;
+}
+
+// Maximum intensity projection: the largest reconstructed scalar on the ray, classified once with the transfer
+// function's own (unit-distance) opacity. Every lattice sample is read: neither early termination nor empty-space
+// skipping applies (a transparent cell may still hold the maximum).
+template <class Voxel, FilterKind filter>
+RayOutcome march_maximum(const CpuRaycasterData& data, const Voxel* voxels, const Ray& world_ray, float jitter) {
+    RayOutcome outcome;
+    const auto lattice_or_miss = make_lattice(data, world_ray, jitter);
+    if (!lattice_or_miss) return outcome;
+    const RayLattice& lattice = *lattice_or_miss;
+    outcome.entered = true;
+    float maximum = -std::numeric_limits<float>::infinity();
+    auto visit = [&](const glm::vec3& p) {
+        ++outcome.samples;
+        const float value = reconstruct<float, filter>(voxels, data.grid, locate<filter>(data.grid, p, data.cubic));
+        // A non-finite reconstruction (NaN or Inf voxels) is no sample; std::max would let NaN through.
+        if (std::isfinite(value) && value > maximum) maximum = value;
+    };
+    if (lattice.lead_length > 0.0)
+        visit(glm::vec3(lattice.index_ray.origin + lattice.index_ray.direction * lattice.t_enter));
+    for (int n = 0; n < lattice.count; ++n) visit(lattice.start + lattice.delta * static_cast<float>(n));
+    if (maximum > -std::numeric_limits<float>::infinity()) {
+        const glm::vec4& entry = data.table_1d->lookup(maximum);
+        outcome.rgba = glm::vec4(glm::vec3(entry) * entry.a, entry.a);
+    }
     return outcome;
 }
 
 // Post-classification: reconstruct the scalar (and gradient), look the table up, shade.
-template <class Voxel, FilterKind filter, bool shaded, bool two_dimensional> struct PostClassifier {
+template <class Voxel, FilterKind filter, bool shaded, bool two_dimensional, bool shadowed> struct PostClassifier {
     const CpuRaycasterData& data;
     const Voxel* voxels;
     ShadingTerms terms;
+    const LightVolume* light;  ///< shadowed: the transmittance towards the light (eq. 3.7)
 
     bool operator()(const glm::vec3& p, Sample& sample) const {
         const auto footprint = locate<filter>(data.grid, p, data.cubic);
@@ -185,10 +242,14 @@ template <class Voxel, FilterKind filter, bool shaded, bool two_dimensional> str
         }
         if (entry.a <= 0.0f) return false;
         glm::vec3 colour(entry);
+        float light_transmittance = 1.0f;
+        if constexpr (shadowed) light_transmittance = light->transmittance(p);
         if constexpr (shaded) {
             if constexpr (!two_dimensional)
                 gradient = reconstruct<glm::vec3, filter>(data.gradients.data(), data.grid, footprint);
-            colour = shade(colour, gradient, terms);
+            colour = shade(colour, gradient, terms, light_transmittance);
+        } else if constexpr (shadowed) {
+            colour *= light_transmittance;
         }
         sample = {colour * entry.a, entry.a};
         return true;
@@ -226,9 +287,9 @@ template <FilterKind filter, bool grey> struct PreClassifier {
 
 // Pre-integrated classification (Engel, Kraus & Ertl 2001): per segment, the table entry for the scalar at its
 // front and back. Shading uses the mean of the gradients at both ends (see docs/pipelines.md).
-template <class Voxel, FilterKind filter, bool shaded>
+template <Optics model, class Voxel, FilterKind filter, bool shaded, bool shadowed>
 RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, const ShadingTerms& terms,
-                          const Ray& world_ray, float jitter) {
+                          const LightVolume* light, const Ray& world_ray, float jitter) {
     RayOutcome outcome;
     const auto lattice_or_miss = make_lattice(data, world_ray, jitter);
     if (!lattice_or_miss) return outcome;
@@ -241,14 +302,16 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
     struct End {
         float value;
         glm::vec3 gradient;
+        float light_transmittance;
     };
     auto read = [&](const glm::vec3& p) {
         const auto footprint = locate<filter>(data.grid, p, data.cubic);
-        End end{reconstruct<float, filter>(voxels, data.grid, footprint), glm::vec3(0.0f)};
+        End end{reconstruct<float, filter>(voxels, data.grid, footprint), glm::vec3(0.0f), 1.0f};
         if constexpr (shaded) end.gradient = reconstruct<glm::vec3, filter>(data.gradients.data(), data.grid, footprint);
+        if constexpr (shadowed) end.light_transmittance = light->transmittance(p);
         return end;
     };
-    Accumulator accumulator;
+    Accumulator<model> accumulator;
     auto composite = [&](const End& front, const End& back, float fraction) {
         ++outcome.samples;
         if constexpr (std::is_floating_point_v<Voxel>)
@@ -257,10 +320,15 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
         if (!(entry.a > 0.0f)) return;
         Sample sample{glm::vec3(entry), entry.a};
         if (fraction < 1.0f) sample = shorten(sample, fraction);
+        // The segment's light transmittance: the mean of both ends (like its gradient).
+        [[maybe_unused]] const float light_transmittance = 0.5f * (front.light_transmittance + back.light_transmittance);
         if constexpr (shaded) {
-            const Lighting lighting = light(0.5f * (front.gradient + back.gradient), terms);
+            Lighting lighting = volren::cpu::light(0.5f * (front.gradient + back.gradient), terms);
+            if constexpr (shadowed) lighting = in_shadow(lighting, terms, light_transmittance);
             sample.colour = glm::min(sample.colour * lighting.colour_scale + lighting.specular * sample.alpha,
                                      glm::vec3(sample.alpha));
+        } else if constexpr (shadowed) {
+            sample.colour *= light_transmittance;
         }
         accumulator.add(sample.colour, sample.alpha);
     };
@@ -300,7 +368,7 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
         composite(front, back, last ? lattice.last_fraction : 1.0f);
         front = back;
     }
-    outcome.rgba = glm::vec4(accumulator.colour, accumulator.opacity);
+    outcome.rgba = accumulator.rgba();
     return outcome;
 }
 
@@ -353,8 +421,14 @@ void render_tiles(const CameraRays& rays, const ImageSettings& settings, const R
     });
 }
 
-// The frame's kernel, chosen once per frame by pipeline, voxel type, filter and shading: the inner loops see only
-// compile-time constants.
+/// Calls f with std::true_type or std::false_type: a runtime choice made once, a constant in the kernel.
+template <class F> void with_constant(bool value, const F& f) {
+    if (value) f(std::true_type{});
+    else f(std::false_type{});
+}
+
+// The frame's kernel, chosen once per frame by optical model, pipeline, voxel type, filter, shading and shadows:
+// the inner loops see only compile-time constants.
 struct Frame {
     const CpuRaycasterData& data;
     const CameraRays& rays;
@@ -362,39 +436,58 @@ struct Frame {
     const RenderOptions& options;
     const ShadingTerms& terms;
     const PreclassifiedVolume* preclassified;
+    const LightVolume* light;  ///< null without shadows (or, pre-classified, baked into the voxels already)
     Image& image;
     FrameCounters& counters;
 
-    template <class Classifier> void points(const Classifier& classifier) const {
-        render_tiles(rays, settings, options, data.jitter,
-                     [&](const Ray& ray, float jitter) { return march_points(data, classifier, ray, jitter); }, image,
-                     counters);
+    template <class MarchRay> void tiles(const MarchRay& march_ray) const {
+        render_tiles(rays, settings, options, data.jitter, march_ray, image, counters);
     }
 
-    template <class Voxel, FilterKind filter, bool shaded> void with_shading(const Voxel* voxels) const {
-        switch (data.classification) {
-        case Classification::post:
-            if (data.table_2d) points(PostClassifier<Voxel, filter, shaded, true>{data, voxels, terms});
-            else points(PostClassifier<Voxel, filter, shaded, false>{data, voxels, terms});
-            break;
-        case Classification::preintegrated:
-            render_tiles(rays, settings, options, data.jitter,
-                         [&](const Ray& ray, float jitter) {
-                             return march_segments<Voxel, filter, shaded>(data, voxels, terms, ray, jitter);
-                         },
-                         image, counters);
-            break;
-        case Classification::pre:
-        case Classification::pre_grey: break;  // handled in with_filter: no voxel type, shading baked in
+    template <Optics model, class Classifier> void points(const Classifier& classifier) const {
+        tiles([&](const Ray& ray, float jitter) { return march_points<model>(data, classifier, ray, jitter); });
+    }
+
+    template <Optics model, class Voxel, FilterKind filter, bool shaded, bool shadowed>
+    void with_lighting(const Voxel* voxels) const {
+        if (data.classification == Classification::preintegrated) {
+            // The table integrates emission with absorption: emission-only scenes are rejected when parsed.
+            if constexpr (model != Optics::emission)
+                tiles([&](const Ray& ray, float jitter) {
+                    return march_segments<model, Voxel, filter, shaded, shadowed>(data, voxels, terms, light, ray,
+                                                                                   jitter);
+                });
+            return;
+        }
+        if (data.table_2d) points<model>(PostClassifier<Voxel, filter, shaded, true, shadowed>{data, voxels, terms, light});
+        else points<model>(PostClassifier<Voxel, filter, shaded, false, shadowed>{data, voxels, terms, light});
+    }
+
+    template <Optics model, class Voxel, FilterKind filter> void with_model(const Voxel* voxels) const {
+        if (data.classification == Classification::pre)
+            return points<model>(PreClassifier<filter, false>{data, *preclassified});
+        if (data.classification == Classification::pre_grey)
+            return points<model>(PreClassifier<filter, true>{data, *preclassified});
+        if constexpr (model == Optics::absorption) {
+            with_lighting<model, Voxel, filter, false, false>(voxels);  // no emission: nothing to light or shadow
+        } else {
+            with_constant(data.shading.has_value(), [&](auto shaded) {
+                with_constant(light != nullptr, [&](auto shadowed) {
+                    with_lighting<model, Voxel, filter, decltype(shaded)::value, decltype(shadowed)::value>(voxels);
+                });
+            });
         }
     }
 
     template <class Voxel, FilterKind filter> void with_filter(const Voxel* voxels) const {
-        if (data.classification == Classification::pre) return points(PreClassifier<filter, false>{data, *preclassified});
-        if (data.classification == Classification::pre_grey)
-            return points(PreClassifier<filter, true>{data, *preclassified});
-        if (data.shading) with_shading<Voxel, filter, true>(voxels);
-        else with_shading<Voxel, filter, false>(voxels);
+        switch (data.optics) {
+        case Optics::emission_absorption: with_model<Optics::emission_absorption, Voxel, filter>(voxels); break;
+        case Optics::absorption: with_model<Optics::absorption, Voxel, filter>(voxels); break;
+        case Optics::emission: with_model<Optics::emission, Voxel, filter>(voxels); break;
+        case Optics::maximum_intensity:
+            tiles([&](const Ray& ray, float jitter) { return march_maximum<Voxel, filter>(data, voxels, ray, jitter); });
+            break;
+        }
     }
 
     template <class Voxel> void with_voxels(const Voxel* voxels) const {
@@ -413,12 +506,14 @@ struct Frame {
 
 } // namespace
 
-CpuRaycaster::CpuRaycaster(const Scene& scene) : data_(std::make_unique<CpuRaycasterData>(scene)) {}
+CpuRaycaster::CpuRaycaster(const Scene& scene, const StageForcing& forcing)
+    : data_(std::make_unique<CpuRaycasterData>(scene, forcing)) {}
 CpuRaycaster::~CpuRaycaster() = default;
 CpuRaycaster::CpuRaycaster(CpuRaycaster&&) noexcept = default;
 CpuRaycaster& CpuRaycaster::operator=(CpuRaycaster&&) noexcept = default;
 
 double CpuRaycaster::setup_seconds() const { return data_->setup_seconds; }
+const RenderPlan& CpuRaycaster::plan() const { return data_->plan; }
 
 Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, const RenderOptions& options,
                            RenderStats* stats) const {
@@ -430,17 +525,34 @@ Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, 
     ShadingTerms terms;
     if (data_->shading) terms = make_shading_terms(*data_->shading, rays.view_direction());
     double classify_seconds = 0.0;
+    std::vector<StageMeasurement> frame_stages;
     detail::run_with_threads(threads, [&] {
+        // A headlight's light volume moves with the camera: it is swept per frame, else it was built once.
+        const LightVolume* light = data_->light_volume ? &*data_->light_volume : nullptr;
+        std::optional<LightVolume> light_per_frame;
+        if (data_->plan.light_volume_per_frame) {
+            const auto light_start = Clock::now();
+            light_per_frame = data_->build_light_volume(-rays.view_direction());
+            light = &*light_per_frame;
+            frame_stages.push_back({"light_volume", seconds_since(light_start), light->bytes(), true});
+        }
+        if (!data_->shadows) light = nullptr;  // a forced light volume is built, never read
         // Pre-classification that depends on the view (a headlight) runs per frame; otherwise it was done once.
         const PreclassifiedVolume* preclassified = data_->preclassified ? &*data_->preclassified : nullptr;
         std::optional<PreclassifiedVolume> per_frame;
         if (data_->needs_per_frame_preclassification()) {
             const auto classify_start = Clock::now();
-            per_frame = preclassify(*data_, &terms);
+            per_frame = preclassify(*data_, data_->shading ? &terms : nullptr, light);
             preclassified = &*per_frame;
             classify_seconds = seconds_since(classify_start);
+            frame_stages.push_back({"preclassification", classify_seconds,
+                                    per_frame->rgba.size() * sizeof(glm::vec4) + per_frame->grey.size() * sizeof(glm::vec2),
+                                    true});
         }
-        Frame{*data_, rays, settings, options, terms, preclassified, image, counters}.run();
+        // Pre-classified voxels carry their shadows already.
+        Frame{*data_, rays, settings, options, terms, preclassified, data_->pre_classified() ? nullptr : light, image,
+              counters}
+            .run();
     });
     if (stats) {
         stats->seconds = seconds_since(start);
@@ -452,6 +564,8 @@ Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, 
         stats->samples_skipped = counters.skipped;
         stats->rays_terminated_early = counters.terminated;
         stats->threads = threads;
+        stats->stages = data_->stages;
+        stats->stages.insert(stats->stages.end(), frame_stages.begin(), frame_stages.end());
     }
     return image;
 }

@@ -56,17 +56,31 @@ glm::vec4 CpuRaycasterData::base_classification(std::size_t n) const {
     return base_table_1d->lookup(static_cast<float>(value));
 }
 
-CpuRaycasterData::CpuRaycasterData(const Scene& scene) {
+cpu::LightVolume CpuRaycasterData::build_light_volume(const glm::dvec3& to_light) const {
+    // Extinction per world unit from the opacity of a slab one opacity unit distance thick (Max 1995:
+    // alpha = 1 - exp(-sigma * d)); an opaque voxel is capped so that its depth stays finite.
+    const float inverse_unit = static_cast<float>(1.0 / function_1d.opacity_unit_distance);
+    return cpu::LightVolume(grid, spacing, to_light, light_stride, [this, inverse_unit](std::size_t n) {
+        const float alpha = std::min(base_classification(n).a, 1.0f - 1e-6f);
+        return -std::log1p(-alpha) * inverse_unit;
+    });
+}
+
+CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forcing) {
     const auto start = std::chrono::steady_clock::now();
     if (!scene.volume) throw Error("cpu renderer: the scene's volume is not loaded");
+    plan = make_render_plan(scene, forcing);
+    optics = scene.optics;
+    shadows = scene.shadows.has_value();
+    light_stride = scene.shadows ? scene.shadows->stride() : 1;
     if (scene.classification == Classification::preintegrated && scene.transfer_function_2d)
         throw Error("classification: preintegrated needs a 1d transfer function");
     volume = scene.volume;
     grid = cpu::SampleGrid(volume->dims());
     spacing = volume->spacing();
     origin = volume->origin();
-    classification = scene.classification;
-    shading = scene.shading;
+    classification = plan.classification;
+    if (plan.shading) shading = scene.shading;
     // A threshold of 1 switches termination off: every sample is taken even once a ray is opaque (what the
     // thesis's "ERT off" sample counts measure). Opacity never exceeds 1, so 2 is never reached.
     early_termination = scene.sampling.early_termination >= 1.0 ? 2.0f
@@ -88,7 +102,7 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene) {
     }
 
     const double smallest_spacing = std::min({spacing.x, spacing.y, spacing.z});
-    step_world = scene.sampling.step * smallest_spacing;
+    step_world = plan.step * smallest_spacing;
     if (!(step_world > 0.0) || !std::isfinite(step_world))
         throw Error("sampling.step: gives a world step that is not a positive number");
     // A bound on the work per ray, so that an absurdly small step is an error rather than a render that never ends.
@@ -98,53 +112,77 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene) {
         throw Error("sampling.step: " + format_number(scene.sampling.step) +
                     " voxels would take more than 1e8 samples per ray through this volume");
 
+    using Clock = std::chrono::steady_clock;
+    auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+    auto stage = Clock::now();
+    auto record = [&](std::string name, std::uint64_t bytes) {
+        stages.push_back({std::move(name), since(stage), bytes, false});
+        stage = Clock::now();
+    };
     statistics = volume->statistics();
     const double value_min = statistics.min, value_max = statistics.max;
+    record("value_range", 0);
     if (volume->type() == ScalarType::uint16 || volume->type() == ScalarType::int16) {
         converted_voxels.resize(volume->voxel_count());
         for (std::size_t n = 0; n < converted_voxels.size(); ++n)
             converted_voxels[n] = static_cast<float>(volume->value(n));
+        record("float_conversion", converted_voxels.size() * sizeof(float));
     }
-    using Clock = std::chrono::steady_clock;
-    auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
-    auto stage = Clock::now();
-    if (shading || function_2d) {
+    if (plan.gradients) {
         gradients = compute_gradients(*volume, scene.gradient);
         for (const glm::vec3& g : gradients) max_gradient_magnitude = std::max(max_gradient_magnitude, glm::length(g));
+        setup_breakdown.gradients = since(stage);
+        record("gradients", gradients.size() * sizeof(glm::vec3));
     }
-
-    setup_breakdown.gradients = since(stage);
     stage = Clock::now();
     const bool integer_data = volume->type() != ScalarType::float32;
     const std::size_t entries = ClassificationTable::recommended_entries(value_min, value_max, integer_data);
     const double unit = function_1d.opacity_unit_distance;
+    // A table for a step of one opacity unit distance holds the uncorrected opacity: what pre-classification
+    // interpolates and what the light volume's extinction comes from.
+    if (pre_classified() || plan.light_volume) {
+        if (function_2d) base_table_2d.emplace(*function_2d, value_min, value_max, max_gradient_magnitude, unit, unit);
+        else base_table_1d.emplace(function_1d, value_min, value_max, unit, entries);
+    }
     switch (classification) {
     case Classification::post:
         if (function_2d)
             table_2d.emplace(*function_2d, value_min, value_max, max_gradient_magnitude, step_world, unit);
-        else table_1d.emplace(function_1d, value_min, value_max, step_world, entries);
+        // MIP classifies one value per ray: the transfer function's own opacity, not one for a step.
+        else table_1d.emplace(function_1d, value_min, value_max, optics == Optics::maximum_intensity ? unit : step_world,
+                              entries);
         break;
     case Classification::preintegrated:
         preintegration.emplace(function_1d, value_min, value_max, step_world, scene.preintegration.resolution);
         break;
     case Classification::pre:
-    case Classification::pre_grey:
-        // A table for a step of one opacity unit distance holds the uncorrected opacity.
-        if (function_2d) base_table_2d.emplace(*function_2d, value_min, value_max, max_gradient_magnitude, unit, unit);
-        else base_table_1d.emplace(function_1d, value_min, value_max, unit, entries);
-        opacity_ratio = cpu::OpacityRatio(step_world / unit);
-        if (!shading) {
-            setup_breakdown.tables = since(stage);
-            stage = Clock::now();
-            preclassified = cpu::preclassify(*this, nullptr);
-            setup_breakdown.preclassification = since(stage);
-        }
-        break;
+    case Classification::pre_grey: opacity_ratio = cpu::OpacityRatio(step_world / unit); break;
     }
-    if (!preclassified) setup_breakdown.tables = since(stage);
-    stage = Clock::now();
+    setup_breakdown.tables = since(stage);
+    if (preintegration) {
+        const std::uint64_t r = preintegration->resolution();
+        record("preintegration_table", r * r * sizeof(glm::vec4));
+    } else {
+        std::uint64_t bytes = 0;
+        // Each 1D entry: its RGBA and the running count of opaque entries (ClassificationTable).
+        if (table_1d) bytes += table_1d->size() * (sizeof(glm::vec4) + sizeof(std::uint32_t));
+        if (table_2d) bytes += table_2d->value_entries() * table_2d->gradient_entries() * sizeof(glm::vec4);
+        if (base_table_1d) bytes += base_table_1d->size() * (sizeof(glm::vec4) + sizeof(std::uint32_t));
+        if (base_table_2d) bytes += base_table_2d->value_entries() * base_table_2d->gradient_entries() * sizeof(glm::vec4);
+        record("classification_table", bytes);
+    }
+    if (plan.light_volume && !plan.light_volume_per_frame) {
+        light_volume = build_light_volume(scene.shading->light_direction);
+        record("light_volume", light_volume->bytes());
+    }
+    if (pre_classified() && !needs_per_frame_preclassification()) {
+        preclassified = cpu::preclassify(*this, nullptr, shadows && light_volume ? &*light_volume : nullptr);
+        setup_breakdown.preclassification = since(stage);
+        record("preclassification", preclassified->rgba.size() * sizeof(glm::vec4) +
+                                        preclassified->grey.size() * sizeof(glm::vec2));
+    }
 
-    if (scene.sampling.empty_space_skipping) {
+    if (plan.macrocells) {
         const int behind = filter_kind == cpu::FilterKind::cubic ? 1 : 0;
         const int reach = filter_kind == cpu::FilterKind::cubic ? 2 : 1;
         const bool overshoot = cubic == &cpu::catmull_rom_kernel;
@@ -175,7 +213,10 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene) {
             });
         }
     }
-    setup_breakdown.macrocells = since(stage);
+    if (plan.macrocells) {
+        setup_breakdown.macrocells = since(stage);
+        record("macrocells", macrocells.bytes());
+    }
     setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 

@@ -15,6 +15,7 @@
 #include <volren/scene.h>
 #include <volren/transfer_function_2d.h>
 
+#include "light_volume.h"
 #include "macrocells.h"
 #include "reconstruction.h"
 
@@ -57,7 +58,11 @@ struct PreclassifiedVolume {
 
 class CpuRaycasterData {
 public:
-    explicit CpuRaycasterData(const Scene& scene);
+    explicit CpuRaycasterData(const Scene& scene, const StageForcing& forcing = {});
+
+    RenderPlan plan;
+    Optics optics = Optics::emission_absorption;
+    bool shadows = false;  ///< samples read the light volume (a forced light volume alone is built, not read)
 
     std::shared_ptr<const Volume> volume;
     cpu::SampleGrid grid;
@@ -66,7 +71,7 @@ public:
     Classification classification = Classification::post;
     cpu::FilterKind filter_kind = cpu::FilterKind::trilinear;
     const cpu::CubicKernel* cubic = nullptr;
-    std::optional<PhongShading> shading;
+    std::optional<PhongShading> shading;  ///< only when the plan shades (an emissive model)
     double step_world = 0.0;
     float early_termination = 0.99f;
     bool jitter = false;
@@ -85,7 +90,10 @@ public:
     std::optional<ClassificationTable2D> base_table_2d;
     cpu::OpacityRatio opacity_ratio;                      ///< pre, pre_grey
     std::optional<cpu::PreclassifiedVolume> preclassified;  ///< pre without shading: built once
-    cpu::MacrocellGrid macrocells;                        ///< empty unless empty-space skipping is on
+    cpu::MacrocellGrid macrocells;                        ///< empty unless the plan builds macrocells
+    std::optional<cpu::LightVolume> light_volume;         ///< shadows towards a fixed light: built once
+    int light_stride = 1;
+    std::vector<StageMeasurement> stages;                 ///< the set-up stages that ran
 
     double setup_seconds = 0.0;
     SetupBreakdown setup_breakdown;
@@ -96,8 +104,13 @@ public:
     bool pre_classified() const {
         return classification == Classification::pre || classification == Classification::pre_grey;
     }
-    /// Shaded pre-classification depends on the view (two-sided normals, the highlight): it runs per frame.
-    bool needs_per_frame_preclassification() const { return pre_classified() && shading.has_value(); }
+    /// Shaded pre-classification depends on the view (two-sided normals, the highlight), and so does one with a
+    /// headlight's shadows: it runs per frame.
+    bool needs_per_frame_preclassification() const {
+        return pre_classified() && (shading.has_value() || (shadows && plan.light_volume_per_frame));
+    }
+    /// The light volume for a light in direction to_light (unit, world), from the voxels' unit-distance opacity.
+    cpu::LightVolume build_light_volume(const glm::dvec3& to_light) const;
     /// The base (uncorrected) colour and opacity of voxel n, for pre-classification.
     glm::vec4 base_classification(std::size_t n) const;
 };

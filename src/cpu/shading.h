@@ -56,9 +56,18 @@ inline Lighting light(const glm::vec3& gradient, const ShadingTerms& terms) {
     return {terms.ambient + terms.diffuse * diffuse, specular};
 }
 
+/// Thesis eq. 3.7 with Phong: the light reaching a sample is attenuated by the transmittance towards the light, so
+/// the diffuse and specular terms scale by it; the ambient term stands for light from everywhere and does not.
+inline Lighting in_shadow(const Lighting& lighting, const ShadingTerms& terms, float light_transmittance) {
+    return {terms.ambient + light_transmittance * (lighting.colour_scale - terms.ambient),
+            light_transmittance * lighting.specular};
+}
+
 /// A shaded colour, clamped to [0,1].
-inline glm::vec3 shade(const glm::vec3& colour, const glm::vec3& gradient, const ShadingTerms& terms) {
-    const Lighting lighting = light(gradient, terms);
+inline glm::vec3 shade(const glm::vec3& colour, const glm::vec3& gradient, const ShadingTerms& terms,
+                       float light_transmittance = 1.0f) {
+    Lighting lighting = light(gradient, terms);
+    if (light_transmittance != 1.0f) lighting = in_shadow(lighting, terms, light_transmittance);
     return glm::min(colour * lighting.colour_scale + glm::vec3(lighting.specular), glm::vec3(1.0f));
 }
 

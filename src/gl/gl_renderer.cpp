@@ -60,6 +60,8 @@ private:
     int draw_3d(const glm::dvec3& forward);
     int draw_2d(const glm::dvec3& forward);
     void ensure_framebuffer(int width, int height);
+    /// MIP: turns the framebuffer's maxima (1 + normalised value, 0 where nothing was drawn) into pixels.
+    void classify_maxima(std::vector<glm::vec4>& pixels, const glm::dvec3& background) const;
     /// The CPU's table size, capped at GL_MAX_TEXTURE_SIZE (a 1D texture holds no more; 16384 on llvmpipe).
     std::size_t table_entries(double value_min, double value_max, bool integer) const {
         return std::min(ClassificationTable::recommended_entries(value_min, value_max, integer),
@@ -70,6 +72,8 @@ private:
     GladGLContext gl_{};
     bool stack_2d_;
     Classification classification_;
+    Optics optics_;
+    std::string variant_;  ///< the shader's defines, as --stats lists them
     std::optional<PhongShading> shading_;
     GradientOperator gradient_operator_;
     Filter filter_;
@@ -100,7 +104,10 @@ GlRendererState::GlRendererState(const Scene& scene, GlContext& context)
     : context_(context),
       stack_2d_(scene.renderer == "gl2d"),
       classification_(scene.classification),
-      shading_(scene.shading),
+      optics_(scene.optics),
+      // The render plan's rule: no lighting (and no gradient texture) where the optical model has no emission.
+      shading_(scene.optics == Optics::absorption || scene.optics == Optics::maximum_intensity ? std::nullopt
+                                                                                                : scene.shading),
       gradient_operator_(scene.gradient),
       filter_(scene.filter),
       options_(scene.gl),
@@ -121,6 +128,10 @@ GlRendererState::GlRendererState(const Scene& scene, GlContext& context)
                     "' is not available (use post or preintegrated)");
     if (classification_ == Classification::preintegrated && function_2d_)
         throw Error("gl3d: preintegrated needs a 1d transfer function");
+    if (scene.shadows) throw Error(name + ": shadows: not available on the GL renderers yet (use renderer cpu)");
+    if (optics_ == Optics::maximum_intensity && options_.framebuffer == GlOptions::Framebuffer::rgba8)
+        throw Error(name + ": optics maximum_intensity keeps the maximum in the framebuffer: it needs gl.framebuffer "
+                           "rgba16f or rgba32f, not rgba8");
 
     context_.make_current();
     const int version = gladLoadGLContextUserPtr(&gl_, load_procedure, &context_);
@@ -155,11 +166,18 @@ GlRendererState::GlRendererState(const Scene& scene, GlContext& context)
                     " would need more than 1e5 slices through this volume");
     needs_gradients_ = shading_.has_value() || function_2d_.has_value();
 
-    program_.emplace(gl_, "slice.vert.glsl", "slice.frag.glsl",
-                     std::vector<gl::ShaderDefine>{{"STACK_2D", stack_2d_ ? 1 : 0},
-                                                   {"CLASSIFY_2D", function_2d_ ? 1 : 0},
-                                                   {"PREINTEGRATED", classification_ == Classification::preintegrated},
-                                                   {"SHADING", shading_ ? 1 : 0}});
+    // The shader variant holds only the code the scene needs (the render plan's stages, as #defines).
+    const std::vector<gl::ShaderDefine> defines{{"STACK_2D", stack_2d_ ? 1 : 0},
+                                                {"CLASSIFY_2D", function_2d_ ? 1 : 0},
+                                                {"PREINTEGRATED", classification_ == Classification::preintegrated},
+                                                {"SHADING", shading_ ? 1 : 0},
+                                                {"ABSORPTION", optics_ == Optics::absorption},
+                                                {"EMISSION", optics_ == Optics::emission},
+                                                {"MAXIMUM_INTENSITY", optics_ == Optics::maximum_intensity}};
+    for (const gl::ShaderDefine& define : defines)
+        if (define.value) variant_ += (variant_.empty() ? "" : " ") + define.name;
+    if (variant_.empty()) variant_ = "base";
+    program_.emplace(gl_, "slice.vert.glsl", "slice.frag.glsl", defines);
     const auto start = Clock::now();
     upload_volume();
     upload_tables();
@@ -468,6 +486,16 @@ Image GlRendererState::render(const Camera& camera, const ImageSettings& setting
     gl_.ClearColor(float(settings.background.r), float(settings.background.g), float(settings.background.b), 0.0f);
     gl_.Clear(GL_COLOR_BUFFER_BIT);
     gl_.Enable(GL_BLEND);
+    if (optics_ == Optics::maximum_intensity) {
+        // MIP: each fragment writes 1 + its normalised value; GL_MAX keeps the largest, 0 where no slice lies.
+        gl_.ClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+        gl_.Clear(GL_COLOR_BUFFER_BIT);
+        gl_.BlendEquation(GL_MAX);
+    } else {
+        // Absorption writes (0, alpha) and emission (colour * depth, 0): "over" gives background * T and
+        // background + sum of emission respectively, with the same blend function.
+        gl_.BlendEquation(GL_FUNC_ADD);
+    }
     gl_.BlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     gl_.BindVertexArray(vertex_array_);
     gl_.BindBuffer(GL_ARRAY_BUFFER, vertex_buffer_);
@@ -489,6 +517,7 @@ Image GlRendererState::render(const Camera& camera, const ImageSettings& setting
     check("rendering");
     const double seconds = seconds_since(start);
     Image image(settings.width, settings.height);
+    if (optics_ == Optics::maximum_intensity) classify_maxima(pixels, settings.background);
     // GL rows run bottom-up; the image's row 0 is the top.
     for (int y = 0; y < settings.height; ++y)
         for (int x = 0; x < settings.width; ++x) {
@@ -509,8 +538,29 @@ Image GlRendererState::render(const Camera& camera, const ImageSettings& setting
         gl_stats->gl_renderer = gl_renderer_;
         gl_stats->gl_version = gl_version_;
         gl_stats->upload_seconds = upload_seconds_;
+        gl_stats->variant = variant_;
     }
     return image;
+}
+
+void GlRendererState::classify_maxima(std::vector<glm::vec4>& pixels, const glm::dvec3& background) const {
+    // The maximum's transfer-function entry with the function's own (unit-distance) opacity, as the CPU's MIP.
+    const bool integer = volume_->type() != ScalarType::float32;
+    const double value_min = statistics_.min;
+    const double value_width = statistics_.max > statistics_.min ? statistics_.max - statistics_.min : 1.0;
+    const ClassificationTable table(function_1d_, statistics_.min, statistics_.max,
+                                    function_1d_.opacity_unit_distance,
+                                    table_entries(statistics_.min, statistics_.max, integer));
+    const glm::vec3 back(background);
+    for (glm::vec4& pixel : pixels) {
+        if (!(pixel.r >= 1.0f)) {
+            pixel = glm::vec4(back, 0.0f);
+            continue;
+        }
+        const double value = value_min + (double(pixel.r) - 1.0) * value_width;
+        const glm::vec4& entry = table.lookup(static_cast<float>(value));
+        pixel = glm::vec4(glm::vec3(entry) * entry.a + (1.0f - entry.a) * back, entry.a);
+    }
 }
 
 GlRenderer::GlRenderer(const Scene& scene, GlContext& context)

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "support/chord_length.h"
+#include "support/engine_scene.h"
 
 #include <volren/error.h>
 #include <volren/generators.h>
@@ -63,16 +64,14 @@ Camera make_camera(Projection projection, glm::dvec3 position, glm::dvec3 look_a
 
 class ConstantVolume : public ::testing::TestWithParam<ConstantCase> {};
 
-// Every pixel must be c*(1 - T) + background*T with T = (1-alpha)^(L/opacity_unit_distance), L the ray's chord.
-TEST_P(ConstantVolume, MatchesTheClosedFormEmissionAbsorption) {
-    const ConstantCase& c = GetParam();
-    const glm::dvec3 colour(0.9, 0.5, 0.1);
-    const double alpha = 0.05;
-    const Scene scene = constant_scene(c, colour, alpha);
+// Renders the constant scene (through EXR and back: the file format must keep the accuracy) and checks every pixel
+// against expected(chord) = (r, g, b, alpha), within tolerance relative to max(1, |expected|).
+template <class Expected>
+void expect_closed_form(const ConstantCase& c, const Scene& scene, const Expected& expected, double tolerance = 1e-4) {
     RenderStats stats;
     const Image image = render_cpu(scene, {}, &stats);
-    // Through EXR and back: the file format must keep the accuracy.
-    const auto exr = std::filesystem::path(::testing::TempDir()) / (std::string(c.name) + ".exr");
+    const auto exr = std::filesystem::path(::testing::TempDir()) /
+                     (std::string(c.name) + "_" + std::string(to_string(scene.optics)) + ".exr");
     write_image(image, exr);
     const Image stored = read_image(exr);
     std::filesystem::remove(exr);
@@ -87,18 +86,68 @@ TEST_P(ConstantVolume, MatchesTheClosedFormEmissionAbsorption) {
             const double chord = chord_length(ray.origin, ray.direction, scene.volume->bounds_min(),
                                               scene.volume->bounds_max());
             hits += chord > 0.0;
-            const double transmittance = std::pow(1.0 - alpha, chord / c.opacity_unit_distance);
-            const glm::dvec3 expected = colour * (1.0 - transmittance) + scene.image.background * transmittance;
-            for (int channel = 0; channel < 3; ++channel) {
-                const double error = std::abs(stored.at(x, y)[channel] - expected[channel]);
+            const glm::dvec4 want = expected(chord);
+            for (int channel = 0; channel < 4; ++channel) {
+                const double error = std::abs(stored.at(x, y)[channel] - want[channel]);
                 worst = std::max(worst, error);
-                ASSERT_LE(error, 1e-4) << "pixel " << x << "," << y << " channel " << channel << " chord " << chord;
+                ASSERT_LE(error, tolerance * std::max(1.0, std::abs(want[channel])))
+                    << "pixel " << x << "," << y << " channel " << channel << " chord " << chord;
             }
-            ASSERT_NEAR(stored.at(x, y).a, 1.0 - transmittance, 1e-4);
         }
     EXPECT_GT(hits, image.width() * image.height() / 8) << "the view must actually cover the volume";
     EXPECT_EQ(stats.rays, static_cast<std::uint64_t>(hits));
-    RecordProperty("max_abs_error", std::to_string(worst));
+    ::testing::Test::RecordProperty("max_abs_error", std::to_string(worst));
+}
+
+// Every pixel must be c*(1 - T) + background*T with T = (1-alpha)^(L/opacity_unit_distance), L the ray's chord.
+TEST_P(ConstantVolume, MatchesTheClosedFormEmissionAbsorption) {
+    const ConstantCase& c = GetParam();
+    const glm::dvec3 colour(0.9, 0.5, 0.1);
+    const double alpha = 0.05;
+    const Scene scene = constant_scene(c, colour, alpha);
+    expect_closed_form(c, scene, [&](double chord) {
+        const double transmittance = std::pow(1.0 - alpha, chord / c.opacity_unit_distance);
+        return glm::dvec4(colour * (1.0 - transmittance) + scene.image.background * transmittance,
+                          1.0 - transmittance);
+    });
+}
+
+// Thesis eq. 3.2: background * exp(-tau L) with tau = -ln(1 - alpha) / opacity_unit_distance; no colour.
+TEST_P(ConstantVolume, MatchesTheClosedFormAbsorption) {
+    const ConstantCase& c = GetParam();
+    const double alpha = 0.05;
+    Scene scene = constant_scene(c, {0.9, 0.5, 0.1}, alpha);
+    scene.optics = Optics::absorption;
+    expect_closed_form(c, scene, [&](double chord) {
+        const double transmittance = std::exp(std::log(1.0 - alpha) / c.opacity_unit_distance * chord);
+        return glm::dvec4(scene.image.background * transmittance, 1.0 - transmittance);
+    });
+}
+
+// Thesis eq. 3.4: background + colour * tau * L, nothing attenuated (the sum exceeds 1 on long chords: EXR keeps it).
+TEST_P(ConstantVolume, MatchesTheClosedFormEmission) {
+    const ConstantCase& c = GetParam();
+    const glm::dvec3 colour(0.9, 0.5, 0.1);
+    const double alpha = 0.05;
+    Scene scene = constant_scene(c, colour, alpha);
+    scene.optics = Optics::emission;
+    const double tau = -std::log(1.0 - alpha) / c.opacity_unit_distance;
+    expect_closed_form(c, scene, [&](double chord) {
+        return glm::dvec4(scene.image.background + colour * tau * chord, 0.0);
+    });
+}
+
+// MIP of a constant volume: the transfer function at that value, its own opacity, wherever a ray enters.
+TEST_P(ConstantVolume, MaximumIntensityIsTheClassifiedConstant) {
+    const ConstantCase& c = GetParam();
+    const glm::dvec3 colour(0.9, 0.5, 0.1);
+    const double alpha = 0.3;
+    Scene scene = constant_scene(c, colour, alpha);
+    scene.optics = Optics::maximum_intensity;
+    expect_closed_form(c, scene, [&](double chord) {
+        const double a = chord > 0.0 ? alpha : 0.0;
+        return glm::dvec4(colour * a + scene.image.background * (1.0 - a), a);
+    });
 }
 
 const ConstantCase constant_cases[] = {
@@ -122,18 +171,7 @@ const ConstantCase constant_cases[] = {
 INSTANTIATE_TEST_SUITE_P(Views, ConstantVolume, ::testing::ValuesIn(constant_cases),
                          [](const auto& info) { return std::string(info.param.name); });
 
-Scene engine_scene(bool shaded) {
-    Scene scene;
-    GeneratorOptions options;
-    options.dims = {48, 48, 24};
-    scene.volume = std::make_shared<const Volume>(generate("engine_like", options));
-    scene.transfer_function.points = {{0, {0, 0, 0}, 0}, {80, {0.8, 0.5, 0.3}, 0.0}, {120, {0.8, 0.5, 0.3}, 0.3},
-                                      {200, {1, 1, 0.9}, 0.9}};
-    if (shaded) scene.shading = PhongShading{};
-    scene.image = {70, 50, {0, 0, 0}};
-    scene.camera = OrbitView{35.0, 25.0, 1.2};
-    return scene;
-}
+using test::engine_scene;
 
 TEST(CpuRaycaster, ImageIsBitIdenticalForAnyThreadCount) {
     for (bool shaded : {false, true}) {

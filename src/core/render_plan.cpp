@@ -1,0 +1,198 @@
+#include <volren/render_plan.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include <volren/classification_table.h>
+#include <volren/error.h>
+
+namespace volren {
+
+namespace {
+
+constexpr int macrocell_size = 8;        // src/cpu/macrocells.h
+constexpr std::uint64_t macrocell_bytes = 13;  // its value/gradient range (3 floats) and empty radius (1 byte)
+
+bool emissive(Optics optics) { return optics == Optics::emission_absorption || optics == Optics::emission; }
+
+std::uint64_t voxel_count(const Volume& volume) { return volume.voxel_count(); }
+
+/// True when some data value in the volume's range maps to zero opacity (so a macrocell can be empty).
+bool has_transparent_range(const Scene& scene, const VolumeStatistics& statistics) {
+    if (scene.transfer_function_2d) return true;  // widgets and contours leave most of the 2D domain transparent
+    const bool integer_data = scene.volume->type() != ScalarType::float32;
+    const std::size_t entries = ClassificationTable::recommended_entries(statistics.min, statistics.max, integer_data);
+    const ClassificationTable table(scene.transfer_function, statistics.min, statistics.max,
+                                    scene.transfer_function.opacity_unit_distance, entries);
+    for (std::size_t n = 0; n < table.size(); ++n)
+        if (!(table.entry(n).a > 0.0f)) return true;
+    return false;
+}
+
+bool grey_colours(const Scene& scene) {
+    if (scene.classification == Classification::pre_grey) return true;
+    if (scene.transfer_function_2d) return false;
+    return scene.transfer_function.is_grey();
+}
+
+std::string bytes_text(std::uint64_t bytes) {
+    std::ostringstream out;
+    out << std::fixed << std::setprecision(1);
+    if (bytes >= (1u << 20)) out << static_cast<double>(bytes) / (1 << 20) << " MiB";
+    else if (bytes >= (1u << 10)) out << static_cast<double>(bytes) / (1 << 10) << " KiB";
+    else out << std::setprecision(0) << static_cast<double>(bytes) << " B";
+    return out.str();
+}
+
+} // namespace
+
+const PlannedStage* RenderPlan::stage(std::string_view name) const {
+    for (const PlannedStage& s : stages)
+        if (s.name == name) return &s;
+    return nullptr;
+}
+
+RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
+    if (!scene.volume) throw Error("render plan: the scene's volume is not loaded");
+    const Volume& volume = *scene.volume;
+    const std::uint64_t voxels = voxel_count(volume);
+    const VolumeStatistics statistics = volume.statistics();
+    RenderPlan plan;
+    plan.classification = scene.classification;
+    plan.step = scene.sampling.step;
+    plan.step_reason = "the scene's sampling.step";
+    const bool pre = plan.classification == Classification::pre || plan.classification == Classification::pre_grey;
+    const bool headlight = !scene.shading || scene.shading->headlight;
+    auto add = [&plan](std::string name, bool runs, std::string why, std::uint64_t bytes, bool per_frame = false) {
+        plan.stages.push_back({std::move(name), runs, per_frame && runs, std::move(why), runs ? bytes : 0});
+    };
+
+    add("load", true, "the volume (" + std::string(to_string(volume.type())) + ")", volume.size_bytes());
+    add("value_range", true, "the classification tables span the data range", 0);
+    const bool converted = volume.type() == ScalarType::uint16 || volume.type() == ScalarType::int16;
+    add("float_conversion", converted,
+        converted ? "16-bit voxels are read as float" : "uint8 and float32 voxels are read directly", 4 * voxels);
+
+    // Gradients: for lighting (an emissive model with shading) and for a 2D transfer function.
+    const bool lit = scene.shading.has_value() && emissive(scene.optics);
+    plan.shading = lit || (forcing.shading && scene.shading.has_value());
+    plan.gradients = plan.shading || scene.transfer_function_2d.has_value() || forcing.gradients;
+    std::string gradient_why;
+    if (scene.transfer_function_2d) gradient_why = "the 2D transfer function classifies by gradient magnitude";
+    else if (plan.shading) gradient_why = "Phong shading needs normals";
+    else if (forcing.gradients) gradient_why = "forced on";
+    else if (scene.shading) gradient_why = "not needed: " + std::string(to_string(scene.optics)) + " has no emission to shade";
+    else gradient_why = "not needed: unshaded, 1D transfer function";
+    if (plan.gradients) gradient_why += " (" + std::string(to_string(scene.gradient)) + " operator)";
+    add("gradients", plan.gradients, gradient_why, 12 * voxels);
+
+    // The classification table for the step (post), for a unit step (pre, MIP), or the pre-integration table.
+    const bool integer_data = volume.type() != ScalarType::float32;
+    const std::uint64_t entries = ClassificationTable::recommended_entries(statistics.min, statistics.max, integer_data);
+    if (plan.classification == Classification::preintegrated) {
+        add("classification_table", false, "the pre-integration table replaces it", 0);
+        const std::uint64_t r = scene.preintegration.resolution;
+        add("preintegration_table", true,
+            "preintegrated: exact slab integrals for (front, back) pairs, " + std::to_string(r) + "x" +
+                std::to_string(r),
+            r * r * 16);
+    } else {
+        std::uint64_t table_bytes = scene.transfer_function_2d ? 256 * 256 * 16 : entries * 20;  // RGBA + opaque count
+        std::string why = scene.transfer_function_2d ? "2D table (value x gradient magnitude)"
+                                                     : std::to_string(entries) + " entries over the data range";
+        if (scene.optics == Optics::maximum_intensity) why += ", unit-distance opacity (MIP classifies once)";
+        add("classification_table", true, why, table_bytes);
+        add("preintegration_table", false, "classification " + std::string(to_string(plan.classification)), 0);
+    }
+
+    // Pre-classification: once, or per frame when shading or a headlight's shadows depend on the view.
+    const bool shadows = scene.shadows.has_value();
+    const bool preclassified_per_frame = pre && (plan.shading || (shadows && headlight));
+    add("preclassification", pre,
+        pre ? std::string(plan.classification == Classification::pre_grey ? "(luminance, alpha)" : "associated RGBA") +
+                  " per voxel" + (preclassified_per_frame ? ", per frame: it depends on the view" : ", once")
+            : "classification " + std::string(to_string(plan.classification)) + " classifies samples",
+        (plan.classification == Classification::pre_grey ? 8 : 16) * voxels, preclassified_per_frame);
+
+    // Macrocells: only worth building where the transfer function leaves some range transparent.
+    const glm::ivec3 cells = (volume.dims() + macrocell_size - 1) / macrocell_size;
+    const std::uint64_t cell_count = std::uint64_t(cells.x) * cells.y * cells.z;
+    std::string macro_why;
+    if (!scene.sampling.empty_space_skipping) {
+        plan.macrocells = false;
+        macro_why = "sampling.empty_space_skipping is off";
+    } else if (scene.optics == Optics::maximum_intensity) {
+        plan.macrocells = forcing.macrocells;
+        macro_why = plan.macrocells ? "forced on" : "not used: the maximum must see every sample";
+    } else if (has_transparent_range(scene, statistics)) {
+        plan.macrocells = true;
+        macro_why = "the transfer function is transparent over part of the data range";
+    } else {
+        plan.macrocells = forcing.macrocells;
+        macro_why = plan.macrocells ? "forced on" : "not needed: no data value is fully transparent";
+    }
+    add("macrocells", plan.macrocells, macro_why, cell_count * macrocell_bytes);
+
+    // The light volume of eq. 3.7.
+    plan.light_volume = shadows || forcing.light_volume;
+    plan.light_volume_per_frame = plan.light_volume && headlight;
+    const int stride = scene.shadows ? scene.shadows->stride() : 1;
+    const glm::ivec3 light_dims = (volume.dims() - 1 + stride - 1) / stride + 1;
+    const std::uint64_t light_cells = std::uint64_t(light_dims.x) * light_dims.y * light_dims.z;
+    std::string light_why;
+    if (shadows)
+        light_why = "shadows (" + std::string(to_string(scene.shadows->quality)) + ", " + std::to_string(light_dims.x) +
+                    "x" + std::to_string(light_dims.y) + "x" + std::to_string(light_dims.z) + " cells), " +
+                    (headlight ? "per frame: a headlight moves with the camera" : "once for the light direction");
+    else light_why = forcing.light_volume ? "forced on" : "not needed: no shadows";
+    add("light_volume", plan.light_volume, light_why, light_cells * 4, plan.light_volume_per_frame);
+
+    // Shading per sample (post, preintegrated) or per voxel (folded into pre-classification).
+    std::string shading_why;
+    if (!scene.shading) shading_why = "shading none";
+    else if (!plan.shading) shading_why = "not needed: " + std::string(to_string(scene.optics)) + " has no emission";
+    else shading_why = pre ? "Phong per voxel, in pre-classification" : "Phong per sample";
+    add("shading", plan.shading && !pre, shading_why, 0);
+
+    // Compositing: how many colour channels travel along each ray.
+    std::string composite_why;
+    switch (scene.optics) {
+    case Optics::absorption:
+        plan.colour_channels = 0;
+        composite_why = "absorption: opacity only, the transfer function's colour is unused";
+        break;
+    case Optics::maximum_intensity:
+        plan.colour_channels = 0;
+        composite_why = "maximum_intensity: the largest scalar, classified once per ray";
+        break;
+    case Optics::emission:
+    case Optics::emission_absorption:
+        plan.colour_channels = grey_colours(scene) && !forcing.colour_channels ? 1 : 3;
+        composite_why = std::string(to_string(scene.optics)) + ": " +
+                        (plan.colour_channels == 1 ? "1 colour channel, every colour is grey"
+                                                   : "3 colour channels");
+        if (scene.optics == Optics::emission_absorption) composite_why += " and opacity";
+        break;
+    }
+    add("compositing", true, composite_why, 0);
+    return plan;
+}
+
+std::string describe(const RenderPlan& plan) {
+    std::ostringstream out;
+    out << "step: " << plan.step << " voxels (" << plan.step_reason << ")\n";
+    out << "classification: " << to_string(plan.classification) << "\n";
+    std::uint64_t total = 0;
+    for (const PlannedStage& s : plan.stages) {
+        out << (s.runs ? "  run   " : "  skip  ") << std::left << std::setw(22) << s.name;
+        out << std::right << std::setw(10) << (s.runs ? bytes_text(s.estimated_bytes) : std::string("-"));
+        out << (s.per_frame ? "  per frame" : "           ") << "  " << s.why << "\n";
+        total += s.estimated_bytes;
+    }
+    out << "estimated memory: " << bytes_text(total) << "\n";
+    return out.str();
+}
+
+} // namespace volren

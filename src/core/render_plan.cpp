@@ -31,9 +31,11 @@ bool has_transparent_range(const Scene& scene, const VolumeStatistics& statistic
     return false;
 }
 
-bool grey_colours(const Scene& scene) {
-    if (scene.classification == Classification::pre_grey) return true;
-    if (scene.transfer_function_2d) return false;
+// One channel where every colour is grey: pre_grey by construction, post with a grey 1D function (Phong's white
+// light keeps grey grey). The pre-integration table and pre-classified RGBA stay three channels.
+bool grey_colours(const Scene& scene, Classification classification) {
+    if (classification == Classification::pre_grey) return true;
+    if (classification != Classification::post || scene.transfer_function_2d) return false;
     return scene.transfer_function.is_grey();
 }
 
@@ -169,7 +171,10 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
         break;
     case Optics::emission:
     case Optics::emission_absorption:
-        plan.colour_channels = grey_colours(scene) && !forcing.colour_channels ? 1 : 3;
+        plan.colour_channels =
+            grey_colours(scene, plan.classification) && (!forcing.colour_channels || plan.classification == Classification::pre_grey)
+                ? 1
+                : 3;
         composite_why = std::string(to_string(scene.optics)) + ": " +
                         (plan.colour_channels == 1 ? "1 colour channel, every colour is grey"
                                                    : "3 colour channels");

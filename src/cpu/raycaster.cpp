@@ -35,34 +35,36 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 
 constexpr int tile_size = 32;
 
-/// A classified sample: associated (opacity-weighted) colour and the opacity for one full step.
-struct Sample {
-    glm::vec3 colour;
+/// A classified sample: associated (opacity-weighted) colour and the opacity for one full step. The colour is
+/// RGB, or one float where every colour is grey (the render plan's one composited channel).
+template <class Colour> struct BasicSample {
+    Colour colour;
     float alpha;
 };
+using Sample = BasicSample<glm::vec3>;
 
 /// Accumulates samples along a ray by the scene's optical model, a template parameter so that the inner loops
 /// carry no choice. Each gives the ray's (colour, opacity): the pixel is colour + (1 - opacity) * background.
-template <Optics model> struct Accumulator;
+template <Optics model, class Colour> struct Accumulator;
 
 /// Emission-absorption front to back (thesis eq. 3.6 discretised, eq. 3.10-3.11; Porter & Duff 1984 "over"):
 /// C += (1 - A) * c_assoc, A += (1 - A) * alpha.
-template <> struct Accumulator<Optics::emission_absorption> {
-    glm::vec3 colour{0.0f};
+template <class Colour> struct Accumulator<Optics::emission_absorption, Colour> {
+    Colour colour{0.0f};
     float opacity = 0.0f;
-    void add(const glm::vec3& associated_colour, float alpha) {
+    void add(const Colour& associated_colour, float alpha) {
         const float transparency = 1.0f - opacity;
         colour += transparency * associated_colour;
         opacity += transparency * alpha;
     }
-    glm::vec4 rgba() const { return glm::vec4(colour, opacity); }
+    glm::vec4 rgba() const { return glm::vec4(glm::vec3(colour), opacity); }
 };
 
 /// Absorption only (thesis eq. 3.2): the transmittance is the product of the samples' (1 - alpha), i.e.
 /// exp(-integral of extinction); colour plays no part, the pixel is background * transmittance.
-template <> struct Accumulator<Optics::absorption> {
+template <class Colour> struct Accumulator<Optics::absorption, Colour> {
     float opacity = 0.0f;
-    void add(const glm::vec3&, float alpha) { opacity += (1.0f - opacity) * alpha; }
+    void add(const Colour&, float alpha) { opacity += (1.0f - opacity) * alpha; }
     glm::vec4 rgba() const { return glm::vec4(0.0f, 0.0f, 0.0f, opacity); }
 };
 
@@ -70,20 +72,20 @@ template <> struct Accumulator<Optics::absorption> {
 /// alpha over its segment has optical depth -ln(1 - alpha) (the extinction integral), so it adds
 /// colour * depth; alpha is kept below 1 so that the depth of an opaque sample stays finite (at most 16.6).
 /// Opacity stays 0: the background shows through unattenuated.
-template <> struct Accumulator<Optics::emission> {
+template <class Colour> struct Accumulator<Optics::emission, Colour> {
     static constexpr float max_alpha = 1.0f - 1.0f / 16777216.0f;
-    glm::vec3 colour{0.0f};
-    float opacity = 0.0f;
-    void add(const glm::vec3& associated_colour, float alpha) {
+    Colour colour{0.0f};
+    float opacity = 0.0f;  ///< stays 0: nothing is attenuated, so early termination never fires
+    void add(const Colour& associated_colour, float alpha) {
         const float depth = -std::log1p(-std::min(alpha, max_alpha));
         colour += associated_colour * (depth / alpha);
     }
-    glm::vec4 rgba() const { return glm::vec4(colour, 0.0f); }
+    glm::vec4 rgba() const { return glm::vec4(glm::vec3(colour), 0.0f); }
 };
 
 /// A segment shorter than the step: its opacity is 1 - (1 - alpha_step)^fraction (exact for a homogeneous
 /// segment) and its associated colour scales with the opacity.
-inline Sample shorten(const Sample& full, float fraction) {
+template <class Colour> BasicSample<Colour> shorten(const BasicSample<Colour>& full, float fraction) {
     const float alpha = -std::expm1(std::log1p(-full.alpha) * fraction);
     return {full.colour * (alpha / full.alpha), alpha};
 }
@@ -155,10 +157,11 @@ RayOutcome march_points(const CpuRaycasterData& data, const Classifier& classify
     if (!lattice_or_miss) return outcome;
     const RayLattice& lattice = *lattice_or_miss;
     outcome.entered = true;
-    Accumulator<model> accumulator;
+    using Colour = typename Classifier::Colour;
+    Accumulator<model, Colour> accumulator;
     const float termination = data.early_termination;
     const bool skipping = !data.macrocells.empty();
-    Sample sample;
+    BasicSample<Colour> sample;
 
     if (lattice.lead_length > 0.0) {
         ++outcome.samples;
@@ -220,13 +223,16 @@ RayOutcome march_maximum(const CpuRaycasterData& data, const Voxel* voxels, cons
 }
 
 // Post-classification: reconstruct the scalar (and gradient), look the table up, shade.
-template <class Voxel, FilterKind filter, bool shaded, bool two_dimensional, bool shadowed> struct PostClassifier {
+// grey: every colour of the (1D) transfer function is grey, so one channel is classified, shaded and composited.
+template <class Voxel, FilterKind filter, bool shaded, bool two_dimensional, bool shadowed, bool grey>
+struct PostClassifier {
+    using Colour = std::conditional_t<grey, float, glm::vec3>;
     const CpuRaycasterData& data;
     const Voxel* voxels;
     ShadingTerms terms;
     const LightVolume* light;  ///< shadowed: the transmittance towards the light (eq. 3.7)
 
-    bool operator()(const glm::vec3& p, Sample& sample) const {
+    bool operator()(const glm::vec3& p, BasicSample<Colour>& sample) const {
         const auto footprint = locate<filter>(data.grid, p, data.cubic);
         const float value = reconstruct<float, filter>(voxels, data.grid, footprint);
         // A reconstruction touching a NaN or Inf voxel is not finite: such a sample is transparent.
@@ -241,7 +247,9 @@ template <class Voxel, FilterKind filter, bool shaded, bool two_dimensional, boo
             entry = data.table_1d->lookup(value);
         }
         if (entry.a <= 0.0f) return false;
-        glm::vec3 colour(entry);
+        Colour colour;
+        if constexpr (grey) colour = entry.r;
+        else colour = glm::vec3(entry);
         float light_transmittance = 1.0f;
         if constexpr (shadowed) light_transmittance = light->transmittance(p);
         if constexpr (shaded) {
@@ -259,16 +267,17 @@ template <class Voxel, FilterKind filter, bool shaded, bool two_dimensional, boo
 // Pre-classification (Levoy 1988 with Wittenbrink et al. 1998): interpolate associated colour and opacity, then
 // correct the opacity for the step; the associated colour scales by the same factor.
 template <FilterKind filter, bool grey> struct PreClassifier {
+    using Colour = std::conditional_t<grey, float, glm::vec3>;  ///< pre_grey composites its one channel
     const CpuRaycasterData& data;
     const PreclassifiedVolume& volume;
 
-    bool operator()(const glm::vec3& p, Sample& sample) const {
+    bool operator()(const glm::vec3& p, BasicSample<Colour>& sample) const {
         const auto footprint = locate<filter>(data.grid, p, data.cubic);
-        glm::vec3 colour;
+        Colour colour;
         float alpha;
         if constexpr (grey) {
             const glm::vec2 v = reconstruct<glm::vec2, filter>(volume.grey.data(), data.grid, footprint);
-            colour = glm::vec3(v.x);
+            colour = v.x;
             alpha = v.y;
         } else {
             const glm::vec4 v = reconstruct<glm::vec4, filter>(volume.rgba.data(), data.grid, footprint);
@@ -278,7 +287,7 @@ template <FilterKind filter, bool grey> struct PreClassifier {
         // Catmull-Rom's negative lobes can overshoot: keep opacity in [0,1] and colour within it.
         alpha = std::min(alpha, 1.0f);
         if (!(alpha > 0.0f)) return false;
-        colour = glm::clamp(colour, glm::vec3(0.0f), glm::vec3(alpha));
+        colour = glm::clamp(colour, Colour(0.0f), Colour(alpha));
         const float corrected = data.opacity_ratio.corrected(alpha);
         sample = {colour * (corrected / alpha), corrected};
         return true;
@@ -311,7 +320,7 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
         if constexpr (shadowed) end.light_transmittance = light->transmittance(p);
         return end;
     };
-    Accumulator<model> accumulator;
+    Accumulator<model, glm::vec3> accumulator;
     auto composite = [&](const End& front, const End& back, float fraction) {
         ++outcome.samples;
         if constexpr (std::is_floating_point_v<Voxel>)
@@ -459,8 +468,14 @@ struct Frame {
                 });
             return;
         }
-        if (data.table_2d) points<model>(PostClassifier<Voxel, filter, shaded, true, shadowed>{data, voxels, terms, light});
-        else points<model>(PostClassifier<Voxel, filter, shaded, false, shadowed>{data, voxels, terms, light});
+        if (data.table_2d) {
+            points<model>(PostClassifier<Voxel, filter, shaded, true, shadowed, false>{data, voxels, terms, light});
+            return;
+        }
+        with_constant(data.plan.colour_channels == 1, [&](auto grey) {
+            points<model>(PostClassifier<Voxel, filter, shaded, false, shadowed, decltype(grey)::value>{data, voxels,
+                                                                                                       terms, light});
+        });
     }
 
     template <Optics model, class Voxel, FilterKind filter> void with_model(const Voxel* voxels) const {

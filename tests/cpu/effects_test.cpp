@@ -242,6 +242,24 @@ TEST(RenderPlan, AbsorptionShadesNothing) {
     expect_forcing_changes_nothing(scene, {.shading = true}, "gradients", 48u * 48u * 24u * 12u);
 }
 
+// A grey transfer function composites one channel; three channels give the same bits (r = g = b throughout).
+TEST(RenderPlan, GreyColoursCompositeOneChannel) {
+    for (bool shaded : {false, true})
+        for (Optics optics : {Optics::emission_absorption, Optics::emission}) {
+            Scene scene = engine(shaded);
+            scene.optics = optics;
+            for (auto& point : scene.transfer_function.points) point.rgb = glm::dvec3(point.rgb.g);
+            const CpuRaycaster grey(scene), rgb(scene, {.colour_channels = true});
+            EXPECT_EQ(grey.plan().colour_channels, 1);
+            EXPECT_EQ(rgb.plan().colour_channels, 3);
+            const Camera camera = resolve_camera(scene);
+            const Image a = grey.render(camera, scene.image), b = rgb.render(camera, scene.image);
+            EXPECT_TRUE(same_pixels(a, b)) << "shaded " << shaded << " " << to_string(optics);
+            EXPECT_GT(a.at(30, 22).r, 0.0f) << "the view must show the volume";
+        }
+    EXPECT_EQ(make_render_plan(engine(false)).colour_channels, 3);
+}
+
 TEST(RenderPlan, MaximumIntensitySkipsMacrocellsAndShading) {
     Scene scene = engine(true);
     scene.optics = Optics::maximum_intensity;

@@ -15,6 +15,7 @@
 #include <glm/common.hpp>
 #include <glm/vec3.hpp>
 
+#include "parallel.h"
 #include "reconstruction.h"
 
 namespace volren::cpu {
@@ -25,12 +26,17 @@ public:
     /// grid: the volume's voxel grid; spacing: world size of a voxel; to_light: unit world vector towards the light;
     /// stride: voxels per light cell along each axis (1, 2 or 4); extinction(n): extinction coefficient (per world
     /// unit, finite, >= 0) at voxel n. Light cells sit on every stride-th voxel (the last clamped to the far face).
+    /// Extinction is a callable float(std::size_t voxel) (a template so that the sweep's per-cell call inlines).
+    template <class Extinction>
     LightVolume(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 to_light, int stride,
-                const std::function<float(std::size_t voxel)>& extinction);
+                const Extinction& extinction);
 
     /// Trilinearly interpolated transmittance towards the light at index-space position p (inside the volume).
     float transmittance(const glm::vec3& p) const {
-        const glm::vec3 q = glm::clamp(p * inverse_stride_, glm::vec3(0.0f), max_position_);
+        // The cells are stored slice by slice along the sweep (see layout_), so that the sweep writes them in order.
+        const glm::vec3 scaled = p * inverse_stride_;
+        const glm::vec3 in_layout(scaled[layout_[0]], scaled[layout_[1]], scaled[layout_[2]]);
+        const glm::vec3 q = glm::clamp(in_layout, glm::vec3(0.0f), max_position_);
         const glm::ivec3 base = glm::min(glm::ivec3(q), max_base_);
         const glm::vec3 f = q - glm::vec3(base);
         const std::size_t n = static_cast<std::size_t>(base.x) + row_ * base.y + slice_ * base.z;
@@ -44,14 +50,29 @@ public:
     }
 
     bool empty() const { return cells_.empty(); }
-    glm::ivec3 dims() const { return dims_; }
     std::size_t bytes() const { return cells_.size() * sizeof(float); }
     /// Peak bytes while building: the cells plus two slices of extinction.
     std::size_t build_bytes() const { return build_bytes_; }
 
 private:
+    /// The sweep geometry, once per light direction.
+    struct Sweep {
+        int axis, u_axis, v_axis;
+        double du, dv;
+        float step_world;
+        int towards_light;
+    };
+    Sweep prepare(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 to_light, int stride);
+    /// Fills slice s from slice s_previous (one slice nearer the light) given both slices' extinction.
+    void propagate(const Sweep& sweep, int s, int s_previous, const std::vector<float>& current,
+                   const std::vector<float>& previous);
+    std::size_t cell_index(int s, int u, int v) const {
+        return static_cast<std::size_t>(u) + row_ * static_cast<std::size_t>(v) + slice_ * static_cast<std::size_t>(s);
+    }
+
     std::vector<float> cells_;
-    glm::ivec3 dims_{0};
+    glm::ivec3 dims_{0};          ///< cells per volume axis (x, y, z)
+    glm::ivec3 layout_{0, 1, 2};  ///< the volume axes of the storage's fastest, middle and slowest (sweep) axes
     glm::ivec3 max_base_{0};
     glm::vec3 max_position_{0.0f};
     glm::vec3 inverse_stride_{1.0f};
@@ -62,5 +83,39 @@ private:
 
 /// Cells of a light volume over grid_dims with the given stride along each axis.
 glm::ivec3 light_volume_dims(glm::ivec3 grid_dims, int stride);
+
+template <class Extinction>
+LightVolume::LightVolume(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 to_light, int stride,
+                         const Extinction& extinction) {
+    const Sweep sweep = prepare(grid, spacing, to_light, stride);
+    const int slices = dims_[sweep.axis], nu = dims_[sweep.u_axis], nv = dims_[sweep.v_axis];
+    // Two slices of extinction: the one being filled and the one nearer the light.
+    std::vector<float> previous(static_cast<std::size_t>(nu) * nv), current(previous.size());
+    build_bytes_ = bytes() + 2 * previous.size() * sizeof(float);
+    auto fill_extinction = [&](int s, std::vector<float>& out) {
+        detail::parallel_for(0, nv, 8, [&](int v0, int v1) {
+            glm::ivec3 cell;
+            cell[sweep.axis] = s;
+            for (int v = v0; v < v1; ++v) {
+                cell[sweep.v_axis] = v;
+                for (int u = 0; u < nu; ++u) {
+                    cell[sweep.u_axis] = u;
+                    const glm::ivec3 voxel = glm::min(cell * stride, grid.dims - 1);
+                    out[static_cast<std::size_t>(v) * nu + u] = extinction(grid.index(voxel.x, voxel.y, voxel.z));
+                }
+            }
+        });
+    };
+    // The first slice faces the light: transmittance 1 (already set).
+    int s = sweep.towards_light > 0 ? slices - 1 : 0;
+    fill_extinction(s, previous);
+    for (int n = 1; n < slices; ++n) {
+        const int s_previous = s;
+        s -= sweep.towards_light;
+        fill_extinction(s, current);
+        propagate(sweep, s, s_previous, current, previous);
+        std::swap(previous, current);
+    }
+}
 
 } // namespace volren::cpu

@@ -60,10 +60,24 @@ cpu::LightVolume CpuRaycasterData::build_light_volume(const glm::dvec3& to_light
     // Extinction per world unit from the opacity of a slab one opacity unit distance thick (Max 1995:
     // alpha = 1 - exp(-sigma * d)); an opaque voxel is capped so that its depth stays finite.
     const float inverse_unit = static_cast<float>(1.0 / function_1d.opacity_unit_distance);
-    return cpu::LightVolume(grid, spacing, to_light, light_stride, [this, inverse_unit](std::size_t n) {
-        const float alpha = std::min(base_classification(n).a, 1.0f - 1e-6f);
-        return -std::log1p(-alpha) * inverse_unit;
-    });
+    auto extinction_of = [inverse_unit](float alpha) {
+        return -std::log1p(-std::min(alpha, 1.0f - 1e-6f)) * inverse_unit;
+    };
+    // 1D functions read the voxels directly (no per-voxel type switch); NaN/Inf voxels are transparent.
+    if (base_table_1d && volume->type() == ScalarType::uint8) {
+        const std::uint8_t* voxels = volume->data<std::uint8_t>().data();
+        return cpu::LightVolume(grid, spacing, to_light, light_stride, [&](std::size_t n) {
+            return extinction_of(base_table_1d->lookup(static_cast<float>(voxels[n])).a);
+        });
+    }
+    if (base_table_1d) {
+        const float* voxels = float_voxels();
+        return cpu::LightVolume(grid, spacing, to_light, light_stride, [&](std::size_t n) {
+            return std::isfinite(voxels[n]) ? extinction_of(base_table_1d->lookup(voxels[n]).a) : 0.0f;
+        });
+    }
+    return cpu::LightVolume(grid, spacing, to_light, light_stride,
+                            [&](std::size_t n) { return extinction_of(base_classification(n).a); });
 }
 
 CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forcing) {

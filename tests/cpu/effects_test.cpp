@@ -56,12 +56,13 @@ const StageMeasurement* measured(const RenderStats& stats, std::string_view name
 
 // Eq. 3.7 for a light straight above: a sample at height z receives exp(-tau (z_max - z)); the ray through it
 // (chord L = 16 along y) composites c * exp(-tau (z_max - z)) * (1 - T_view) + background * T_view.
-void expect_shadowed_box(Shadows::Quality quality, double tolerance) {
+// from_side: the light is along +x instead (distance 20 - x), which stores the light volume in another axis order.
+void expect_shadowed_box(Shadows::Quality quality, double tolerance, bool from_side = false) {
     const double alpha = 0.05;
     Scene scene = constant_box(alpha);
     // Diffuse only: a constant volume has no gradient, which Phong lights as facing the light (factor 1), so the
     // colour reaching the viewer is the TF's times the light's transmittance alone.
-    scene.shading = PhongShading{0.0, 1.0, 0.0, 1.0, false, {0, 0, 1}};
+    scene.shading = PhongShading{0.0, 1.0, 0.0, 1.0, false, from_side ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 0, 1)};
     scene.shadows = Shadows{quality};
     const CpuRaycaster raycaster(scene);
     RenderStats stats;
@@ -79,7 +80,7 @@ void expect_shadowed_box(Shadows::Quality quality, double tolerance) {
             const glm::dvec3 p = ray.origin;
             if (p.x <= 0.0 || p.x >= 20.0 || p.z <= 0.0 || p.z >= 32.0) continue;
             const double view_transmittance = std::pow(1.0 - alpha, 16.0);
-            const double light_transmittance = std::exp(-tau * (32.0 - p.z));
+            const double light_transmittance = std::exp(-tau * (from_side ? 20.0 - p.x : 32.0 - p.z));
             for (int channel = 0; channel < 3; ++channel) {
                 const double colour = glm::dvec3(0.9, 0.5, 0.1)[channel];
                 const double expected = colour * light_transmittance * (1.0 - view_transmittance) +
@@ -98,6 +99,7 @@ void expect_shadowed_box(Shadows::Quality quality, double tolerance) {
 // apart (tau = 0.051): 3e-4 at high quality (h = 1), 5e-3 at low (h = 4); the thresholds leave a factor 3.
 TEST(Shadows, LightStraightAboveMatchesTheClosedForm) { expect_shadowed_box(Shadows::Quality::high, 1e-3); }
 TEST(Shadows, LowQualityLightVolumeStaysClose) { expect_shadowed_box(Shadows::Quality::low, 1.5e-2); }
+TEST(Shadows, LightFromTheSideMatchesTheClosedForm) { expect_shadowed_box(Shadows::Quality::high, 1e-3, true); }
 
 // An oblique light: the transmittance is exp(-tau d) with d the distance to the box along the light. d has a kink
 // along the line from the box's top edge where the exit face changes from the top to the side; interpolating

@@ -21,7 +21,7 @@ function(volren_cli_test name expect match)
   set_tests_properties(cli.${name} PROPERTIES LABELS cli TIMEOUT 180)
 endfunction()
 
-foreach(sub render info generate)
+foreach(sub render info generate plan)
   volren_cli_test(help_${sub} success "Usage" COMMAND ${cli} ${sub} --help)
 endforeach()
 volren_cli_test(help success "render.*info.*generate" COMMAND ${cli} --help)
@@ -71,3 +71,18 @@ volren_cli_test(render_memory_budget_file error "budget64.nrrd.*memory budget"
                 SETUP ${cli} generate sphere -o ${work}/budget64.nrrd --dims 64 64 64 --type uint16
                 COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 100K
                         "--set" "volume={\"path\":\"${work}/budget64.nrrd\"}")
+
+# volren plan and the stages in --stats (docs/effects.md).
+volren_cli_test(plan_text success "run   gradients.*skip  light_volume +- +not needed: no shadows.*estimated memory"
+                COMMAND ${cli} plan ${data}/small.json --set shading={})
+volren_cli_test(plan_json_unshaded success "\"name\":\"gradients\",\"per_frame\":false,\"runs\":false"
+                COMMAND ${cli} plan ${data}/small.json --json --set shading=none)
+volren_cli_test(plan_shadows success "\"name\":\"light_volume\",\"per_frame\":true,\"runs\":true"
+                COMMAND ${cli} plan ${data}/small.json --json --set shadows=true)
+volren_cli_test(render_stats_stages success
+                "\"optics\":\"absorption\".*\"stages\":\\[.*\"name\":\"classification_table\""
+                COMMAND ${cli} render ${data}/small.json -o ${work}/absorption.png --stats --set optics=absorption)
+volren_cli_test(optics_unknown error "small.json: optics: unknown optical model 'xray'"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --set optics=xray)
+volren_cli_test(shadows_without_emission error "shadows: absorption has no emission to shadow"
+                COMMAND ${cli} plan ${data}/small.json --set optics=absorption --set shadows=true)

@@ -169,6 +169,57 @@ TEST_F(GlTest, ConstantVolumeMatchesTheClosedFormWithinOneSlice) {
     }
 }
 
+TEST_F(GlTest, OpticalModelsMatchTheirClosedFormsWithinOneSlice) {
+    // The same slab 39 voxels deep: absorption background * T (eq. 3.2), emission background + c tau L (eq. 3.4),
+    // MIP the classified constant; each within one slice's contribution (gl2d's slices are voxel layers, one voxel
+    // apart: twice gl3d's step of 0.5). The variant names the model's define.
+    Scene scene;
+    GeneratorOptions options;
+    options.dims = {16, 16, 40};
+    scene.volume = std::make_shared<const Volume>(generate("constant", options));
+    const glm::dvec3 colour(0.9, 0.5, 0.1), background(0.2, 0.4, 0.9);
+    const double alpha = 0.01, tau = -std::log(1.0 - alpha);
+    scene.transfer_function.points = {{0.0, colour, alpha}};
+    scene.image = {16, 16, background};
+    Camera camera;
+    camera.position = {7.5, 7.5, 100.0};
+    camera.look_at = {7.5, 7.5, 0.0};
+    camera.up = {0.0, 1.0, 0.0};
+    camera.height = 10.0;
+    scene.camera = camera;
+    // Shading is dropped for absorption and MIP (no gradient texture, no SHADING); emission is lit, and a constant
+    // volume's zero gradient is lit as ambient + diffuse.
+    scene.shading = PhongShading{};
+    const double lit = scene.shading->ambient + scene.shading->diffuse;
+    struct ModelCase {
+        Optics optics;
+        glm::dvec3 expected;
+        double one_slice;
+        const char* variant;
+    };
+    const ModelCase cases[] = {
+        {Optics::absorption, background * std::pow(1.0 - alpha, 39.0), corrected_opacity(alpha, 0.5, 1.0),
+         "ABSORPTION"},
+        {Optics::emission, background + colour * lit * tau * 39.0, tau * 0.5, "SHADING EMISSION"},
+        {Optics::maximum_intensity, colour * alpha + background * (1.0 - alpha), 1e-4, "MAXIMUM_INTENSITY"},
+    };
+    for (const ModelCase& model : cases)
+        for (const char* renderer : {"gl3d", "gl2d"}) {
+            scene.renderer = renderer;
+            scene.optics = model.optics;
+            GlRenderStats stats;
+            const Image image = render_gl(scene, *context_, &stats);
+            const double tolerance = model.one_slice * (std::string_view(renderer) == "gl2d" ? 2.0 : 1.0);
+            EXPECT_EQ(stats.variant, std::string(std::string_view(renderer) == "gl2d" ? "STACK_2D " : "") + model.variant);
+            for (const glm::vec4& pixel : image.pixels())
+                for (int c = 0; c < 3; ++c)
+                    ASSERT_NEAR(pixel[c], model.expected[c], tolerance) << renderer << " " << to_string(model.optics);
+        }
+    scene.shadows = Shadows{};
+    scene.optics = Optics::emission_absorption;
+    EXPECT_THROW(render_gl(scene, *context_), Error) << "shadows are CPU-only for now: an error, not ignored";
+}
+
 TEST_F(GlTest, FramebufferPrecisionShowsInManyFaintSlices) {
     // 10,000 slices of opacity 1e-4 each (the accumulation case of the stability suite): the closed form is
     // 1 - (1 - 1e-4)^10000 = 0.632. An 8-bit target rounds every blend, so faint slices are lost or overcounted.

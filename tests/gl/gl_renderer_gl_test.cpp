@@ -140,15 +140,12 @@ TEST_F(GlTest, StackSwitchAt45DegreesLeavesNoHoles) {
     EXPECT_LT(rmse(images[0], images[1]), 0.02);
 }
 
-TEST_F(GlTest, ConstantVolumeMatchesTheClosedFormWithinOneSlice) {
-    // Orthographic view along -z through a constant slab 39 voxels deep: each pixel must be c(1-T) + bg T,
-    // T = (1-alpha)^(L/d), to within one slice's opacity (the slice planes need not start at the box face).
+// A constant slab 16 x 16 x 40 seen orthographically along -z, 16 x 16 pixels all inside it (step 0.5).
+Scene constant_slab(const glm::dvec3& colour, const glm::dvec3& background, double alpha) {
     Scene scene;
     GeneratorOptions options;
     options.dims = {16, 16, 40};
     scene.volume = std::make_shared<const Volume>(generate("constant", options));
-    const glm::dvec3 colour(0.9, 0.5, 0.1), background(0.2, 0.4, 0.9);
-    const double alpha = 0.05;
     scene.transfer_function.points = {{0.0, colour, alpha}};
     scene.sampling.step = 0.5;
     scene.image = {16, 16, background};
@@ -158,6 +155,15 @@ TEST_F(GlTest, ConstantVolumeMatchesTheClosedFormWithinOneSlice) {
     camera.up = {0.0, 1.0, 0.0};
     camera.height = 10.0;
     scene.camera = camera;
+    return scene;
+}
+
+TEST_F(GlTest, ConstantVolumeMatchesTheClosedFormWithinOneSlice) {
+    // Orthographic view along -z through a constant slab 39 voxels deep: each pixel must be c(1-T) + bg T,
+    // T = (1-alpha)^(L/d), to within one slice's opacity (the slice planes need not start at the box face).
+    const glm::dvec3 colour(0.9, 0.5, 0.1), background(0.2, 0.4, 0.9);
+    const double alpha = 0.05;
+    Scene scene = constant_slab(colour, background, alpha);
     const double transmittance = std::pow(1.0 - alpha, 39.0);
     const glm::dvec3 expected = colour * (1.0 - transmittance) + background * transmittance;
     const double one_slice = corrected_opacity(alpha, 0.5, 1.0);
@@ -173,20 +179,9 @@ TEST_F(GlTest, OpticalModelsMatchTheirClosedFormsWithinOneSlice) {
     // The same slab 39 voxels deep: absorption background * T (eq. 3.2), emission background + c tau L (eq. 3.4),
     // MIP the classified constant; each within one slice's contribution (gl2d's slices are voxel layers, one voxel
     // apart: twice gl3d's step of 0.5). The variant names the model's define.
-    Scene scene;
-    GeneratorOptions options;
-    options.dims = {16, 16, 40};
-    scene.volume = std::make_shared<const Volume>(generate("constant", options));
     const glm::dvec3 colour(0.9, 0.5, 0.1), background(0.2, 0.4, 0.9);
     const double alpha = 0.01, tau = -std::log(1.0 - alpha);
-    scene.transfer_function.points = {{0.0, colour, alpha}};
-    scene.image = {16, 16, background};
-    Camera camera;
-    camera.position = {7.5, 7.5, 100.0};
-    camera.look_at = {7.5, 7.5, 0.0};
-    camera.up = {0.0, 1.0, 0.0};
-    camera.height = 10.0;
-    scene.camera = camera;
+    Scene scene = constant_slab(colour, background, alpha);
     // Shading is dropped for absorption and MIP (no gradient texture, no SHADING); emission is lit, and a constant
     // volume's zero gradient is lit as ambient + diffuse.
     scene.shading = PhongShading{};

@@ -17,6 +17,12 @@ constexpr std::uint64_t macrocell_bytes = 13;  // its value/gradient range (3 fl
 
 bool emissive(Optics optics) { return optics == Optics::emission_absorption || optics == Optics::emission; }
 
+// Why an optical model is not lit.
+std::string unlit_reason(Optics optics) {
+    return optics == Optics::maximum_intensity ? "maximum_intensity is unlit (one classification per ray)"
+                                               : std::string(to_string(optics)) + " has no emission to shade";
+}
+
 std::uint64_t voxel_count(const Volume& volume) { return volume.voxel_count(); }
 
 /// True when some data value in the volume's range maps to zero opacity (so a macrocell can be empty).
@@ -37,6 +43,10 @@ bool grey_colours(const Scene& scene, Classification classification) {
     if (classification == Classification::pre_grey) return true;
     if (classification != Classification::post || scene.transfer_function_2d) return false;
     return scene.transfer_function.is_grey();
+}
+
+bool shadows_planned(const Scene& scene, const StageForcing& forcing) {
+    return scene.shadows.has_value() || forcing.light_volume;
 }
 
 std::string bytes_text(std::uint64_t bytes) {
@@ -85,7 +95,7 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
     if (scene.transfer_function_2d) gradient_why = "the 2D transfer function classifies by gradient magnitude";
     else if (plan.shading) gradient_why = "Phong shading needs normals";
     else if (forcing.gradients) gradient_why = "forced on";
-    else if (scene.shading) gradient_why = "not needed: " + std::string(to_string(scene.optics)) + " has no emission to shade";
+    else if (scene.shading) gradient_why = "not needed: " + unlit_reason(scene.optics);
     else gradient_why = "not needed: unshaded, 1D transfer function";
     if (plan.gradients) gradient_why += " (" + std::string(to_string(scene.gradient)) + " operator)";
     add("gradients", plan.gradients, gradient_why, 12 * voxels);
@@ -102,9 +112,13 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
             r * r * 16);
     } else {
         std::uint64_t table_bytes = scene.transfer_function_2d ? 256 * 256 * 16 : entries * 20;  // RGBA + opaque count
+        // Shadows read the unit-distance table for the light volume's extinction; pre-classification already has it.
+        const bool base_table_too = (shadows_planned(scene, forcing)) && !pre;
+        if (base_table_too) table_bytes *= 2;
         std::string why = scene.transfer_function_2d ? "2D table (value x gradient magnitude)"
                                                      : std::to_string(entries) + " entries over the data range";
         if (scene.optics == Optics::maximum_intensity) why += ", unit-distance opacity (MIP classifies once)";
+        if (base_table_too) why += ", and one at unit distance for the light volume";
         add("classification_table", true, why, table_bytes);
         add("preintegration_table", false, "classification " + std::string(to_string(plan.classification)), 0);
     }
@@ -138,7 +152,7 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
     add("macrocells", plan.macrocells, macro_why, cell_count * macrocell_bytes);
 
     // The light volume of eq. 3.7.
-    plan.light_volume = shadows || forcing.light_volume;
+    plan.light_volume = shadows_planned(scene, forcing);
     plan.light_volume_per_frame = plan.light_volume && headlight;
     const int stride = scene.shadows ? scene.shadows->stride() : 1;
     const glm::ivec3 light_dims = (volume.dims() - 1 + stride - 1) / stride + 1;
@@ -154,7 +168,7 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
     // Shading per sample (post, preintegrated) or per voxel (folded into pre-classification).
     std::string shading_why;
     if (!scene.shading) shading_why = "shading none";
-    else if (!plan.shading) shading_why = "not needed: " + std::string(to_string(scene.optics)) + " has no emission";
+    else if (!plan.shading) shading_why = "not needed: " + unlit_reason(scene.optics);
     else shading_why = pre ? "Phong per voxel, in pre-classification" : "Phong per sample";
     add("shading", plan.shading && !pre, shading_why, 0);
 
@@ -176,7 +190,7 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
                 ? 1
                 : 3;
         composite_why = std::string(to_string(scene.optics)) + ": " +
-                        (plan.colour_channels == 1 ? "1 colour channel, every colour is grey"
+                        (plan.colour_channels == 1 ? "1 colour channel (every colour is grey)"
                                                    : "3 colour channels");
         if (scene.optics == Optics::emission_absorption) composite_why += " and opacity";
         break;

@@ -16,6 +16,7 @@
 #include <volren/classification_table.h>
 #include <volren/error.h>
 #include <volren/gradient.h>
+#include <volren/render_plan.h>
 #include <volren/preintegration_table.h>
 #include <volren/transfer_function_2d.h>
 
@@ -105,9 +106,7 @@ GlRendererState::GlRendererState(const Scene& scene, GlContext& context)
       stack_2d_(scene.renderer == "gl2d"),
       classification_(scene.classification),
       optics_(scene.optics),
-      // The render plan's rule: no lighting (and no gradient texture) where the optical model has no emission.
-      shading_(scene.optics == Optics::absorption || scene.optics == Optics::maximum_intensity ? std::nullopt
-                                                                                                : scene.shading),
+      shading_(scene.shading),
       gradient_operator_(scene.gradient),
       filter_(scene.filter),
       options_(scene.gl),
@@ -164,7 +163,11 @@ GlRendererState::GlRendererState(const Scene& scene, GlContext& context)
     if (!stack_2d_ && diagonal / step_world_ > 1e5)
         throw Error("gl3d: sampling.step " + std::to_string(scene.sampling.step) +
                     " would need more than 1e5 slices through this volume");
-    needs_gradients_ = shading_.has_value() || function_2d_.has_value();
+    // The render plan decides what the shader holds: no lighting (and no gradient texture) where the optical model
+    // has no emission or the scene is unshaded, gradients only for lighting or a 2D transfer function.
+    const RenderPlan plan = make_render_plan(scene);
+    if (!plan.shading) shading_.reset();
+    needs_gradients_ = plan.gradients;
 
     // The shader variant holds only the code the scene needs (the render plan's stages, as #defines).
     const std::vector<gl::ShaderDefine> defines{{"STACK_2D", stack_2d_ ? 1 : 0},

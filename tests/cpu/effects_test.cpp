@@ -48,6 +48,8 @@ bool same_pixels(const Image& a, const Image& b) {
            std::memcmp(a.pixels().data(), b.pixels().data(), a.pixels().size() * sizeof(glm::vec4)) == 0;
 }
 
+Scene engine(bool shaded) { return test::engine_scene(shaded, 60, 44); }
+
 const StageMeasurement* measured(const RenderStats& stats, std::string_view name) {
     for (const StageMeasurement& stage : stats.stages)
         if (stage.name == name) return &stage;
@@ -156,6 +158,23 @@ TEST(Shadows, HeadlightVolumeIsBuiltPerFrame) {
     EXPECT_NEAR(image.at(21, 33).r, expected, 5e-3);
 }
 
+// The sweep runs slice rows in parallel, each cell from the previous slice only: any thread count, the same bits.
+TEST(Shadows, ImageIsBitIdenticalForAnyThreadCount) {
+    Scene scene = engine(true);
+    scene.shading->headlight = false;
+    scene.shading->light_direction = glm::normalize(glm::dvec3(-1, 0.5, 2));
+    scene.shadows = Shadows{};
+    for (Optics optics : {Optics::emission_absorption, Optics::emission}) {
+        scene.optics = optics;
+        const CpuRaycaster raycaster(scene);
+        const Camera camera = resolve_camera(scene);
+        const Image one = raycaster.render(camera, scene.image, {.threads = 1, .progress = {}});
+        const Image three = raycaster.render(camera, scene.image, {.threads = 3, .progress = {}});
+        EXPECT_TRUE(same_pixels(one, three)) << to_string(optics);
+        EXPECT_TRUE(same_pixels(one, render_cpu(scene, {.threads = 2, .progress = {}}))) << "a fresh light volume";
+    }
+}
+
 TEST(Shadows, PreClassifiedAndPreintegratedAgreeWithPost) {
     Scene scene = constant_box(0.05);
     scene.shading = PhongShading{0.0, 1.0, 0.0, 1.0, false, glm::normalize(glm::dvec3(1, 0, 2))};
@@ -195,7 +214,6 @@ TEST(Optics, NonsenseCombinationsAreRejectedNamingTheKey) {
 
 // ---- The render plan ----
 
-Scene engine(bool shaded) { return test::engine_scene(shaded, 60, 44); }
 
 /// Renders with and without forcing; the forced stage must run, hold memory, and change no pixel.
 void expect_forcing_changes_nothing(const Scene& scene, const StageForcing& forcing, std::string_view stage,
@@ -273,10 +291,12 @@ TEST(RenderPlan, MaximumIntensitySkipsMacrocellsAndShading) {
 
 TEST(RenderPlan, MeasuredStagesAreThePlannedOnesWithTheirEstimatedBytes) {
     for (bool shaded : {false, true})
+      for (bool shadows : {false, true})
         for (Classification classification :
              {Classification::post, Classification::pre, Classification::pre_grey, Classification::preintegrated}) {
             Scene scene = engine(shaded);
             scene.classification = classification;
+            if (shadows) scene.shadows = Shadows{Shadows::Quality::medium};
             const CpuRaycaster raycaster(scene);
             RenderStats stats;
             raycaster.render(resolve_camera(scene), scene.image, {}, &stats);
@@ -284,8 +304,7 @@ TEST(RenderPlan, MeasuredStagesAreThePlannedOnesWithTheirEstimatedBytes) {
                 if (planned.name == "load" || planned.name == "shading" || planned.name == "compositing") continue;
                 const StageMeasurement* stage = measured(stats, planned.name);
                 EXPECT_EQ(stage != nullptr, planned.runs) << planned.name << " " << to_string(classification);
-                if (stage && planned.name != "classification_table")
-                    EXPECT_EQ(stage->bytes, planned.estimated_bytes) << planned.name;
+                if (stage) EXPECT_EQ(stage->bytes, planned.estimated_bytes) << planned.name;
                 if (stage) EXPECT_EQ(stage->per_frame, planned.per_frame) << planned.name;
             }
         }

@@ -89,6 +89,12 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forci
     light_stride = scene.shadows ? scene.shadows->stride() : 1;
     if (scene.classification == Classification::preintegrated && scene.transfer_function_2d)
         throw Error("classification: preintegrated needs a 1d transfer function");
+    // Scenes built in code skip the parser's checks (scene.cpp, check_optics): the kernels rely on these.
+    if (scene.optics == Optics::maximum_intensity &&
+        (scene.classification != Classification::post || scene.transfer_function_2d))
+        throw Error("optics: maximum_intensity needs classification post and a 1d transfer function");
+    if (scene.optics == Optics::emission && scene.classification == Classification::preintegrated)
+        throw Error("optics: emission with classification preintegrated is not available");
     volume = scene.volume;
     grid = cpu::SampleGrid(volume->dims());
     spacing = volume->spacing();

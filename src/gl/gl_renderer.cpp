@@ -128,6 +128,10 @@ GlRendererState::GlRendererState(const Scene& scene, GlContext& context)
     if (classification_ == Classification::preintegrated && function_2d_)
         throw Error("gl3d: preintegrated needs a 1d transfer function");
     if (scene.shadows) throw Error(name + ": shadows: not available on the GL renderers yet (use renderer cpu)");
+    if (optics_ == Optics::maximum_intensity && function_2d_)
+        throw Error(name + ": optics maximum_intensity needs a 1d transfer function");
+    if (optics_ == Optics::emission && classification_ == Classification::preintegrated)
+        throw Error(name + ": optics emission with classification preintegrated is not available");
     if (optics_ == Optics::maximum_intensity && options_.framebuffer == GlOptions::Framebuffer::rgba8)
         throw Error(name + ": optics maximum_intensity keeps the maximum in the framebuffer: it needs gl.framebuffer "
                            "rgba16f or rgba32f, not rgba8");

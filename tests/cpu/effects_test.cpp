@@ -210,6 +210,14 @@ TEST(Optics, NonsenseCombinationsAreRejectedNamingTheKey) {
     EXPECT_NE(message(R"("shadows": {"quality": "ultra"})").find("shadows.quality:"), std::string::npos);
     EXPECT_EQ(message(R"("optics": "emission", "shadows": {"quality": "medium"})"), "accepted");
     EXPECT_EQ(message(R"("shadows": false)"), "accepted");
+    // A scene built in code is checked by the renderer too.
+    Scene scene = engine(false);
+    scene.optics = Optics::maximum_intensity;
+    scene.classification = Classification::pre;
+    EXPECT_THROW(CpuRaycaster{scene}, Error);
+    scene.optics = Optics::emission;
+    scene.classification = Classification::preintegrated;
+    EXPECT_THROW(CpuRaycaster{scene}, Error);
 }
 
 // ---- The render plan ----

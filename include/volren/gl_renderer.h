@@ -29,7 +29,8 @@ struct GlRenderStats {
     std::string gl_renderer;  ///< GL_RENDERER
     std::string gl_version;   ///< GL_VERSION
     double upload_seconds = 0.0;  ///< textures and tables, once per renderer
-    std::string shader_variant;   ///< glray: the program's variant, e.g. "post 1d trilinear phong skipping"
+    std::string variant;          ///< the shader variant: gl2d/gl3d their #defines (e.g. "SHADING EMISSION") or "base"; glray its
+                                  ///< configuration, e.g. "post 1d trilinear phong skipping early-termination"
 };
 
 class GlRendererState;

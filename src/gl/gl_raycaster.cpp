@@ -134,6 +134,11 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
         throw Error("filter: 'catmull_rom' is not available in glray (use nearest, trilinear or tricubic_bspline)");
     if (classification_ == Classification::preintegrated && function_2d_)
         throw Error("classification: preintegrated needs a 1d transfer function");
+    // The optical models other than emission-absorption and shadows are the slicing renderers' and the CPU's.
+    if (scene.optics != Optics::emission_absorption)
+        throw Error("optics: '" + std::string(to_string(scene.optics)) +
+                    "' is not available in glray (use emission_absorption, or renderer cpu, gl2d or gl3d)");
+    if (scene.shadows) throw Error("shadows: not available in glray (use renderer cpu)");
     const glm::dvec3 spacing = volume_->spacing();
     step_world_ = scene.sampling.step * std::min({spacing.x, spacing.y, spacing.z});
     if (!(step_world_ > 0.0) || !std::isfinite(step_world_))
@@ -429,7 +434,7 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
         gl_stats->gl_renderer = gl_renderer_;
         gl_stats->gl_version = gl_version_;
         gl_stats->upload_seconds = upload_seconds_;
-        gl_stats->shader_variant = variant_;
+        gl_stats->variant = variant_;
     }
     return image;
 }

@@ -17,6 +17,7 @@
 #include <volren/error.h>
 #include <volren/gradient.h>
 #include <volren/preintegration_table.h>
+#include <volren/render_plan.h>
 #include <volren/transfer_function_2d.h>
 
 #include "gl_program.h"
@@ -60,6 +61,8 @@ private:
     void bind_common(const Camera& camera, const glm::dvec3& forward, const ImageSettings& settings);
     int draw_3d(const glm::dvec3& forward);
     int draw_2d(const glm::dvec3& forward);
+    /// MIP: turns the framebuffer's maxima (1 + normalised value, 0 where nothing was drawn) into pixels.
+    void classify_maxima(std::vector<glm::vec4>& pixels, const glm::dvec3& background) const;
     /// The CPU's table size, capped at GL_MAX_TEXTURE_SIZE (a 1D texture holds no more; 16384 on llvmpipe).
     std::size_t table_entries(double value_min, double value_max, bool integer) const {
         return std::min(ClassificationTable::recommended_entries(value_min, value_max, integer),
@@ -70,6 +73,8 @@ private:
     GladGLContext gl_{};
     bool stack_2d_;
     Classification classification_;
+    Optics optics_;
+    std::string variant_;  ///< the shader's defines, as --stats lists them
     std::optional<PhongShading> shading_;
     GradientOperator gradient_operator_;
     Filter filter_;
@@ -99,6 +104,7 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     : context_(context),
       stack_2d_(scene.renderer == "gl2d"),
       classification_(scene.classification),
+      optics_(scene.optics),
       shading_(scene.shading),
       gradient_operator_(scene.gradient),
       filter_(scene.filter),
@@ -120,6 +126,14 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
                     "' is not available (use post or preintegrated)");
     if (classification_ == Classification::preintegrated && function_2d_)
         throw Error("gl3d: preintegrated needs a 1d transfer function");
+    if (scene.shadows) throw Error(name + ": shadows: not available on the GL renderers yet (use renderer cpu)");
+    if (optics_ == Optics::maximum_intensity && function_2d_)
+        throw Error(name + ": optics maximum_intensity needs a 1d transfer function");
+    if (optics_ == Optics::emission && classification_ == Classification::preintegrated)
+        throw Error(name + ": optics emission with classification preintegrated is not available");
+    if (optics_ == Optics::maximum_intensity && options_.framebuffer == GlOptions::Framebuffer::rgba8)
+        throw Error(name + ": optics maximum_intensity keeps the maximum in the framebuffer: it needs gl.framebuffer "
+                           "rgba16f or rgba32f, not rgba8");
 
     gl_ = gl::load_functions(context_, name);
     target_.emplace(gl_);
@@ -148,13 +162,24 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     if (!stack_2d_ && diagonal / step_world_ > 1e5)
         throw Error("gl3d: sampling.step " + std::to_string(scene.sampling.step) +
                     " would need more than 1e5 slices through this volume");
-    needs_gradients_ = shading_.has_value() || function_2d_.has_value();
+    // The render plan decides what the shader holds: no lighting (and no gradient texture) where the optical model
+    // has no emission or the scene is unshaded, gradients only for lighting or a 2D transfer function.
+    const RenderPlan plan = make_render_plan(scene);
+    if (!plan.shading) shading_.reset();
+    needs_gradients_ = plan.gradients;
 
-    program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "slice.frag.glsl"},
-                     std::vector<gl::ShaderDefine>{{"STACK_2D", stack_2d_ ? 1 : 0},
-                                                   {"CLASSIFY_2D", function_2d_ ? 1 : 0},
-                                                   {"PREINTEGRATED", classification_ == Classification::preintegrated},
-                                                   {"SHADING", shading_ ? 1 : 0}});
+    // The shader variant holds only the code the scene needs (the render plan's stages, as #defines).
+    const std::vector<gl::ShaderDefine> defines{{"STACK_2D", stack_2d_ ? 1 : 0},
+                                                {"CLASSIFY_2D", function_2d_ ? 1 : 0},
+                                                {"PREINTEGRATED", classification_ == Classification::preintegrated},
+                                                {"SHADING", shading_ ? 1 : 0},
+                                                {"ABSORPTION", optics_ == Optics::absorption},
+                                                {"EMISSION", optics_ == Optics::emission},
+                                                {"MAXIMUM_INTENSITY", optics_ == Optics::maximum_intensity}};
+    for (const gl::ShaderDefine& define : defines)
+        if (define.value) variant_ += (variant_.empty() ? "" : " ") + define.name;
+    if (variant_.empty()) variant_ = "base";
+    program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "slice.frag.glsl"}, defines);
     const auto start = Clock::now();
     upload_volume();
     upload_tables();
@@ -395,6 +420,16 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
     gl_.ClearColor(float(settings.background.r), float(settings.background.g), float(settings.background.b), 0.0f);
     gl_.Clear(GL_COLOR_BUFFER_BIT);
     gl_.Enable(GL_BLEND);
+    if (optics_ == Optics::maximum_intensity) {
+        // MIP: each fragment writes 1 + its normalised value; GL_MAX keeps the largest, 0 where no slice lies.
+        gl_.ClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+        gl_.Clear(GL_COLOR_BUFFER_BIT);
+        gl_.BlendEquation(GL_MAX);
+    } else {
+        // Absorption writes (0, alpha) and emission (colour * depth, 0): "over" gives background * T and
+        // background + sum of emission respectively, with the same blend function.
+        gl_.BlendEquation(GL_FUNC_ADD);
+    }
     gl_.BlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     gl_.BindVertexArray(vertex_array_);
     gl_.BindBuffer(GL_ARRAY_BUFFER, vertex_buffer_);
@@ -410,7 +445,10 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
     }
     const int slices = stack_2d_ ? draw_2d(forward) : draw_3d(forward);
 
-    const Image image = target_->read();
+    // MIP's framebuffer holds values above 1 until they are classified: read it unclamped.
+    std::vector<glm::vec4> pixels = target_->read_pixels();
+    if (optics_ == Optics::maximum_intensity) classify_maxima(pixels, settings.background);
+    const Image image = target_->to_image(std::move(pixels));
     check("rendering");
     const double seconds = seconds_since(start);
     if (stats) {
@@ -426,8 +464,29 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
         gl_stats->gl_renderer = gl_renderer_;
         gl_stats->gl_version = gl_version_;
         gl_stats->upload_seconds = upload_seconds_;
+        gl_stats->variant = variant_;
     }
     return image;
+}
+
+void SlicingRenderer::classify_maxima(std::vector<glm::vec4>& pixels, const glm::dvec3& background) const {
+    // The maximum's transfer-function entry with the function's own (unit-distance) opacity, as the CPU's MIP.
+    const bool integer = volume_->type() != ScalarType::float32;
+    const double value_min = statistics_.min;
+    const double value_width = statistics_.max > statistics_.min ? statistics_.max - statistics_.min : 1.0;
+    const ClassificationTable table(function_1d_, statistics_.min, statistics_.max,
+                                    function_1d_.opacity_unit_distance,
+                                    table_entries(statistics_.min, statistics_.max, integer));
+    const glm::vec3 back(background);
+    for (glm::vec4& pixel : pixels) {
+        if (!(pixel.r >= 1.0f)) {
+            pixel = glm::vec4(back, 0.0f);
+            continue;
+        }
+        const double value = value_min + (double(pixel.r) - 1.0) * value_width;
+        const glm::vec4& entry = table.lookup(static_cast<float>(value));
+        pixel = glm::vec4(glm::vec3(entry) * entry.a + (1.0f - entry.a) * back, entry.a);
+    }
 }
 
 std::unique_ptr<GlRendererState> gl::make_slicing_renderer(const Scene& scene, GlContext& context) {

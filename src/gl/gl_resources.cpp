@@ -119,16 +119,24 @@ void RenderTarget::bind(int width, int height, GlOptions::Framebuffer format, GL
     gl_.Viewport(0, 0, width, height);
 }
 
-Image RenderTarget::read() const {
-    std::vector<glm::vec4> pixels(std::size_t(width_) * std::size_t(height_));
+std::vector<glm::vec4> RenderTarget::read_pixels() const {
+    std::vector<glm::vec4> rows(std::size_t(width_) * std::size_t(height_));
     gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_);
     gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);
-    gl_.ReadPixels(0, 0, width_, height_, GL_RGBA, GL_FLOAT, pixels.data());
-    Image image(width_, height_);
+    gl_.ReadPixels(0, 0, width_, height_, GL_RGBA, GL_FLOAT, rows.data());
     // GL rows run bottom-up; the image's row 0 is the top.
+    std::vector<glm::vec4> pixels(rows.size());
+    for (int y = 0; y < height_; ++y)
+        std::copy_n(rows.begin() + std::ptrdiff_t(height_ - 1 - y) * width_, width_,
+                    pixels.begin() + std::ptrdiff_t(y) * width_);
+    return pixels;
+}
+
+Image RenderTarget::to_image(std::vector<glm::vec4> pixels) const {
+    Image image(width_, height_);
     for (int y = 0; y < height_; ++y)
         for (int x = 0; x < width_; ++x) {
-            glm::vec4 pixel = pixels[std::size_t(height_ - 1 - y) * std::size_t(width_) + std::size_t(x)];
+            glm::vec4 pixel = pixels[std::size_t(y) * std::size_t(width_) + std::size_t(x)];
             for (int c = 0; c < 4; ++c) pixel[c] = std::isfinite(pixel[c]) ? std::clamp(pixel[c], 0.0f, 1.0f) : 0.0f;
             image.at(x, y) = pixel;
         }

@@ -63,7 +63,11 @@ public:
     /// texture_unit is used (and left bound) while creating the colour texture.
     void bind(int width, int height, GlOptions::Framebuffer format, GLint texture_unit);
     /// The target's pixels, top row first; non-finite channels become 0 and the rest are clamped to [0,1].
-    Image read() const;
+    Image read() const { return to_image(read_pixels()); }
+    /// The target's pixels as stored (unclamped), top row first.
+    std::vector<glm::vec4> read_pixels() const;
+    /// Pixels of this target's size, top row first, as an image: non-finite channels 0, the rest clamped to [0,1].
+    Image to_image(std::vector<glm::vec4> pixels) const;
 
 private:
     const GladGLContext& gl_;

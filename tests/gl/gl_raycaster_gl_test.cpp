@@ -150,7 +150,7 @@ TEST_P(CpuAgreement, GlrayImageAndSampleCountMatchTheCpu) {
     std::printf("%s on %s: RMSE %.6f, max %.4f against the CPU; samples %llu (CPU %llu), skipped %llu; %s\n", c.name,
                 gl_details.context.c_str(), error, worst, static_cast<unsigned long long>(gl_stats.samples),
                 static_cast<unsigned long long>(cpu_stats.samples),
-                static_cast<unsigned long long>(gl_stats.samples_skipped), gl_details.shader_variant.c_str());
+                static_cast<unsigned long long>(gl_stats.samples_skipped), gl_details.variant.c_str());
     EXPECT_LE(error, c.max_rmse);
     EXPECT_LE(worst, c.max_abs);
     // The same lattice: the same rays, and the same samples (taken plus skipped) up to the few rays whose float
@@ -295,7 +295,7 @@ TEST_F(GlRayTest, StatsNameTheVariant) {
     GlRenderStats gl_stats;
     RenderStats stats;
     render_glray(scene, *context_, &stats, &gl_stats);
-    EXPECT_EQ(gl_stats.shader_variant, "preintegrated 1d tricubic_bspline phong skipping early-termination");
+    EXPECT_EQ(gl_stats.variant, "preintegrated 1d tricubic_bspline phong skipping early-termination");
     EXPECT_GT(stats.seconds, 0.0);
     EXPECT_EQ(gl_stats.slices_drawn, 0);
     EXPECT_FALSE(gl_stats.gl_renderer.empty());

@@ -9,7 +9,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <iomanip>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -141,7 +143,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     // The CPU raycaster's bound on the work per ray (an absurdly small step is an error, not an endless frame).
     const double diagonal = glm::length(volume_->bounds_max() - volume_->bounds_min());
     if (diagonal / step_world_ > 1e8)
-        throw Error("sampling.step: " + std::to_string(scene.sampling.step) +
+        throw Error("sampling.step: " + (std::ostringstream() << std::setprecision(6) << scene.sampling.step).str() +
                     " voxels would take more than 1e8 samples per ray through this volume");
 
     gl_ = gl::load_functions(context_, "glray");

@@ -49,8 +49,15 @@ public:
     Image render(const Camera& camera, const ImageSettings& image, RenderStats* stats = nullptr,
                  GlRenderStats* gl_stats = nullptr);
 
+    /// Replaces the scene's transfer functions (Scene::transfer_function, Scene::transfer_function_2d) without
+    /// uploading the volume again: the classification tables are rebuilt and, for glray, its macrocells are
+    /// re-classified against them by a GPU pass. The kind must stay the same (a 1d function, or a 2D type: the
+    /// shaders differ); a change of kind throws volren::Error, and the renderer is then unchanged.
+    void set_transfer_functions(const TransferFunction1D& function, const std::optional<TransferFunction2D>& function_2d);
+
 private:
     std::unique_ptr<GlRendererState> state_;
+    bool two_dimensional_;
 };
 
 } // namespace volren

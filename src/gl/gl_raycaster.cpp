@@ -64,6 +64,8 @@ public:
     ~Raycaster() override;
     Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
                  GlRenderStats* gl_stats) override;
+    void set_transfer_functions(const TransferFunction1D& function,
+                                const std::optional<TransferFunction2D>& function_2d) override;
 
 private:
     void upload_volume();
@@ -335,6 +337,19 @@ void Raycaster::classify_macrocells() {
     gl_.MemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
     gl_.Finish();
     gl::check_error(gl_, "classifying the macrocells");
+}
+
+void Raycaster::set_transfer_functions(const TransferFunction1D& function,
+                                       const std::optional<TransferFunction2D>& function_2d) {
+    context_.make_current();
+    function_1d_ = function;
+    function_2d_ = function_2d;
+    const auto start = Clock::now();
+    upload_tables();
+    if (sampling_.empty_space_skipping) classify_macrocells();
+    gl_.Finish();
+    gl::check_error(gl_, "uploading the transfer function");
+    classify_seconds_ = seconds_since(start);
 }
 
 Image Raycaster::render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,

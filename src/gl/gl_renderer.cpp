@@ -57,6 +57,19 @@ private:
     }
     void upload_volume();
     void upload_tables();
+    void set_transfer_functions(const TransferFunction1D& function,
+                                const std::optional<TransferFunction2D>& function_2d) override {
+        context_.make_current();
+        function_1d_ = function;
+        function_2d_ = function_2d;
+        for (GLuint* texture : {&transfer_1d_, &transfer_2d_, &preintegration_})
+            if (*texture) {
+                gl_.DeleteTextures(1, texture);
+                *texture = 0;
+            }
+        upload_tables();
+        check("uploading the transfer function");
+    }
     void bind_common(const Camera& camera, const glm::dvec3& forward, const ImageSettings& settings);
     int draw_3d(const glm::dvec3& forward);
     int draw_2d(const glm::dvec3& forward);
@@ -435,11 +448,20 @@ std::unique_ptr<GlRendererState> gl::make_slicing_renderer(const Scene& scene, G
 }
 
 GlRenderer::GlRenderer(const Scene& scene, GlContext& context)
-    : state_(scene.renderer == "glray" ? gl::make_raycaster(scene, context) : gl::make_slicing_renderer(scene, context)) {}
+    : state_(scene.renderer == "glray" ? gl::make_raycaster(scene, context) : gl::make_slicing_renderer(scene, context)),
+      two_dimensional_(scene.transfer_function_2d.has_value()) {}
 GlRenderer::~GlRenderer() = default;
 
 Image GlRenderer::render(const Camera& camera, const ImageSettings& image, RenderStats* stats, GlRenderStats* gl_stats) {
     return state_->render(camera, image, stats, gl_stats);
+}
+
+void GlRenderer::set_transfer_functions(const TransferFunction1D& function,
+                                        const std::optional<TransferFunction2D>& function_2d) {
+    if (function_2d.has_value() != two_dimensional_)
+        throw Error(std::string("transfer_function: cannot change from a ") + (two_dimensional_ ? "2D" : "1d") +
+                    " function to a " + (function_2d ? "2D" : "1d") + " one in a GL renderer (make a new renderer)");
+    state_->set_transfer_functions(function, function_2d);
 }
 
 } // namespace volren

@@ -3,6 +3,7 @@
 // slicing renderers (gl_renderer.cpp) or the raycaster (gl_raycaster.cpp). One virtual call per frame.
 
 #include <memory>
+#include <optional>
 
 #include <volren/gl_renderer.h>
 
@@ -13,6 +14,9 @@ public:
     virtual ~GlRendererState() = default;
     virtual Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
                          GlRenderStats* gl_stats) = 0;
+    /// Rebuilds the classification for new functions of the same kind (checked by GlRenderer).
+    virtual void set_transfer_functions(const TransferFunction1D& function,
+                                        const std::optional<TransferFunction2D>& function_2d) = 0;
 };
 
 namespace gl {

@@ -243,6 +243,46 @@ TEST_F(GlRayTest, EarlyTerminationReducesWorkAndBarelyChangesTheImage) {
     EXPECT_LE(max_difference(terminated, full), 0.05 + 1e-6);
 }
 
+TEST_F(GlRayTest, ANewTransferFunctionReclassifiesTheMacrocells) {
+    // A renderer given a new function renders what a new renderer for it renders, bit for bit: the tables are
+    // rebuilt and the macrocells re-classified (here more of them become empty: only the metal stays visible).
+    Scene first = engine_scene();
+    Scene second = first;
+    second.transfer_function.points = {{0, {0, 0, 0}, 0}, {170, {0.7, 0.8, 1.0}, 0.0}, {200, {0.7, 0.8, 1.0}, 0.8}};
+    GlRenderer renderer(first, *context_);
+    RenderStats before, after, fresh;
+    renderer.render(resolve_camera(first), first.image, &before);
+    renderer.set_transfer_functions(second.transfer_function, std::nullopt);
+    const Image changed = renderer.render(resolve_camera(second), second.image, &after);
+    const Image expected = render_glray(second, *context_, &fresh);
+    EXPECT_EQ(max_difference(changed, expected), 0.0);
+    EXPECT_EQ(after.samples, fresh.samples);
+    EXPECT_EQ(after.samples_skipped, fresh.samples_skipped);
+    EXPECT_GT(after.samples_skipped, before.samples_skipped);
+    EXPECT_LT(rmse(changed, render_cpu(second)), 5e-4);
+    // The same for a 2D function (summed-area counts) and for gl3d's tables.
+    Scene contours = engine_scene();
+    contours.transfer_function_2d = IsovalueContours{{{60.0, {0.9, 0.6, 0.4}, 0.35, 1.5}}};
+    GlRenderer contour_renderer(contours, *context_);
+    contours.transfer_function_2d = IsovalueContours{{{170.0, {0.7, 0.8, 1.0}, 1.0, 1.0}}};
+    contour_renderer.set_transfer_functions(contours.transfer_function, contours.transfer_function_2d);
+    EXPECT_EQ(max_difference(contour_renderer.render(resolve_camera(contours), contours.image),
+                             render_glray(contours, *context_)),
+              0.0);
+    Scene slices = first;
+    slices.renderer = "gl3d";
+    GlRenderer slicer(slices, *context_);
+    slices.transfer_function = second.transfer_function;
+    slicer.set_transfer_functions(slices.transfer_function, std::nullopt);
+    GlRenderer fresh_slicer(slices, *context_);
+    EXPECT_EQ(max_difference(slicer.render(resolve_camera(slices), slices.image),
+                             fresh_slicer.render(resolve_camera(slices), slices.image)),
+              0.0);
+    // A change of kind needs other shaders: an error, and the renderer keeps working as before.
+    EXPECT_THROW(renderer.set_transfer_functions(first.transfer_function, contours.transfer_function_2d), Error);
+    EXPECT_EQ(max_difference(renderer.render(resolve_camera(second), second.image), expected), 0.0);
+}
+
 TEST_F(GlRayTest, ConstantVolumeMeetsTheClosedForm) {
     // Orthographic view along -z through a constant slab 39 voxels deep: c (1 - T) + bg T with T = (1 - alpha)^39,
     // exactly (the lattice covers the chord with a shortened last segment), up to float rounding.

@@ -1,6 +1,7 @@
 // glray: marks each macrocell empty when the current classification table gives zero opacity to every entry a
 // value (and gradient magnitude) in the cell's range can map to, one entry more on every side (the CPU tables'
 // transparent_over). Run whenever the transfer function changes. Variants: CLASSIFY_2D, PREINTEGRATED.
+// Writes 255 for an empty cell, 0 otherwise: the start of the distance map (macrocell_distance.comp.glsl).
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 
 layout(rgba32f, binding = 0) uniform readonly image3D ranges;
@@ -36,5 +37,5 @@ void main() {
 #else
     empty = texelFetch(opaque_count, last + 1).r == texelFetch(opaque_count, first).r;
 #endif
-    imageStore(cell_empty, cell, uvec4(empty ? 1u : 0u));
+    imageStore(cell_empty, cell, uvec4(empty ? 255u : 0u));
 }

@@ -13,7 +13,7 @@ uniform sampler3D gradient_texture;
 uniform samplerBuffer table_1d;        // ClassificationTable entries
 uniform samplerBuffer table_2d;        // ClassificationTable2D entries, value fastest
 uniform samplerBuffer preintegration;  // PreintegrationTable entries, front fastest
-uniform usampler3D cell_empty;         // 1 where the macrocell is transparent under the current table
+uniform usampler3D cell_radius;        // 0: the macrocell is not empty; r: empty, and so is every cell within r - 1
 
 // Table indexing, as the CPU tables compute it: entry = clamp((value - minimum) * scale + 0.5, 0, last).
 uniform vec3 value_index;     // minimum, scale, last entry
@@ -183,23 +183,24 @@ vec3 lattice_point(Lattice lattice, int n) {
     return p;
 }
 
-// The first lattice index at or after n that may lie outside the empty cell: every sample in [n, result) is
-// inside the cell with at least one step of margin (src/cpu/raycaster.cpp, skip_past, for a block of one cell).
-int skip_past(Lattice lattice, ivec3 cell, int n) {
+// The first lattice index at or after n that may lie outside the empty block of `radius` around the cell: every
+// sample in [n, result) is inside the block with at least one step of margin (src/cpu/raycaster.cpp, skip_past).
+int skip_past(Lattice lattice, ivec3 cell, int radius, int n) {
     float t_exit = 3.4e38;
     for (int axis = 0; axis < 3; ++axis) {
         float inverse = lattice.inverse_direction[axis];
         if (isinf(inverse)) continue;
-        int bound = inverse > 0.0 ? cell[axis] + 1 : cell[axis];
+        int bound = inverse > 0.0 ? cell[axis] + radius : cell[axis] - radius + 1;
         t_exit = min(t_exit, (float(bound * cell_size) - lattice.origin[axis]) * inverse);
     }
     float last_inside = ceil((t_exit - lattice.t_first) / step_world) - 2.0;
     return last_inside >= float(n) ? int(last_inside) + 1 : n + 1;
 }
 
-bool cell_is_empty(vec3 p, out ivec3 cell) {
-    cell = min(ivec3(clamp(p, vec3(0.0), vec3(dims - 1))) / cell_size, textureSize(cell_empty, 0) - 1);
-    return texelFetch(cell_empty, cell, 0).r != 0u;
+// The empty radius of the cell holding p (0: not empty).
+int empty_radius(vec3 p, out ivec3 cell) {
+    cell = min(ivec3(clamp(p, vec3(0.0), vec3(dims - 1))) / cell_size, textureSize(cell_radius, 0) - 1);
+    return int(texelFetch(cell_radius, cell, 0).r);
 }
 
 void add_wide(uint row_offset, uint value) {
@@ -240,6 +241,7 @@ void main() {
         lattice.inverse_direction = 1.0 / lattice.direction;  // +-inf where a component is 0
         vec3 entry_point = lattice.origin + lattice.direction * lattice.t_enter;
         ivec3 cell;
+        int radius;
 #if PREINTEGRATED
         // Segments from lattice point n to n + 1 (the last ends at the exit), classified by their end values.
         vec3 exit_point = lattice.origin + lattice.direction *
@@ -252,9 +254,9 @@ void main() {
                 terminated = true;
                 break;
             }
-            if (skipping && n >= 0 && cell_is_empty(lattice_point(lattice, n), cell)) {
-                // Segments with both ends inside an empty cell contribute exactly nothing.
-                int next = min(skip_past(lattice, cell, n) - 1, lattice.count - 1);
+            if (skipping && n >= 0 && (radius = empty_radius(lattice_point(lattice, n), cell)) != 0) {
+                // Segments with both ends inside an empty block contribute exactly nothing.
+                int next = min(skip_past(lattice, cell, radius, n) - 1, lattice.count - 1);
                 if (next > n) {
                     skipped += uint(next - n);
                     front_point = lattice_point(lattice, next);
@@ -298,8 +300,8 @@ void main() {
                 break;
             }
             vec3 p = lattice_point(lattice, n);
-            if (skipping && cell_is_empty(p, cell)) {
-                int next = min(skip_past(lattice, cell, n), lattice.count);
+            if (skipping && (radius = empty_radius(p, cell)) != 0) {
+                int next = min(skip_past(lattice, cell, radius, n), lattice.count);
                 skipped += uint(next - n);
                 n = next;
                 continue;

@@ -40,7 +40,7 @@ enum Unit : GLint {
     value_unit = 0,
     gradient_unit = 1,
     table_unit = 2,  ///< the 1D, 2D or pre-integration table (one of them per scene)
-    cell_empty_unit = 3,
+    cell_radius_unit = 3,
     opaque_count_unit = 4,
     scratch_unit = 7,
 };
@@ -93,10 +93,12 @@ private:
     bool needs_gradients_ = false;
     std::string variant_;
 
-    std::optional<gl::Program> program_, ranges_program_, classify_program_;
+    std::optional<gl::Program> program_, ranges_program_, classify_program_, distance_program_;
     std::optional<gl::RenderTarget> target_;
     GLuint value_texture_ = 0, gradient_texture_ = 0;
-    GLuint ranges_texture_ = 0, cell_empty_texture_ = 0;
+    GLuint ranges_texture_ = 0;
+    GLuint cell_radius_[2] = {0, 0};  ///< the distance map's two Jacobi buffers
+    int final_radius_ = 0;            ///< which of them holds the result
     glm::ivec3 cell_dims_{0};
     BufferTexture table_, opaque_count_;
     TableIndex value_index_, gradient_index_;
@@ -178,6 +180,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
         classify_program_.emplace(gl_, "macrocell_classify.comp.glsl",
                                   std::vector<gl::ShaderDefine>{{"CLASSIFY_2D", function_2d_ ? 1 : 0},
                                                                 {"PREINTEGRATED", preintegrated ? 1 : 0}});
+        distance_program_.emplace(gl_, "macrocell_distance.comp.glsl", std::vector<gl::ShaderDefine>{});
         build_macrocell_ranges();
     }
     gl_.GenVertexArrays(1, &vertex_array_);
@@ -192,7 +195,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
 
 Raycaster::~Raycaster() {
     if (!gl_.DeleteTextures) return;
-    for (GLuint texture : {value_texture_, gradient_texture_, ranges_texture_, cell_empty_texture_})
+    for (GLuint texture : {value_texture_, gradient_texture_, ranges_texture_, cell_radius_[0], cell_radius_[1]})
         if (texture) gl_.DeleteTextures(1, &texture);
     delete_buffer_texture(table_);
     delete_buffer_texture(opaque_count_);
@@ -201,6 +204,7 @@ Raycaster::~Raycaster() {
     program_.reset();
     ranges_program_.reset();
     classify_program_.reset();
+    distance_program_.reset();
     target_.reset();
 }
 
@@ -296,8 +300,10 @@ void Raycaster::build_macrocell_ranges() {
     gl_.ActiveTexture(GL_TEXTURE0 + scratch_unit);
     ranges_texture_ = gl::make_texture(gl_, GL_TEXTURE_3D, GL_NEAREST);
     gl_.TexStorage3D(GL_TEXTURE_3D, 1, GL_RGBA32F, cell_dims_.x, cell_dims_.y, cell_dims_.z);
-    cell_empty_texture_ = gl::make_texture(gl_, GL_TEXTURE_3D, GL_NEAREST);
-    gl_.TexStorage3D(GL_TEXTURE_3D, 1, GL_R8UI, cell_dims_.x, cell_dims_.y, cell_dims_.z);
+    for (GLuint& texture : cell_radius_) {
+        texture = gl::make_texture(gl_, GL_TEXTURE_3D, GL_NEAREST);
+        gl_.TexStorage3D(GL_TEXTURE_3D, 1, GL_R8UI, cell_dims_.x, cell_dims_.y, cell_dims_.z);
+    }
     // The voxels a sample inside a cell can read, plus one of margin (src/cpu/macrocells.h): nearest and
     // trilinear read the lower corner and one beyond, the B-spline one before and two beyond.
     const bool cubic = filter_ == Filter::tricubic_bspline;
@@ -332,8 +338,21 @@ void Raycaster::classify_macrocells() {
     gl_.ActiveTexture(GL_TEXTURE0 + opaque_count_unit);
     gl_.BindTexture(GL_TEXTURE_BUFFER, opaque_count_.texture);
     gl_.BindImageTexture(0, ranges_texture_, 0, GL_TRUE, 0, GL_READ_ONLY, GL_RGBA32F);
-    gl_.BindImageTexture(1, cell_empty_texture_, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R8UI);
-    gl_.DispatchCompute(GLuint(cell_dims_.x + 3) / 4, GLuint(cell_dims_.y + 3) / 4, GLuint(cell_dims_.z + 3) / 4);
+    gl_.BindImageTexture(1, cell_radius_[0], 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R8UI);
+    const GLuint groups[3] = {GLuint(cell_dims_.x + 3) / 4, GLuint(cell_dims_.y + 3) / 4, GLuint(cell_dims_.z + 3) / 4};
+    gl_.DispatchCompute(groups[0], groups[1], groups[2]);
+    // The distance map, by Jacobi steps between the two buffers: a radius grows by at most one cell per step, so
+    // the largest grid dimension plus one steps reach the fixed point (radii are capped at 255 anyway).
+    gl_.UseProgram(distance_program_->id());
+    const int steps = std::min(std::max({cell_dims_.x, cell_dims_.y, cell_dims_.z}) + 1, 256);
+    final_radius_ = 0;
+    for (int step = 0; step < steps; ++step) {
+        gl_.MemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+        gl_.BindImageTexture(0, cell_radius_[final_radius_], 0, GL_TRUE, 0, GL_READ_ONLY, GL_R8UI);
+        gl_.BindImageTexture(1, cell_radius_[1 - final_radius_], 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R8UI);
+        gl_.DispatchCompute(groups[0], groups[1], groups[2]);
+        final_radius_ = 1 - final_radius_;
+    }
     gl_.MemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
     gl_.Finish();
     gl::check_error(gl_, "classifying the macrocells");
@@ -406,13 +425,13 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
     gl_.Uniform1i(program.uniform("value_texture"), value_unit);
     gl_.Uniform1i(program.uniform("gradient_texture"), gradient_unit);
     gl_.Uniform1i(program.uniform(preintegrated ? "preintegration" : function_2d_ ? "table_2d" : "table_1d"), table_unit);
-    gl_.Uniform1i(program.uniform("cell_empty"), cell_empty_unit);
+    gl_.Uniform1i(program.uniform("cell_radius"), cell_radius_unit);
     // Every sampler's texture, bound each frame: nothing else may have left another texture on its unit.
     const std::pair<GLint, std::pair<GLenum, GLuint>> textures[] = {
         {value_unit, {GL_TEXTURE_3D, value_texture_}},
         {gradient_unit, {GL_TEXTURE_3D, gradient_texture_}},
         {table_unit, {GL_TEXTURE_BUFFER, table_.texture}},
-        {cell_empty_unit, {GL_TEXTURE_3D, cell_empty_texture_}}};
+        {cell_radius_unit, {GL_TEXTURE_3D, cell_radius_[final_radius_]}}};
     for (const auto& [unit, texture] : textures) {
         gl_.ActiveTexture(GL_TEXTURE0 + unit);
         gl_.BindTexture(texture.first, texture.second);

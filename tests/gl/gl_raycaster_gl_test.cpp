@@ -153,16 +153,12 @@ TEST_P(CpuAgreement, GlrayImageAndSampleCountMatchTheCpu) {
                 static_cast<unsigned long long>(gl_stats.samples_skipped), gl_details.shader_variant.c_str());
     EXPECT_LE(error, c.max_rmse);
     EXPECT_LE(worst, c.max_abs);
-    // The same lattice: the same rays, and the same samples (taken plus skipped) up to the few rays whose float
-    // chord rounds to one step more or less (0.1%). Post-classification also takes the same samples; pre-integration
-    // takes one segment more per leap (the segment leaving an empty block), and glray leaps single cells where the
-    // CPU leaps whole blocks of empty cells, so it takes a few more.
+    // The same lattice and the same macrocell leaps: the same rays, and the same samples taken and skipped up to
+    // the few rays whose float chord rounds to one step more or less (0.1%).
     EXPECT_EQ(gl_stats.rays, cpu_stats.rays);
-    const double cpu_lattice = double(cpu_stats.samples + cpu_stats.samples_skipped);
-    EXPECT_NEAR(double(gl_stats.samples + gl_stats.samples_skipped), cpu_lattice, 1e-3 * cpu_lattice);
-    if (scene.classification == Classification::post)
-        EXPECT_NEAR(double(gl_stats.samples), double(cpu_stats.samples), 1e-3 * double(cpu_stats.samples));
-    else EXPECT_LE(gl_stats.samples, cpu_stats.samples * 6 / 5);
+    EXPECT_NEAR(double(gl_stats.samples), double(cpu_stats.samples), 1e-3 * double(cpu_stats.samples));
+    EXPECT_NEAR(double(gl_stats.samples_skipped), double(cpu_stats.samples_skipped),
+                1e-3 * double(cpu_stats.samples_skipped));
     EXPECT_NEAR(double(gl_stats.rays_terminated_early), double(cpu_stats.rays_terminated_early),
                 1e-2 * double(cpu_stats.rays) + 1.0);
 }

@@ -13,6 +13,7 @@
 // Same scene conventions (camera, light, TF, background) as the CPU raycaster.
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <volren/gl_context.h>

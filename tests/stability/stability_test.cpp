@@ -370,6 +370,18 @@ TEST(Stability, TenThousandFaintSamplesMatchTheClosedForm) {
             RecordProperty(std::string("gl3d_error_") + std::string(to_string(format)), std::to_string(error));
             EXPECT_TRUE(finite_unit(image));
         }
+        // glray composites in the shader, in float like the CPU: held to the CPU's bound, with the same samples.
+        scene.renderer = "glray";
+        scene.gl.framebuffer = GlOptions::Framebuffer::rgba32f;
+        for (Classification classification : {Classification::post, Classification::preintegrated}) {
+            scene.classification = classification;
+            GlRenderer renderer(scene, *context);
+            RenderStats stats;
+            const Image image = renderer.render(resolve_camera(scene), scene.image, &stats);
+            EXPECT_EQ(stats.samples, 10000u) << "glray " << to_string(classification);
+            EXPECT_NEAR(image.at(0, 0).r, expected, 1e-5) << "glray " << to_string(classification);
+            EXPECT_NEAR(image.at(0, 0).a, expected, 1e-5) << "glray " << to_string(classification);
+        }
     }
 #endif
 }

@@ -33,8 +33,9 @@ def main():
                    "setup_seconds": stats["setup_seconds"], "samples": stats["samples"],
                    "samples_skipped": stats["samples_skipped"], "classify_seconds": stats["classify_seconds"],
                    **{k: v for k, v in stats["setup"].items()}}
-            for stage_stats in stats.get("stages", []):  # per-stage bytes, where the renderer reports them
-                row[f"{stage_stats.get('name', 'stage')}_bytes"] = stage_stats.get("bytes", "")
+            for stage_stats in stats.get("stages", []):  # the render plan's measured stages (docs/effects.md)
+                row[f"{stage_stats['name']}_seconds"] = stage_stats["seconds"]
+                row[f"{stage_stats['name']}_bytes"] = stage_stats["bytes"]
             rows.append(row)
             print(f"  {scene:12s} {stage:34s} {setting:28s} frame {row['seconds']:.4f} s  set-up "
                   f"{row['setup_seconds']:.4f} s  samples {row['samples']:,}", flush=True)
@@ -51,11 +52,14 @@ def main():
                         ["classification=preintegrated", "shading=none", f"preintegration.resolution={resolution}"])
             measure(scene, "shading", "off", ["classification=post", "shading=none"])
             measure(scene, "shading", "phong", ["classification=post"])
-            try:
-                measure(scene, "shadows", "on", ["classification=post", "shadows=true"])
-                measure(scene, "shadows", "off", ["classification=post", "shadows=false"])
-            except RuntimeError as error:
-                print(f"  shadows not measured: {error}", flush=True)
+            # Shadows from a directional light (built once) and from the headlight (rebuilt every frame).
+            light = "shading.light=[-0.6,-0.5,0.6]"
+            measure(scene, "shadows", "off", ["classification=post", light, "shadows=false"])
+            measure(scene, "shadows", "on", ["classification=post", light, "shadows=true"])
+            for quality in ("medium", "low"):
+                measure(scene, "shadows", quality, ["classification=post", light, f"shadows.quality={quality}"])
+            measure(scene, "headlight shadows", "off", ["classification=post", "shadows=false"])
+            measure(scene, "headlight shadows", "on", ["classification=post", "shadows=true"])
             measure(scene, "early ray termination", "off (1.0)", ["classification=post",
                                                                    "sampling.early_termination=1"])
             measure(scene, "early ray termination", "on (0.99)", ["classification=post",
@@ -72,22 +76,32 @@ def main():
     sections = [f"Measured on {benchlib.machine()}; `./run bench costs` (all figures in `costs.csv`)."]
     for scene in SCENES:
         one_time = []
+
+        def stage_row(label, stage, setting, name):
+            row = pick(scene, stage, setting)
+            one_time.append({"stage": label, "seconds": row.get(f"{name}_seconds", ""),
+                             "bytes": row.get(f"{name}_bytes", ""), "per_frame": "every frame" if stage.endswith(
+                                 "per frame)") or "headlight" in stage else "once"})
+
         for gradient in ("central", "sobel", "zucker_hummel"):
-            one_time.append({"stage": f"gradients, {gradient}", "seconds": pick(scene, "gradient estimation",
-                                                                                 gradient)["gradients_seconds"]})
+            stage_row(f"gradients, {gradient}", "gradient estimation", gradient, "gradients")
         for mode in ("pre", "pre_grey"):
-            one_time.append({"stage": f"pre-classification, {mode}, unshaded (once)",
-                             "seconds": pick(scene, "pre-classification (unshaded)", mode)["preclassification_seconds"]})
-        one_time.append({"stage": "pre-classification, pre, shaded headlight (every frame)",
-                         "seconds": pick(scene, "pre-classification (shaded, per frame)", "pre")["classify_seconds"]})
+            stage_row(f"pre-classification, {mode}, unshaded", "pre-classification (unshaded)", mode,
+                      "preclassification")
+        stage_row("pre-classification, pre, shaded by the headlight", "pre-classification (shaded, per frame)", "pre",
+                  "preclassification")
         for resolution in (64, 128, 256, 512, 1024):
-            one_time.append({"stage": f"pre-integration table {resolution}x{resolution}",
-                             "seconds": pick(scene, "pre-integration table", f"{resolution}x{resolution}")[
-                                 "tables_seconds"]})
-        one_time.append({"stage": "macrocells (8^3 min-max and distance map)",
-                         "seconds": pick(scene, "shading", "phong")["macrocells_seconds"]})
+            stage_row(f"pre-integration table {resolution}x{resolution}", "pre-integration table",
+                      f"{resolution}x{resolution}", "preintegration_table")
+        stage_row("macrocells (8^3 min-max and distance map)", "shading", "phong", "macrocells")
+        stage_row("classification table (1D)", "shading", "phong", "classification_table")
+        for quality, setting in (("high", "on"), ("medium", "medium"), ("low", "low")):
+            stage_row(f"light volume, directional light, quality {quality}", "shadows", setting, "light_volume")
+        stage_row("light volume, headlight, quality high", "headlight shadows", "on", "light_volume")
         effects = []
-        for stage, off, on in (("shading (Phong, per sample)", "off", "phong"), ("shadows", "off", "on"),
+        for stage, off, on in (("shading (Phong, per sample)", "off", "phong"),
+                               ("shadows (directional light, high)", "off", "on"),
+                               ("headlight shadows (light volume every frame)", "off", "on"),
                                ("early ray termination", "off (1.0)", "on (0.99)"),
                                ("empty-space skipping", "off", "on")):
             try:
@@ -98,8 +112,9 @@ def main():
                             "ratio": with_["seconds"] / without["seconds"], "samples_off": without["samples"],
                             "samples_on": with_["samples"]})
         sections += ["", f"### {scene}: one-time and per-frame stages", "",
-                     benchlib.markdown_table(one_time, ["stage", "seconds"], ["stage", "seconds"],
-                                             {"seconds": ".4f"}),
+                     benchlib.markdown_table(one_time, ["stage", "per_frame", "seconds", "bytes"],
+                                             ["stage", "runs", "seconds", "bytes"],
+                                             {"seconds": ".4f", "bytes": ","}),
                      "", f"### {scene}: effects on and off (frame time, samples classified)", "",
                      benchlib.markdown_table(effects, ["effect", "frame_off", "frame_on", "ratio", "samples_off",
                                                        "samples_on"],

@@ -27,6 +27,8 @@ volren_add_unit_test(preintegration_table_test core/preintegration_table_test.cp
 volren_add_unit_test(ray_test core/ray_test.cpp)
 volren_add_unit_test(camera_test core/camera_test.cpp)
 volren_add_unit_test(scene_test core/scene_test.cpp)
+volren_add_unit_test(raycaster_cancel_test cpu/raycaster_cancel_test.cpp)
+target_link_libraries(raycaster_cancel_test PRIVATE volren::cpu)
 volren_add_unit_test(raycaster_test cpu/raycaster_test.cpp)
 target_link_libraries(raycaster_test PRIVATE volren::cpu)
 

@@ -1,6 +1,7 @@
 #pragma once
 // The CPU raycaster: one ray per pixel, front-to-back emission-absorption compositing.
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -16,6 +17,10 @@ struct RenderOptions {
     int threads = 0;
     /// Called with the fraction of tiles done, from worker threads (serialised by the caller's own means).
     std::function<void(double fraction_done)> progress;
+    /// When non-null: checked before each tile; once it reads true the remaining tiles are skipped and render()
+    /// returns early with those tiles left at (0,0,0,0). The caller owns the flag and knows it abandoned the frame
+    /// (the viewer's progressive refinement drops a frame in progress this way when the view changes).
+    const std::atomic<bool>* cancel = nullptr;
 };
 
 /// Where a raycaster's one-time set-up went, in seconds.

@@ -330,6 +330,7 @@ void render_tiles(const CameraRays& rays, const ImageSettings& settings, const R
     std::atomic<int> tiles_done{0};
     detail::parallel_for(0, tile_count, 1, [&](int first_tile, int end_tile) {
         for (int tile = first_tile; tile != end_tile; ++tile) {
+            if (options.cancel && options.cancel->load(std::memory_order_relaxed)) return;  // frame abandoned
             const int x0 = (tile % tiles_x) * tile_size, y0 = (tile / tiles_x) * tile_size;
             const int x1 = std::min(x0 + tile_size, settings.width), y1 = std::min(y0 + tile_size, settings.height);
             std::uint64_t tile_rays = 0, tile_samples = 0, tile_skipped = 0, tile_terminated = 0;

@@ -18,6 +18,8 @@ add_library(volren_core SHARED
   image.cpp
   scene.cpp
   scene_json.cpp
+  paraview_preset.cpp
+  scene_writer.cpp
 )
 add_library(volren::core ALIAS volren_core)
 if(VOLREN_STD_THREADS)

@@ -11,6 +11,7 @@
 #include <volren/volume_io.h>
 
 #include "scene_json.h"
+#include "scene_paraview_preset.h"
 
 namespace volren {
 
@@ -231,11 +232,16 @@ TransferFunction2D read_widgets(const Reader& reader, const json& object) {
     return widgets;
 }
 
-void read_transfer_function(const Reader& reader, const json& object, Scene& scene) {
+void read_transfer_function(const Reader& reader, const json& object, Scene& scene,
+                            const std::filesystem::path& base) {
     reader.require_object(object);
     const std::string type = reader.string(object, "type", "1d");
     if (type == "1d") {
         scene.transfer_function = read_transfer_function_1d(reader, object);
+        return;
+    }
+    if (type == "paraview_preset") {
+        scene.transfer_function = scene_json::read_paraview_preset_function(reader, object, base);
         return;
     }
     if (type == "isovalue_contours") scene.transfer_function_2d = read_isovalue_contours(reader, object);
@@ -243,7 +249,7 @@ void read_transfer_function(const Reader& reader, const json& object, Scene& sce
     else if (type == "2d") scene.transfer_function_2d = read_widgets(reader, object);
     else
         reader.fail("type", "unknown transfer function type '" + type +
-                                "' (use 1d, isovalue_contours, region_boundaries or 2d)");
+                                "' (use 1d, paraview_preset, isovalue_contours, region_boundaries or 2d)");
     scene.transfer_function.opacity_unit_distance = read_opacity_unit_distance(reader, object);
 }
 
@@ -343,7 +349,7 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     if (!document.contains("volume")) reader.fail("volume", "is required");
     scene.volume_source = read_volume(reader.child("volume"), document["volume"], base);
     if (!document.contains("transfer_function")) reader.fail("transfer_function", "is required");
-    read_transfer_function(reader.child("transfer_function"), document["transfer_function"], scene);
+    read_transfer_function(reader.child("transfer_function"), document["transfer_function"], scene, base);
     const std::string classification = reader.string(document, "classification", "post");
     const auto parsed_classification = parse_classification(classification);
     if (!parsed_classification)

@@ -1,0 +1,123 @@
+#include <volren/scene_writer.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include <volren/raycaster.h>
+#include <volren/scene.h>
+
+#include "support/image_checks.h"
+
+namespace volren {
+namespace {
+
+std::string read_text(const std::filesystem::path& path) {
+    std::ifstream file(path);
+    std::stringstream text;
+    text << file.rdbuf();
+    return text.str();
+}
+
+// The written JSON of a scene is a complete description of it (every key the parser reads is written), so two
+// scenes are equal exactly when their written forms are: this compares every field without a hand-kept list.
+void expect_round_trip(const std::string& text, const std::filesystem::path& path) {
+    const Scene parsed = parse_scene(text, path);
+    const std::filesystem::path destination = std::filesystem::path(testing::TempDir()) / "sub" / "written.json";
+    std::filesystem::create_directories(destination.parent_path());
+    const std::string written = scene_to_json(parsed, destination);
+    const Scene reparsed = parse_scene(written, destination);
+    EXPECT_EQ(scene_to_json(reparsed, destination), written) << path;
+    // And a few fields checked directly, so the test does not rest on the writer alone.
+    EXPECT_EQ(reparsed.renderer, parsed.renderer);
+    EXPECT_EQ(reparsed.classification, parsed.classification);
+    EXPECT_EQ(reparsed.transfer_function.points.size(), parsed.transfer_function.points.size());
+    for (std::size_t n = 0; n < parsed.transfer_function.points.size(); ++n) {
+        EXPECT_EQ(reparsed.transfer_function.points[n].value, parsed.transfer_function.points[n].value);
+        EXPECT_EQ(reparsed.transfer_function.points[n].rgb, parsed.transfer_function.points[n].rgb);
+        EXPECT_EQ(reparsed.transfer_function.points[n].alpha, parsed.transfer_function.points[n].alpha);
+    }
+    EXPECT_EQ(reparsed.transfer_function_2d.has_value(), parsed.transfer_function_2d.has_value());
+    EXPECT_EQ(reparsed.shading.has_value(), parsed.shading.has_value());
+    EXPECT_EQ(reparsed.sampling.step, parsed.sampling.step);
+    EXPECT_EQ(reparsed.image.width, parsed.image.width);
+    EXPECT_EQ(reparsed.image.background, parsed.image.background);
+    if (const auto* file = std::get_if<VolumeFromFile>(&parsed.volume_source)) {
+        const auto& back = std::get<VolumeFromFile>(reparsed.volume_source);
+        EXPECT_TRUE(std::filesystem::equivalent(file->path, back.path)) << file->path << " vs " << back.path;
+    }
+}
+
+TEST(SceneWriter, EveryDatasetSceneRoundTrips) {
+    int scenes = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(VOLREN_SOURCE_DIR) / "datasets/scenes")) {
+        SCOPED_TRACE(entry.path().string());
+        expect_round_trip(read_text(entry.path()), entry.path());
+        ++scenes;
+    }
+    EXPECT_GE(scenes, 5);
+}
+
+TEST(SceneWriter, EveryKindOfSettingRoundTrips) {
+    const std::filesystem::path dir = std::filesystem::path(VOLREN_SOURCE_DIR) / "tests/cli/data";
+    // Raw volume, explicit perspective camera, a step point, light direction, non-default everything.
+    expect_round_trip(R"({"volume": {"raw": "a.raw", "dims": [4, 5, 6], "type": "uint16", "spacing": [0.5, 1, 2],
+                                     "origin": [1, 2, 3], "endian": "big", "offset": 16},
+        "transfer_function": {"type": "1d", "opacity_unit_distance": 2.5,
+                              "points": [{"value": 0, "rgb": [0, 0, 0], "alpha": 0},
+                                         {"value": 100, "rgb": [0.1, 0.2, 0.3], "alpha": 0.1, "step": true},
+                                         {"value": 255, "rgb": [1, 0.5, 0.25], "alpha": 0.5}]},
+        "classification": "preintegrated", "preintegration": {"resolution": 64},
+        "shading": {"model": "phong", "ambient": 0.1, "diffuse": 0.6, "specular": 0.2, "shininess": 8, "light": [0, 0, 2]},
+        "gradient": "zucker_hummel", "filter": "catmull_rom",
+        "sampling": {"step": 0.3, "early_termination": 0.95, "empty_space_skipping": false, "jitter": true},
+        "gl": {"framebuffer": "rgba16f", "interpolate_slices": true},
+        "camera": {"projection": "perspective", "position": [0, -5, 0.1], "look_at": [0, 0, 0], "up": [0, 0, 1], "fov_y": 40},
+        "image": {"width": 64, "height": 32, "background": [0.1, 0.2, 0.3]}, "renderer": "gl3d"})",
+                      dir / "full.json");
+    expect_round_trip(R"({"volume": {"generate": "ramp", "dims": [8, 8, 8], "axis": 2, "type": "float32"},
+        "transfer_function": {"type": "2d", "opacity_unit_distance": 3,
+                              "widgets": [{"shape": "triangle", "value": [10, 20], "gradient_magnitude": [0, 5],
+                                           "rgb": [1, 0, 0], "alpha": 0.5},
+                                          {"value": [30, 40], "gradient_magnitude": [1, 2]}]},
+        "shading": "none", "camera": {"projection": "orthographic", "position": [1, 2, 3], "look_at": [0, 0, 0], "height": 7},
+        "classification": "pre"})",
+                      dir / "widgets.json");
+    expect_round_trip(R"({"volume": {"generate": "constant", "value": 7},
+        "transfer_function": {"type": "isovalue_contours", "surfaces": [{"value": 7, "width": 2, "alpha": 0.3}]},
+        "camera": {"azimuth": -10, "elevation": 80, "zoom": 2, "projection": "perspective", "fov_y": 20}})",
+                      dir / "iso.json");
+    expect_round_trip(R"({"volume": {"generate": "sphere"},
+        "transfer_function": {"type": "region_boundaries", "materials": [{"value": 1}, {"value": 2, "rgb": [0, 1, 0]}]},
+        "classification": "pre_grey"})",
+                      dir / "regions.json");
+}
+
+TEST(SceneWriter, AWrittenSceneRendersIdentically) {
+    const std::string text = R"({"volume": {"generate": "engine_like", "dims": [48, 48, 24]},
+        "transfer_function": {"type": "1d", "points": [{"value": 0, "alpha": 0}, {"value": 100, "rgb": [0.9, 0.6, 0.4], "alpha": 0.05},
+                                                      {"value": 200, "rgb": [0.7, 0.8, 1], "alpha": 0.8}]},
+        "shading": {"model": "phong"}, "gradient": "sobel", "camera": {"azimuth": 37.5, "elevation": 21.25, "zoom": 1.1},
+        "image": {"width": 48, "height": 40, "background": [0.05, 0.05, 0.08]}})";
+    Scene scene = parse_scene(text, "");
+    scene.volume = std::make_shared<const Volume>(load_scene_volume(scene.volume_source));
+    const auto destination = std::filesystem::path(testing::TempDir()) / "rendered.json";
+    Scene written = parse_scene(scene_to_json(scene, destination), destination);
+    written.volume = std::make_shared<const Volume>(load_scene_volume(written.volume_source));
+    const Image a = render_cpu(scene), b = render_cpu(written);
+    ASSERT_EQ(a.width(), b.width());
+    EXPECT_EQ(test::max_abs_difference(a, b), 0.0);  // the same scene and build: bit-identical
+}
+
+TEST(SceneWriter, VolumePathsAreRelativeToTheWrittenFile) {
+    Scene scene = parse_scene(R"({"volume": {"path": "../mni152_t1_1mm.nii.gz"}, "transfer_function": {"points": [{"value": 0}]}})",
+                              std::filesystem::path(VOLREN_SOURCE_DIR) / "datasets/scenes/x.json");
+    const std::string text = scene_to_json(scene, std::filesystem::path(VOLREN_SOURCE_DIR) / "tests/viewer/saved.json");
+    EXPECT_NE(text.find("\"path\": \"../../datasets/mni152_t1_1mm.nii.gz\""), std::string::npos) << text;
+}
+
+} // namespace
+} // namespace volren

@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
     const auto render = volren::cli::add_render_command(app);
     const auto info = volren::cli::add_info_command(app);
     const auto generate = volren::cli::add_generate_command(app);
+#if VOLREN_WITH_VIEWER
+    const auto view = volren::cli::add_view_command(app);
+#endif
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -28,6 +31,9 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("render")) return render();
         if (app.got_subcommand("info")) return info();
         if (app.got_subcommand("generate")) return generate();
+#if VOLREN_WITH_VIEWER
+        if (app.got_subcommand("view")) return view();
+#endif
     } catch (const volren::Error& e) {
         std::cerr << "volren: error: " << e.what() << "\n";
         return 1;

@@ -44,6 +44,7 @@ add_library(volren_gl SHARED
   gl_context.cpp
   gl_renderer.cpp
   gl_program.cpp
+  gl_presenter.cpp
   slice_geometry.cpp
   ${shader_cpp})
 add_library(volren::gl ALIAS volren_gl)

@@ -15,6 +15,8 @@ if(ImGui_FOUND)
     progressive_renderer.cpp
     transfer_function_editor.cpp
     viewer_app.cpp
+    viewer_panel.cpp
+    viewer_script_runner.cpp
     viewer_script.cpp)
   target_include_directories(volren_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(volren_viewer PUBLIC volren_glfw_context volren::cpu volren::gl

@@ -26,7 +26,15 @@ GlfwContext::GlfwContext(int width, int height, const std::string& title, bool v
     glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
     glfwWindowHint(GLFW_SAMPLES, 0);  // no multisampling: it seams the volume's box edges
     glfwWindowHint(GLFW_VISIBLE, visible ? GLFW_TRUE : GLFW_FALSE);
+    // A robust context reports a reset (a lost context) through glGetGraphicsResetStatus; a driver without
+    // robustness refuses the hint, and then the window is opened without it (losing only that report).
+    glfwWindowHint(GLFW_CONTEXT_ROBUSTNESS, GLFW_LOSE_CONTEXT_ON_RESET);
     window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
+    reports_context_loss_ = window_ != nullptr;
+    if (!window_) {
+        glfwWindowHint(GLFW_CONTEXT_ROBUSTNESS, GLFW_NO_ROBUSTNESS);
+        window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
+    }
     if (!window_) throw Error("glfw: cannot open a window with an OpenGL 4.5 core context: " + last_glfw_error());
     make_current();
 }

@@ -24,9 +24,12 @@ public:
     std::string description() const override;
 
     GLFWwindow* window() const { return window_; }
+    /// True when the context was made robust (GLFW_LOSE_CONTEXT_ON_RESET), so that a reset is reported.
+    bool reports_context_loss() const { return reports_context_loss_; }
 
 private:
     GLFWwindow* window_ = nullptr;
+    bool reports_context_loss_ = false;
 };
 
 } // namespace volren::viewer

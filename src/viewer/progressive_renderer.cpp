@@ -36,6 +36,7 @@ void ProgressiveRenderer::set_scene(std::shared_ptr<const Scene> scene) {
     pending_.scene = std::move(scene);
     ++scene_revision_;
     error_.reset();
+    ready_.reset();  // a frame of the previous scene, not yet taken, must not be shown as this one's
     full_frame_seconds_ = 0.0;
     // The next request carries the scene; a frame in progress with the old one is worthless.
     cancel_ = true;

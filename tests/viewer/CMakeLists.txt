@@ -70,7 +70,9 @@ endif()
 set_tests_properties(viewer.help_lists_bindings viewer.missing_scene viewer.bad_scene viewer.bad_script
                      viewer.no_display PROPERTIES LABELS viewer TIMEOUT 120)
 if(VOLREN_XVFB_RUN)
-  set_tests_properties(viewer.unsupported_gl PROPERTIES LABELS "viewer;gl" TIMEOUT 120)
+  add_test(NAME viewer.refused_scene COMMAND ${cli} -DCASE=refused_scene -DXVFB_RUN=${VOLREN_XVFB_RUN}
+                                             -DDATA_DIR=${CMAKE_CURRENT_SOURCE_DIR}/data ${cli_script})
+  set_tests_properties(viewer.unsupported_gl viewer.refused_scene PROPERTIES LABELS "viewer;gl" TIMEOUT 120)
 endif()
 
 # The parts that need no window (camera controller, progressive renderer, script reader, histograms).

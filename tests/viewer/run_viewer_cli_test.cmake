@@ -1,4 +1,5 @@
-# `volren view` on the command line: -DCASE=help | missing_scene | bad_scene | bad_script | no_display | unsupported_gl
+# `volren view` on the command line: -DCASE=help | missing_scene | bad_scene | bad_script | no_display |
+# unsupported_gl | refused_scene
 function(expect_one_line_error pattern)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE result OUTPUT_VARIABLE output ERROR_VARIABLE error TIMEOUT 120)
   if(NOT result EQUAL 1)
@@ -48,6 +49,13 @@ elseif(CASE STREQUAL "unsupported_gl")
   expect_one_line_error("glfw: cannot open a window with an OpenGL 4.5 core context"
                         ${XVFB_RUN} -a ${CMAKE_COMMAND} -E env MESA_GL_VERSION_OVERRIDE=3.3
                         ${VOLREN} view ${DATA_DIR}/engine_small.json)
+elseif(CASE STREQUAL "refused_scene")
+  # A scene the parser accepts but its renderer refuses: found when the window opens, still one line and exit 1.
+  expect_one_line_error(".*engine_small.json: sampling.step: 1e-07 voxels would take more than 1e8 samples"
+                        ${XVFB_RUN} -a ${VOLREN} view ${DATA_DIR}/engine_small.json --set sampling.step=1e-7)
+  expect_one_line_error(".*engine_small.json: gl3d: classification 'pre' is not available"
+                        ${XVFB_RUN} -a ${VOLREN} view ${DATA_DIR}/engine_small.json --set renderer=gl3d
+                        --set classification=pre)
 else()
   message(FATAL_ERROR "unknown CASE ${CASE}")
 endif()

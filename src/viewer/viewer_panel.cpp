@@ -1,0 +1,165 @@
+#include "viewer_window.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <imgui_stdlib.h>
+
+#include "bindings.h"
+
+namespace volren::viewer {
+
+namespace {
+
+template <class Enum, std::size_t N>
+bool combo(const char* label, Enum& value, const Enum (&choices)[N]) {
+    bool changed = false;
+    if (ImGui::BeginCombo(label, std::string(to_string(value)).c_str())) {
+        for (Enum choice : choices)
+            if (ImGui::Selectable(std::string(to_string(choice)).c_str(), choice == value)) {
+                changed = choice != value;
+                value = choice;
+            }
+        ImGui::EndCombo();
+    }
+    return changed;
+}
+
+bool slider(const char* label, double& value, double lo, double hi, const char* format = "%.3f", bool log = false) {
+    float v = float(value);
+    if (!ImGui::SliderFloat(label, &v, float(lo), float(hi), format, log ? ImGuiSliderFlags_Logarithmic : 0)) return false;
+    value = std::clamp(double(v), lo, hi);
+    return true;
+}
+
+} // namespace
+
+void ViewerApp::draw_panel() {
+    const ImGuiViewport* main = ImGui::GetMainViewport();
+    ImGui::SetNextWindowPos(main->Pos);
+    ImGui::SetNextWindowSize(ImVec2(viewport().x, main->Size.y));
+    ImGui::Begin("volren", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+    ImGui::PushItemWidth(ImGui::GetWindowWidth() * 0.5f);  // room for the labels on the right
+
+    // What each setting costs: the UI's frame rate and the last frame's render time at its resolution.
+    ImGui::Text("UI %.0f fps | %s frame %.1f ms at 1/%d res", ImGui::GetIO().Framerate, scene_.renderer.c_str(),
+                render_seconds_ * 1e3, shown_divisor_);
+    ImGui::Text("image %dx%d | set-up %.0f ms%s", shown_.width(), shown_.height(), setup_seconds_ * 1e3,
+                scene_.renderer == "cpu" && !progressive_.finished() ? " | refining" : "");
+    if (error_) {
+        ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
+        ImGui::TextWrapped("%s", error_->c_str());
+        ImGui::PopStyleColor();
+        if (ImGui::SmallButton("dismiss")) error_.reset();
+    }
+    Scene candidate = scene_;
+    bool changed = false;
+
+    // The transfer function first: it is what a user spends the time on.
+    if (ImGui::CollapsingHeader("Transfer function", ImGuiTreeNodeFlags_DefaultOpen)) {
+        changed |= slider("opacity unit distance", candidate.transfer_function.opacity_unit_distance, 0.01, 100.0,
+                          "%.3f", true);
+        if (candidate.transfer_function_2d) changed |= editor_.edit(*candidate.transfer_function_2d, histograms_);
+        else changed |= editor_.edit(candidate.transfer_function, histograms_);
+        ImGui::InputText("preset file", &preset_path_);
+        ImGui::InputText("preset name", &preset_name_);
+        if (ImGui::Button("Import ParaView preset")) {
+            import_preset(preset_path_, preset_name_ == "volren" ? "" : preset_name_);
+            candidate = scene_;
+            changed = false;
+        }
+        ImGui::SameLine();
+        if (ImGui::Button("Export")) export_preset(preset_path_, preset_name_);
+    }
+    if (ImGui::CollapsingHeader("Rendering", ImGuiTreeNodeFlags_DefaultOpen)) {
+        int renderer = 0;
+        while (scene_.renderer != renderers[renderer]) ++renderer;
+        if (ImGui::Combo("renderer", &renderer, "cpu\0gl2d\0gl3d\0")) {
+            candidate.renderer = renderers[renderer];
+            changed = true;
+        }
+        const Classification classifications[] = {Classification::pre, Classification::pre_grey, Classification::post,
+                                                  Classification::preintegrated};
+        changed |= combo("classification", candidate.classification, classifications);
+        const Filter filters[] = {Filter::nearest, Filter::trilinear, Filter::tricubic_bspline, Filter::catmull_rom};
+        changed |= combo("filter", candidate.filter, filters);
+        const GradientOperator operators[] = {GradientOperator::central, GradientOperator::sobel,
+                                              GradientOperator::zucker_hummel};
+        changed |= combo("gradient", candidate.gradient, operators);
+        changed |= slider("step (voxels)", candidate.sampling.step, 0.05, 4.0, "%.3f", true);
+        changed |= slider("early termination", candidate.sampling.early_termination, 0.5, 1.0);
+        changed |= ImGui::Checkbox("empty-space skipping", &candidate.sampling.empty_space_skipping);
+        ImGui::SameLine();
+        changed |= ImGui::Checkbox("jitter", &candidate.sampling.jitter);
+        float background[3] = {float(candidate.image.background.r), float(candidate.image.background.g),
+                               float(candidate.image.background.b)};
+        if (ImGui::ColorEdit3("background", background, ImGuiColorEditFlags_Float)) {
+            for (int c = 0; c < 3; ++c) candidate.image.background[c] = std::clamp(double(background[c]), 0.0, 1.0);
+            changed = true;
+        }
+    }
+    if (ImGui::CollapsingHeader("Lighting", ImGuiTreeNodeFlags_DefaultOpen)) {
+        bool shaded = candidate.shading.has_value();
+        if (ImGui::Checkbox("shading (Blinn-Phong)", &shaded)) {
+            if (shaded) candidate.shading = PhongShading{};
+            else candidate.shading.reset();
+            changed = true;
+        }
+        if (candidate.shading) {
+            PhongShading& s = *candidate.shading;
+            changed |= slider("ambient", s.ambient, 0.0, 1.0);
+            changed |= slider("diffuse", s.diffuse, 0.0, 1.0);
+            changed |= slider("specular", s.specular, 0.0, 1.0);
+            changed |= slider("shininess", s.shininess, 1.0, 200.0, "%.1f", true);
+            changed |= ImGui::Checkbox("headlight", &s.headlight);
+            if (!s.headlight) {
+                float d[3] = {float(s.light_direction.x), float(s.light_direction.y), float(s.light_direction.z)};
+                if (ImGui::SliderFloat3("light direction", d, -1.0f, 1.0f)) {
+                    const glm::dvec3 v(d[0], d[1], d[2]);
+                    const double length = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+                    if (length > 1e-6) {
+                        s.light_direction = v / length;
+                        changed = true;
+                    }
+                }
+            }
+        }
+    }
+    if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
+        ImGui::InputText("save to", &save_path_);
+        if (ImGui::Button("Save scene")) save_scene(save_path_);
+        ImGui::SameLine();
+        if (ImGui::Button("Reset view")) {
+            camera_->reset();
+            last_change_ = Clock::now();
+        }
+        ImGui::InputText("load", &load_path_);
+        if (ImGui::Button("Load scene")) load_scene_file(load_path_);
+        ImGui::SameLine();
+        if (ImGui::Button("Help (H)")) show_help_ = !show_help_;
+    }
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+    ImGui::TextWrapped("%s%s", presenter_.description().c_str(),
+                       window_.reports_context_loss() ? ", robust context" : " (not robust: a lost context goes unreported)");
+    ImGui::PopStyleColor();
+    ImGui::PopItemWidth();
+    ImGui::End();
+    if (changed) change_scene(std::move(candidate), "setting");
+}
+
+void ViewerApp::draw_help() {
+    ImGui::SetNextWindowPos(ImVec2(viewport().x + 20 * ui_scale_, 20 * ui_scale_), ImGuiCond_Appearing);
+    ImGui::Begin("Help: mouse and keys", &show_help_, ImGuiWindowFlags_AlwaysAutoResize);
+    if (ImGui::BeginTable("bindings", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
+        for (const Binding& b : bindings()) {
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(b.input);
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(b.action);
+        }
+        ImGui::EndTable();
+    }
+    ImGui::End();
+}
+
+} // namespace volren::viewer

@@ -1,0 +1,109 @@
+#include "viewer_window.h"
+
+#include <algorithm>
+
+#include <volren/error.h>
+
+namespace volren::viewer {
+
+void ViewerApp::step_script(const Viewport& view) {
+    if (next_action_ >= script_.size()) return;
+    const ScriptAction& action = script_[next_action_];
+    const std::string where = options_.script->string() + ": [" + std::to_string(next_action_) + "] " + action.action;
+    if (action.at && seconds_since(start_) < *action.at) return;
+    if (error_unconsumed_ && action.action != "expect_error")
+        throw Error(where + ": an earlier action failed: " + error_.value_or("?"));
+    if (action.action == "wait") {
+        if (!action_started_) action_started_ = Clock::now();
+        if (seconds_since(*action_started_) < action.a) return;
+    }
+    if (action.action == "screenshot" || action.action == "screenshot_window" || action.action == "save_scene") {
+        // Deterministic output: wait for the full-quality frame of the current view and size.
+        if (!action_started_) action_started_ = Clock::now();
+        if (!volume_ready(view)) {
+            if (seconds_since(*action_started_) > screenshot_timeout_seconds)
+                throw Error(where + ": the full-quality frame did not arrive in " +
+                            std::to_string(int(screenshot_timeout_seconds)) + " s");
+            return;
+        }
+    }
+    if (action.action == "expect_error" && !error_unconsumed_) {
+        // The CPU raycaster's refusals arrive from its worker thread: wait for the error a while.
+        if (!action_started_) action_started_ = Clock::now();
+        if (seconds_since(*action_started_) < error_timeout_seconds) return;
+    }
+    action_started_.reset();
+    ++next_action_;
+    run_action(action, view);
+    if (action.action == "expect_error") {
+        if (!error_ || error_->find(action.text) == std::string::npos)
+            throw Error(where + ": expected an error containing '" + action.text + "', got " +
+                        (error_ ? "'" + *error_ + "'" : "none"));
+        error_unconsumed_ = false;
+    }
+}
+
+void ViewerApp::run_action(const ScriptAction& a, const Viewport&) {
+    const std::string& name = a.action;
+    auto& points = scene_.transfer_function.points;
+    if (name == "orbit") camera_->orbit(a.a, a.b);
+    else if (name == "zoom") camera_->zoom(a.a);
+    else if (name == "pan") camera_->pan(a.a, a.b);
+    else if (name == "reset_view") camera_->reset();
+    else if (name == "set_tf_point" || name == "delete_tf_point" || name == "add_tf_point") {
+        if (scene_.transfer_function_2d) return show_error(name + ": the scene's transfer function is not 1d");
+        Scene candidate = scene_;
+        auto& edited = candidate.transfer_function.points;
+        if (name != "add_tf_point" && (a.index < 0 || a.index >= int(points.size())))
+            return show_error(name + ": no point " + std::to_string(a.index) + " (the function has " +
+                              std::to_string(points.size()) + ")");
+        if (name == "delete_tf_point") {
+            if (edited.size() == 1) return show_error("delete_tf_point: the last point stays");
+            edited.erase(edited.begin() + a.index);
+        } else {
+            TransferFunctionPoint point = name == "add_tf_point" ? TransferFunctionPoint{*a.value, glm::dvec3(1.0), 0.0}
+                                                                 : edited[a.index];
+            if (name == "add_tf_point") {
+                const glm::dvec4 at = candidate.transfer_function.evaluate(*a.value);
+                point.rgb = glm::dvec3(at);
+                point.alpha = at.a;
+            }
+            if (a.value) point.value = *a.value;
+            if (a.alpha) point.alpha = *a.alpha;
+            if (a.rgb) point.rgb = *a.rgb;
+            if (name == "add_tf_point") {
+                const auto position = std::upper_bound(edited.begin(), edited.end(), point.value,
+                                                       [](double v, const TransferFunctionPoint& p) { return v < p.value; });
+                edited.insert(position, point);
+            } else {
+                const double lo = a.index > 0 ? edited[a.index - 1].value : -1e300;
+                const double hi = a.index + 1 < int(edited.size()) ? edited[a.index + 1].value : 1e300;
+                if (point.value < lo || point.value > hi)
+                    return show_error("set_tf_point: value " + std::to_string(point.value) +
+                                      " would pass a neighbour (points stay sorted)");
+                edited[a.index] = point;
+            }
+        }
+        change_scene(std::move(candidate), name);
+    } else if (name == "renderer") set_renderer(a.text);
+    else if (name == "classification") set_classification(a.text);
+    else if (name == "shading") set_shading(a.on);
+    else if (name == "help") show_help_ = a.on;
+    else if (name == "set") {
+        try {
+            change_scene(scene_with_override(a.text, a.json_value), "set " + a.text);
+        } catch (const Error& e) {
+            show_error(e.what());
+        }
+    } else if (name == "load_scene") load_scene_file(a.text);
+    else if (name == "import_preset") import_preset(a.text, a.name);
+    else if (name == "export_preset") export_preset(a.text, a.name);
+    else if (name == "resize") glfwSetWindowSize(window_.window(), a.width, a.height);
+    else if (name == "screenshot") screenshot_volume(a.text);
+    else if (name == "screenshot_window") window_screenshot_ = a.text;
+    else if (name == "save_scene") save_scene(a.text);
+    else if (name == "quit") quit_ = true;
+    last_change_ = Clock::now() - std::chrono::seconds(1);  // a scripted change is not a drag
+}
+
+} // namespace volren::viewer

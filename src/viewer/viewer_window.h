@@ -1,0 +1,159 @@
+#pragma once
+// Internal to the viewer: the window's state and behaviour, one class whose methods live in three files:
+// viewer_app.cpp (the scene and its renderer, commands, input, the frame loop), viewer_panel.cpp (the control and
+// help panels) and viewer_script_runner.cpp (--script actions).
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <volren/gl_presenter.h>
+#include <volren/gl_renderer.h>
+#include <volren/scene.h>
+
+#include "camera_controller.h"
+#include "glfw_context.h"
+#include "histogram.h"
+#include "progressive_renderer.h"
+#include "transfer_function_editor.h"
+#include "viewer_app.h"
+#include "viewer_script.h"
+
+namespace volren::viewer {
+
+using Clock = std::chrono::steady_clock;
+inline double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+inline constexpr float panel_width = 400.0f;  // screen units, times the content scale
+inline constexpr double screenshot_timeout_seconds = 300.0;
+inline constexpr double error_timeout_seconds = 60.0;
+inline constexpr const char* renderers[] = {"cpu", "gl2d", "gl3d"};
+inline const glm::vec3 window_colour(0.12f, 0.12f, 0.14f);
+
+// The part of the window the volume image fills, in screen units and in framebuffer pixels.
+struct Viewport {
+    float x = 0, y = 0, width = 1, height = 1;  ///< screen units (ImGui's coordinates)
+    int pixel_width = 1, pixel_height = 1;      ///< framebuffer pixels: the size the renderer draws at
+};
+class ViewerApp {
+public:
+    ViewerApp(const ViewerOptions& options, Scene scene, std::vector<ScriptAction> script)
+        : options_(options), window_(options.width, options.height, "volren view: " + options.scene.string()),
+          presenter_(window_), progressive_(options.threads), script_(std::move(script)) {
+        IMGUI_CHECKVERSION();
+        ImGui::CreateContext();
+        ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in the working directory: runs are reproducible
+        float scale_x = 1, scale_y = 1;
+        glfwGetWindowContentScale(window_.window(), &scale_x, &scale_y);
+        ui_scale_ = std::max(1.0f, scale_x);
+        ImGui::GetStyle().ScaleAllSizes(ui_scale_);
+        ImGui::GetIO().FontGlobalScale = ui_scale_;
+        ImGui_ImplGlfw_InitForOpenGL(window_.window(), true);
+        ImGui_ImplOpenGL3_Init("#version 450 core");
+        glfwSwapInterval(script_.empty() ? 1 : 0);
+        save_path_ = options.save_path.empty()
+                         ? (options.scene.parent_path() / (options.scene.stem().string() + ".viewer.json")).string()
+                         : options.save_path.string();
+        preset_path_ = "preset.json";
+        try {
+            install_scene(std::move(scene), true);
+        } catch (...) {
+            shutdown();  // the destructor does not run for a constructor that throws
+            throw;
+        }
+    }
+
+    ~ViewerApp() { shutdown(); }
+
+    int run();
+
+private:
+    void shutdown() {
+        gl_renderer_.reset();
+        ImGui_ImplOpenGL3_Shutdown();
+        ImGui_ImplGlfw_Shutdown();
+        ImGui::DestroyContext();
+    }
+
+    // --- the scene and its renderer ---
+    /// A newly loaded scene: the initial one throws when its renderer refuses it; a later one shows the error.
+    void install_scene(Scene scene, bool initial);
+    bool change_scene(Scene candidate, const std::string& what);
+    Scene scene_with_override(const std::string& key, const std::string& json_value) const;
+    Scene saved_scene() const;
+    void show_error(const std::string& message) {
+        error_ = message;
+        error_unconsumed_ = true;
+    }
+
+    // --- a frame ---
+    Viewport viewport() const;
+    void handle_input(const Viewport& view);
+    void draw_panel();
+    void draw_help();
+    void render_volume(const Viewport& view);
+    bool volume_ready(const Viewport& view) const;
+    void step_script(const Viewport& view);
+    void run_action(const ScriptAction& action, const Viewport& view);
+
+    // --- commands shared by keys, panel and script ---
+    void set_renderer(const std::string& name);
+    void set_classification(const std::string& name);
+    void set_shading(bool on);
+    void cycle_classification();
+    void save_scene(const std::filesystem::path& path);
+    void import_preset(const std::filesystem::path& path, const std::string& name);
+    void export_preset(const std::filesystem::path& path, const std::string& name);
+    void screenshot_volume(const std::filesystem::path& path);
+    void load_scene_file(const std::filesystem::path& path);
+    std::filesystem::path next_screenshot_path(const char* kind);
+
+    ViewerOptions options_;
+    GlfwContext window_;
+    GlPresenter presenter_;
+    ProgressiveRenderer progressive_;
+    std::unique_ptr<GlRenderer> gl_renderer_;
+    std::vector<ScriptAction> script_;
+
+    Scene scene_;        ///< what is shown (volume loaded)
+    Scene good_scene_;   ///< the last scene a renderer accepted: a failing change goes back to it
+    std::unique_ptr<CameraController> camera_;
+    Histograms histograms_;
+    TransferFunctionEditor editor_;
+
+    // Display state.
+    Image shown_;                   ///< the image in the texture
+    int shown_divisor_ = 1;
+    std::uint64_t shown_generation_ = 0, wanted_generation_ = 0;
+    double render_seconds_ = 0.0, setup_seconds_ = 0.0;
+    bool gl_dirty_ = true;          ///< the GL renderer must draw again (view, scene or size changed)
+    Camera gl_camera_;
+    int gl_width_ = 0, gl_height_ = 0;
+    Clock::time_point last_change_ = Clock::now();
+    float ui_scale_ = 1.0f;
+    bool show_panel_ = true, show_help_ = false;
+    std::optional<std::string> error_;
+    bool error_unconsumed_ = false;
+    std::string save_path_, preset_path_, preset_name_ = "volren", load_path_;
+    int screenshots_taken_ = 0;
+    std::optional<std::filesystem::path> window_screenshot_;
+
+    // Mouse drag on the volume: which button started it.
+    int drag_button_ = -1;
+
+    // Script state.
+    Clock::time_point start_ = Clock::now();
+    std::size_t next_action_ = 0;
+    std::optional<Clock::time_point> action_started_;
+    bool quit_ = false;
+};
+
+} // namespace volren::viewer

@@ -304,6 +304,7 @@ int ViewerApp::run() {
 
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
+        apply_synthetic_mouse();
         ImGui::NewFrame();
         if (show_panel_) draw_panel();
         if (show_help_) draw_help();

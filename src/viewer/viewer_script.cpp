@@ -47,6 +47,24 @@ struct ActionReader {
         if (!object[key].is_string()) fail(key, "must be a string");
         return object[key].get<std::string>();
     }
+    glm::dvec2 point(const char* key) const {
+        if (!object.contains(key)) fail(key, "is required");
+        const json& v = object[key];
+        if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) fail(key, "must be [x, y]");
+        return {v[0].get<double>(), v[1].get<double>()};
+    }
+    int button() const {
+        const std::string name = string("button");
+        if (name == "left") return 0;
+        if (name == "right") return 1;
+        if (name == "middle") return 2;
+        fail("button", "must be \"left\", \"right\" or \"middle\"");
+    }
+    bool flag(const char* key) const {
+        if (!object.contains(key)) return false;
+        if (!object[key].is_boolean()) fail(key, "must be true or false");
+        return object[key].get<bool>();
+    }
     std::optional<glm::dvec3> rgb() const {
         if (!object.contains("rgb")) return std::nullopt;
         const json& v = object["rgb"];
@@ -134,6 +152,19 @@ std::vector<ScriptAction> read_script(const std::filesystem::path& path) {
             a.height = int(r.number("height"));
             if (a.width < 64 || a.height < 64 || a.width > 8192 || a.height > 8192)
                 r.fail("width", "the window must be 64..8192 units on each side");
+        } else if (name == "drag") {
+            r.keys({"button", "from", "to", "frames", "shift"});
+            a.button = r.button();
+            a.from = r.point("from");
+            a.to = r.point("to");
+            a.frames = int(r.number("frames", 10.0));
+            if (a.frames < 1 || a.frames > 1000) r.fail("frames", "must be 1..1000");
+            a.shift = r.flag("shift");
+        } else if (name == "click") {
+            r.keys({"button", "position", "double"});
+            a.button = r.button();
+            a.from = r.point("position");
+            a.double_click = r.flag("double");
         } else if (name == "expect_error") {
             r.keys({"contains"});
             a.text = r.string("contains");

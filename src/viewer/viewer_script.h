@@ -11,6 +11,9 @@
 //   help {"on"}   show or hide the help panel
 //   load_scene {"path"}                         import_preset {"path", "name"?}   export_preset {"path", "name"?}
 //   resize {"width", "height"} window units     wait {"seconds"}
+//   drag {"button", "from", "to", "frames"?, "shift"?}   a mouse drag through ImGui's input, as a user's: button
+//        left, right or middle; from/to [x, y] in window units; over frames UI frames (default 10)
+//   click {"button", "position", "double"?}     a click (or double-click) at [x, y]
 //   screenshot {"path"}   the volume image once refined to full quality (what `volren render` of the saved scene
 //                         gives), PNG
 //   screenshot_window {"path"}   the whole window, panels included, PNG (also after the full-quality frame)
@@ -23,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 namespace volren::viewer {
@@ -39,6 +43,11 @@ struct ScriptAction {
     std::string json_value;           ///< set: the value as JSON text
     bool on = true;                   ///< shading
     int width = 0, height = 0;        ///< resize
+    int button = 0;                   ///< drag, click: 0 left, 1 right, 2 middle (ImGui's numbering)
+    glm::dvec2 from{0.0}, to{0.0};    ///< drag: window units; click: from
+    int frames = 10;                  ///< drag
+    bool shift = false;               ///< drag with Shift held
+    bool double_click = false;        ///< click
 };
 
 /// Reads and checks a script. Throws volren::Error naming the file and the action.

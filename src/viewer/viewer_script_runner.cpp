@@ -6,8 +6,20 @@
 
 namespace volren::viewer {
 
+void ViewerApp::apply_synthetic_mouse() {
+    if (synthetic_mouse_.empty()) return;
+    ImGuiIO& io = ImGui::GetIO();
+    const MouseFrame frame = synthetic_mouse_.front();
+    synthetic_mouse_.erase(synthetic_mouse_.begin());
+    io.MousePos = frame.position;
+    for (bool& down : io.MouseDown) down = false;
+    io.MouseDown[synthetic_button_] = frame.down;
+    io.KeyShift = synthetic_shift_;
+}
+
 void ViewerApp::step_script(const Viewport& view) {
     if (next_action_ >= script_.size()) return;
+    if (!synthetic_mouse_.empty()) return;  // a drag or click is still being played
     const ScriptAction& action = script_[next_action_];
     const std::string where = options_.script->string() + ": [" + std::to_string(next_action_) + "] " + action.action;
     if (action.at && seconds_since(start_) < *action.at) return;
@@ -103,6 +115,25 @@ void ViewerApp::run_action(const ScriptAction& a, const Viewport&) {
     else if (name == "screenshot_window") window_screenshot_ = a.text;
     else if (name == "save_scene") save_scene(a.text);
     else if (name == "quit") quit_ = true;
+    else if (name == "drag" || name == "click") {
+        // Frame by frame, as ImGui sees a hand on the mouse: hover, press, move (drag), release, then rest.
+        const ImVec2 from(float(a.from.x), float(a.from.y)), to(float(a.to.x), float(a.to.y));
+        synthetic_button_ = a.button;
+        synthetic_shift_ = a.shift;
+        synthetic_mouse_ = {{from, false}, {from, true}};
+        if (name == "drag") {
+            for (int n = 1; n <= a.frames; ++n) {
+                const float t = float(n) / a.frames;
+                synthetic_mouse_.push_back({ImVec2(from.x + t * (to.x - from.x), from.y + t * (to.y - from.y)), true});
+            }
+            synthetic_mouse_.push_back({to, false});
+        } else {
+            synthetic_mouse_.push_back({from, false});
+            if (a.double_click) synthetic_mouse_.insert(synthetic_mouse_.end(), {{from, true}, {from, false}});
+        }
+        synthetic_mouse_.push_back({name == "drag" ? to : from, false});
+        return;  // not a change by itself: what the mouse does is
+    }
     last_change_ = Clock::now() - std::chrono::seconds(1);  // a scripted change is not a drag
 }
 

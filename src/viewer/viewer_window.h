@@ -103,6 +103,8 @@ private:
     bool volume_ready(const Viewport& view) const;
     void step_script(const Viewport& view);
     void run_action(const ScriptAction& action, const Viewport& view);
+    /// Replaces this frame's mouse input (after the GLFW backend set it) by the script's drag or click, if any.
+    void apply_synthetic_mouse();
 
     // --- commands shared by keys, panel and script ---
     void set_renderer(const std::string& name);
@@ -154,6 +156,15 @@ private:
     std::size_t next_action_ = 0;
     std::optional<Clock::time_point> action_started_;
     bool quit_ = false;
+    /// A scripted drag or click: the mouse state of each coming frame (position, button down), consumed one per
+    /// frame; the script waits until it is played.
+    struct MouseFrame {
+        ImVec2 position;
+        bool down;
+    };
+    std::vector<MouseFrame> synthetic_mouse_;
+    int synthetic_button_ = 0;
+    bool synthetic_shift_ = false;
 };
 
 } // namespace volren::viewer

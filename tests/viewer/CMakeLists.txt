@@ -50,6 +50,7 @@ volren_viewer_test(gl_renderers gl_renderers.json SHOTS gl3d gl2d cpu last)
 volren_viewer_test(bad_input bad_input.json SHOTS last SAME before=last)
 volren_viewer_test(preset_resize preset_resize.json SHOTS preset reimported last SAME edited=reimported
                    WIDTH 680 HEIGHT 360)
+volren_viewer_test(mouse mouse.json SHOTS orbit before_tf tf_mouse last SAME before_tf=last)
 add_custom_target(bless_viewer_references ${viewer_bless_commands} DEPENDS volren volren_image_compare
                   COMMENT "Re-recording the viewer test references into tests/viewer/references/")
 

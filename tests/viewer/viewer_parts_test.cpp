@@ -165,6 +165,11 @@ TEST(ViewerScript, ReadsActionsAndNamesTheBadOne) {
     EXPECT_NE(script_error(R"([{"action": "quit", "at": -1}])").find("[0].at: must not be negative"), std::string::npos);
     EXPECT_NE(script_error(R"({"action": "quit"})").find("a JSON array of actions"), std::string::npos);
     EXPECT_NE(script_error("[").find("invalid JSON"), std::string::npos);
+    EXPECT_NE(script_error(R"([{"action": "drag", "button": "up", "from": [0, 0], "to": [1, 1]}])")
+                  .find("[0].button: must be \"left\", \"right\" or \"middle\""),
+              std::string::npos);
+    EXPECT_NE(script_error(R"([{"action": "click", "button": "left", "position": [1]}])").find("[0].position: must be [x, y]"),
+              std::string::npos);
 }
 
 } // namespace

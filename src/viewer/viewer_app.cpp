@@ -107,8 +107,11 @@ void ViewerApp::cycle_classification() {
 
 void ViewerApp::set_shading(bool on) {
     Scene candidate = scene_;
-    if (on && !candidate.shading) candidate.shading = good_scene_.shading ? good_scene_.shading : PhongShading{};
-    if (!on) candidate.shading.reset();
+    if (on && !candidate.shading) candidate.shading = shading_switched_off_.value_or(PhongShading{});
+    if (!on && candidate.shading) {
+        shading_switched_off_ = candidate.shading;  // switched on again, it comes back as it was
+        candidate.shading.reset();
+    }
     change_scene(std::move(candidate), on ? "shading on" : "shading off");
 }
 
@@ -304,7 +307,7 @@ int ViewerApp::run() {
 
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
-        apply_synthetic_mouse();
+        apply_synthetic_input();
         ImGui::NewFrame();
         if (show_panel_) draw_panel();
         if (show_help_) draw_help();

@@ -101,8 +101,12 @@ void ViewerApp::draw_panel() {
     if (ImGui::CollapsingHeader("Lighting", ImGuiTreeNodeFlags_DefaultOpen)) {
         bool shaded = candidate.shading.has_value();
         if (ImGui::Checkbox("shading (Blinn-Phong)", &shaded)) {
-            if (shaded) candidate.shading = PhongShading{};
-            else candidate.shading.reset();
+            if (shaded) {
+                candidate.shading = shading_switched_off_.value_or(PhongShading{});
+            } else {
+                shading_switched_off_ = candidate.shading;
+                candidate.shading.reset();
+            }
             changed = true;
         }
         if (candidate.shading) {

@@ -165,6 +165,17 @@ std::vector<ScriptAction> read_script(const std::filesystem::path& path) {
             a.button = r.button();
             a.from = r.point("position");
             a.double_click = r.flag("double");
+        } else if (name == "key") {
+            r.keys({"key", "ctrl", "shift"});
+            const std::string key = r.string("key");
+            // GLFW's key codes: letters are their upper-case ASCII codes.
+            if (key.size() == 1 && key[0] >= 'A' && key[0] <= 'Z') a.key = key[0];
+            else if (key == "Tab") a.key = 258;     // GLFW_KEY_TAB
+            else if (key == "Escape") a.key = 256;  // GLFW_KEY_ESCAPE
+            else if (key == "F1") a.key = 290;      // GLFW_KEY_F1
+            else r.fail("key", "must be A..Z, Tab, Escape or F1");
+            a.ctrl = r.flag("ctrl");
+            a.shift = r.flag("shift");
         } else if (name == "expect_error") {
             r.keys({"contains"});
             a.text = r.string("contains");

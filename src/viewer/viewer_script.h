@@ -14,6 +14,7 @@
 //   drag {"button", "from", "to", "frames"?, "shift"?}   a mouse drag through ImGui's input, as a user's: button
 //        left, right or middle; from/to [x, y] in window units; over frames UI frames (default 10)
 //   click {"button", "position", "double"?}     a click (or double-click) at [x, y]
+//   key {"key", "ctrl"?, "shift"?}              a key press through ImGui's input: A..Z, Tab, F1, Escape
 //   screenshot {"path"}   the volume image once refined to full quality (what `volren render` of the saved scene
 //                         gives), PNG
 //   screenshot_window {"path"}   the whole window, panels included, PNG (also after the full-quality frame)
@@ -48,6 +49,8 @@ struct ScriptAction {
     int frames = 10;                  ///< drag
     bool shift = false;               ///< drag with Shift held
     bool double_click = false;        ///< click
+    int key = 0;                      ///< key: the GLFW key code
+    bool ctrl = false;                ///< key with Ctrl held (shift: with Shift)
 };
 
 /// Reads and checks a script. Throws volren::Error naming the file and the action.

@@ -6,9 +6,16 @@
 
 namespace volren::viewer {
 
-void ViewerApp::apply_synthetic_mouse() {
-    if (synthetic_mouse_.empty()) return;
+void ViewerApp::apply_synthetic_input() {
     ImGuiIO& io = ImGui::GetIO();
+    if (!synthetic_keys_.empty()) {
+        const KeyFrame frame = synthetic_keys_.front();
+        synthetic_keys_.erase(synthetic_keys_.begin());
+        io.KeysDown[frame.key] = frame.down;
+        io.KeyCtrl = frame.ctrl;
+        io.KeyShift = frame.shift;
+    }
+    if (synthetic_mouse_.empty()) return;
     const MouseFrame frame = synthetic_mouse_.front();
     synthetic_mouse_.erase(synthetic_mouse_.begin());
     io.MousePos = frame.position;
@@ -19,7 +26,7 @@ void ViewerApp::apply_synthetic_mouse() {
 
 void ViewerApp::step_script(const Viewport& view) {
     if (next_action_ >= script_.size()) return;
-    if (!synthetic_mouse_.empty()) return;  // a drag or click is still being played
+    if (!synthetic_mouse_.empty() || !synthetic_keys_.empty()) return;  // input still being played
     const ScriptAction& action = script_[next_action_];
     const std::string where = options_.script->string() + ": [" + std::to_string(next_action_) + "] " + action.action;
     if (action.at && seconds_since(start_) < *action.at) return;
@@ -115,7 +122,10 @@ void ViewerApp::run_action(const ScriptAction& a, const Viewport&) {
     else if (name == "screenshot_window") window_screenshot_ = a.text;
     else if (name == "save_scene") save_scene(a.text);
     else if (name == "quit") quit_ = true;
-    else if (name == "drag" || name == "click") {
+    else if (name == "key") {
+        synthetic_keys_ = {{a.key, true, a.ctrl, a.shift}, {a.key, false, a.ctrl, a.shift}, {a.key, false, false, false}};
+        return;  // what the key does is the change
+    } else if (name == "drag" || name == "click") {
         // Frame by frame, as ImGui sees a hand on the mouse: hover, press, move (drag), release, then rest.
         const ImVec2 from(float(a.from.x), float(a.from.y)), to(float(a.to.x), float(a.to.y));
         synthetic_button_ = a.button;

@@ -103,8 +103,9 @@ private:
     bool volume_ready(const Viewport& view) const;
     void step_script(const Viewport& view);
     void run_action(const ScriptAction& action, const Viewport& view);
-    /// Replaces this frame's mouse input (after the GLFW backend set it) by the script's drag or click, if any.
-    void apply_synthetic_mouse();
+    /// Replaces this frame's mouse and key input (after the GLFW backend set it) by the script's drag, click or
+    /// key press, if any.
+    void apply_synthetic_input();
 
     // --- commands shared by keys, panel and script ---
     void set_renderer(const std::string& name);
@@ -142,6 +143,7 @@ private:
     Clock::time_point last_change_ = Clock::now();
     float ui_scale_ = 1.0f;
     bool show_panel_ = true, show_help_ = false;
+    std::optional<PhongShading> shading_switched_off_;  ///< the parameters shading had when last switched off
     std::optional<std::string> error_;
     bool error_unconsumed_ = false;
     std::string save_path_, preset_path_, preset_name_ = "volren", load_path_;
@@ -163,6 +165,12 @@ private:
         bool down;
     };
     std::vector<MouseFrame> synthetic_mouse_;
+    /// A scripted key press: down for one frame, then up (ImGui sees a press), with these modifiers.
+    struct KeyFrame {
+        int key;
+        bool down, ctrl, shift;
+    };
+    std::vector<KeyFrame> synthetic_keys_;
     int synthetic_button_ = 0;
     bool synthetic_shift_ = false;
 };

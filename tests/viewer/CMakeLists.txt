@@ -16,10 +16,13 @@ set(saved_max_abs 0.0040)  # 1/255
 
 find_program(VOLREN_XVFB_RUN xvfb-run)
 set(viewer_bless_commands)
+# Each test starts its X server search at its own display number: xvfb-run -a alone races when two tests start
+# at once (both take the same free number, and one fails while cleaning up).
+set(viewer_display 140)
 
-# volren_viewer_test(NAME SCRIPT SHOTS a b ... [SAME x=y ...] [WIDTH w] [HEIGHT h])
+# volren_viewer_test(NAME SCRIPT SHOTS a b ... [SAME x=y ...] [SAME_TEXT file=file ...] [WIDTH w] [HEIGHT h])
 function(volren_viewer_test name script)
-  cmake_parse_arguments(PARSE_ARGV 2 case "" "WIDTH;HEIGHT" "SHOTS;SAME")
+  cmake_parse_arguments(PARSE_ARGV 2 case "" "WIDTH;HEIGHT" "SHOTS;SAME;SAME_TEXT")
   if(NOT case_WIDTH)
     set(case_WIDTH 720)
   endif()
@@ -29,13 +32,17 @@ function(volren_viewer_test name script)
   # Commas: a ';' would split the arguments of the bless target's command line.
   string(REPLACE ";" "," shots "${case_SHOTS}")
   string(REPLACE ";" "," same "${case_SAME}")
+  string(REPLACE ";" "," same_text "${case_SAME_TEXT}")
   set(common -DVOLREN=$<TARGET_FILE:volren> -DCOMPARE=$<TARGET_FILE:volren_image_compare> -DXVFB_RUN=${VOLREN_XVFB_RUN}
              -DNAME=${name} -DSCENE=engine_small.json -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/scripts/${script}
              -DDATA_DIR=${CMAKE_CURRENT_SOURCE_DIR}/data -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
              -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${name} -DREFERENCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/references
-             "-DSHOTS=${shots}" "-DSAME=${same}" -DWIDTH=${case_WIDTH} -DHEIGHT=${case_HEIGHT}
+             "-DSHOTS=${shots}" "-DSAME=${same}" "-DSAME_TEXT=${same_text}" -DWIDTH=${case_WIDTH} -DHEIGHT=${case_HEIGHT}
              -DMAX_RMSE=${viewer_max_rmse} -DMAX_ABS=${viewer_max_abs} -DPIXEL_THRESHOLD=0.0118 -DMAX_FAIL_FRACTION=0.002
              -DSAVED_MAX_RMSE=${saved_max_rmse} -DSAVED_MAX_ABS=${saved_max_abs})
+  math(EXPR display "${viewer_display} + 1")
+  set(viewer_display ${display} PARENT_SCOPE)
+  list(APPEND common -DDISPLAY_NUMBER=${display})
   add_test(NAME viewer.${name} COMMAND ${CMAKE_COMMAND} ${common} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_viewer_test.cmake)
   # Without a display or a GL 4.5 context the viewer says so in one line: a skip, not a pass.
   set_tests_properties(viewer.${name} PROPERTIES LABELS "viewer;gl" TIMEOUT 600
@@ -51,6 +58,8 @@ volren_viewer_test(bad_input bad_input.json SHOTS last SAME before=last)
 volren_viewer_test(preset_resize preset_resize.json SHOTS preset reimported last SAME edited=reimported
                    WIDTH 680 HEIGHT 360)
 volren_viewer_test(mouse mouse.json SHOTS orbit before_tf tf_mouse last SAME before_tf=last)
+volren_viewer_test(keys keys.json SHOTS unshaded gl2d preintegrated last SAME initial=reset
+                   SAME_TEXT saved.json=engine_small.viewer.json)
 add_custom_target(bless_viewer_references ${viewer_bless_commands} DEPENDS volren volren_image_compare
                   COMMENT "Re-recording the viewer test references into tests/viewer/references/")
 
@@ -65,13 +74,13 @@ add_test(NAME viewer.bad_script COMMAND ${cli} -DCASE=bad_script -DDATA_DIR=${CM
 add_test(NAME viewer.no_display COMMAND ${cli} -DCASE=no_display -DDATA_DIR=${CMAKE_CURRENT_SOURCE_DIR}/data ${cli_script})
 if(VOLREN_XVFB_RUN)
   # Mesa capped at OpenGL 3.3: the 4.5 core context is refused, and the viewer says so in one line.
-  add_test(NAME viewer.unsupported_gl COMMAND ${cli} -DCASE=unsupported_gl -DXVFB_RUN=${VOLREN_XVFB_RUN}
+  add_test(NAME viewer.unsupported_gl COMMAND ${cli} -DCASE=unsupported_gl -DXVFB_RUN=${VOLREN_XVFB_RUN} -DDISPLAY_NUMBER=170
                                               -DDATA_DIR=${CMAKE_CURRENT_SOURCE_DIR}/data ${cli_script})
 endif()
 set_tests_properties(viewer.help_lists_bindings viewer.missing_scene viewer.bad_scene viewer.bad_script
                      viewer.no_display PROPERTIES LABELS viewer TIMEOUT 120)
 if(VOLREN_XVFB_RUN)
-  add_test(NAME viewer.refused_scene COMMAND ${cli} -DCASE=refused_scene -DXVFB_RUN=${VOLREN_XVFB_RUN}
+  add_test(NAME viewer.refused_scene COMMAND ${cli} -DCASE=refused_scene -DXVFB_RUN=${VOLREN_XVFB_RUN} -DDISPLAY_NUMBER=175
                                              -DDATA_DIR=${CMAKE_CURRENT_SOURCE_DIR}/data ${cli_script})
   set_tests_properties(viewer.unsupported_gl viewer.refused_scene PROPERTIES LABELS "viewer;gl" TIMEOUT 120)
 endif()

@@ -31,6 +31,8 @@ volren_add_unit_test(raycaster_test cpu/raycaster_test.cpp)
 target_link_libraries(raycaster_test PRIVATE volren::cpu)
 volren_add_unit_test(effects_test cpu/effects_test.cpp)
 target_link_libraries(effects_test PRIVATE volren::cpu)
+volren_add_unit_test(max_error_test cpu/max_error_test.cpp)
+target_link_libraries(max_error_test PRIVATE volren::cpu)
 
 find_package(CLI11 REQUIRED)
 add_subdirectory(image)

@@ -3,10 +3,12 @@
 // (docs/effects.md). A stage the scene does not call for does not run and allocates nothing.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include <volren/sampling_budget.h>
 #include <volren/scene.h>
 
 namespace volren {
@@ -35,7 +37,10 @@ struct RenderPlan {
     std::vector<PlannedStage> stages;  ///< in the order they run
     double step = 0.5;                 ///< voxels
     std::string step_reason;
+    double early_termination = 0.99;   ///< the scene's, or (sampling.max_error) the choice's
     Classification classification = Classification::post;
+    /// Set when the scene gives sampling.max_error: the step and classification above are its choice.
+    std::optional<SamplingChoice> sampling_choice;
     // The decisions the renderers follow.
     bool gradients = false;
     bool macrocells = false;

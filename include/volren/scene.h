@@ -128,6 +128,10 @@ struct Scene {
     GradientOperator gradient = GradientOperator::central;
     Filter filter = Filter::trilinear;
     Sampling sampling;
+    /// "sampling": {"max_error": ...}, an error budget instead of a step: the render plan chooses the step (and post
+    /// or pre-integration) that the calibrated model expects to keep the image's RMSE within it
+    /// (include/volren/sampling_budget.h). When set, `sampling.step` was not given and the plan's step replaces it.
+    std::optional<double> sampling_max_error;
     Preintegration preintegration;
     GlOptions gl;
     CameraSetting camera = OrbitView{};

@@ -40,13 +40,25 @@ int run_plan(const PlanArguments& arguments) {
                           {"per_frame", stage.per_frame},
                           {"why", stage.why},
                           {"estimated_bytes", stage.estimated_bytes}});
-    const nlohmann::json line = {{"scene", arguments.scene},
+    nlohmann::json line = {{"scene", arguments.scene},
                                  {"optics", std::string(to_string(scene.optics))},
                                  {"classification", std::string(to_string(plan.classification))},
                                  {"step", plan.step},
                                  {"step_reason", plan.step_reason},
                                  {"colour_channels", plan.colour_channels},
                                  {"stages", stages}};
+    if (plan.sampling_choice) {
+        const SamplingChoice& choice = *plan.sampling_choice;
+        line["sampling"] = {{"max_error", choice.max_error},
+                            {"step", choice.step},
+                            {"classification", std::string(to_string(choice.classification))},
+                            {"estimated_error", choice.estimated_error},
+                            {"post_step", choice.post_step},
+                            {"preintegrated_step", choice.preintegrated_step},
+                            {"post_rate_per_voxel", choice.rates.post_per_voxel},
+                            {"preintegrated_rate_per_voxel_squared", choice.rates.preintegrated_per_voxel_squared},
+                            {"reason", choice.reason}};
+    }
     std::cout << line.dump() << std::endl;
     return 0;
 }
@@ -62,7 +74,8 @@ Action add_plan_command(CLI::App& app) {
         ->take_all();
     command->add_flag("--json", arguments->json,
                       "One JSON line: scene, optics, classification, step, step_reason, colour_channels, stages "
-                      "(name, runs, per_frame, why, estimated_bytes)");
+                      "(name, runs, per_frame, why, estimated_bytes), and with sampling.max_error a sampling object "
+                      "(the chosen step and classification, the estimated error and the reason)");
     command->add_option("--max-memory", arguments->max_memory,
                         "Largest volume to load, bytes or with a K/M/G suffix (default: half of physical memory)");
     return [arguments] { return run_plan(*arguments); };

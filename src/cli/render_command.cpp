@@ -84,9 +84,18 @@ int run_render(const RenderArguments& arguments) {
     std::vector<double> frame_seconds;
     Image image;
     nlohmann::json gl_fields;
+    nlohmann::json sampling_fields;
     try {
         if (scene.renderer == "cpu") {
             const CpuRaycaster raycaster(scene);
+            const RenderPlan& plan = raycaster.plan();
+            sampling_fields = {{"step", plan.step},
+                               {"classification", std::string(to_string(plan.classification))},
+                               {"reason", plan.sampling_choice ? plan.sampling_choice->reason : plan.step_reason}};
+            if (plan.sampling_choice) {
+                sampling_fields["max_error"] = plan.sampling_choice->max_error;
+                sampling_fields["estimated_error"] = plan.sampling_choice->estimated_error;
+            }
             const Camera camera = resolve_camera(scene);
             image = render_repeated(arguments.repeat, stats, frame_seconds, [&](RenderStats& run_stats) {
                 return raycaster.render(camera, scene.image, options, &run_stats);
@@ -149,6 +158,7 @@ int run_render(const RenderArguments& arguments) {
                               {"per_frame", stage.per_frame}});
         full["stages"] = stages;
         if (!gl_fields.is_null()) full["gl"] = gl_fields;
+        if (!sampling_fields.is_null()) full["sampling"] = sampling_fields;
         std::cout << full.dump() << std::endl;
     }
     return 0;

@@ -14,6 +14,7 @@ add_library(volren_core SHARED
   transfer_function_2d.cpp
   preintegration_table.cpp
   render_plan.cpp
+  sampling_budget.cpp
   ray.cpp
   camera.cpp
   image.cpp

@@ -75,6 +75,14 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
     plan.classification = scene.classification;
     plan.step = scene.sampling.step;
     plan.step_reason = "the scene's sampling.step";
+    plan.early_termination = scene.sampling.early_termination;
+    if (scene.sampling_max_error) {
+        plan.sampling_choice = choose_sampling(scene);
+        plan.step = plan.sampling_choice->step;
+        plan.early_termination = plan.sampling_choice->early_termination;
+        plan.classification = plan.sampling_choice->classification;
+        plan.step_reason = "chosen for sampling.max_error";
+    }
     const bool pre = plan.classification == Classification::pre || plan.classification == Classification::pre_grey;
     const bool headlight = !scene.shading || scene.shading->headlight;
     auto add = [&plan](std::string name, bool runs, std::string why, std::uint64_t bytes, bool per_frame = false) {
@@ -203,6 +211,10 @@ std::string describe(const RenderPlan& plan) {
     std::ostringstream out;
     out << "step: " << plan.step << " voxels (" << plan.step_reason << ")\n";
     out << "classification: " << to_string(plan.classification) << "\n";
+    if (plan.sampling_choice)
+        out << "sampling: step " << plan.step << " voxels, " << to_string(plan.classification) << ", estimated RMSE "
+            << plan.sampling_choice->estimated_error << ", early termination " << plan.early_termination << " ("
+            << plan.sampling_choice->reason << ")\n";
     std::uint64_t total = 0;
     for (const PlannedStage& s : plan.stages) {
         out << (s.runs ? "  run   " : "  skip  ") << std::left << std::setw(22) << s.name;

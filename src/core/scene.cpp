@@ -335,6 +335,18 @@ void check_optics(const Reader& reader, const Scene& scene) {
         reader.fail("shadows", std::string(to_string(optics)) + " has no emission to shadow");
 }
 
+// The error budget chooses the step and, between post and pre-integration, the classification for the CPU
+// renderer, which its model was calibrated on (docs/effects.md section 5).
+void check_max_error(const Reader& sampling, const Scene& scene) {
+    if (scene.renderer != "cpu")
+        sampling.fail("max_error", "is calibrated for renderer cpu only, not " + scene.renderer + " (give a 'step')");
+    if (scene.optics == Optics::maximum_intensity)
+        sampling.fail("max_error", "maximum_intensity is not an integral along the ray (give a 'step')");
+    if (scene.classification == Classification::pre || scene.classification == Classification::pre_grey)
+        sampling.fail("max_error", "chooses between post and preintegrated, not classification " +
+                                       std::string(to_string(scene.classification)) + " (give a 'step')");
+}
+
 Projection read_projection(const Reader& reader, const json& object) {
     const std::string name = reader.string(object, "projection", "orthographic");
     if (name == "orthographic") return Projection::orthographic;
@@ -433,8 +445,13 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
         const Reader sampling = reader.child("sampling");
         const json& object = document["sampling"];
         sampling.require_object(object);
-        sampling.check_keys(object, {"step", "early_termination", "empty_space_skipping", "jitter"});
+        sampling.check_keys(object, {"step", "early_termination", "empty_space_skipping", "jitter", "max_error"});
         scene.sampling.step = sampling.number(object, "step", scene.sampling.step, 0.0, 1e6, false);
+        if (object.contains("max_error")) {
+            if (object.contains("step"))
+                sampling.fail("max_error", "give either 'step' or 'max_error', not both (max_error chooses the step)");
+            scene.sampling_max_error = sampling.number(object, "max_error", 0.0, 0.0, 1.0, false);
+        }
         scene.sampling.early_termination =
             sampling.number(object, "early_termination", scene.sampling.early_termination, 0.0, 1.0, false);
         scene.sampling.empty_space_skipping =
@@ -478,6 +495,7 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     scene.renderer = reader.string(document, "renderer", "cpu");
     if (scene.renderer != "cpu" && scene.renderer != "gl2d" && scene.renderer != "gl3d" && scene.renderer != "glray")
         reader.fail("renderer", "unknown renderer '" + scene.renderer + "' (use cpu, gl2d, gl3d or glray)");
+    if (scene.sampling_max_error) check_max_error(reader.child("sampling"), scene);
     return scene;
 }
 

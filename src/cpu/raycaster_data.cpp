@@ -103,8 +103,7 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forci
     if (plan.shading) shading = scene.shading;
     // A threshold of 1 switches termination off: every sample is taken even once a ray is opaque (what the
     // thesis's "ERT off" sample counts measure). Opacity never exceeds 1, so 2 is never reached.
-    early_termination = scene.sampling.early_termination >= 1.0 ? 2.0f
-                                                                 : static_cast<float>(scene.sampling.early_termination);
+    early_termination = plan.early_termination >= 1.0 ? 2.0f : static_cast<float>(plan.early_termination);
     jitter = scene.sampling.jitter;
     function_1d = scene.transfer_function;
     function_2d = scene.transfer_function_2d;
@@ -129,7 +128,7 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forci
     const glm::dvec3 extent = volume->bounds_max() - volume->bounds_min();
     constexpr double max_samples_per_ray = 1e8;  // also keeps the per-ray sample count within an int
     if (glm::length(extent) / step_world > max_samples_per_ray)
-        throw Error("sampling.step: " + format_number(scene.sampling.step) +
+        throw Error("sampling.step: " + format_number(plan.step) +
                     " voxels would take more than 1e8 samples per ray through this volume");
 
     using Clock = std::chrono::steady_clock;

@@ -133,6 +133,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
       volume_(scene.volume),
       variant_(variant_name(scene)) {
     if (!volume_) throw Error("glray: the scene's volume is not loaded");
+    if (scene.sampling_max_error) throw Error("sampling.max_error: chooses a step for renderer cpu only (give a 'step')");
     if (classification_ != Classification::post && classification_ != Classification::preintegrated)
         throw Error("classification: '" + std::string(to_string(classification_)) +
                     "' is not available in glray, which classifies every sample (use post or preintegrated)");

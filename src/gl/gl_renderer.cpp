@@ -129,6 +129,7 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     const std::string name = stack_2d_ ? "gl2d" : "gl3d";
     if (scene.renderer != "gl2d" && scene.renderer != "gl3d") throw Error("gl: renderer '" + scene.renderer + "' is not a GL renderer");
     if (!volume_) throw Error(name + ": the scene's volume is not loaded");
+    if (scene.sampling_max_error) throw Error("sampling.max_error: chooses a step for renderer cpu only (give a 'step')");
     if (filter_ != Filter::nearest && filter_ != Filter::trilinear)
         throw Error(name + ": filter '" + std::string(to_string(filter_)) +
                     "' is not available (the texture units filter nearest or trilinear)");

@@ -108,5 +108,16 @@ volren_cli_test(render_stats_stages success
                 COMMAND ${cli} render ${data}/small.json -o ${work}/absorption.png --stats --set optics=absorption)
 volren_cli_test(optics_unknown error "small.json: optics: unknown optical model 'xray'"
                 COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --set optics=xray)
+# sampling.max_error: the plan prints the step it chose and why (docs/effects.md section 5).
+volren_cli_test(plan_max_error success "step: [0-9.e-]+ voxels \\(chosen for sampling.max_error\\).*sampling: step [0-9.e-]+ voxels, (post|preintegrated), estimated RMSE [0-9.e-]+, early termination [0-9.]+ \\(max_error 0.004: classified signal varies"
+                COMMAND ${cli} plan ${data}/small.json --set "sampling={\"max_error\":0.004}")
+volren_cli_test(plan_max_error_json success "\"sampling\":\\{\"classification\":\"(post|preintegrated)\",\"estimated_error\""
+                COMMAND ${cli} plan ${data}/small.json --json --set "sampling={\"max_error\":0.004}")
+volren_cli_test(render_stats_max_error success "\"sampling\":\\{\"classification\":\"(post|preintegrated)\",\"estimated_error\":[0-9.e-]+,\"max_error\":0.004,\"reason\":\"max_error 0.004: "
+                COMMAND ${cli} render ${data}/small.json -o ${work}/max_error.png --stats --set "sampling={\"max_error\":0.004}")
+volren_cli_test(max_error_with_step error "small.json: sampling.max_error: give either 'step' or 'max_error', not both"
+                COMMAND ${cli} plan ${data}/small.json --set "sampling={\"step\":0.5,\"max_error\":0.004}")
+volren_cli_test(max_error_out_of_range error "small.json: sampling.max_error:"
+                COMMAND ${cli} plan ${data}/small.json --set "sampling={\"max_error\":0}")
 volren_cli_test(shadows_without_emission error "shadows: absorption has no emission to shadow"
                 COMMAND ${cli} plan ${data}/small.json --set optics=absorption --set shadows=true)

@@ -168,10 +168,12 @@ std::string scene_to_json(const Scene& scene, const std::filesystem::path& desti
     document["filter"] = std::string(to_string(scene.filter));
     document["optics"] = std::string(to_string(scene.optics));
     document["shadows"] = scene.shadows ? json{{"quality", std::string(to_string(scene.shadows->quality))}} : json(false);
-    document["sampling"] = {{"step", scene.sampling.step},
-                            {"early_termination", scene.sampling.early_termination},
+    document["sampling"] = {{"early_termination", scene.sampling.early_termination},
                             {"empty_space_skipping", scene.sampling.empty_space_skipping},
                             {"jitter", scene.sampling.jitter}};
+    // An error budget stands instead of a step (the plan chooses the step): writing both would be refused.
+    if (scene.sampling_max_error) document["sampling"]["max_error"] = *scene.sampling_max_error;
+    else document["sampling"]["step"] = scene.sampling.step;
     document["preintegration"] = {{"resolution", scene.preintegration.resolution}};
     document["gl"] = {{"framebuffer", std::string(to_string(scene.gl.framebuffer))},
                       {"interpolate_slices", scene.gl.interpolate_slices}};

@@ -46,6 +46,7 @@ void expect_round_trip(const std::string& text, const std::filesystem::path& pat
     EXPECT_EQ(reparsed.transfer_function_2d.has_value(), parsed.transfer_function_2d.has_value());
     EXPECT_EQ(reparsed.shading.has_value(), parsed.shading.has_value());
     EXPECT_EQ(reparsed.sampling.step, parsed.sampling.step);
+    EXPECT_EQ(reparsed.sampling_max_error, parsed.sampling_max_error);
     EXPECT_EQ(reparsed.image.width, parsed.image.width);
     EXPECT_EQ(reparsed.image.background, parsed.image.background);
     if (const auto* file = std::get_if<VolumeFromFile>(&parsed.volume_source)) {
@@ -98,6 +99,10 @@ TEST(SceneWriter, EveryKindOfSettingRoundTrips) {
         "transfer_function": {"type": "region_boundaries", "materials": [{"value": 1}, {"value": 2, "rgb": [0, 1, 0]}]},
         "classification": "pre_grey", "shadows": {"quality": "low"}})",
                       dir / "regions.json");
+    expect_round_trip(R"({"volume": {"generate": "sphere"},
+        "transfer_function": {"type": "1d", "points": [{"value": 0, "alpha": 0}, {"value": 255, "alpha": 0.5}]},
+        "sampling": {"max_error": 0.004, "early_termination": 0.995}})",
+                      dir / "budget.json");
 }
 
 TEST(SceneWriter, AWrittenSceneRendersIdentically) {

@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
     const auto info = volren::cli::add_info_command(app);
     const auto generate = volren::cli::add_generate_command(app);
     const auto plan = volren::cli::add_plan_command(app);
+#if VOLREN_WITH_VIEWER
+    const auto view = volren::cli::add_view_command(app);
+#endif
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -33,6 +36,9 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("info")) return info();
         if (app.got_subcommand("generate")) return generate();
         if (app.got_subcommand("plan")) return plan();
+#if VOLREN_WITH_VIEWER
+        if (app.got_subcommand("view")) return view();
+#endif
     } catch (const volren::Error& e) {
         std::cerr << "volren: error: " << e.what() << "\n";
         return 1;

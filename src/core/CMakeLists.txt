@@ -14,11 +14,14 @@ add_library(volren_core SHARED
   transfer_function_2d.cpp
   preintegration_table.cpp
   render_plan.cpp
+  sampling_budget.cpp
   ray.cpp
   camera.cpp
   image.cpp
   scene.cpp
   scene_json.cpp
+  paraview_preset.cpp
+  scene_writer.cpp
 )
 add_library(volren::core ALIAS volren_core)
 if(VOLREN_STD_THREADS)

@@ -11,6 +11,7 @@
 #include <volren/volume_io.h>
 
 #include "scene_json.h"
+#include "scene_paraview_preset.h"
 
 namespace volren {
 
@@ -256,11 +257,16 @@ TransferFunction2D read_widgets(const Reader& reader, const json& object) {
     return widgets;
 }
 
-void read_transfer_function(const Reader& reader, const json& object, Scene& scene) {
+void read_transfer_function(const Reader& reader, const json& object, Scene& scene,
+                            const std::filesystem::path& base) {
     reader.require_object(object);
     const std::string type = reader.string(object, "type", "1d");
     if (type == "1d") {
         scene.transfer_function = read_transfer_function_1d(reader, object);
+        return;
+    }
+    if (type == "paraview_preset") {
+        scene.transfer_function = scene_json::read_paraview_preset_function(reader, object, base);
         return;
     }
     if (type == "isovalue_contours") scene.transfer_function_2d = read_isovalue_contours(reader, object);
@@ -268,7 +274,7 @@ void read_transfer_function(const Reader& reader, const json& object, Scene& sce
     else if (type == "2d") scene.transfer_function_2d = read_widgets(reader, object);
     else
         reader.fail("type", "unknown transfer function type '" + type +
-                                "' (use 1d, isovalue_contours, region_boundaries or 2d)");
+                                "' (use 1d, paraview_preset, isovalue_contours, region_boundaries or 2d)");
     scene.transfer_function.opacity_unit_distance = read_opacity_unit_distance(reader, object);
 }
 
@@ -333,6 +339,18 @@ void check_optics(const Reader& reader, const Scene& scene) {
                               "emission with absorption (use post)");
     if (scene.shadows && (optics == Optics::absorption || optics == Optics::maximum_intensity))
         reader.fail("shadows", std::string(to_string(optics)) + " has no emission to shadow");
+}
+
+// The error budget chooses the step and, between post and pre-integration, the classification for the CPU
+// renderer, which its model was calibrated on (docs/effects.md section 5).
+void check_max_error(const Reader& sampling, const Scene& scene) {
+    if (scene.renderer != "cpu")
+        sampling.fail("max_error", "is calibrated for renderer cpu only, not " + scene.renderer + " (give a 'step')");
+    if (scene.optics == Optics::maximum_intensity)
+        sampling.fail("max_error", "maximum_intensity is not an integral along the ray (give a 'step')");
+    if (scene.classification == Classification::pre || scene.classification == Classification::pre_grey)
+        sampling.fail("max_error", "chooses between post and preintegrated, not classification " +
+                                       std::string(to_string(scene.classification)) + " (give a 'step')");
 }
 
 Projection read_projection(const Reader& reader, const json& object) {
@@ -402,7 +420,7 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     if (!document.contains("volume")) reader.fail("volume", "is required");
     scene.volume_source = read_volume(reader.child("volume"), document["volume"], base);
     if (!document.contains("transfer_function")) reader.fail("transfer_function", "is required");
-    read_transfer_function(reader.child("transfer_function"), document["transfer_function"], scene);
+    read_transfer_function(reader.child("transfer_function"), document["transfer_function"], scene, base);
     const std::string classification = reader.string(document, "classification", "post");
     const auto parsed_classification = parse_classification(classification);
     if (!parsed_classification)
@@ -433,8 +451,13 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
         const Reader sampling = reader.child("sampling");
         const json& object = document["sampling"];
         sampling.require_object(object);
-        sampling.check_keys(object, {"step", "early_termination", "empty_space_skipping", "jitter"});
+        sampling.check_keys(object, {"step", "early_termination", "empty_space_skipping", "jitter", "max_error"});
         scene.sampling.step = sampling.number(object, "step", scene.sampling.step, 0.0, 1e6, false);
+        if (object.contains("max_error")) {
+            if (object.contains("step"))
+                sampling.fail("max_error", "give either 'step' or 'max_error', not both (max_error chooses the step)");
+            scene.sampling_max_error = sampling.number(object, "max_error", 0.0, 0.0, 1.0, false);
+        }
         scene.sampling.early_termination =
             sampling.number(object, "early_termination", scene.sampling.early_termination, 0.0, 1.0, false);
         scene.sampling.empty_space_skipping =
@@ -478,6 +501,7 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     scene.renderer = reader.string(document, "renderer", "cpu");
     if (scene.renderer != "cpu" && scene.renderer != "gl2d" && scene.renderer != "gl3d" && scene.renderer != "glray")
         reader.fail("renderer", "unknown renderer '" + scene.renderer + "' (use cpu, gl2d, gl3d or glray)");
+    if (scene.sampling_max_error) check_max_error(reader.child("sampling"), scene);
     return scene;
 }
 

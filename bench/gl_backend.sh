@@ -4,19 +4,9 @@
 # Writes OUT_DIR/images/gl_<scene>.png (left to right: cpu, gl2d, gl3d), OUT_DIR/gl_backend.csv (median of 3
 # frame times, upload/set-up time, slices, RMSE against the CPU image) and OUT_DIR/gl_framebuffer.csv.
 set -euo pipefail
-build=${1:?build dir}
-out=${2:?output dir}
-volren=$build/bin/volren
-compare=$build/bin/volren_image_compare
-root=$(cd "$(dirname "$0")/.." && pwd)
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-mkdir -p "$out/images"
+source "$(dirname "$0")/common.sh" "$@"
 csv=$out/gl_backend.csv
 echo "scene,renderer,width,height,seconds_median,setup_or_upload_seconds,slices,rmse_vs_cpu,context,gl_renderer" > "$csv"
-field() { python3 -c 'import json,sys; d=json.loads(sys.argv[1]); v=d
-for k in sys.argv[2].split("."): v=v.get(k, "") if isinstance(v, dict) else ""
-print(v)' "$1" "$2"; }
 for scene in engine_like mni_head; do
     images=()
     for renderer in cpu gl2d gl3d; do

@@ -6,19 +6,9 @@
 # largest channel difference against the CPU image. gl3d has no early ray termination; the "glray_no_termination"
 # row switches it off in glray too, for the like-for-like comparison with gl3d.
 set -euo pipefail
-build=${1:?build dir}
-out=${2:?output dir}
-volren=$build/bin/volren
-compare=$build/bin/volren_image_compare
-root=$(cd "$(dirname "$0")/.." && pwd)
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-mkdir -p "$out/images"
+source "$(dirname "$0")/common.sh" "$@"
 csv=$out/glray.csv
 echo "scene,renderer,width,height,step,seconds_median,setup_or_upload_seconds,samples,samples_skipped,rmse_vs_cpu,max_abs_vs_cpu,variant,context,gl_renderer" > "$csv"
-field() { /usr/bin/python3 -c 'import json,sys; d=json.loads(sys.argv[1]); v=d
-for k in sys.argv[2].split("."): v=v.get(k, "") if isinstance(v, dict) else ""
-print(v)' "$1" "$2"; }
 for scene in default engine_like marschner_lobb; do
     file=$root/datasets/scenes/$scene.json
     step=$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1])).get("sampling", {}).get("step", 0.5))' "$file")

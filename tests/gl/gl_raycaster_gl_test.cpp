@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/gl_context_test.h"
 #include "support/image_checks.h"
 
 #include <volren/error.h>
@@ -23,37 +24,10 @@ namespace {
 using test::finite_unit;
 using test::rmse;
 
-double max_difference(const Image& a, const Image& b) {
-    double worst = 0.0;
-    for (std::size_t n = 0; n < a.pixels().size(); ++n)
-        for (int c = 0; c < 4; ++c) worst = std::max(worst, double(std::abs(a.pixels()[n][c] - b.pixels()[n][c])));
-    return worst;
-}
+using test::context_or_skip;
+using test::max_abs_difference;
 
-std::unique_ptr<GlContext> context_or_skip(std::optional<GlContextKind> kind, std::string& reason) {
-    try {
-        return create_gl_context(kind);
-    } catch (const Error& e) {
-        reason = e.what();
-        return nullptr;
-    }
-}
-
-class GlRayTest : public ::testing::Test {
-protected:
-    static void SetUpTestSuite() { context_ = context_or_skip(std::nullopt, skip_reason_).release(); }
-    static void TearDownTestSuite() {
-        delete context_;
-        context_ = nullptr;
-    }
-    void SetUp() override {
-        if (!context_) GTEST_SKIP() << "no OpenGL 4.5 context: " << skip_reason_;
-    }
-    static GlContext* context_;
-    static std::string skip_reason_;
-};
-GlContext* GlRayTest::context_ = nullptr;
-std::string GlRayTest::skip_reason_;
+class GlRayTest : public test::GlContextTest {};
 
 Image render_glray(const Scene& scene, GlContext& context, RenderStats* stats = nullptr,
                    GlRenderStats* gl_stats = nullptr) {
@@ -144,7 +118,7 @@ TEST_P(CpuAgreement, GlrayImageAndSampleCountMatchTheCpu) {
     GlRenderStats gl_details;
     const Image gl = render_glray(scene, *context, &gl_stats, &gl_details);
     EXPECT_TRUE(finite_unit(gl));
-    const double error = rmse(cpu, gl), worst = max_difference(cpu, gl);
+    const double error = rmse(cpu, gl), worst = max_abs_difference(cpu, gl);
     RecordProperty("rmse", std::to_string(error));
     RecordProperty("max_abs", std::to_string(worst));
     std::printf("%s on %s: RMSE %.6f, max %.4f against the CPU; samples %llu (CPU %llu), skipped %llu; %s\n", c.name,
@@ -188,7 +162,7 @@ TEST_F(GlRayTest, CameraInsideTheVolumeMatchesTheCpu) {
     EXPECT_TRUE(finite_unit(gl));
     EXPECT_EQ(gl_stats.rays, std::uint64_t(scene.image.width) * scene.image.height) << "every ray starts inside";
     const double error = rmse(cpu, gl);
-    std::printf("camera inside: RMSE %.6f, max %.4f\n", error, max_difference(cpu, gl));
+    std::printf("camera inside: RMSE %.6f, max %.4f\n", error, max_abs_difference(cpu, gl));
     EXPECT_LE(error, 1e-3);
     // Not empty: the interior is visible.
     double coverage = 0.0;
@@ -206,7 +180,7 @@ TEST_F(GlRayTest, EmptySpaceSkippingLeavesTheImageUnchanged) {
         const Image skipping = render_glray(scene, *context_, &on);
         scene.sampling.empty_space_skipping = false;
         const Image full = render_glray(scene, *context_, &off);
-        EXPECT_EQ(max_difference(skipping, full), 0.0) << to_string(classification);
+        EXPECT_EQ(max_abs_difference(skipping, full), 0.0) << to_string(classification);
         EXPECT_GT(on.samples_skipped, 0u);
         EXPECT_EQ(off.samples_skipped, 0u);
         EXPECT_LT(double(on.samples), 0.7 * double(off.samples)) << to_string(classification);
@@ -220,7 +194,7 @@ TEST_F(GlRayTest, EmptySpaceSkippingLeavesTheImageUnchanged) {
     RenderStats on;
     const Image skipping = render_glray(scene, *context_, &on);
     scene.sampling.empty_space_skipping = false;
-    EXPECT_EQ(max_difference(skipping, render_glray(scene, *context_)), 0.0);
+    EXPECT_EQ(max_abs_difference(skipping, render_glray(scene, *context_)), 0.0);
     EXPECT_GT(on.samples_skipped, 0u);
 }
 
@@ -236,7 +210,7 @@ TEST_F(GlRayTest, EarlyTerminationReducesWorkAndBarelyChangesTheImage) {
     EXPECT_EQ(off.rays_terminated_early, 0u);
     EXPECT_LT(double(on.samples), 0.9 * double(off.samples));
     // What is left out is behind 95% opacity: at most 5% of a pixel's colour.
-    EXPECT_LE(max_difference(terminated, full), 0.05 + 1e-6);
+    EXPECT_LE(max_abs_difference(terminated, full), 0.05 + 1e-6);
 }
 
 TEST_F(GlRayTest, ANewTransferFunctionReclassifiesTheMacrocells) {
@@ -251,7 +225,7 @@ TEST_F(GlRayTest, ANewTransferFunctionReclassifiesTheMacrocells) {
     renderer.set_transfer_functions(second.transfer_function, std::nullopt);
     const Image changed = renderer.render(resolve_camera(second), second.image, &after);
     const Image expected = render_glray(second, *context_, &fresh);
-    EXPECT_EQ(max_difference(changed, expected), 0.0);
+    EXPECT_EQ(max_abs_difference(changed, expected), 0.0);
     EXPECT_EQ(after.samples, fresh.samples);
     EXPECT_EQ(after.samples_skipped, fresh.samples_skipped);
     EXPECT_GT(after.samples_skipped, before.samples_skipped);
@@ -262,7 +236,7 @@ TEST_F(GlRayTest, ANewTransferFunctionReclassifiesTheMacrocells) {
     GlRenderer contour_renderer(contours, *context_);
     contours.transfer_function_2d = IsovalueContours{{{170.0, {0.7, 0.8, 1.0}, 1.0, 1.0}}};
     contour_renderer.set_transfer_functions(contours.transfer_function, contours.transfer_function_2d);
-    EXPECT_EQ(max_difference(contour_renderer.render(resolve_camera(contours), contours.image),
+    EXPECT_EQ(max_abs_difference(contour_renderer.render(resolve_camera(contours), contours.image),
                              render_glray(contours, *context_)),
               0.0);
     Scene slices = first;
@@ -271,12 +245,12 @@ TEST_F(GlRayTest, ANewTransferFunctionReclassifiesTheMacrocells) {
     slices.transfer_function = second.transfer_function;
     slicer.set_transfer_functions(slices.transfer_function, std::nullopt);
     GlRenderer fresh_slicer(slices, *context_);
-    EXPECT_EQ(max_difference(slicer.render(resolve_camera(slices), slices.image),
+    EXPECT_EQ(max_abs_difference(slicer.render(resolve_camera(slices), slices.image),
                              fresh_slicer.render(resolve_camera(slices), slices.image)),
               0.0);
     // A change of kind needs other shaders: an error, and the renderer keeps working as before.
     EXPECT_THROW(renderer.set_transfer_functions(first.transfer_function, contours.transfer_function_2d), Error);
-    EXPECT_EQ(max_difference(renderer.render(resolve_camera(second), second.image), expected), 0.0);
+    EXPECT_EQ(max_abs_difference(renderer.render(resolve_camera(second), second.image), expected), 0.0);
 }
 
 TEST_F(GlRayTest, ConstantVolumeMeetsTheClosedForm) {
@@ -316,7 +290,7 @@ TEST_F(GlRayTest, JitterIsTheCpusPerPixelOffset) {
     scene.sampling.step = 2.0;  // coarse, so that the offset shows
     scene.sampling.jitter = true;
     const Image first = render_glray(scene, *context_);
-    EXPECT_EQ(max_difference(first, render_glray(scene, *context_)), 0.0) << "jitter is deterministic";
+    EXPECT_EQ(max_abs_difference(first, render_glray(scene, *context_)), 0.0) << "jitter is deterministic";
     scene.sampling.jitter = false;
     const Image plain = render_glray(scene, *context_);
     EXPECT_GT(rmse(first, plain), 5e-3) << "jitter moves the samples";

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/gl_context_test.h"
 #include "support/image_checks.h"
 
 #include <volren/error.h>
@@ -21,27 +22,7 @@ namespace {
 using test::finite_unit;
 using test::rmse;
 
-class GlTest : public ::testing::Test {
-protected:
-    static void SetUpTestSuite() {
-        try {
-            context_ = create_gl_context().release();
-        } catch (const Error& e) {
-            skip_reason_ = e.what();
-        }
-    }
-    static void TearDownTestSuite() {
-        delete context_;
-        context_ = nullptr;
-    }
-    void SetUp() override {
-        if (!context_) GTEST_SKIP() << "no OpenGL 4.5 context: " << skip_reason_;
-    }
-    static GlContext* context_;
-    static std::string skip_reason_;
-};
-GlContext* GlTest::context_ = nullptr;
-std::string GlTest::skip_reason_;
+class GlTest : public test::GlContextTest {};
 
 Image render_gl(const Scene& scene, GlContext& context, GlRenderStats* stats = nullptr) {
     GlRenderer renderer(scene, context);
@@ -80,12 +61,9 @@ class CpuAgreement : public ::testing::TestWithParam<std::tuple<AgreementCase, G
 
 TEST_P(CpuAgreement, GlImageIsCloseToTheCpuImage) {
     const auto& [c, kind] = GetParam();
-    std::unique_ptr<GlContext> context;
-    try {
-        context = create_gl_context(kind);
-    } catch (const Error& e) {
-        GTEST_SKIP() << "no " << to_string(kind) << " context: " << e.what();
-    }
+    std::string reason;
+    const std::unique_ptr<GlContext> context = test::context_or_skip(kind, reason);
+    if (!context) GTEST_SKIP() << "no " << to_string(kind) << " context: " << reason;
     Scene scene = engine_scene();
     scene.renderer = c.renderer;
     scene.classification = c.classification;

@@ -2,7 +2,10 @@
 // An error budget instead of a step (`"sampling": {"max_error": ...}`, docs/effects.md section 5): the step and
 // the classification are chosen from the frequency content of the volume and of the transfer function.
 
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <volren/scene.h>
 
@@ -49,6 +52,18 @@ inline constexpr ErrorModel error_model{};
 constexpr double smallest_chosen_step = 1.0 / 16.0;
 constexpr double largest_chosen_step = 2.0;
 
+/// What the CPU raycaster's sampling pilot measured (src/cpu/sampling_pilot.h): the scene, through its own camera,
+/// on a coarse pixel lattice at candidate steps around the model's and at a fine reference step with early
+/// termination leaving out less.
+struct SamplingPilot {
+    int width = 0, height = 0;   ///< the pilot images
+    std::vector<double> steps;   ///< candidate steps (voxels), coarsest first
+    std::vector<double> errors;  ///< each candidate's RMSE against the reference, corrected for the reference's own
+    double reference_step = 0.0;
+    std::uint64_t samples = 0;   ///< taken by all the pilot renders together
+    double seconds = 0.0;
+};
+
 struct SamplingChoice {
     double max_error = 0.0;
     double step = 0.5;  ///< voxels
@@ -57,12 +72,33 @@ struct SamplingChoice {
     double estimated_error = 0.0;     ///< the model's RMSE at the chosen configuration
     double post_step = 0.5;           ///< the step post-classification would need
     double preintegrated_step = 0.0;  ///< 0: pre-integration not available (or its table alone exceeds the budget)
+    double model_step = 0.5;          ///< the error model's step, before a pilot refined it
     SignalRates rates;
+    std::optional<SamplingPilot> pilot;  ///< set once a CPU raycaster has measured the step (post classification)
     std::string reason;
 };
 
+/// The sampling pilot's images: the scene's view on every stride-th pixel of each axis, the stride chosen so that a
+/// pilot image has about pilot_pixels (all of a smaller image). The error is a property of each ray, so a coarse
+/// lattice of the same view estimates the image's RMSE; 32 x 32 rays keep it within 7% of the 96 x 96 image's on
+/// the bundled scenes (docs/effects.md section 5), and the pilot's cost does not grow with the image.
+constexpr int pilot_pixels = 1024;
+struct PilotImageSize {
+    int width = 0, height = 0;
+};
+PilotImageSize sampling_pilot_image(int width, int height);
+/// Fraction of the budget the pilot's measured error may use: the rest covers the lattice's sampling of the image's
+/// rays (at 32 x 32 rays it under-estimated the 96 x 96 images' RMSE by at most 7% on the bundled scenes).
+constexpr double pilot_safety = 0.85;
+/// The pilot's reference step is the model's divided by this.
+constexpr double pilot_reference_ratio = 8.0;
+/// The pilot holds at most this many images at once: its candidates (4 h to h / 2, sqrt(2) apart) and the reference.
+constexpr int sampling_pilot_images_held = 8;
+constexpr double finest_pilot_step = 1.0 / 64.0;
+
 /// The cheapest configuration (fewest samples) the model expects to stay within max_error for the scene. Requires
-/// scene.volume and scene.sampling.max_error.
+/// scene.volume and scene.sampling.max_error. The model is an upper bound calibrated on the bundled scenes and
+/// conservative on most; the CPU raycaster refines a post-classified choice by measuring (SamplingPilot).
 SamplingChoice choose_sampling(const Scene& scene);
 
 } // namespace volren

@@ -6,11 +6,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include <volren/raycaster.h>
 #include <volren/render_plan.h>
 #include <volren/scene.h>
 
 #include "commands.h"
 #include "memory_option.h"
+#include "sampling_json.h"
 
 namespace volren::cli {
 
@@ -26,7 +28,10 @@ int run_plan(const PlanArguments& arguments) {
     LoadOptions load_options;
     if (!arguments.max_memory.empty()) load_options.max_memory_bytes = parse_memory_size(arguments.max_memory);
     const Scene scene = load_scene(arguments.scene, arguments.overrides, load_options);
-    const RenderPlan plan = make_render_plan(scene);
+    // With sampling.max_error the CPU raycaster measures the step (its sampling pilot): the plan printed is the one
+    // a render would follow, so the raycaster is prepared (set-up and pilot run, no frame is rendered).
+    const RenderPlan plan = scene.sampling_max_error && scene.renderer == "cpu" ? CpuRaycaster(scene).plan()
+                                                                                : make_render_plan(scene);
     if (!arguments.json) {
         std::cout << arguments.scene << ": optics " << to_string(scene.optics) << ", renderer " << scene.renderer
                   << "\n"
@@ -47,18 +52,7 @@ int run_plan(const PlanArguments& arguments) {
                                  {"step_reason", plan.step_reason},
                                  {"colour_channels", plan.colour_channels},
                                  {"stages", stages}};
-    if (plan.sampling_choice) {
-        const SamplingChoice& choice = *plan.sampling_choice;
-        line["sampling"] = {{"max_error", choice.max_error},
-                            {"step", choice.step},
-                            {"classification", std::string(to_string(choice.classification))},
-                            {"estimated_error", choice.estimated_error},
-                            {"post_step", choice.post_step},
-                            {"preintegrated_step", choice.preintegrated_step},
-                            {"post_rate_per_voxel", choice.rates.post_per_voxel},
-                            {"preintegrated_rate_per_voxel_squared", choice.rates.preintegrated_per_voxel_squared},
-                            {"reason", choice.reason}};
-    }
+    if (plan.sampling_choice) line["sampling"] = sampling_choice_json(*plan.sampling_choice);
     std::cout << line.dump() << std::endl;
     return 0;
 }

@@ -21,6 +21,7 @@
 #include "commands.h"
 #include "memory_option.h"
 #include "progress_bar.h"
+#include "sampling_json.h"
 
 namespace volren::cli {
 
@@ -89,13 +90,11 @@ int run_render(const RenderArguments& arguments) {
         if (scene.renderer == "cpu") {
             const CpuRaycaster raycaster(scene);
             const RenderPlan& plan = raycaster.plan();
-            sampling_fields = {{"step", plan.step},
-                               {"classification", std::string(to_string(plan.classification))},
-                               {"reason", plan.sampling_choice ? plan.sampling_choice->reason : plan.step_reason}};
-            if (plan.sampling_choice) {
-                sampling_fields["max_error"] = plan.sampling_choice->max_error;
-                sampling_fields["estimated_error"] = plan.sampling_choice->estimated_error;
-            }
+            sampling_fields = plan.sampling_choice
+                                  ? sampling_choice_json(*plan.sampling_choice)
+                                  : nlohmann::json{{"step", plan.step},
+                                                   {"classification", std::string(to_string(plan.classification))},
+                                                   {"reason", plan.step_reason}};
             const Camera camera = resolve_camera(scene);
             image = render_repeated(arguments.repeat, stats, frame_seconds, [&](RenderStats& run_stats) {
                 return raycaster.render(camera, scene.image, options, &run_stats);

@@ -173,6 +173,18 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
     else light_why = forcing.light_volume ? "forced on" : "not needed: no shadows";
     add("light_volume", plan.light_volume, light_why, light_cells * 4, plan.light_volume_per_frame);
 
+    // The sampling pilot (CPU, post classification): the step chosen for max_error is measured, not only modelled.
+    const bool pilot = plan.sampling_choice && plan.classification == Classification::post;
+    const PilotImageSize pilot_image = sampling_pilot_image(scene.image.width, scene.image.height);
+    std::string pilot_why;
+    if (pilot)
+        pilot_why = "sampling.max_error: renders at candidate steps (4 to 1/2 times the model's) and a fine reference on " + std::to_string(pilot_image.width) +
+                    "x" + std::to_string(pilot_image.height) + " rays measure the error (renderer cpu)";
+    else if (plan.sampling_choice) pilot_why = "not used: preintegrated keeps the model's step";
+    else pilot_why = "not needed: the scene gives sampling.step";
+    add("sampling_pilot", pilot, pilot_why,
+        std::uint64_t(sampling_pilot_images_held) * pilot_image.width * pilot_image.height * 16);
+
     // Shading per sample (post, preintegrated) or per voxel (folded into pre-classification).
     std::string shading_why;
     if (!scene.shading) shading_why = "shading none";

@@ -154,6 +154,12 @@ SignalRates estimate_signal_rates(const Scene& scene) {
     return rates;
 }
 
+PilotImageSize sampling_pilot_image(int width, int height) {
+    const double pixels = double(width) * double(height);
+    const int stride = std::max(1, static_cast<int>(std::floor(std::sqrt(pixels / pilot_pixels))));
+    return {(width + stride - 1) / stride, (height + stride - 1) / stride};
+}
+
 SamplingChoice choose_sampling(const Scene& scene) {
     if (!scene.sampling_max_error) throw Error("sampling.max_error: not set");
     const ErrorModel& model = error_model;
@@ -237,6 +243,7 @@ SamplingChoice choose_sampling(const Scene& scene) {
     if (choice.step == largest_chosen_step) choice.reason += " (step capped at " + format(largest_chosen_step) + ")";
     if (choice.step == smallest_chosen_step)
         choice.reason += " (step limited to " + format(smallest_chosen_step) + ": the budget may not be met)";
+    choice.model_step = choice.step;
     return choice;
 }
 

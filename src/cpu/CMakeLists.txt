@@ -1,4 +1,5 @@
-add_library(volren_cpu SHARED raycaster.cpp raycaster_data.cpp preclassification.cpp macrocells.cpp light_volume.cpp)
+add_library(volren_cpu SHARED raycaster.cpp raycaster_data.cpp preclassification.cpp macrocells.cpp light_volume.cpp
+            sampling_pilot.cpp)
 add_library(volren::cpu ALIAS volren_cpu)
 set_target_properties(volren_cpu PROPERTIES OUTPUT_NAME volren_cpu EXPORT_NAME cpu)
 target_link_libraries(volren_cpu PUBLIC volren::core PRIVATE volren_warnings TBB::tbb)

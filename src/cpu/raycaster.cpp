@@ -21,6 +21,7 @@
 #include "parallel.h"
 #include "preclassification.h"
 #include "raycaster_data.h"
+#include "sampling_pilot.h"
 #include "reconstruction.h"
 #include "shading.h"
 
@@ -523,7 +524,10 @@ struct Frame {
 } // namespace
 
 CpuRaycaster::CpuRaycaster(const Scene& scene, const StageForcing& forcing)
-    : data_(std::make_unique<CpuRaycasterData>(scene, forcing)) {}
+    : data_(std::make_unique<CpuRaycasterData>(scene, forcing)) {
+    // sampling.max_error: the model's step is refined by measuring it on this scene's view.
+    cpu::refine_sampling_by_pilot(*this, *data_, scene);
+}
 CpuRaycaster::~CpuRaycaster() = default;
 CpuRaycaster::CpuRaycaster(CpuRaycaster&&) noexcept = default;
 CpuRaycaster& CpuRaycaster::operator=(CpuRaycaster&&) noexcept = default;

@@ -80,6 +80,43 @@ cpu::LightVolume CpuRaycasterData::build_light_volume(const glm::dvec3& to_light
                             [&](std::size_t n) { return extinction_of(base_classification(n).a); });
 }
 
+double CpuRaycasterData::checked_step_world(double step_voxels) const {
+    const double smallest_spacing = std::min({spacing.x, spacing.y, spacing.z});
+    const double world = step_voxels * smallest_spacing;
+    if (!(world > 0.0) || !std::isfinite(world))
+        throw Error("sampling.step: gives a world step that is not a positive number");
+    // A bound on the work per ray, so that an absurdly small step is an error rather than a render that never ends.
+    const glm::dvec3 extent = volume->bounds_max() - volume->bounds_min();
+    constexpr double max_samples_per_ray = 1e8;  // also keeps the per-ray sample count within an int
+    if (glm::length(extent) / world > max_samples_per_ray)
+        throw Error("sampling.step: " + format_number(step_voxels) +
+                    " voxels would take more than 1e8 samples per ray through this volume");
+    return world;
+}
+
+float CpuRaycasterData::termination_threshold(double threshold) {
+    // A threshold of 1 switches termination off: every sample is taken even once a ray is opaque (what the
+    // thesis's "ERT off" sample counts measure). Opacity never exceeds 1, so 2 is never reached.
+    return threshold >= 1.0 ? 2.0f : static_cast<float>(threshold);
+}
+
+void CpuRaycasterData::set_sampling(double step_voxels, double early_termination_threshold) {
+    if (classification != Classification::post || optics == Optics::maximum_intensity)
+        throw Error("sampling: only a post-classified emissive or absorbing scene can be re-sampled");
+    step_world = checked_step_world(step_voxels);
+    early_termination = termination_threshold(early_termination_threshold);
+    const double unit = function_1d.opacity_unit_distance;
+    if (function_2d) {
+        table_2d.emplace(*function_2d, statistics.min, statistics.max, max_gradient_magnitude, step_world, unit);
+    } else {
+        const bool integer_data = volume->type() != ScalarType::float32;
+        table_1d.emplace(function_1d, statistics.min, statistics.max, step_world,
+                         ClassificationTable::recommended_entries(statistics.min, statistics.max, integer_data));
+    }
+    plan.step = step_voxels;
+    plan.early_termination = early_termination_threshold;
+}
+
 CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forcing) {
     const auto start = std::chrono::steady_clock::now();
     if (!scene.volume) throw Error("cpu renderer: the scene's volume is not loaded");
@@ -101,9 +138,7 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forci
     origin = volume->origin();
     classification = plan.classification;
     if (plan.shading) shading = scene.shading;
-    // A threshold of 1 switches termination off: every sample is taken even once a ray is opaque (what the
-    // thesis's "ERT off" sample counts measure). Opacity never exceeds 1, so 2 is never reached.
-    early_termination = plan.early_termination >= 1.0 ? 2.0f : static_cast<float>(plan.early_termination);
+    early_termination = termination_threshold(plan.early_termination);
     jitter = scene.sampling.jitter;
     function_1d = scene.transfer_function;
     function_2d = scene.transfer_function_2d;
@@ -120,16 +155,7 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forci
         break;
     }
 
-    const double smallest_spacing = std::min({spacing.x, spacing.y, spacing.z});
-    step_world = plan.step * smallest_spacing;
-    if (!(step_world > 0.0) || !std::isfinite(step_world))
-        throw Error("sampling.step: gives a world step that is not a positive number");
-    // A bound on the work per ray, so that an absurdly small step is an error rather than a render that never ends.
-    const glm::dvec3 extent = volume->bounds_max() - volume->bounds_min();
-    constexpr double max_samples_per_ray = 1e8;  // also keeps the per-ray sample count within an int
-    if (glm::length(extent) / step_world > max_samples_per_ray)
-        throw Error("sampling.step: " + format_number(plan.step) +
-                    " voxels would take more than 1e8 samples per ray through this volume");
+    step_world = checked_step_world(plan.step);
 
     using Clock = std::chrono::steady_clock;
     auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };

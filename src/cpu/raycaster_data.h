@@ -109,8 +109,16 @@ public:
     bool needs_per_frame_preclassification() const {
         return pre_classified() && (shading.has_value() || (shadows && plan.light_volume_per_frame));
     }
+    /// Re-samples a post-classified scene: a new step (voxels) and early-termination threshold (>= 1: off), with the
+    /// step-corrected table rebuilt and everything else (voxels, gradients, macrocells, light volume) kept. The
+    /// sampling pilot (sampling_pilot.h) renders the scene at several steps this way.
+    void set_sampling(double step_voxels, double early_termination_threshold);
     /// The light volume for a light in direction to_light (unit, world), from the voxels' unit-distance opacity.
     cpu::LightVolume build_light_volume(const glm::dvec3& to_light) const;
+    /// The world step for step_voxels; throws volren::Error naming sampling.step if it is not usable.
+    double checked_step_world(double step_voxels) const;
+    /// The threshold the kernels compare with (2 when termination is off).
+    static float termination_threshold(double threshold);
     /// The base (uncorrected) colour and opacity of voxel n, for pre-classification.
     glm::vec4 base_classification(std::size_t n) const;
 };

@@ -109,11 +109,11 @@ volren_cli_test(render_stats_stages success
 volren_cli_test(optics_unknown error "small.json: optics: unknown optical model 'xray'"
                 COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --set optics=xray)
 # sampling.max_error: the plan prints the step it chose and why (docs/effects.md section 5).
-volren_cli_test(plan_max_error success "step: [0-9.e-]+ voxels \\(chosen for sampling.max_error\\).*sampling: step [0-9.e-]+ voxels, (post|preintegrated), estimated RMSE [0-9.e-]+, early termination [0-9.]+ \\(max_error 0.004: classified signal varies"
+volren_cli_test(plan_max_error success "step: [0-9.e-]+ voxels \\(chosen for sampling.max_error, measured by the pilot\\).*sampling: step [0-9.e-]+ voxels, post, estimated RMSE [0-9.e-]+, early termination [0-9.]+ \\(max_error 0.004: classified signal varies.*measured by the pilot on 64x48 rays at [0-9] steps.*run   sampling_pilot"
                 COMMAND ${cli} plan ${data}/small.json --set "sampling={\"max_error\":0.004}")
-volren_cli_test(plan_max_error_json success "\"sampling\":\\{\"classification\":\"(post|preintegrated)\",\"estimated_error\""
+volren_cli_test(plan_max_error_json success "\"sampling\":\\{\"classification\":\"post\",\"early_termination\":[0-9.]+,\"estimated_error\":[0-9.e-]+,\"max_error\":0.004,\"model_step\":[0-9.e-]+,\"pilot\":\\{\"errors\":\\[[0-9.e,-]+\\],\"height\":48,"
                 COMMAND ${cli} plan ${data}/small.json --json --set "sampling={\"max_error\":0.004}")
-volren_cli_test(render_stats_max_error success "\"sampling\":\\{\"classification\":\"(post|preintegrated)\",\"estimated_error\":[0-9.e-]+,\"max_error\":0.004,\"reason\":\"max_error 0.004: "
+volren_cli_test(render_stats_max_error success "\"sampling\":\\{\"classification\":\"post\",\"early_termination\":[0-9.]+,\"estimated_error\":[0-9.e-]+,\"max_error\":0.004,.*\"reason\":\"max_error 0.004: .*measured by the pilot.*\"name\":\"sampling_pilot\""
                 COMMAND ${cli} render ${data}/small.json -o ${work}/max_error.png --stats --set "sampling={\"max_error\":0.004}")
 volren_cli_test(max_error_with_step error "small.json: sampling.max_error: give either 'step' or 'max_error', not both"
                 COMMAND ${cli} plan ${data}/small.json --set "sampling={\"step\":0.5,\"max_error\":0.004}")

@@ -1,6 +1,7 @@
 // sampling.max_error (docs/effects.md section 5): the configuration the render plan chooses for an error budget meets
-// the budget against a converged reference and takes no more samples than the fixed step that meets it; the error
-// model's constants hold on every calibration point; bad budgets are one-line errors naming the key.
+// the budget against a converged reference and takes no more samples than the fixed step that meets it (within the
+// pilot's margin); the pilot's 32 x 32 rays estimate the image's error; the error model's constants hold on every
+// calibration point; bad budgets are one-line errors naming the key.
 //
 // The metric is RMSE over the RGB channels (tests/support/image_checks.h). The converged reference is
 // post-classified, trilinear, at 1/16 voxel, with early termination off. Convergence: on marschner_lobb at
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -76,19 +78,25 @@ Image reference(const BundledScene& bundled, double step = 1.0 / 16.0) {
 
 class MaxErrorScenes : public ::testing::TestWithParam<BundledScene> {};
 
-// For each budget: the chosen configuration's RMSE against the reference is within the budget. The samples it takes
-// are printed beside those of the largest fixed step (post, trilinear, halved from 2 voxels) whose render meets the
-// budget; the model is conservative on some scenes, so the chosen configuration is not always the cheaper one
-// (docs/effects.md section 5 lists the figures): that comparison is reported, not asserted.
+constexpr double samples_tolerance = 1.25;
+
+// For each budget: the chosen configuration's RMSE against the reference is within the budget, and it takes no more
+// samples than the largest fixed step (post, trilinear, halved from 2 voxels) whose render meets the budget, within
+// the pilot's margin (samples_tolerance, below). The pilot's own samples are printed: they do not grow with the
+// image (docs/effects.md section 5).
 TEST_P(MaxErrorScenes, ChosenConfigurationMeetsTheBudget) {
     const BundledScene& bundled = GetParam();
     const Image converged = reference(bundled);
+    int compared = 0, cheaper = 0;
     for (const double budget : {0.02, 0.01, 0.004}) {
         const Scene scene = load(bundled, {"sampling={\"max_error\":" + std::to_string(budget) + "}"});
-        const RenderPlan plan = make_render_plan(scene);
+        const CpuRaycaster raycaster(scene);
+        const RenderPlan& plan = raycaster.plan();
         ASSERT_TRUE(plan.sampling_choice.has_value());
-        const Rendered chosen = render(scene);
+        Rendered chosen;
+        chosen.image = raycaster.render(resolve_camera(scene), scene.image, {}, &chosen.stats);
         const double chosen_error = test::rmse(chosen.image, converged);
+        const std::optional<SamplingPilot>& pilot = plan.sampling_choice->pilot;
 
         double fixed_step = 2.0, fixed_error = 1.0;
         RenderStats fixed_stats;
@@ -100,12 +108,31 @@ TEST_P(MaxErrorScenes, ChosenConfigurationMeetsTheBudget) {
         }
         std::cout << bundled.name << " budget " << budget << ": chosen step " << plan.step << " "
                   << to_string(plan.classification) << " RMSE " << chosen_error << " samples " << chosen.stats.samples
-                  << " (estimated " << plan.sampling_choice->estimated_error << "); fixed step " << fixed_step
-                  << " RMSE " << fixed_error << " samples " << fixed_stats.samples << "\n";
+                  << " (estimated " << plan.sampling_choice->estimated_error << ", model step "
+                  << plan.sampling_choice->model_step << ", t " << plan.early_termination << "); fixed step "
+                  << fixed_step << " RMSE " << fixed_error << " samples " << fixed_stats.samples;
+        if (pilot) {
+            std::cout << "; pilot " << pilot->width << "x" << pilot->height << " samples " << pilot->samples << ":";
+            for (std::size_t n = 0; n < pilot->steps.size(); ++n)
+                std::cout << " " << pilot->steps[n] << "->" << pilot->errors[n];
+        }
+        std::cout << "\n";
         EXPECT_LE(chosen_error, budget) << bundled.name << " budget " << budget << ": " << plan.sampling_choice->reason;
         ASSERT_LE(fixed_error, budget) << bundled.name << ": no fixed step down to 1/16 meets " << budget;
+        // No slower than the fixed step, within what the pilot's margin costs: it keeps 1 - pilot_safety of the
+        // budget for its 1024-ray estimate, whose spread is about 16% here; for an error order >= 1.5 that is at
+        // most 25% in step. A fixed step that meets the budget by less than that margin cannot be told apart from
+        // one that fails it without the converged reference: not compared (printed).
+        if (fixed_error <= pilot_safety * budget) {
+            EXPECT_LE(double(chosen.stats.samples), samples_tolerance * double(fixed_stats.samples))
+                << bundled.name << " budget " << budget << ": " << plan.sampling_choice->reason;
+            ++compared;
+            if (chosen.stats.samples <= fixed_stats.samples) ++cheaper;
+        }
         EXPECT_TRUE(test::finite_unit(chosen.image));
     }
+    std::cout << bundled.name << ": cheaper than the fixed step in " << cheaper << " of " << compared
+              << " compared budgets\n";
 }
 
 // The calibration (the figures behind ErrorModel, include/volren/sampling_budget.h): RMSE against the converged
@@ -145,6 +172,27 @@ TEST_P(MaxErrorScenes, ErrorModelBoundsTheMeasuredErrors) {
             EXPECT_LE(pre_error, pre_model) << bundled.name << " preintegrated step " << step;
         }
         std::cout << "\n";
+    }
+}
+
+// The pilot's premise: the error is a property of each ray, so the same view on a 32 x 32 lattice (what the pilot
+// renders of a 96 x 96 image, sampling_pilot_image) has about the image's RMSE. pilot_safety leaves 15% of the
+// budget for the lattice under-estimating; asserted: it under-estimates by less than 10%.
+TEST_P(MaxErrorScenes, PilotLatticeEstimatesTheImageError) {
+    const BundledScene& bundled = GetParam();
+    const PilotImageSize lattice = sampling_pilot_image(96, 96);
+    ASSERT_EQ(lattice.width, 32);
+    const std::vector<std::string> coarse = {"image.width=32", "image.height=32", "classification=post"};
+    const Image converged = reference(bundled);
+    const Image converged_lattice = render(load(bundled, with(coarse, {fixed_sampling(1.0 / 16.0, 1.0)}))).image;
+    for (const double step : {2.0, 1.0, 0.5}) {
+        const double image_error =
+            test::rmse(render(load(bundled, {fixed_sampling(step), "classification=post"})).image, converged);
+        const double lattice_error =
+            test::rmse(render(load(bundled, with(coarse, {fixed_sampling(step)}))).image, converged_lattice);
+        std::cout << bundled.name << " step " << step << ": RMSE 96x96 " << image_error << ", 32x32 " << lattice_error
+                  << " (ratio " << lattice_error / image_error << ")\n";
+        EXPECT_GE(lattice_error, 0.9 * image_error) << bundled.name << " step " << step;
     }
 }
 

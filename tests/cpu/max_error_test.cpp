@@ -219,6 +219,30 @@ TEST(MaxErrorPlan, HighFrequencyTransferFunctionChoosesPreintegration) {
     EXPECT_NE(plan.sampling_choice->reason.find("transfer function dominates"), std::string::npos);
 }
 
+// Nothing to measure: a camera looking away from the volume (every pilot render is background) and a one-pixel-wide
+// image; the pilot takes its coarsest candidate where every error is 0 and the image stays finite.
+TEST(MaxErrorPilot, DegenerateViewsAreHandled) {
+    for (const std::vector<std::string>& more :
+         {std::vector<std::string>{R"(camera={"position":[-1000,0,0],"look_at":[-2000,0,0],"projection":"perspective","fov_y":30})"},
+          std::vector<std::string>{"image.width=1", "image.height=7"}}) {
+        std::vector<std::string> overrides = {"sampling={\"max_error\":0.01}", "image.width=24", "image.height=24"};
+        overrides.insert(overrides.end(), more.begin(), more.end());
+        const Scene scene = load(bundled_scenes()[1], overrides);
+        const CpuRaycaster raycaster(scene);
+        const RenderPlan& plan = raycaster.plan();
+        ASSERT_TRUE(plan.sampling_choice && plan.sampling_choice->pilot) << more[0];
+        const SamplingPilot& pilot = *plan.sampling_choice->pilot;
+        EXPECT_LE(pilot.width * pilot.height, pilot_pixels);
+        for (const double error : pilot.errors) EXPECT_TRUE(std::isfinite(error)) << more[0];
+        EXPECT_TRUE(std::isfinite(plan.step) && plan.step >= smallest_chosen_step && plan.step <= largest_chosen_step);
+        if (more.size() == 1) {
+            EXPECT_EQ(plan.step, pilot.steps.front()) << "nothing visible: the coarsest candidate";
+            EXPECT_EQ(plan.sampling_choice->estimated_error, 0.0);
+        }
+        EXPECT_TRUE(test::finite_unit(raycaster.render(resolve_camera(scene), scene.image)));
+    }
+}
+
 void expect_error_naming_max_error(const std::string& sampling, const std::string& words,
                                    std::vector<std::string> more = {}) {
     more.push_back("sampling=" + sampling);

@@ -8,8 +8,26 @@
 //   EMISSION        thesis eq. 3.4: (colour * optical depth, 0); blended "over" with alpha 0, emission adds up
 //   MAXIMUM_INTENSITY  1 + the normalised value, kept by glBlendEquation(GL_MAX) and classified after read-back
 //   (none of the three: emission-absorption, eq. 3.6)
+//   SHADOWS         gl3d half-angle slicing's eye pass: thesis eq. 3.7, the light reaching the sample is the light
+//                   buffer's transmittance (diffuse and specular scaled by it, ambient not; unshaded, the colour)
+//   LIGHT_PASS      half-angle slicing's light pass: (0, alpha) of the slab along the light, multiplied into the
+//                   light buffer's transmittance by glBlendFunc(GL_ZERO, GL_ONE_MINUS_SRC_ALPHA)
 in vec3 texcoord;
 layout(location = 0) out vec4 fragment;
+#if SHADOWS
+in vec2 light_coordinate;
+uniform sampler2D light_buffer;  // transmittance towards the light through the slices drawn so far (red)
+
+// Kniss et al. 2003: the transmittance the light buffer holds for the slices nearer the light, times half of this
+// slab's own (the sample stands for the middle of its slab, as the CPU light volume's trapezoidal rule has it).
+float light_transmittance(float slab_alpha) {
+    return texture(light_buffer, light_coordinate).r * sqrt(max(1.0 - slab_alpha, 0.0));
+}
+// Eq. 3.7 with Phong (src/cpu/shading.h, in_shadow): ambient stands for light from everywhere and is not shadowed.
+vec2 in_shadow(vec2 light, float transmittance) {
+    return vec2(phong.x + transmittance * (light.x - phong.x), transmittance * light.y);
+}
+#endif
 
 #if STACK_2D
 uniform sampler2DArray value_layers;
@@ -66,10 +84,24 @@ void main() {
                          vec2(table_coordinate(t, size.x),
                               table_coordinate((back - value_mapping.x) * value_mapping.y, size.y)));
     if (!(entry.a > 0.0)) discard;
+#if LIGHT_PASS
+    // back_offset runs along the light here: the slab the light crosses.
+    fragment = vec4(0.0, 0.0, 0.0, entry.a);
+    return;
+#endif
     vec3 associated = entry.rgb;
+#if SHADOWS
+    // The slab along the light is as long as along the view (HalfAngleSlicing::spacing): its opacity stands in.
+    float transmittance = light_transmittance(entry.a);
+#endif
 #if SHADING
     vec2 light = lighting(0.5 * (sample_gradient(texcoord) + sample_gradient(texcoord + back_offset)));
+#if SHADOWS
+    light = in_shadow(light, transmittance);
+#endif
     associated = min(associated * light.x + vec3(light.y * entry.a), vec3(entry.a));
+#elif SHADOWS
+    associated *= transmittance;
 #endif
 #if ABSORPTION
     fragment = vec4(0.0, 0.0, 0.0, entry.a);
@@ -86,13 +118,26 @@ void main() {
     vec4 entry = texture(transfer_1d, table_coordinate(t, float(textureSize(transfer_1d, 0))));
 #endif
     if (!(entry.a > 0.0)) discard;
+#if LIGHT_PASS
+    fragment = vec4(0.0, 0.0, 0.0, entry.a);
+    return;
+#endif
     vec3 colour = entry.rgb;
+#if SHADOWS
+    // The table's opacity is for step_world, which is also the slab's length along the light.
+    float transmittance = light_transmittance(entry.a);
+#endif
 #if SHADING
 #if !CLASSIFY_2D
     vec3 gradient = sample_gradient(texcoord);
 #endif
     vec2 light = lighting(gradient);
+#if SHADOWS
+    light = in_shadow(light, transmittance);
+#endif
     colour = min(colour * light.x + vec3(light.y), vec3(1.0));
+#elif SHADOWS
+    colour *= transmittance;
 #endif
 #if ABSORPTION
     fragment = vec4(0.0, 0.0, 0.0, entry.a);

@@ -8,8 +8,17 @@ uniform vec3 texture_scale;
 uniform vec3 texture_offset;
 
 out vec3 texcoord;
+#if SHADOWS
+// Half-angle slicing's eye pass: where the light buffer holds this point's transmittance towards the light (the
+// light's projection is orthographic, so w = 1).
+uniform mat4 light_view_projection;
+out vec2 light_coordinate;
+#endif
 
 void main() {
     gl_Position = view_projection * vec4(position, 1.0);
     texcoord = position * texture_scale + texture_offset;
+#if SHADOWS
+    light_coordinate = (light_view_projection * vec4(position, 1.0)).xy * 0.5 + 0.5;
+#endif
 }

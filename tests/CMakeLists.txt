@@ -47,6 +47,9 @@ volren_add_unit_test(pipelines_test cpu/pipelines_test.cpp)
 target_link_libraries(pipelines_test PRIVATE volren::cpu)
 volren_add_unit_test(slice_geometry_test gl/slice_geometry_test.cpp ${PROJECT_SOURCE_DIR}/src/gl/slice_geometry.cpp)
 target_include_directories(slice_geometry_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+volren_add_unit_test(half_angle_test gl/half_angle_test.cpp ${PROJECT_SOURCE_DIR}/src/gl/half_angle.cpp
+                     ${PROJECT_SOURCE_DIR}/src/gl/slice_geometry.cpp)
+target_include_directories(half_angle_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 if(VOLREN_WITH_GL)
   # Needs a GL context: skipped (not passed) without one.
@@ -58,6 +61,13 @@ if(VOLREN_WITH_GL)
 endif()
 
 if(VOLREN_WITH_GL)
+  # gl3d's half-angle shadows against a closed form and the CPU; skipped (not passed) without a GL context.
+  add_executable(gl_shadows_gl_test gl/gl_shadows_gl_test.cpp)
+  target_include_directories(gl_shadows_gl_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/
+  target_link_libraries(gl_shadows_gl_test PRIVATE volren::gl volren::cpu volren_warnings GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(gl_shadows_gl_test DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 LABELS gl SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+
   # glray against the CPU raycaster; skipped (not passed) without a GL context.
   add_executable(gl_raycaster_gl_test gl/gl_raycaster_gl_test.cpp)
   target_include_directories(gl_raycaster_gl_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/

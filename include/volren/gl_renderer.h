@@ -2,7 +2,8 @@
 // The OpenGL renderers, on OpenGL 4.5 core. The slicing renderers of the thesis's second half (Jonsson 2005,
 // ch. 6-7):
 //  - gl2d: three stacks of axis-aligned 2D slices, the stack most facing the view drawn back to front;
-//  - gl3d: one 3D texture cut by view-aligned slice polygons, back to front.
+//  - gl3d: one 3D texture cut by view-aligned slice polygons, back to front; with shadows, by half-angle slices
+//    drawn alternately into the eye buffer and a light buffer (Kniss et al. 2002/2003, src/gl/half_angle.h).
 // Both classify by a dependent texture lookup after interpolation, shade per fragment with the gradient stored
 // beside the scalar, and blend premultiplied colours with glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA) into a
 // framebuffer object of the scene's precision. And the hardware raycaster the thesis's section 6.5 looks ahead to
@@ -32,6 +33,7 @@ struct GlRenderStats {
     double upload_seconds = 0.0;  ///< textures and tables, once per renderer
     std::string variant;          ///< the shader variant: gl2d/gl3d their #defines (e.g. "SHADING EMISSION") or "base"; glray its
                                   ///< configuration, e.g. "post 1d trilinear phong skipping early-termination"
+    int light_buffer_size = 0;    ///< gl3d with shadows: the light buffer's side in texels (shadows.quality); else 0
 };
 
 class GlRendererState;
@@ -39,15 +41,17 @@ class GlRendererState;
 class GlRenderer {
 public:
     /// scene.renderer picks gl2d, gl3d or glray. Uploads the volume and tables into the context (current on this
-    /// thread). Throws volren::Error for unsupported settings (gl2d: 1d transfer functions, post-classification;
-    /// gl3d: post or preintegrated, nearest or trilinear filters; glray: post or preintegrated, nearest, trilinear
-    /// or tricubic_bspline filters), a volume beyond GL_MAX_3D_TEXTURE_SIZE / GL_MAX_ARRAY_TEXTURE_LAYERS, or a
-    /// shader that fails to compile or link (with the GL log).
+    /// thread). Throws volren::Error for unsupported settings (gl2d: 1d transfer functions, post-classification,
+    /// no shadows; gl3d: post or preintegrated, nearest or trilinear filters; glray: post or preintegrated, nearest,
+    /// trilinear or tricubic_bspline filters, no shadows), a volume beyond GL_MAX_3D_TEXTURE_SIZE /
+    /// GL_MAX_ARRAY_TEXTURE_LAYERS, or a shader that fails to compile or link (with the GL log).
     GlRenderer(const Scene& scene, GlContext& context);
     ~GlRenderer();
     GlRenderer(const GlRenderer&) = delete;
     GlRenderer& operator=(const GlRenderer&) = delete;
 
+    /// Throws volren::Error for a camera the scene cannot be rendered from (gl3d with shadows: a perspective camera
+    /// inside the volume or so close that its rays cross the half-angle slices in both orders).
     Image render(const Camera& camera, const ImageSettings& image, RenderStats* stats = nullptr,
                  GlRenderStats* gl_stats = nullptr);
 

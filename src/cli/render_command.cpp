@@ -117,7 +117,7 @@ int run_render(const RenderArguments& arguments) {
             gl_fields = {{"slices", gl_stats.slices_drawn},           {"framebuffer", gl_stats.framebuffer},
                          {"context", gl_stats.context},              {"gl_renderer", gl_stats.gl_renderer},
                          {"gl_version", gl_stats.gl_version},        {"upload_seconds", gl_stats.upload_seconds},
-                         {"variant", gl_stats.variant}};
+                         {"variant", gl_stats.variant},              {"light_buffer", gl_stats.light_buffer_size}};
 #else
             throw Error("renderer " + scene.renderer + ": this build has no OpenGL backend (VOLREN_WITH_GL=OFF)");
 #endif
@@ -180,7 +180,8 @@ Action add_render_command(CLI::App& app) {
                       "Print one JSON line: renderer, classification, seconds, frame_seconds, load_seconds, setup_seconds, classify_seconds, "
                       "setup (split), rays, samples, samples_skipped, rays_terminated_early, width, height, threads, output, "
                       "optics, stages (each plan stage that ran: name, seconds, bytes, per_frame), "
-                      "and for GL renderers gl (slices, framebuffer, context, gl_renderer, gl_version, upload_seconds, variant)");
+                      "and for GL renderers gl (slices, framebuffer, context, gl_renderer, gl_version, upload_seconds, variant, "
+                      "light_buffer)");
     command->add_option("--threads", arguments->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(0, 1024));
     command->add_option("--repeat", arguments->repeat,

@@ -22,6 +22,7 @@
 
 #include "gl_program.h"
 #include "gl_resources.h"
+#include "half_angle.h"
 #include "renderer_state.h"
 #include "slice_geometry.h"
 
@@ -39,6 +40,7 @@ enum Unit : GLint {
     transfer_1d_unit = 2,
     transfer_2d_unit = 3,
     preintegration_unit = 4,
+    light_buffer_unit = 5,  ///< gl3d shadows: the light buffer's transmittance
     scratch_unit = 7,  ///< for binding textures while creating them, so no sampler's binding is disturbed
 };
 
@@ -72,7 +74,13 @@ private:
         check("uploading the transfer function");
     }
     void bind_common(const Camera& camera, const glm::dvec3& forward, const ImageSettings& settings);
+    /// The uniforms both of gl3d's programs read: the transform, the volume's texture mapping, and the offset from a
+    /// slab's front to its back along back_direction (the view for the eye, the light's travel for the light pass).
+    void set_volume_uniforms(const gl::Program& program, const glm::mat4& view_projection,
+                             const glm::dvec3& back_direction);
     int draw_3d(const glm::dvec3& forward);
+    /// Shadows: half-angle slices, each drawn into the eye buffer (bound, cleared) and then into the light buffer.
+    int draw_half_angle(const gl::HalfAngleSlicing& slicing, const glm::dvec3& to_light);
     int draw_2d(const glm::dvec3& forward);
     /// MIP: turns the framebuffer's maxima (1 + normalised value, 0 where nothing was drawn) into pixels.
     void classify_maxima(std::vector<glm::vec4>& pixels, const glm::dvec3& background) const;
@@ -101,6 +109,9 @@ private:
     double step_world_ = 0.0;
     float max_gradient_magnitude_ = 0.0f;
     bool needs_gradients_ = false;
+    std::optional<Shadows> shadows_;
+    std::optional<glm::dvec3> shadow_light_;  ///< towards the fixed light; nullopt: a headlight (along the view)
+    int light_buffer_size_ = 0;
 
     std::optional<gl::Program> program_;
     GLuint value_texture_ = 0, gradient_texture_ = 0;  // gl3d
@@ -108,6 +119,8 @@ private:
     GLuint transfer_1d_ = 0, transfer_2d_ = 0, preintegration_ = 0;
     GLuint vertex_array_ = 0, vertex_buffer_ = 0;
     std::optional<gl::RenderTarget> target_;
+    std::optional<gl::Program> light_program_;       ///< shadows: the light pass (opacity only)
+    std::optional<gl::RenderTarget> light_target_;   ///< shadows: the light buffer
     double upload_seconds_ = 0.0;
     GLint max_texture_size_ = 4096;
     std::string gl_renderer_, gl_version_;
@@ -125,7 +138,8 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
       function_1d_(scene.transfer_function),
       function_2d_(scene.transfer_function_2d),
       preintegration_resolution_(scene.preintegration.resolution),
-      volume_(scene.volume) {
+      volume_(scene.volume),
+      shadows_(scene.shadows) {
     const std::string name = stack_2d_ ? "gl2d" : "gl3d";
     if (scene.renderer != "gl2d" && scene.renderer != "gl3d") throw Error("gl: renderer '" + scene.renderer + "' is not a GL renderer");
     if (!volume_) throw Error(name + ": the scene's volume is not loaded");
@@ -140,7 +154,10 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
                     "' is not available (use post or preintegrated)");
     if (classification_ == Classification::preintegrated && function_2d_)
         throw Error("gl3d: preintegrated needs a 1d transfer function");
-    if (scene.shadows) throw Error(name + ": shadows: not available on the GL renderers yet (use renderer cpu)");
+    if (shadows_ && stack_2d_)
+        throw Error("gl2d: shadows: gl3d and cpu only (half-angle slicing needs slices at any angle, not axis stacks)");
+    if (shadows_ && (optics_ == Optics::absorption || optics_ == Optics::maximum_intensity))
+        throw Error(name + ": shadows: " + std::string(to_string(optics_)) + " has no emission to shadow");
     if (optics_ == Optics::maximum_intensity && function_2d_)
         throw Error(name + ": optics maximum_intensity needs a 1d transfer function");
     if (optics_ == Optics::emission && classification_ == Classification::preintegrated)
@@ -181,6 +198,8 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     const RenderPlan plan = make_render_plan(scene);
     if (!plan.shading) shading_.reset();
     needs_gradients_ = plan.gradients;
+    // Eq. 3.7's light is the shading's (the CPU's LightVolume takes the same one): a headlight without shading.
+    if (shadows_ && scene.shading && !scene.shading->headlight) shadow_light_ = scene.shading->light_direction;
 
     // The shader variant holds only the code the scene needs (the render plan's stages, as #defines).
     const std::vector<gl::ShaderDefine> defines{{"STACK_2D", stack_2d_ ? 1 : 0},
@@ -189,11 +208,25 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
                                                 {"SHADING", shading_ ? 1 : 0},
                                                 {"ABSORPTION", optics_ == Optics::absorption},
                                                 {"EMISSION", optics_ == Optics::emission},
-                                                {"MAXIMUM_INTENSITY", optics_ == Optics::maximum_intensity}};
+                                                {"MAXIMUM_INTENSITY", optics_ == Optics::maximum_intensity},
+                                                {"SHADOWS", shadows_ ? 1 : 0}};
     for (const gl::ShaderDefine& define : defines)
         if (define.value) variant_ += (variant_.empty() ? "" : " ") + define.name;
     if (variant_.empty()) variant_ = "base";
     program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "slice.frag.glsl"}, defines);
+    if (shadows_) {
+        // The light pass classifies as the eye pass does and keeps only the opacity.
+        const std::vector<gl::ShaderDefine> light_defines{
+            {"CLASSIFY_2D", function_2d_ ? 1 : 0},
+            {"PREINTEGRATED", classification_ == Classification::preintegrated},
+            {"LIGHT_PASS", 1}};
+        light_program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "slice.frag.glsl"},
+                               light_defines);
+        light_target_.emplace(gl_);
+        // The CPU light volume's resolution: one light texel per shadows.stride() voxels.
+        light_buffer_size_ = gl::light_buffer_size(0.5 * diagonal, std::min({spacing.x, spacing.y, spacing.z}),
+                                                   shadows_->stride(), max_2d);
+    }
     const auto start = Clock::now();
     upload_volume();
     upload_tables();
@@ -218,7 +251,9 @@ SlicingRenderer::~SlicingRenderer() {
     if (vertex_buffer_) gl_.DeleteBuffers(1, &vertex_buffer_);
     if (vertex_array_) gl_.DeleteVertexArrays(1, &vertex_array_);
     program_.reset();
+    light_program_.reset();
     target_.reset();
+    light_target_.reset();
 }
 
 void SlicingRenderer::upload_volume() {
@@ -326,26 +361,33 @@ void SlicingRenderer::bind_common(const Camera& camera, const glm::dvec3& forwar
         projection = glm::perspective(glm::radians(camera.fov_y), aspect, near_plane,
                                       std::max(distance + radius * 1.01, near_plane * 2.0));
     }
-    const glm::mat4 view_projection(projection * view);
-    gl_.UniformMatrix4fv(program_->uniform("view_projection"), 1, GL_FALSE, &view_projection[0][0]);
+    set_volume_uniforms(*program_, glm::mat4(projection * view), forward);
+    if (shading_) gl::set_phong_uniforms(gl_, *program_, *shading_, forward);
+}
+
+void SlicingRenderer::set_volume_uniforms(const gl::Program& program, const glm::mat4& view_projection,
+                                          const glm::dvec3& back_direction) {
+    gl_.UseProgram(program.id());
+    gl_.UniformMatrix4fv(program.uniform("view_projection"), 1, GL_FALSE, &view_projection[0][0]);
     const glm::dvec3 dims(volume_->dims());
     const glm::dvec3 texture_scale = 1.0 / (volume_->spacing() * dims);
     const glm::dvec3 texture_offset = ((centre_ - volume_->origin()) / volume_->spacing() + 0.5) / dims;
-    gl_.Uniform3f(program_->uniform("texture_scale"), float(texture_scale.x), float(texture_scale.y), float(texture_scale.z));
-    gl_.Uniform3f(program_->uniform("texture_offset"), float(texture_offset.x), float(texture_offset.y),
+    gl_.Uniform3f(program.uniform("texture_scale"), float(texture_scale.x), float(texture_scale.y),
+                  float(texture_scale.z));
+    gl_.Uniform3f(program.uniform("texture_offset"), float(texture_offset.x), float(texture_offset.y),
                   float(texture_offset.z));
     const double value_min = statistics_.min;
     const double value_width = statistics_.max > statistics_.min ? statistics_.max - statistics_.min : 1.0;
-    gl_.Uniform2f(program_->uniform("value_mapping"), float(value_min), float(1.0 / value_width));
-    gl_.Uniform1f(program_->uniform("gradient_scale"), max_gradient_magnitude_ > 0 ? 1.0f / max_gradient_magnitude_ : 0.0f);
-    const glm::dvec3 back = forward * step_world_ * texture_scale;
-    gl_.Uniform3f(program_->uniform("back_offset"), float(back.x), float(back.y), float(back.z));
-    if (shading_) gl::set_phong_uniforms(gl_, *program_, *shading_, forward);
-    gl_.Uniform1i(program_->uniform(stack_2d_ ? "value_layers" : "value_texture"), value_unit);
-    gl_.Uniform1i(program_->uniform(stack_2d_ ? "gradient_layers" : "gradient_texture"), gradient_unit);
-    gl_.Uniform1i(program_->uniform("transfer_1d"), transfer_1d_unit);
-    gl_.Uniform1i(program_->uniform("transfer_2d"), transfer_2d_unit);
-    gl_.Uniform1i(program_->uniform("preintegration_table"), preintegration_unit);
+    gl_.Uniform2f(program.uniform("value_mapping"), float(value_min), float(1.0 / value_width));
+    gl_.Uniform1f(program.uniform("gradient_scale"),
+                  max_gradient_magnitude_ > 0 ? 1.0f / max_gradient_magnitude_ : 0.0f);
+    const glm::dvec3 back = back_direction * step_world_ * texture_scale;
+    gl_.Uniform3f(program.uniform("back_offset"), float(back.x), float(back.y), float(back.z));
+    gl_.Uniform1i(program.uniform(stack_2d_ ? "value_layers" : "value_texture"), value_unit);
+    gl_.Uniform1i(program.uniform(stack_2d_ ? "gradient_layers" : "gradient_texture"), gradient_unit);
+    gl_.Uniform1i(program.uniform("transfer_1d"), transfer_1d_unit);
+    gl_.Uniform1i(program.uniform("transfer_2d"), transfer_2d_unit);
+    gl_.Uniform1i(program.uniform("preintegration_table"), preintegration_unit);
 }
 
 int SlicingRenderer::draw_3d(const glm::dvec3& forward) {
@@ -368,6 +410,66 @@ int SlicingRenderer::draw_3d(const glm::dvec3& forward) {
     gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(triangles.size() * sizeof(glm::vec3)), triangles.data(), GL_STREAM_DRAW);
     gl_.DrawArrays(GL_TRIANGLES, 0, GLsizei(triangles.size()));
     return slices;
+}
+
+int SlicingRenderer::draw_half_angle(const gl::HalfAngleSlicing& slicing, const glm::dvec3& to_light) {
+    // Slice polygons nearest the light first, each slice's triangles a range of one vertex buffer.
+    const glm::dvec3 lo = volume_->bounds_min(), hi = volume_->bounds_max();
+    std::vector<glm::vec3> triangles;
+    std::vector<std::pair<GLint, GLsizei>> ranges;
+    for (double offset : gl::half_angle_offsets(lo, hi, slicing)) {
+        const std::vector<glm::dvec3> polygon = gl::slice_polygon(lo, hi, -slicing.normal, offset);
+        if (polygon.size() < 3) continue;
+        const GLint first = GLint(triangles.size());
+        for (std::size_t n = 1; n + 1 < polygon.size(); ++n)
+            for (const glm::dvec3& vertex : {polygon[0], polygon[n], polygon[n + 1]})
+                triangles.emplace_back(vertex - centre_);
+        ranges.emplace_back(first, GLsizei(triangles.size()) - first);
+    }
+    gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
+    gl_.BindTexture(GL_TEXTURE_3D, value_texture_);
+    gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
+    gl_.BindTexture(GL_TEXTURE_3D, gradient_texture_);
+    gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(triangles.size() * sizeof(glm::vec3)), triangles.data(), GL_STREAM_DRAW);
+
+    // The light buffer: an orthographic view along the light of the volume's bounding sphere, cleared to
+    // transmittance 1. RGBA32F because it multiplies by (1 - alpha) once per slice, hundreds of times: a 16-bit
+    // float rounds each product by up to 2^-11 relative, which for the faint slabs of a translucent medium (alpha
+    // around 1e-3) is a large fraction of the attenuation itself. 32-bit float is colour-renderable, blendable and
+    // filterable in GL 3.3 core (as on this 4.5 context and llvmpipe).
+    const double radius = 0.5 * glm::length(hi - lo) + 1e-6;
+    const glm::mat4 light_projection(gl::light_view_projection(to_light, radius));
+    gl_.UseProgram(program_->id());
+    gl_.UniformMatrix4fv(program_->uniform("light_view_projection"), 1, GL_FALSE, &light_projection[0][0]);
+    gl_.Uniform1i(program_->uniform("light_buffer"), light_buffer_unit);
+    set_volume_uniforms(*light_program_, light_projection, -to_light);
+    light_target_->bind(light_buffer_size_, light_buffer_size_, GlOptions::Framebuffer::rgba32f, scratch_unit);
+    gl_.ClearColor(1.0f, 1.0f, 1.0f, 1.0f);
+    gl_.Clear(GL_COLOR_BUFFER_BIT);
+    gl_.ActiveTexture(GL_TEXTURE0 + light_buffer_unit);
+    gl_.BindTexture(GL_TEXTURE_2D, light_target_->colour_texture());
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+
+    // Per slice (Kniss et al. 2002, section 5): the eye pass reads the light buffer (the slices before it), then
+    // the light pass multiplies the slice's (1 - alpha) into it. The light pass's program has no light_buffer
+    // sampler, so the buffer it draws into is never read while it is drawn (no feedback loop).
+    for (const auto& [first, count] : ranges) {
+        target_->rebind();
+        gl_.UseProgram(program_->id());
+        // "Under" front to back (Porter & Duff 1984): C += (1 - A) c, A += (1 - A) a; "over" back to front.
+        if (slicing.eye_front_to_back) gl_.BlendFunc(GL_ONE_MINUS_DST_ALPHA, GL_ONE);
+        else gl_.BlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+        gl_.DrawArrays(GL_TRIANGLES, first, count);
+        light_target_->rebind();
+        gl_.UseProgram(light_program_->id());
+        gl_.BlendFunc(GL_ZERO, GL_ONE_MINUS_SRC_ALPHA);
+        gl_.DrawArrays(GL_TRIANGLES, first, count);
+    }
+    target_->rebind();
+    return int(ranges.size());
 }
 
 int SlicingRenderer::draw_2d(const glm::dvec3& forward) {
@@ -457,11 +559,37 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
         gl_.ActiveTexture(GL_TEXTURE0 + unit);
         gl_.BindTexture(texture.first, texture.second);
     }
-    const int slices = stack_2d_ ? draw_2d(forward) : draw_3d(forward);
+    int slices = 0;
+    bool composited_under = false;
+    if (stack_2d_) {
+        slices = draw_2d(forward);
+    } else if (shadows_) {
+        // Towards the light: the shading's fixed light, or a headlight at the camera.
+        const glm::dvec3 to_light = shadow_light_ ? *shadow_light_ : -forward;
+        const gl::HalfAngleSlicing slicing = gl::half_angle_slicing(forward, to_light, step_world_);
+        if (camera.projection == Projection::perspective &&
+            !gl::slices_sorted_for_eye(volume_->bounds_min(), volume_->bounds_max(), slicing, camera.position))
+            throw Error("gl3d: shadows: the perspective camera is inside or too close beside the volume for "
+                        "half-angle slicing (its rays would cross the slices in both orders): move it back, use an "
+                        "orthographic camera or renderer cpu");
+        composited_under = slicing.eye_front_to_back;
+        if (composited_under) {
+            // Front to back starts from nothing; the background goes under the result after read-back.
+            gl_.ClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+            gl_.Clear(GL_COLOR_BUFFER_BIT);
+        }
+        slices = draw_half_angle(slicing, to_light);
+    } else {
+        slices = draw_3d(forward);
+    }
 
     // MIP's framebuffer holds values above 1 until they are classified: read it unclamped.
     std::vector<glm::vec4> pixels = target_->read_pixels();
     if (optics_ == Optics::maximum_intensity) classify_maxima(pixels, settings.background);
+    if (composited_under) {
+        const glm::vec3 background(settings.background);
+        for (glm::vec4& pixel : pixels) pixel += glm::vec4(background * (1.0f - pixel.a), 0.0f);
+    }
     const Image image = target_->to_image(std::move(pixels));
     check("rendering");
     const double seconds = seconds_since(start);
@@ -479,6 +607,7 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
         gl_stats->gl_version = gl_version_;
         gl_stats->upload_seconds = upload_seconds_;
         gl_stats->variant = variant_;
+        gl_stats->light_buffer_size = shadows_ ? light_buffer_size_ : 0;
     }
     return image;
 }

@@ -62,12 +62,19 @@ public:
     /// Binds the target as the draw framebuffer with the viewport covering it (re)creating it at this size.
     /// texture_unit is used (and left bound) while creating the colour texture.
     void bind(int width, int height, GlOptions::Framebuffer format, GLint texture_unit);
+    /// Binds the target (bound before at its present size) as the draw framebuffer again, with its viewport.
+    void rebind() const {
+        gl_.BindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+        gl_.Viewport(0, 0, width_, height_);
+    }
     /// The target's pixels, top row first; non-finite channels become 0 and the rest are clamped to [0,1].
     Image read() const { return to_image(read_pixels()); }
     /// The target's pixels as stored (unclamped), top row first.
     std::vector<glm::vec4> read_pixels() const;
     /// Pixels of this target's size, top row first, as an image: non-finite channels 0, the rest clamped to [0,1].
     Image to_image(std::vector<glm::vec4> pixels) const;
+    /// The colour texture (0 before the first bind), for sampling what was drawn (gl3d's light buffer).
+    GLuint colour_texture() const { return colour_texture_; }
 
 private:
     const GladGLContext& gl_;

@@ -7,6 +7,7 @@
 #include <string>
 #include <tuple>
 
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
 #include "support/gl_context_test.h"
@@ -20,14 +21,10 @@ namespace volren {
 namespace {
 
 using test::finite_unit;
+using test::render_gl;
 using test::rmse;
 
 class GlTest : public test::GlContextTest {};
-
-Image render_gl(const Scene& scene, GlContext& context, GlRenderStats* stats = nullptr) {
-    GlRenderer renderer(scene, context);
-    return renderer.render(resolve_camera(scene), scene.image, nullptr, stats);
-}
 
 Scene engine_scene() {
     Scene scene;
@@ -190,7 +187,8 @@ TEST_F(GlTest, OpticalModelsMatchTheirClosedFormsWithinOneSlice) {
         }
     scene.shadows = Shadows{};
     scene.optics = Optics::emission_absorption;
-    EXPECT_THROW(render_gl(scene, *context_), Error) << "shadows are CPU-only for now: an error, not ignored";
+    scene.renderer = "gl2d";
+    EXPECT_THROW(render_gl(scene, *context_), Error) << "gl2d has no shadows (gl_shadows_gl_test.cpp): an error";
 }
 
 TEST_F(GlTest, FramebufferPrecisionShowsInManyFaintSlices) {
@@ -231,12 +229,9 @@ TEST_F(GlTest, FramebufferPrecisionShowsInManyFaintSlices) {
 TEST(GlContexts, EglAndOsmesaRenderTheSameImage) {
     // Both headless paths, explicitly: each must give a 4.5 context here and render the same gl3d image.
     std::unique_ptr<GlContext> contexts[2];
-    try {
-        contexts[0] = create_gl_context(GlContextKind::egl);
-        contexts[1] = create_gl_context(GlContextKind::osmesa);
-    } catch (const Error& e) {
-        GTEST_SKIP() << "both headless contexts are needed: " << e.what();
-    }
+    std::string reason;
+    if (!test::both_headless_contexts(contexts, reason))
+        GTEST_SKIP() << "both headless contexts are needed: " << reason;
     Scene scene = engine_scene();
     scene.renderer = "gl3d";
     scene.image = {64, 64, {0.05, 0.05, 0.08}};
@@ -281,6 +276,17 @@ TEST_F(GlTest, NanVoxelsNeverReachPixels) {
     for (const char* renderer : {"gl2d", "gl3d"}) {
         scene.renderer = renderer;
         EXPECT_TRUE(finite_unit(render_gl(scene, *context_)));
+    }
+    // gl3d's half-angle shadows (gl_shadows_gl_test.cpp): a light from above, below and the side, and unshaded.
+    scene.renderer = "gl3d";
+    scene.shadows = Shadows{};
+    for (const glm::dvec3 light : {glm::dvec3(0, 0, 1), glm::dvec3(0, 0, -1), glm::dvec3(1, 1, 0)}) {
+        scene.shading = PhongShading{};
+        scene.shading->headlight = false;
+        scene.shading->light_direction = glm::normalize(light);
+        EXPECT_TRUE(finite_unit(render_gl(scene, *context_))) << "shadows";
+        scene.shading.reset();
+        EXPECT_TRUE(finite_unit(render_gl(scene, *context_))) << "shadows, unshaded";
     }
 }
 

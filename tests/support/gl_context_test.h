@@ -10,6 +10,8 @@
 
 #include <volren/error.h>
 #include <volren/gl_context.h>
+#include <volren/gl_renderer.h>
+#include <volren/raycaster.h>
 
 namespace volren::test {
 
@@ -21,6 +23,24 @@ inline std::unique_ptr<GlContext> context_or_skip(std::optional<GlContextKind> k
         reason = e.what();
         return nullptr;
     }
+}
+
+/// Both headless contexts (EGL first, then OSMesa) into contexts, or false with the reason when either fails.
+inline bool both_headless_contexts(std::unique_ptr<GlContext> (&contexts)[2], std::string& reason) {
+    try {
+        contexts[0] = create_gl_context(GlContextKind::egl);
+        contexts[1] = create_gl_context(GlContextKind::osmesa);
+    } catch (const Error& e) {
+        reason = e.what();
+        return false;
+    }
+    return true;
+}
+
+/// The scene's own camera rendered by a new GlRenderer (gl2d or gl3d, as scene.renderer says) in context.
+inline Image render_gl(const Scene& scene, GlContext& context, GlRenderStats* stats = nullptr) {
+    GlRenderer renderer(scene, context);
+    return renderer.render(resolve_camera(scene), scene.image, nullptr, stats);
 }
 
 /// A fixture whose tests share one context, made before the first test and destroyed after the last.

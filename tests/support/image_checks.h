@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
+#include <glm/common.hpp>
 #include <gtest/gtest.h>
 
 #include <volren/image.h>
@@ -36,6 +38,23 @@ inline ::testing::AssertionResult finite_unit(const Image& image) {
                     return ::testing::AssertionFailure() << "pixel " << x << "," << y << " channel " << c << " = " << v;
             }
     return ::testing::AssertionSuccess();
+}
+
+/// For a failed comparison: writes NAME.expected.png, NAME.actual.png and NAME.diff.png (|expected - actual| per
+/// channel times gain, opaque) into the working directory (the test's build directory, next to its log), and
+/// returns a message naming them.
+inline std::string write_comparison_images(const std::string& name, const Image& expected, const Image& actual,
+                                           float gain = 4.0f) {
+    Image diff(actual.width(), actual.height());
+    for (std::size_t n = 0; n < diff.pixels().size() && n < expected.pixels().size(); ++n) {
+        const glm::vec4 d = glm::abs(expected.pixels()[n] - actual.pixels()[n]) * gain;
+        diff.pixels()[n] = glm::vec4(glm::vec3(d), 1.0f);
+    }
+    write_image(expected, name + ".expected.png");
+    write_image(actual, name + ".actual.png");
+    write_image(diff, name + ".diff.png");
+    return "wrote " + name + ".expected.png, " + name + ".actual.png and " + name + ".diff.png (difference x" +
+           std::to_string(int(gain)) + ")";
 }
 
 } // namespace volren::test

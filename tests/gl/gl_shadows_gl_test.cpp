@@ -147,7 +147,8 @@ struct CpuCase {
     Optics optics;
     bool shaded;  ///< unshaded: the light is a headlight (the CPU's rule), always on the viewer's side
     LightSide side;
-    double max_rmse;  // measured on llvmpipe with about 1.5-2x headroom (see below)
+    double max_rmse;
+    bool perspective = false;  // measured on llvmpipe with about 1.5-2x headroom (see below)
 };
 
 // gl3d with shadows against the CPU with shadows, same scene. What differs, and why: the CPU's light volume has a
@@ -158,7 +159,8 @@ struct CpuCase {
 // gl3d is the nearer of the two to the continuous model (DenserCpuLightCellsComeCloserToGl3d below). Plus the
 // unshadowed differences of gl3d (gl_renderer_gl_test.cpp, CpuAgreement: 0.002).
 // Measured RMSE (llvmpipe, rgba32f, 2026-12-13), viewer's side / from behind: post 0.0122 / 0.0024, preintegrated
-// 0.0119 / 0.0020, isovalue contours - / 0.0020, emission 0.0044 / 0.0030, unshaded with a headlight 0.0298 / -.
+// 0.0119 / 0.0020, isovalue contours - / 0.0020, emission 0.0044 / 0.0030, unshaded with a headlight 0.0298 / -,
+// perspective 0.0119 / 0.0021.
 // Limits: about 1.5-2 times those.
 class CpuShadows : public GlShadowsTest, public ::testing::WithParamInterface<CpuCase> {};
 
@@ -169,6 +171,7 @@ TEST_P(CpuShadows, GlImageIsCloseToTheCpuImage) {
     scene.classification = c.classification;
     scene.optics = c.optics;
     if (!c.shaded) scene.shading.reset();
+    if (c.perspective) std::get<OrbitView>(scene.camera).projection = Projection::perspective;
     // Emission adds up unattenuated: a fainter medium keeps the pixels below 1 (the GL image is clamped there).
     if (c.optics == Optics::emission) scene.transfer_function.opacity_unit_distance = 20.0;
     if (std::string_view(c.name) == "isovalue_contours")
@@ -196,6 +199,9 @@ const CpuCase cpu_cases[] = {
     {"emission", Classification::post, Optics::emission, true, LightSide::viewer, 0.008},
     {"emission", Classification::post, Optics::emission, true, LightSide::behind, 0.006},
     {"post_unshaded_headlight", Classification::post, Optics::emission_absorption, false, LightSide::viewer, 0.045},
+    // Perspective: the slices are sorted for every ray (each ray is within 45 + 15 degrees of the half vector).
+    {"post_perspective", Classification::post, Optics::emission_absorption, true, LightSide::viewer, 0.02, true},
+    {"post_perspective", Classification::post, Optics::emission_absorption, true, LightSide::behind, 0.005, true},
 };
 INSTANTIATE_TEST_SUITE_P(Cases, CpuShadows, ::testing::ValuesIn(cpu_cases), [](const auto& info) {
     return std::string(info.param.name) + "_" + name(info.param.side);
@@ -247,6 +253,39 @@ TEST_F(GlShadowsTest, HalfAngleSlicingWithoutAttenuationMatchesViewAlignedSlicin
         const double worst = max_abs_difference(with, without);
         std::printf("%s: max difference %.6f\n", name(side), worst);
         EXPECT_LT(worst, 2e-3) << name(side);
+    }
+}
+
+TEST_F(GlShadowsTest, NewTransferFunctionsReachTheLightPass) {
+    // set_transfer_functions rebuilds the tables both passes read: the image equals a new renderer's, and it changed.
+    Scene scene = engine_with_shadows(LightSide::behind);
+    scene.image = {48, 48, {0, 0, 0}};
+    GlRenderer renderer(scene, *context_);
+    const Image before = renderer.render(resolve_camera(scene), scene.image);
+    for (auto& point : scene.transfer_function.points) point.alpha = std::min(1.0, point.alpha * 3.0);
+    renderer.set_transfer_functions(scene.transfer_function, std::nullopt);
+    const Image changed = renderer.render(resolve_camera(scene), scene.image);
+    EXPECT_EQ(max_abs_difference(changed, render_gl(scene, *context_)), 0.0);
+    EXPECT_GT(max_abs_difference(changed, before), 0.05);
+}
+
+TEST_F(GlShadowsTest, EveryFramebufferFormatComposites) {
+    // Front to back ("under") reads the destination's alpha: every eye-buffer format must hold it. 8 and 16 bits
+    // round each blend (docs/gl-backend.md). Measured RMSE against rgba32f (llvmpipe, 2026-12-13): rgba8 0.0028 /
+    // 0.0024 (viewer's side / from behind), rgba16f 0.0003 / 0.0002; the limit 0.01 is 3.5 times the worst, and a
+    // format without alpha under "under" would add every slice at full weight (far above it).
+    for (LightSide side : {LightSide::viewer, LightSide::behind}) {
+        Scene scene = engine_with_shadows(side);
+        scene.image = {48, 48, {0.05, 0.05, 0.08}};
+        const Image reference = render_gl(scene, *context_);
+        for (auto format : {GlOptions::Framebuffer::rgba8, GlOptions::Framebuffer::rgba16f}) {
+            scene.gl.framebuffer = format;
+            const Image image = render_gl(scene, *context_);
+            EXPECT_TRUE(finite_unit(image));
+            std::printf("%s %s: RMSE %.5f against rgba32f\n", std::string(to_string(format)).c_str(), name(side),
+                        rmse(image, reference));
+            EXPECT_LT(rmse(image, reference), 0.01) << to_string(format) << " " << name(side);
+        }
     }
 }
 

@@ -6,6 +6,9 @@
 //   CLASSIFY_2D     table over (value, gradient magnitude); otherwise a 1D table over the value
 //   PREINTEGRATED   segments classified by (front, back) value (Engel, Kraus & Ertl 2001)
 //   SHADING         Blinn-Phong with the gradient texture
+//   SHADOWS         thesis eq. 3.7: the light reaching a sample is the light volume's transmittance (swept by
+//                   light_volume.comp.glsl as the CPU sweeps it): diffuse and specular scaled, ambient not;
+//                   unshaded, the colour
 layout(location = 0) out vec4 fragment;
 
 uniform sampler3D value_texture;
@@ -14,6 +17,10 @@ uniform samplerBuffer table_1d;        // ClassificationTable entries
 uniform samplerBuffer table_2d;        // ClassificationTable2D entries, value fastest
 uniform samplerBuffer preintegration;  // PreintegrationTable entries, front fastest
 uniform usampler3D cell_radius;        // 0: the macrocell is not empty; r: empty, and so is every cell within r - 1
+#if SHADOWS
+uniform sampler3D light_volume;        // transmittance towards the light, one cell every 1 / inverse_stride voxels
+uniform float inverse_stride;
+#endif
 
 // Table indexing, as the CPU tables compute it: entry = clamp((value - minimum) * scale + 0.5, 0, last).
 uniform vec3 value_index;     // minimum, scale, last entry
@@ -92,6 +99,17 @@ vec3 sample_gradient(vec3 p) { return texture(gradient_texture, (p + 0.5) * inve
 // ---- Classification and shading (lighting() from phong.glsl) ----
 int table_entry(float value, vec3 index) { return int(clamp((value - index.x) * index.y + 0.5, 0.0, index.z)); }
 
+#if SHADOWS
+// The light volume at index-space p, trilinear with its cells clamped (the CPU's LightVolume::transmittance).
+float light_transmittance(vec3 p) {
+    return texture(light_volume, (p * inverse_stride + 0.5) / vec3(textureSize(light_volume, 0))).r;
+}
+// Eq. 3.7 with Phong (src/cpu/shading.h, in_shadow): ambient stands for light from everywhere and is not shadowed.
+vec2 in_shadow(vec2 light, float transmittance) {
+    return vec2(phong.x + transmittance * (light.x - phong.x), transmittance * light.y);
+}
+#endif
+
 // Post-classification of the sample at p: associated colour and opacity for one full step; false if transparent.
 bool classify_point(vec3 p, out vec4 sample_rgba) {
 #if FILTER == 2
@@ -113,12 +131,20 @@ bool classify_point(vec3 p, out vec4 sample_rgba) {
 #endif
     if (!(entry.a > 0.0)) return false;
     vec3 colour = entry.rgb;
+#if SHADOWS
+    float transmittance = light_transmittance(p);
+#endif
 #if SHADING
 #if !CLASSIFY_2D
     vec3 gradient = GRADIENT_AT_P;
 #endif
     vec2 light = lighting(gradient);
+#if SHADOWS
+    if (transmittance != 1.0) light = in_shadow(light, transmittance);  // as src/cpu/shading.h's shade()
+#endif
     colour = min(colour * light.x + vec3(light.y), vec3(1.0));
+#elif SHADOWS
+    colour *= transmittance;
 #endif
     sample_rgba = vec4(colour * entry.a, entry.a);
     return true;
@@ -280,9 +306,19 @@ void main() {
                                                             table_entry(front, value_index));
                 if (entry.a > 0.0) {
                     if (segment < 1.0) entry = shorten(entry, segment);
+#if SHADOWS
+                    // The segment's light: the mean of both ends (like its gradient), as on the CPU.
+                    float transmittance =
+                        0.5 * (light_transmittance(front_point) + light_transmittance(back_point));
+#endif
 #if SHADING
                     vec2 light = lighting(0.5 * (sample_gradient(front_point) + sample_gradient(back_point)));
+#if SHADOWS
+                    light = in_shadow(light, transmittance);
+#endif
                     entry.rgb = min(entry.rgb * light.x + vec3(light.y * entry.a), vec3(entry.a));
+#elif SHADOWS
+                    entry.rgb *= transmittance;
 #endif
                     composite(accumulated, entry);
                 }

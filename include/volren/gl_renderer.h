@@ -10,7 +10,8 @@
 // (Krüger & Westermann 2003, Röttger et al. 2003):
 //  - glray: one fragment per pixel marches its ray front to back through the 3D texture in a single pass, with
 //    the CPU raycaster's sample lattice, tables, shading and compositing, early ray termination and empty-space
-//    skipping over a min-max macrocell grid classified on the GPU.
+//    skipping over a min-max macrocell grid classified on the GPU; with shadows, the CPU's light volume, swept on
+//    the GPU (src/gl/light_volume.h).
 // Same scene conventions (camera, light, TF, background) as the CPU raycaster.
 
 #include <memory>
@@ -43,7 +44,7 @@ public:
     /// scene.renderer picks gl2d, gl3d or glray. Uploads the volume and tables into the context (current on this
     /// thread). Throws volren::Error for unsupported settings (gl2d: 1d transfer functions, post-classification,
     /// no shadows; gl3d: post or preintegrated, nearest or trilinear filters; glray: post or preintegrated, nearest,
-    /// trilinear or tricubic_bspline filters, no shadows), a volume beyond GL_MAX_3D_TEXTURE_SIZE /
+    /// trilinear or tricubic_bspline filters), a volume beyond GL_MAX_3D_TEXTURE_SIZE /
     /// GL_MAX_ARRAY_TEXTURE_LAYERS, or a shader that fails to compile or link (with the GL log).
     GlRenderer(const Scene& scene, GlContext& context);
     ~GlRenderer();

@@ -50,6 +50,7 @@ add_library(volren_gl SHARED
   gl_presenter.cpp
   slice_geometry.cpp
   half_angle.cpp
+  light_volume.cpp
   ${shader_cpp})
 add_library(volren::gl ALIAS volren_gl)
 set_target_properties(volren_gl PROPERTIES OUTPUT_NAME volren_gl EXPORT_NAME gl)

@@ -3,7 +3,8 @@
 // lattice front to back with early termination and empty-space skipping. The classification tables are the CPU's
 // own (ClassificationTable, ClassificationTable2D, PreintegrationTable) in texture buffers, indexed as the CPU
 // indexes them; the min-max macrocell grid is built once on the GPU by a compute pass and classified against the
-// current table by a second one (shaders/macrocell_*.comp.glsl).
+// current table by a second one (shaders/macrocell_*.comp.glsl). Shadows read the CPU's light volume, swept by a
+// third compute pass (src/gl/light_volume.h), once for a fixed light and per frame for a headlight.
 
 #include <algorithm>
 #include <chrono>
@@ -26,6 +27,7 @@
 
 #include "gl_program.h"
 #include "gl_resources.h"
+#include "light_volume.h"
 #include "renderer_state.h"
 
 namespace volren {
@@ -42,6 +44,8 @@ enum Unit : GLint {
     table_unit = 2,  ///< the 1D, 2D or pre-integration table (one of them per scene)
     cell_radius_unit = 3,
     opaque_count_unit = 4,
+    light_volume_unit = 5,  ///< shadows: the light volume's transmittance
+    base_table_unit = 6,    ///< shadows: the unit-distance table the light volume's extinction comes from
     scratch_unit = 7,
 };
 
@@ -53,10 +57,7 @@ struct BufferTexture {
     GLuint buffer = 0, texture = 0;
 };
 
-/// Table indexing as the CPU tables do it: entry = clamp((value - minimum) * scale + 0.5, 0, last).
-struct TableIndex {
-    float minimum = 0.0f, scale = 0.0f, last = 0.0f;
-};
+using gl::TableIndex;
 
 class Raycaster final : public GlRendererState {
 public:
@@ -72,6 +73,14 @@ private:
     void build_macrocell_ranges();
     void upload_tables();
     void classify_macrocells();
+    /// Shadows: the unit-distance table into the light volume, which a fixed light then sweeps at once.
+    void prepare_light_volume();
+    void bind_volume_textures() {
+        gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
+        gl_.BindTexture(GL_TEXTURE_3D, value_texture_);
+        gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
+        gl_.BindTexture(GL_TEXTURE_3D, gradient_texture_);
+    }
     BufferTexture make_buffer_texture(GLenum internal_format, const void* data, std::size_t bytes, GLint unit);
     void delete_buffer_texture(BufferTexture& buffer);
 
@@ -92,6 +101,10 @@ private:
     float max_gradient_magnitude_ = 0.0f;
     bool needs_gradients_ = false;
     std::string variant_;
+    std::optional<Shadows> shadows_;
+    std::optional<glm::dvec3> shadow_light_;  ///< towards the fixed light; nullopt: a headlight (along the view)
+    std::optional<gl::LightVolume> light_volume_;
+    double light_volume_seconds_ = 0.0;       ///< the last sweep
 
     std::optional<gl::Program> program_, ranges_program_, classify_program_, distance_program_;
     std::optional<gl::RenderTarget> target_;
@@ -116,6 +129,7 @@ std::string variant_name(const Scene& scene) {
     if (scene.sampling.empty_space_skipping) name += " skipping";
     if (scene.sampling.early_termination < 1.0) name += " early-termination";
     if (scene.sampling.jitter) name += " jitter";
+    if (scene.shadows) name += " shadows";
     return name;
 }
 
@@ -131,7 +145,8 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
       function_2d_(scene.transfer_function_2d),
       preintegration_resolution_(scene.preintegration.resolution),
       volume_(scene.volume),
-      variant_(variant_name(scene)) {
+      variant_(variant_name(scene)),
+      shadows_(scene.shadows) {
     if (!volume_) throw Error("glray: the scene's volume is not loaded");
     if (scene.sampling_max_error) throw Error("sampling.max_error: chooses a step for renderer cpu only (give a 'step')");
     if (classification_ != Classification::post && classification_ != Classification::preintegrated)
@@ -145,7 +160,6 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     if (scene.optics != Optics::emission_absorption)
         throw Error("optics: '" + std::string(to_string(scene.optics)) +
                     "' is not available in glray (use emission_absorption, or renderer cpu, gl2d or gl3d)");
-    if (scene.shadows) throw Error("shadows: not available in glray (use renderer cpu)");
     const glm::dvec3 spacing = volume_->spacing();
     step_world_ = scene.sampling.step * std::min({spacing.x, spacing.y, spacing.z});
     if (!(step_world_ > 0.0) || !std::isfinite(step_world_))
@@ -171,13 +185,17 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
 
     statistics_ = volume_->statistics();
     needs_gradients_ = shading_.has_value() || function_2d_.has_value();
+    // Eq. 3.7's light is the shading's, as on the CPU: a headlight without shading.
+    if (shadows_ && shading_ && !shading_->headlight) shadow_light_ = shading_->light_direction;
     const int filter_define = filter_ == Filter::nearest ? 0 : filter_ == Filter::trilinear ? 1 : 2;
     const bool preintegrated = classification_ == Classification::preintegrated;
     program_.emplace(gl_, "raycast.vert.glsl", std::vector<std::string_view>{"phong.glsl", "raycast.frag.glsl"},
                      std::vector<gl::ShaderDefine>{{"FILTER", filter_define},
                                                    {"CLASSIFY_2D", function_2d_ ? 1 : 0},
                                                    {"PREINTEGRATED", preintegrated ? 1 : 0},
-                                                   {"SHADING", shading_ ? 1 : 0}});
+                                                   {"SHADING", shading_ ? 1 : 0},
+                                                   {"SHADOWS", shadows_ ? 1 : 0}});
+    if (shadows_) light_volume_.emplace(gl_, dims, volume_->spacing(), shadows_->stride(), function_2d_.has_value());
     const auto start = Clock::now();
     upload_volume();
     upload_tables();
@@ -194,6 +212,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     gl_.Finish();
     gl::check_error(gl_, "uploading the volume");
     upload_seconds_ = seconds_since(start);
+    if (light_volume_) prepare_light_volume();
     const auto classify_start = Clock::now();
     if (sampling_.empty_space_skipping) classify_macrocells();
     classify_seconds_ = seconds_since(classify_start);
@@ -211,6 +230,7 @@ Raycaster::~Raycaster() {
     ranges_program_.reset();
     classify_program_.reset();
     distance_program_.reset();
+    light_volume_.reset();
     target_.reset();
 }
 
@@ -364,6 +384,37 @@ void Raycaster::classify_macrocells() {
     gl::check_error(gl_, "classifying the macrocells");
 }
 
+void Raycaster::prepare_light_volume() {
+    // The CPU's base table (src/cpu/raycaster_data.cpp): the transfer function for one opacity unit distance.
+    const double value_min = statistics_.min, value_max = statistics_.max, unit = function_1d_.opacity_unit_distance;
+    if (function_2d_) {
+        const ClassificationTable2D table(*function_2d_, value_min, value_max, max_gradient_magnitude_, unit, unit);
+        const std::size_t nv = table.value_entries(), ng = table.gradient_entries();
+        const TableIndex value_index{float(value_min), float(double(nv - 1) / (table.value_max() - value_min)),
+                                     float(nv - 1)};
+        const TableIndex gradient_index{0.0f, float(double(ng - 1) / table.gradient_max()), float(ng - 1)};
+        light_volume_->set_table(gl::table_2d_entries(table), value_index, gradient_index, int(nv), unit);
+    } else {
+        const bool integer = volume_->type() != ScalarType::float32;
+        const ClassificationTable table(function_1d_, value_min, value_max, unit,
+                                        ClassificationTable::recommended_entries(value_min, value_max, integer));
+        std::vector<glm::vec4> entries(table.size());
+        for (std::size_t n = 0; n < entries.size(); ++n) entries[n] = table.entry(n);
+        light_volume_->set_table(
+            entries, {float(value_min), float(double(table.size() - 1) / (table.value_max() - value_min)),
+                      float(table.size() - 1)},
+            {}, 0, unit);
+    }
+    if (shadow_light_) {
+        // A fixed light: swept once here (and again for new transfer functions), as the CPU sweeps it at set-up.
+        const auto start = Clock::now();
+        bind_volume_textures();
+        light_volume_->build(*shadow_light_, value_unit, gradient_unit, base_table_unit);
+        gl_.Finish();
+        light_volume_seconds_ = seconds_since(start);
+    }
+}
+
 void Raycaster::set_transfer_functions(const TransferFunction1D& function,
                                        const std::optional<TransferFunction2D>& function_2d) {
     context_.make_current();
@@ -372,6 +423,7 @@ void Raycaster::set_transfer_functions(const TransferFunction1D& function,
     const auto start = Clock::now();
     upload_tables();
     if (sampling_.empty_space_skipping) classify_macrocells();
+    if (light_volume_) prepare_light_volume();
     gl_.Finish();
     gl::check_error(gl_, "uploading the transfer function");
     classify_seconds_ = seconds_since(start);
@@ -383,6 +435,14 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
     const glm::dvec3 forward = rays.view_direction();
     context_.make_current();
     const auto start = Clock::now();
+    if (light_volume_ && !shadow_light_) {
+        // A headlight's light volume moves with the camera: swept every frame, along the view (as on the CPU).
+        const auto light_start = Clock::now();
+        bind_volume_textures();
+        light_volume_->build(-forward, value_unit, gradient_unit, base_table_unit);
+        gl_.Finish();  // so that the stage's seconds are the sweep's
+        light_volume_seconds_ = seconds_since(light_start);
+    }
     target_->bind(settings.width, settings.height, options_.framebuffer, scratch_unit);
     gl_.Disable(GL_DEPTH_TEST);
     gl_.Disable(GL_CULL_FACE);
@@ -432,6 +492,12 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
     gl_.Uniform1i(program.uniform("gradient_texture"), gradient_unit);
     gl_.Uniform1i(program.uniform(preintegrated ? "preintegration" : function_2d_ ? "table_2d" : "table_1d"), table_unit);
     gl_.Uniform1i(program.uniform("cell_radius"), cell_radius_unit);
+    if (light_volume_) {
+        gl_.Uniform1i(program.uniform("light_volume"), light_volume_unit);
+        gl_.Uniform1f(program.uniform("inverse_stride"), 1.0f / float(shadows_->stride()));
+        gl_.ActiveTexture(GL_TEXTURE0 + light_volume_unit);
+        gl_.BindTexture(GL_TEXTURE_3D, light_volume_->texture());
+    }
     // Every sampler's texture, bound each frame: nothing else may have left another texture on its unit.
     const std::pair<GLint, std::pair<GLenum, GLuint>> textures[] = {
         {value_unit, {GL_TEXTURE_3D, value_texture_}},
@@ -454,7 +520,7 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
     if (stats) {
         *stats = RenderStats{};
         stats->seconds = seconds;
-        stats->setup_seconds = upload_seconds_ + classify_seconds_;
+        stats->setup_seconds = upload_seconds_ + classify_seconds_ + (shadow_light_ ? light_volume_seconds_ : 0.0);
         stats->setup.macrocells = classify_seconds_;
         stats->threads = 1;
         for (std::size_t row = 0; row < counter_count; row += counters_per_row) {
@@ -463,6 +529,9 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
             stats->rays += counters[row + 4];
             stats->rays_terminated_early += counters[row + 5];
         }
+        // The light volume as the CPU reports it: built at set-up for a fixed light, per frame for a headlight.
+        if (light_volume_)
+            stats->stages.push_back({"light_volume", light_volume_seconds_, light_volume_->bytes(), !shadow_light_});
     }
     if (gl_stats) {
         *gl_stats = GlRenderStats{};

@@ -155,7 +155,8 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     if (classification_ == Classification::preintegrated && function_2d_)
         throw Error("gl3d: preintegrated needs a 1d transfer function");
     if (shadows_ && stack_2d_)
-        throw Error("gl2d: shadows: gl3d and cpu only (half-angle slicing needs slices at any angle, not axis stacks)");
+        throw Error("gl2d: shadows: cpu, gl3d and glray only (half-angle slicing needs slices at any angle, not "
+                    "axis stacks)");
     if (shadows_ && (optics_ == Optics::absorption || optics_ == Optics::maximum_intensity))
         throw Error(name + ": shadows: " + std::string(to_string(optics_)) + " has no emission to shadow");
     if (optics_ == Optics::maximum_intensity && function_2d_)

@@ -94,15 +94,21 @@ if(VOLREN_WITH_GL)
                   COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --renderer glray --set filter=catmull_rom)
   set_tests_properties(cli.render_glray_pre cli.render_glray_catmull_rom PROPERTIES LABELS "cli;gl"
                        SKIP_REGULAR_EXPRESSION "no OpenGL 4.5 context")
-  # gl3d's half-angle shadows: the variant and the light buffer in --stats; gl2d's one-line error.
+  # gl3d's half-angle shadows: the variant and the light buffer in --stats; glray's light volume among the stages;
+  # gl2d's one-line error.
   volren_cli_test(render_gl3d_shadows_stats success
                   "\"light_buffer\":[1-9][0-9]*.*\"variant\":\"SHADING SHADOWS\".*\"renderer\":\"gl3d\""
                   COMMAND ${cli} render ${data}/small.json -o ${work}/gl3d_shadows.png --renderer gl3d --stats
                           --set shadows.quality=medium
                   CHECK_FILE ${work}/gl3d_shadows.png)
-  volren_cli_test(render_gl2d_shadows error "small.json: gl2d: shadows: gl3d and cpu only"
+  volren_cli_test(render_glray_shadows_stats success
+                  "\"variant\":\"post 1d trilinear phong skipping early-termination shadows\".*\"name\":\"light_volume\",\"per_frame\":true"
+                  COMMAND ${cli} render ${data}/small.json -o ${work}/glray_shadows.png --renderer glray --stats
+                          --set shadows=true
+                  CHECK_FILE ${work}/glray_shadows.png)
+  volren_cli_test(render_gl2d_shadows error "small.json: gl2d: shadows: cpu, gl3d and glray only"
                   COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --renderer gl2d --set shadows=true)
-  set_tests_properties(cli.render_gl3d_shadows_stats cli.render_gl2d_shadows PROPERTIES LABELS "cli;gl"
+  set_tests_properties(cli.render_gl3d_shadows_stats cli.render_glray_shadows_stats cli.render_gl2d_shadows PROPERTIES LABELS "cli;gl"
                        SKIP_REGULAR_EXPRESSION "no OpenGL 4.5 context")
 endif()
 

@@ -237,6 +237,69 @@ TEST_F(GlShadowsTest, DenserCpuLightCellsComeCloserToGl3d) {
     EXPECT_LT(rmse(cpu_fine, gl), 0.6 * rmse(cpu, gl));
 }
 
+// glray sweeps the CPU's light volume on the GPU (shaders/light_volume.comp.glsl) and reads it as the CPU does, so
+// its shadows are the CPU's up to float rounding (the sweep's exp and the trilinear fetch's 8-bit weights on the
+// light volume, the same as for the volume itself). Measured RMSE (llvmpipe, 2026-12-13): 6.8e-7 to 4.1e-6 for
+// the cases below; the limit 2e-5 leaves 5 times the worst, far under any real difference (gl3d's half-angle
+// slicing differs from the CPU by 0.002 and more).
+struct GlrayCase {
+    const char* name;
+    Classification classification;
+    bool shaded, two_dimensional;
+    Shadows::Quality quality;
+    LightSide side;
+};
+class GlrayShadows : public GlShadowsTest, public ::testing::WithParamInterface<GlrayCase> {};
+
+TEST_P(GlrayShadows, MatchTheCpu) {
+    const GlrayCase& c = GetParam();
+    Scene scene = engine_with_shadows(c.side);
+    scene.renderer = "glray";
+    scene.classification = c.classification;
+    scene.shadows = Shadows{c.quality};
+    scene.sampling.early_termination = 0.99;  // glray terminates rays as the CPU does
+    if (!c.shaded) scene.shading.reset();
+    if (c.two_dimensional)
+        scene.transfer_function_2d =
+            IsovalueContours{{{100.0, {0.9, 0.6, 0.4}, 0.35, 1.5}, {170.0, {0.7, 0.8, 1.0}, 1.0, 1.0}}};
+    RenderStats cpu_stats, gl_stats;
+    const Image cpu = render_cpu(scene, {}, &cpu_stats);
+    GlRenderer renderer(scene, *context_);
+    GlRenderStats gl_details;
+    const Image gl = renderer.render(resolve_camera(scene), scene.image, &gl_stats, &gl_details);
+    EXPECT_TRUE(finite_unit(gl));
+    const double error = rmse(cpu, gl);
+    std::printf("glray %s %s: RMSE %.2e against the CPU, variant %s\n", c.name, name(c.side), error,
+                gl_details.variant.c_str());
+    RecordProperty("rmse", std::to_string(error));
+    EXPECT_NE(gl_details.variant.find("shadows"), std::string::npos);
+    // The light volume is a stage as on the CPU: the same bytes, per frame exactly for a headlight.
+    const StageMeasurement* light = nullptr;
+    for (const StageMeasurement& stage : gl_stats.stages)
+        if (stage.name == "light_volume") light = &stage;
+    ASSERT_NE(light, nullptr);
+    for (const StageMeasurement& stage : cpu_stats.stages)
+        if (stage.name == "light_volume") {
+            EXPECT_EQ(light->bytes, stage.bytes);
+            EXPECT_EQ(light->per_frame, stage.per_frame);
+        }
+    EXPECT_EQ(light->per_frame, !c.shaded);
+    const std::string case_name = std::string("glray_shadows_") + c.name + "_" + name(c.side);
+    EXPECT_LE(error, 2e-5) << test::write_comparison_images(case_name, cpu, gl);  // evaluated on failure only
+}
+
+const GlrayCase glray_cases[] = {
+    {"post", Classification::post, true, false, Shadows::Quality::high, LightSide::viewer},
+    {"post", Classification::post, true, false, Shadows::Quality::high, LightSide::behind},
+    {"post_low", Classification::post, true, false, Shadows::Quality::low, LightSide::behind},
+    {"preintegrated", Classification::preintegrated, true, false, Shadows::Quality::medium, LightSide::viewer},
+    {"isovalue_contours", Classification::post, true, true, Shadows::Quality::high, LightSide::behind},
+    {"unshaded_headlight", Classification::post, false, false, Shadows::Quality::high, LightSide::viewer},
+};
+INSTANTIATE_TEST_SUITE_P(Cases, GlrayShadows, ::testing::ValuesIn(glray_cases), [](const auto& info) {
+    return std::string(info.param.name) + "_" + name(info.param.side);
+});
+
 TEST_F(GlShadowsTest, HalfAngleSlicingWithoutAttenuationMatchesViewAlignedSlicing) {
     // A medium too faint to shadow anything (opacity 1e-3 per unit: the light loses under 5% across the volume):
     // half-angle slices, composited under or over, must give the view-aligned slices' image up to that loss and the
@@ -336,9 +399,7 @@ TEST_F(GlShadowsTest, WhatCannotBeDoneIsAnErrorNamingShadows) {
     Scene scene = engine_with_shadows(LightSide::viewer);
     scene.image = {16, 16, {0, 0, 0}};
     scene.renderer = "gl2d";
-    EXPECT_NE(error_of(scene, *context_).find("gl2d: shadows: gl3d and cpu only"), std::string::npos);
-    scene.renderer = "glray";
-    EXPECT_NE(error_of(scene, *context_).find("shadows"), std::string::npos);
+    EXPECT_NE(error_of(scene, *context_).find("gl2d: shadows: cpu, gl3d and glray only"), std::string::npos);
     scene.renderer = "gl3d";
     scene.optics = Optics::absorption;  // a scene built in code skips the parser's check
     EXPECT_NE(error_of(scene, *context_).find("shadows: absorption has no emission"), std::string::npos);

@@ -1,0 +1,54 @@
+#pragma once
+// Internal: glray's light volume for shadows (thesis eq. 3.7), built on the GPU by shaders/light_volume.comp.glsl
+// with the CPU LightVolume's sweep (src/cpu/light_volume.h), so that glray's shadows are the CPU's: an R32F 3D
+// texture of the transmittance towards a directional light at one cell every `stride` voxels, read trilinearly.
+
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include <glad/gl.h>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include "gl_program.h"
+
+namespace volren::gl {
+
+/// A table's index mapping as raycast.frag.glsl and light_volume.comp.glsl apply it: entry = clamp((value -
+/// minimum) * scale + 0.5, 0, last).
+struct TableIndex {
+    float minimum = 0.0f, scale = 0.0f, last = 0.0f;
+};
+
+class LightVolume {
+public:
+    /// grid_dims and spacing: the volume's; stride: voxels per light cell (1, 2 or 4); two_dimensional: the
+    /// extinction comes from a 2D table over (value, gradient magnitude). Allocates the texture; builds nothing yet.
+    LightVolume(const GladGLContext& gl, glm::ivec3 grid_dims, glm::dvec3 spacing, int stride, bool two_dimensional);
+    ~LightVolume();
+    LightVolume(const LightVolume&) = delete;
+    LightVolume& operator=(const LightVolume&) = delete;
+
+    /// The unit-distance table the extinction comes from (entries as the raycaster's tables: a 2D one value
+    /// fastest), and its index mapping.
+    void set_table(const std::vector<glm::vec4>& entries, TableIndex value_index, TableIndex gradient_index,
+                   int value_entries, double opacity_unit_distance);
+    /// Sweeps the volume for a light towards to_light (unit). The volume's value and gradient textures must be bound
+    /// on value_unit and gradient_unit; table_unit is used for the table. Leaves image unit 0 unbound.
+    void build(const glm::dvec3& to_light, GLint value_unit, GLint gradient_unit, GLint table_unit);
+
+    GLuint texture() const { return texture_; }
+    glm::ivec3 dims() const { return dims_; }
+    std::size_t bytes() const { return std::size_t(dims_.x) * std::size_t(dims_.y) * std::size_t(dims_.z) * 4; }
+
+private:
+    const GladGLContext& gl_;
+    std::optional<Program> program_;
+    glm::ivec3 dims_{0};
+    glm::dvec3 cell_size_{1.0};
+    int stride_ = 1;
+    GLuint texture_ = 0, table_buffer_ = 0, table_texture_ = 0;
+};
+
+} // namespace volren::gl

@@ -300,6 +300,31 @@ INSTANTIATE_TEST_SUITE_P(Cases, GlrayShadows, ::testing::ValuesIn(glray_cases), 
     return std::string(info.param.name) + "_" + name(info.param.side);
 });
 
+TEST_F(GlShadowsTest, AnisotropicVolumeAwayFromTheOriginAgreesWithTheCpu) {
+    // World units everywhere: the slices, the light buffer's projection and the light volume's sweep must follow the
+    // spacing and the origin. Measured RMSE (llvmpipe, 2026-12-13): gl3d 0.0118 (viewer's side) / 0.0017 (from
+    // behind), glray 1.1e-6 / 7.1e-7; the limits of the isotropic cases (0.02 for gl3d, 2e-5 for glray).
+    for (LightSide side : {LightSide::viewer, LightSide::behind}) {
+        Scene scene = engine_with_shadows(side);
+        GeneratorOptions options;
+        options.dims = {48, 48, 24};
+        options.spacing = {1.0, 0.7, 1.6};
+        options.origin = {250.0, -120.0, 40.0};
+        scene.volume = std::make_shared<const Volume>(generate("engine_like", options));
+        const Image cpu = render_cpu(scene);
+        for (const char* renderer : {"gl3d", "glray"}) {
+            scene.renderer = renderer;
+            scene.sampling.early_termination = scene.renderer == "glray" ? 0.99 : 1.0;
+            const Image cpu_image = scene.renderer == "glray" ? render_cpu(scene) : cpu;
+            const Image gl = render_gl(scene, *context_);
+            const double error = rmse(cpu_image, gl), limit = scene.renderer == "glray" ? 2e-5 : 0.02;
+            std::printf("anisotropic %s %s: RMSE %.2e\n", renderer, name(side), error);
+            const std::string case_name = std::string("gl_shadows_anisotropic_") + renderer + "_" + name(side);
+            EXPECT_LE(error, limit) << test::write_comparison_images(case_name, cpu_image, gl);
+        }
+    }
+}
+
 TEST_F(GlShadowsTest, HalfAngleSlicingWithoutAttenuationMatchesViewAlignedSlicing) {
     // A medium too faint to shadow anything (opacity 1e-3 per unit: the light loses under 5% across the volume):
     // half-angle slices, composited under or over, must give the view-aligned slices' image up to that loss and the

@@ -345,16 +345,20 @@ TEST_F(GlShadowsTest, HalfAngleSlicingWithoutAttenuationMatchesViewAlignedSlicin
 }
 
 TEST_F(GlShadowsTest, NewTransferFunctionsReachTheLightPass) {
-    // set_transfer_functions rebuilds the tables both passes read: the image equals a new renderer's, and it changed.
-    Scene scene = engine_with_shadows(LightSide::behind);
-    scene.image = {48, 48, {0, 0, 0}};
-    GlRenderer renderer(scene, *context_);
-    const Image before = renderer.render(resolve_camera(scene), scene.image);
-    for (auto& point : scene.transfer_function.points) point.alpha = std::min(1.0, point.alpha * 3.0);
-    renderer.set_transfer_functions(scene.transfer_function, std::nullopt);
-    const Image changed = renderer.render(resolve_camera(scene), scene.image);
-    EXPECT_EQ(max_abs_difference(changed, render_gl(scene, *context_)), 0.0);
-    EXPECT_GT(max_abs_difference(changed, before), 0.05);
+    // set_transfer_functions rebuilds the tables both of gl3d's passes read, and glray's light volume for a fixed
+    // light: the image equals a new renderer's, and it changed.
+    for (const char* name : {"gl3d", "glray"}) {
+        Scene scene = engine_with_shadows(LightSide::behind);
+        scene.renderer = name;
+        scene.image = {48, 48, {0, 0, 0}};
+        GlRenderer renderer(scene, *context_);
+        const Image before = renderer.render(resolve_camera(scene), scene.image);
+        for (auto& point : scene.transfer_function.points) point.alpha = std::min(1.0, point.alpha * 3.0);
+        renderer.set_transfer_functions(scene.transfer_function, std::nullopt);
+        const Image changed = renderer.render(resolve_camera(scene), scene.image);
+        EXPECT_EQ(max_abs_difference(changed, render_gl(scene, *context_)), 0.0) << name;
+        EXPECT_GT(max_abs_difference(changed, before), 0.05) << name;
+    }
 }
 
 TEST_F(GlShadowsTest, EveryFramebufferFormatComposites) {
@@ -396,19 +400,23 @@ TEST_F(GlShadowsTest, QualityLevelsSetTheLightBufferSize) {
 }
 
 TEST(GlShadowsContexts, EglAndOsmesaRenderTheSameShadows) {
-    // Both headless paths, explicitly: the light buffer's float target, its blending and its sampling on each.
+    // Both headless paths, explicitly: gl3d's light buffer (float target, blending, sampling) and glray's compute
+    // sweep on each.
     std::unique_ptr<GlContext> contexts[2];
     std::string reason;
     if (!test::both_headless_contexts(contexts, reason))
         GTEST_SKIP() << "both headless contexts are needed: " << reason;
-    Image images[2];
-    for (int n = 0; n < 2; ++n) {
-        contexts[n]->make_current();
-        const Scene scene = occluder_scene(LightSide::behind);
-        images[n] = render_gl(scene, *contexts[n]);
-        EXPECT_TRUE(finite_unit(images[n]));
+    for (const char* renderer : {"gl3d", "glray"}) {
+        Image images[2];
+        for (int n = 0; n < 2; ++n) {
+            contexts[n]->make_current();
+            Scene scene = occluder_scene(LightSide::behind);
+            scene.renderer = renderer;
+            images[n] = render_gl(scene, *contexts[n]);
+            EXPECT_TRUE(finite_unit(images[n])) << renderer;
+        }
+        EXPECT_LT(rmse(images[0], images[1]), 1e-4) << renderer;
     }
-    EXPECT_LT(rmse(images[0], images[1]), 1e-4);
 }
 
 std::string error_of(const Scene& scene, GlContext& context) {

@@ -36,7 +36,9 @@ void expect_round_trip(const std::string& text, const std::filesystem::path& pat
     EXPECT_EQ(reparsed.classification, parsed.classification);
     EXPECT_EQ(reparsed.optics, parsed.optics);
     EXPECT_EQ(reparsed.shadows.has_value(), parsed.shadows.has_value());
-    if (parsed.shadows) EXPECT_EQ(reparsed.shadows->quality, parsed.shadows->quality);
+    if (parsed.shadows) {
+        EXPECT_EQ(reparsed.shadows->quality, parsed.shadows->quality);
+    }
     EXPECT_EQ(reparsed.transfer_function.points.size(), parsed.transfer_function.points.size());
     for (std::size_t n = 0; n < parsed.transfer_function.points.size(); ++n) {
         EXPECT_EQ(reparsed.transfer_function.points[n].value, parsed.transfer_function.points[n].value);

@@ -67,6 +67,36 @@ uniform vec3 back_offset;      // texture-coordinate offset from a slab's front 
 // The entry of an n-entry table for t in [0,1], entries at t = k / (n - 1) (nearest, like the CPU tables).
 float table_coordinate(float t, float n) { return (clamp(t, 0.0, 1.0) * (n - 1.0) + 0.5) / n; }
 
+#if PREINTEGRATED
+uniform vec3 box_min;  // texture coordinates of the first and the last voxel centres: the volume's box
+uniform vec3 box_max;
+
+// The fraction in [0, 1] of the segment from p to p + d (texture coordinates) that lies inside the box.
+float inside_fraction(vec3 p, vec3 d) {
+    float fraction = 1.0;
+    for (int axis = 0; axis < 3; ++axis) {
+        if (d[axis] > 0.0) fraction = min(fraction, (box_max[axis] - p[axis]) / d[axis]);
+        else if (d[axis] < 0.0) fraction = min(fraction, (box_min[axis] - p[axis]) / d[axis]);
+    }
+    return clamp(fraction, 0.0, 1.0);
+}
+
+// The table's entry for a slab from normalised value t_front to the value back.
+vec4 slab(float t_front, float back) {
+    vec2 size = vec2(textureSize(preintegration_table, 0));
+    return texture(preintegration_table, vec2(table_coordinate(t_front, size.x),
+                                              table_coordinate((back - value_mapping.x) * value_mapping.y, size.y)));
+}
+
+// A slab shortened to a fraction of the step: the same medium, opacity 1 - (1 - alpha)^fraction and the colour
+// scaled with it (src/cpu/raycaster.cpp, shorten).
+vec4 shortened(vec4 entry, float fraction) {
+    if (fraction >= 1.0 || !(entry.a > 0.0)) return entry;
+    float alpha = 1.0 - pow(max(1.0 - entry.a, 0.0), fraction);
+    return vec4(entry.rgb * (alpha / entry.a), alpha);
+}
+#endif
+
 void main() {
     float value = sample_value(texcoord);
     // NaN/Inf voxels reconstruct to NaN/Inf: transparent, as on the CPU.
@@ -77,12 +107,20 @@ void main() {
     return;
 #endif
 #if PREINTEGRATED
-    float back = sample_value(texcoord + back_offset);
+    // The slab from this slice to the next along back_offset, cut where the ray leaves the volume's box; where the
+    // ray entered the box after the previous slice (whose polygon then misses it) this fragment also adds the lead
+    // from the entry point, in front. The CPU's rays start at their entry point and end with a partial segment.
+    float tail = inside_fraction(texcoord, back_offset);
+    float back = sample_value(texcoord + back_offset * tail);
     if (isnan(back) || isinf(back)) discard;
-    vec2 size = vec2(textureSize(preintegration_table, 0));
-    vec4 entry = texture(preintegration_table,
-                         vec2(table_coordinate(t, size.x),
-                              table_coordinate((back - value_mapping.x) * value_mapping.y, size.y)));
+    vec4 entry = shortened(slab(t, back), tail);
+    float lead = inside_fraction(texcoord, -back_offset);
+    if (lead > 0.0 && lead < 1.0) {
+        float entry_value = sample_value(texcoord - back_offset * lead);
+        if (isnan(entry_value) || isinf(entry_value)) discard;
+        vec4 front = shortened(slab((entry_value - value_mapping.x) * value_mapping.y, value), lead);
+        entry = vec4(front.rgb + (1.0 - front.a) * entry.rgb, front.a + (1.0 - front.a) * entry.a);
+    }
     if (!(entry.a > 0.0)) discard;
 #if LIGHT_PASS
     // back_offset runs along the light here: the slab the light crosses.

@@ -56,6 +56,7 @@ if(VOLREN_WITH_GL)
   add_executable(gl_renderer_gl_test gl/gl_renderer_gl_test.cpp)
   target_include_directories(gl_renderer_gl_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/
   target_link_libraries(gl_renderer_gl_test PRIVATE volren::gl volren::cpu volren_warnings GTest::gtest GTest::gtest_main)
+  target_compile_definitions(gl_renderer_gl_test PRIVATE VOLREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # bench/scenes
   gtest_discover_tests(gl_renderer_gl_test DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300 LABELS gl SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endif()

@@ -384,6 +384,10 @@ void SlicingRenderer::set_volume_uniforms(const gl::Program& program, const glm:
                   max_gradient_magnitude_ > 0 ? 1.0f / max_gradient_magnitude_ : 0.0f);
     const glm::dvec3 back = back_direction * step_world_ * texture_scale;
     gl_.Uniform3f(program.uniform("back_offset"), float(back.x), float(back.y), float(back.z));
+    // The box of voxel centres the slice polygons fill (pre-integration cuts its slabs at it).
+    const glm::dvec3 box_min = 0.5 / dims, box_max = 1.0 - 0.5 / dims;
+    gl_.Uniform3f(program.uniform("box_min"), float(box_min.x), float(box_min.y), float(box_min.z));
+    gl_.Uniform3f(program.uniform("box_max"), float(box_max.x), float(box_max.y), float(box_max.z));
     gl_.Uniform1i(program.uniform(stack_2d_ ? "value_layers" : "value_texture"), value_unit);
     gl_.Uniform1i(program.uniform(stack_2d_ ? "gradient_layers" : "gradient_texture"), gradient_unit);
     gl_.Uniform1i(program.uniform("transfer_1d"), transfer_1d_unit);

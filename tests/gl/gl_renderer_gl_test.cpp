@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -91,6 +92,32 @@ INSTANTIATE_TEST_SUITE_P(Renderers, CpuAgreement,
                              return std::string(std::get<0>(info.param).name) + "_" +
                                     std::string(to_string(std::get<1>(info.param)));
                          });
+
+// Pre-integrated slabs end at the volume's box: a slice's slab is cut where its ray leaves the box, and the slice
+// after the ray's entry adds the lead from the entry point (the slice before it misses the ray). Without that, on
+// the high-frequency ramp (thin opaque sheets meeting the box's side faces) gl3d erred 4 times the CPU at the
+// sheets' edges: RMSE 0.0192 against the converged image at 256 x 256 and step 1, the CPU 0.0044; with it 0.0047.
+// Metric: RMSE (RGB) against the CPU's converged render (post, 1/16 voxel, no early termination); threshold 1.5x
+// the CPU's own error at the same step and classification (measured here: see the printout).
+TEST_F(GlTest, PreintegratedSlabsEndAtTheVolumesBox) {
+    Scene scene = load_scene(std::string(VOLREN_SOURCE_DIR) + "/bench/scenes/ramp_high_frequency.json",
+                             std::vector<std::string>{"image.width=128", "image.height=128"});
+    scene.classification = Classification::post;
+    scene.sampling.step = 1.0 / 16.0;
+    scene.sampling.early_termination = 1.0;
+    const Image converged = render_cpu(scene);
+    scene.classification = Classification::preintegrated;
+    scene.sampling.step = 1.0;
+    const Image cpu = render_cpu(scene);
+    scene.renderer = "gl3d";
+    const Image gl = render_gl(scene, *context_);
+    const double cpu_error = rmse(cpu, converged), gl_error = rmse(gl, converged);
+    std::printf("ramp, preintegrated, step 1: RMSE against the converged image: cpu %.5f, gl3d %.5f\n", cpu_error,
+                gl_error);
+    EXPECT_TRUE(finite_unit(gl));
+    EXPECT_LE(gl_error, 1.5 * cpu_error);
+    if (HasFailure()) test::write_comparison_images("gl3d_preintegrated_ramp", converged, gl);
+}
 
 TEST_F(GlTest, StackSwitchAt45DegreesLeavesNoHoles) {
     // Either side of the switch the two stacks must both cover the volume: the images agree with each other and

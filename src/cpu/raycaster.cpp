@@ -138,15 +138,45 @@ std::optional<RayLattice> make_lattice(const CpuRaycasterData& data, const Ray& 
     return lattice;
 }
 
-/// The first lattice index at or after n that may lie outside the empty block around `cell`: every sample in
-/// [n, result) is inside the block with at least one step of margin (or is sample n itself, located in the cell).
-inline int skip_past(const CpuRaycasterData& data, const RayLattice& lattice, const glm::ivec3& cell, int n) {
-    const double t_exit = data.macrocells.exit_t(cell, data.macrocells.empty_radius(cell), lattice.index_ray.origin,
-                                                 lattice.inverse_direction);
-    const double x = (t_exit - lattice.t_first) / data.step_world;
-    const double last_inside = std::ceil(x) - 2.0;
-    return last_inside >= n ? static_cast<int>(last_inside) + 1 : n + 1;
+/// Where the ray leaves the block of `radius` macrocells around `cell` (the cell alone for radius 1), as a lattice
+/// coordinate: samples n < result lie inside the block (in exact arithmetic).
+inline double block_exit(const CpuRaycasterData& data, const RayLattice& lattice, const glm::ivec3& cell, int radius) {
+    const double t_exit = data.macrocells.exit_t(cell, radius, lattice.index_ray.origin, lattice.inverse_direction);
+    return (t_exit - lattice.t_first) / data.step_world;
 }
+
+/// Empty-space skipping along one ray, looking a macrocell up once per cell the ray crosses rather than once per
+/// sample: after a sample in a non-empty cell, the samples before the ray leaves that cell are taken unchecked.
+/// (Were rounding to put the last of them just across the face in an empty cell, it would still classify as
+/// transparent: an empty cell's recorded range covers every reconstruction within a voxel of it. The image is the
+/// same as with a look-up per sample.)
+class CellWalk {
+public:
+    CellWalk(const CpuRaycasterData& data, const RayLattice& lattice)
+        : data_(data), lattice_(lattice), skipping_(!data.macrocells.empty()) {}
+    /// The lattice index from which to go on after sample n at p: n itself when n is to be taken, else the first
+    /// sample past the empty block holding p (at most lattice.count).
+    int next_sample(int n, const glm::vec3& p) { return !skipping_ || n < checked_until_ ? n : enter_cell(n, p); }
+
+private:
+    [[gnu::noinline]] int enter_cell(int n, const glm::vec3& p) {
+        const glm::ivec3 cell = data_.macrocells.cell_of(p);
+        const int radius = data_.macrocells.empty_radius(cell);
+        if (radius == 0) {
+            checked_until_ = std::max(n + 1, static_cast<int>(std::ceil(block_exit(data_, lattice_, cell, 1))));
+            return n;
+        }
+        // Skipped samples must lie in the empty block with a step of margin: those in [n, last_inside] do.
+        const double last_inside = std::ceil(block_exit(data_, lattice_, cell, radius)) - 2.0;
+        const int next = last_inside >= n ? static_cast<int>(last_inside) + 1 : n + 1;
+        return std::min(next, lattice_.count);
+    }
+
+    const CpuRaycasterData& data_;
+    const RayLattice& lattice_;
+    bool skipping_;
+    int checked_until_ = 0;  ///< samples before it lie in a cell already found not empty
+};
 
 // Marches one ray with a point-sampling classifier (pre, pre_grey, post): classify(p, sample) returns false for a
 // transparent sample. Sample n stands for the segment up to sample n+1; the last for what is left of the chord.
@@ -161,7 +191,7 @@ RayOutcome march_points(const CpuRaycasterData& data, const Classifier& classify
     using Colour = typename Classifier::Colour;
     Accumulator<model, Colour> accumulator;
     const float termination = data.early_termination;
-    const bool skipping = !data.macrocells.empty();
+    CellWalk cells(data, lattice);
     BasicSample<Colour> sample;
 
     if (lattice.lead_length > 0.0) {
@@ -178,14 +208,10 @@ RayOutcome march_points(const CpuRaycasterData& data, const Classifier& classify
             break;
         }
         const glm::vec3 p = lattice.start + lattice.delta * static_cast<float>(n);
-        if (skipping) {
-            const glm::ivec3 cell = data.macrocells.cell_of(p);
-            if (data.macrocells.is_empty(cell)) {
-                const int next = std::min(skip_past(data, lattice, cell, n), lattice.count);
-                outcome.skipped += static_cast<std::uint64_t>(next - n);
-                n = next - 1;
-                continue;
-            }
+        if (const int next = cells.next_sample(n, p); next != n) {
+            outcome.skipped += static_cast<std::uint64_t>(next - n);
+            n = next - 1;
+            continue;
         }
         ++outcome.samples;
         if (!classify(p, sample)) continue;
@@ -307,7 +333,7 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
     outcome.entered = true;
     const PreintegrationTable& table = *data.preintegration;
     const float termination = data.early_termination;
-    const bool skipping = !data.macrocells.empty();
+    CellWalk cells(data, lattice);
 
     struct End {
         float value;
@@ -359,18 +385,14 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
             outcome.terminated = true;
             break;
         }
-        if (skipping) {
-            const glm::vec3 p = lattice.start + lattice.delta * static_cast<float>(n);
-            const glm::ivec3 cell = data.macrocells.cell_of(p);
-            if (data.macrocells.is_empty(cell)) {
-                // Segments with both ends inside an empty cell contribute exactly nothing.
-                const int next = std::min(skip_past(data, lattice, cell, n) - 1, lattice.count - 1);
-                if (next > n) {
-                    outcome.skipped += static_cast<std::uint64_t>(next - n);
-                    front = read(lattice.start + lattice.delta * static_cast<float>(next));
-                    n = next - 1;
-                    continue;
-                }
+        if (const int past = cells.next_sample(n, lattice.start + lattice.delta * static_cast<float>(n)); past != n) {
+            // Segments with both ends inside an empty cell contribute exactly nothing.
+            const int next = past - 1;
+            if (next > n) {
+                outcome.skipped += static_cast<std::uint64_t>(next - n);
+                front = read(lattice.start + lattice.delta * static_cast<float>(next));
+                n = next - 1;
+                continue;
             }
         }
         const bool last = n + 1 == lattice.count;

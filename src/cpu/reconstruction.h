@@ -110,23 +110,29 @@ inline Footprint<kind> locate(const SampleGrid& grid, glm::vec3 p, const CubicKe
 /// Converts a stored voxel to the arithmetic type of its channel.
 template <class Out, class Stored> inline Out load(const Stored& stored) { return static_cast<Out>(stored); }
 
+/// Trilinear interpolation along x, then y, then z: the order every specialised version above keeps.
+template <class Out, class Stored>
+inline Out reconstruct_trilinear(const Stored* data, const SampleGrid& grid, std::size_t b,
+                                                        const glm::vec3& f) {
+    const std::size_t sx = grid.stride_x, sy = grid.stride_y, sz = grid.stride_z;
+    auto v = [&](std::size_t n) { return load<Out>(data[n]); };
+    const Out c00 = v(b) + (v(b + sx) - v(b)) * f.x;
+    const Out c10 = v(b + sy) + (v(b + sy + sx) - v(b + sy)) * f.x;
+    const Out c01 = v(b + sz) + (v(b + sz + sx) - v(b + sz)) * f.x;
+    const Out c11 = v(b + sz + sy) + (v(b + sz + sy + sx) - v(b + sz + sy)) * f.x;
+    const Out c0 = c00 + (c10 - c00) * f.y;
+    const Out c1 = c01 + (c11 - c01) * f.y;
+    return c0 + (c1 - c0) * f.z;
+}
+
 /// The channel reconstructed over a footprint: Out is float for scalars, glm::vec2/3/4 for vector channels.
 template <class Out, FilterKind kind, class Stored>
-inline Out reconstruct(const Stored* data, const SampleGrid& grid, const Footprint<kind>& footprint) {
+inline Out reconstruct(const Stored* data, const SampleGrid& grid,
+                                              const Footprint<kind>& footprint) {
     if constexpr (kind == FilterKind::nearest) {
         return load<Out>(data[footprint.index]);
     } else if constexpr (kind == FilterKind::trilinear) {
-        const std::size_t b = footprint.base, sx = grid.stride_x, sy = grid.stride_y, sz = grid.stride_z;
-        const glm::vec3 f = footprint.fraction;
-        auto v = [&](std::size_t n) { return load<Out>(data[n]); };
-        // Along x, then y, then z.
-        const Out c00 = v(b) + (v(b + sx) - v(b)) * f.x;
-        const Out c10 = v(b + sy) + (v(b + sy + sx) - v(b + sy)) * f.x;
-        const Out c01 = v(b + sz) + (v(b + sz + sx) - v(b + sz)) * f.x;
-        const Out c11 = v(b + sz + sy) + (v(b + sz + sy + sx) - v(b + sz + sy)) * f.x;
-        const Out c0 = c00 + (c10 - c00) * f.y;
-        const Out c1 = c01 + (c11 - c01) * f.y;
-        return c0 + (c1 - c0) * f.z;
+        return reconstruct_trilinear<Out>(data, grid, footprint.base, footprint.fraction);
     } else {
         Out sum(0.0f);
         for (int k = 0; k < 4; ++k) {

@@ -156,7 +156,7 @@ public:
         : data_(data), lattice_(lattice), skipping_(!data.macrocells.empty()) {}
     /// The lattice index from which to go on after sample n at p: n itself when n is to be taken, else the first
     /// sample past the empty block holding p (at most lattice.count).
-    int next_sample(int n, const glm::vec3& p) { return !skipping_ || n < checked_until_ ? n : enter_cell(n, p); }
+    [[gnu::always_inline]] int next_sample(int n, const glm::vec3& p) { return !skipping_ || n < checked_until_ ? n : enter_cell(n, p); }
 
 private:
     [[gnu::noinline]] int enter_cell(int n, const glm::vec3& p) {
@@ -259,7 +259,7 @@ struct PostClassifier {
     ShadingTerms terms;
     const LightVolume* light;  ///< shadowed: the transmittance towards the light (eq. 3.7)
 
-    bool operator()(const glm::vec3& p, BasicSample<Colour>& sample) const {
+    [[gnu::always_inline]] bool operator()(const glm::vec3& p, BasicSample<Colour>& sample) const {
         const auto footprint = locate<filter>(data.grid, p, data.cubic);
         const float value = reconstruct<float, filter>(voxels, data.grid, footprint);
         // A reconstruction touching a NaN or Inf voxel is not finite: such a sample is transparent.
@@ -298,7 +298,7 @@ template <FilterKind filter, bool grey> struct PreClassifier {
     const CpuRaycasterData& data;
     const PreclassifiedVolume& volume;
 
-    bool operator()(const glm::vec3& p, BasicSample<Colour>& sample) const {
+    [[gnu::always_inline]] bool operator()(const glm::vec3& p, BasicSample<Colour>& sample) const {
         const auto footprint = locate<filter>(data.grid, p, data.cubic);
         Colour colour;
         float alpha;

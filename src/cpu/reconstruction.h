@@ -74,9 +74,13 @@ template <> struct Footprint<FilterKind::cubic> {
     std::array<float, 4> wx, wy, wz;
 };
 
+// The per-sample functions below are always inlined: they run once or twice per sample, and GCC's inliner, left to
+// itself in the raycaster's large kernels, calls some of them out of line (spilling every vector register around
+// the call) and flips that choice with unrelated edits, moving a frame's cost by 10% (docs/vtk-race.md).
+
 /// The footprint of position p (index space, clamped into the grid).
 template <FilterKind kind>
-inline Footprint<kind> locate(const SampleGrid& grid, glm::vec3 p, const CubicKernel* cubic = nullptr) {
+[[gnu::always_inline]] inline Footprint<kind> locate(const SampleGrid& grid, glm::vec3 p, const CubicKernel* cubic = nullptr) {
     p = glm::clamp(p, glm::vec3(0.0f), grid.max_position);
     if constexpr (kind == FilterKind::nearest) {
         const glm::ivec3 n = glm::min(glm::ivec3(p + 0.5f), grid.dims - 1);
@@ -112,7 +116,7 @@ template <class Out, class Stored> inline Out load(const Stored& stored) { retur
 
 /// Trilinear interpolation along x, then y, then z: the order every specialised version above keeps.
 template <class Out, class Stored>
-inline Out reconstruct_trilinear(const Stored* data, const SampleGrid& grid, std::size_t b,
+[[gnu::always_inline]] inline Out reconstruct_trilinear(const Stored* data, const SampleGrid& grid, std::size_t b,
                                                         const glm::vec3& f) {
     const std::size_t sx = grid.stride_x, sy = grid.stride_y, sz = grid.stride_z;
     auto v = [&](std::size_t n) { return load<Out>(data[n]); };
@@ -127,7 +131,7 @@ inline Out reconstruct_trilinear(const Stored* data, const SampleGrid& grid, std
 
 /// The channel reconstructed over a footprint: Out is float for scalars, glm::vec2/3/4 for vector channels.
 template <class Out, FilterKind kind, class Stored>
-inline Out reconstruct(const Stored* data, const SampleGrid& grid,
+[[gnu::always_inline]] inline Out reconstruct(const Stored* data, const SampleGrid& grid,
                                               const Footprint<kind>& footprint) {
     if constexpr (kind == FilterKind::nearest) {
         return load<Out>(data[footprint.index]);

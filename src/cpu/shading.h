@@ -57,7 +57,7 @@ struct Lighting {
 };
 
 /// specular * cos_halfway^shininess for cos_halfway in (0, 1], from the table.
-inline float specular_term(float cos_halfway, const ShadingTerms& terms) {
+[[gnu::always_inline]] inline float specular_term(float cos_halfway, const ShadingTerms& terms) {
     if (terms.shininess > specular_table_max_shininess) return terms.specular * std::pow(cos_halfway, terms.shininess);
     const float position = std::min(cos_halfway, 1.0f) * specular_table_intervals;
     const int below = std::min(static_cast<int>(position), specular_table_intervals - 1);
@@ -65,7 +65,7 @@ inline float specular_term(float cos_halfway, const ShadingTerms& terms) {
     return terms.specular_table[below] + fraction * (terms.specular_table[below + 1] - terms.specular_table[below]);
 }
 
-inline Lighting light(const glm::vec3& gradient, const ShadingTerms& terms) {
+[[gnu::always_inline]] inline Lighting light(const glm::vec3& gradient, const ShadingTerms& terms) {
     const float length_squared = glm::dot(gradient, gradient);
     if (!(length_squared > 0.0f) || !std::isfinite(length_squared)) return {terms.ambient + terms.diffuse, 0.0f};
     glm::vec3 normal = gradient * (-1.0f / std::sqrt(length_squared));
@@ -85,7 +85,7 @@ inline Lighting in_shadow(const Lighting& lighting, const ShadingTerms& terms, f
 
 /// A shaded colour (RGB, or one grey channel as a float), clamped to [0,1].
 template <class Colour>
-Colour shade(const Colour& colour, const glm::vec3& gradient, const ShadingTerms& terms,
+[[gnu::always_inline]] inline Colour shade(const Colour& colour, const glm::vec3& gradient, const ShadingTerms& terms,
              float light_transmittance = 1.0f) {
     Lighting lighting = light(gradient, terms);
     if (light_transmittance != 1.0f) lighting = in_shadow(lighting, terms, light_transmittance);

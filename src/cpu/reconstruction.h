@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cstring>
+#include <type_traits>
 
 #include <glm/common.hpp>
 #include <glm/vec3.hpp>
@@ -114,6 +116,32 @@ template <FilterKind kind>
 /// Converts a stored voxel to the arithmetic type of its channel.
 template <class Out, class Stored> inline Out load(const Stored& stored) { return static_cast<Out>(stored); }
 
+/// Four float lanes (GCC/Clang vector extension): a vec3 channel interpolated with one vector operation per step
+/// instead of three scalar ones. Each lane computes what the scalar code computes, in the same order, so the
+/// result is bit-identical to glm's component-wise arithmetic.
+using FloatLanes = float __attribute__((vector_size(16)));
+
+[[gnu::always_inline]] inline FloatLanes load_lanes(const glm::vec3& v) {
+    FloatLanes lanes{};
+    std::memcpy(&lanes, &v, sizeof(glm::vec3));  // three floats; the fourth lane stays 0
+    return lanes;
+}
+
+/// Trilinear interpolation of a vec3 channel (the gradient), in the order of reconstruct_trilinear below.
+[[gnu::always_inline]] inline glm::vec3 reconstruct_trilinear_vec3(const glm::vec3* data, const SampleGrid& grid, std::size_t b,
+                                            const glm::vec3& f) {
+    const std::size_t sx = grid.stride_x, sy = grid.stride_y, sz = grid.stride_z;
+    auto lerp_x = [&](std::size_t n) {
+        const FloatLanes lower = load_lanes(data[n]);
+        return lower + (load_lanes(data[n + sx]) - lower) * f.x;
+    };
+    const FloatLanes c00 = lerp_x(b), c10 = lerp_x(b + sy), c01 = lerp_x(b + sz), c11 = lerp_x(b + sz + sy);
+    const FloatLanes c0 = c00 + (c10 - c00) * f.y;
+    const FloatLanes c1 = c01 + (c11 - c01) * f.y;
+    const FloatLanes c = c0 + (c1 - c0) * f.z;
+    return {c[0], c[1], c[2]};
+}
+
 /// Trilinear interpolation along x, then y, then z: the order every specialised version above keeps.
 template <class Out, class Stored>
 [[gnu::always_inline]] inline Out reconstruct_trilinear(const Stored* data, const SampleGrid& grid, std::size_t b,
@@ -136,7 +164,11 @@ template <class Out, FilterKind kind, class Stored>
     if constexpr (kind == FilterKind::nearest) {
         return load<Out>(data[footprint.index]);
     } else if constexpr (kind == FilterKind::trilinear) {
-        return reconstruct_trilinear<Out>(data, grid, footprint.base, footprint.fraction);
+        if constexpr (std::is_same_v<Out, glm::vec3> && std::is_same_v<Stored, glm::vec3>) {
+            return reconstruct_trilinear_vec3(data, grid, footprint.base, footprint.fraction);
+        } else {
+            return reconstruct_trilinear<Out>(data, grid, footprint.base, footprint.fraction);
+        }
     } else {
         Out sum(0.0f);
         for (int k = 0; k < 4; ++k) {

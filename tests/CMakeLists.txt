@@ -82,6 +82,8 @@ if(VOLREN_WITH_GL)
 endif()
 volren_add_unit_test(shading_test cpu/shading_test.cpp)
 target_include_directories(shading_test PRIVATE ${PROJECT_SOURCE_DIR}/src/cpu)  # the internal shading.h
+volren_add_unit_test(reconstruction_test cpu/reconstruction_test.cpp)
+target_include_directories(reconstruction_test PRIVATE ${PROJECT_SOURCE_DIR}/src/cpu)  # the internal reconstruction.h
 if(VOLREN_WITH_GL AND VOLREN_HAVE_VIEWER)
   add_subdirectory(viewer)
 endif()

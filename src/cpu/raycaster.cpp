@@ -156,7 +156,9 @@ public:
         : data_(data), lattice_(lattice), skipping_(!data.macrocells.empty()) {}
     /// The lattice index from which to go on after sample n at p: n itself when n is to be taken, else the first
     /// sample past the empty block holding p (at most lattice.count).
-    [[gnu::always_inline]] int next_sample(int n, const glm::vec3& p) { return !skipping_ || n < checked_until_ ? n : enter_cell(n, p); }
+    [[gnu::always_inline]] int next_sample(int n, const glm::vec3& p) {
+        return !skipping_ || n < checked_until_ ? n : enter_cell(n, p);
+    }
 
 private:
     [[gnu::noinline]] int enter_cell(int n, const glm::vec3& p) {

@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <type_traits>
 
@@ -82,7 +84,8 @@ template <> struct Footprint<FilterKind::cubic> {
 
 /// The footprint of position p (index space, clamped into the grid).
 template <FilterKind kind>
-[[gnu::always_inline]] inline Footprint<kind> locate(const SampleGrid& grid, glm::vec3 p, const CubicKernel* cubic = nullptr) {
+[[gnu::always_inline]] inline Footprint<kind> locate(const SampleGrid& grid, glm::vec3 p,
+                                                     const CubicKernel* cubic = nullptr) {
     p = glm::clamp(p, glm::vec3(0.0f), grid.max_position);
     if constexpr (kind == FilterKind::nearest) {
         const glm::ivec3 n = glm::min(glm::ivec3(p + 0.5f), grid.dims - 1);
@@ -127,9 +130,34 @@ using FloatLanes = float __attribute__((vector_size(16)));
     return lanes;
 }
 
+using IntLanes = std::int32_t __attribute__((vector_size(16)));
+
+/// Trilinear interpolation of 8-bit voxels whose +x neighbour is the next byte (stride_x 1), in the order of
+/// reconstruct_trilinear below: each voxel pair along x is one 16-bit read, the four pairs (rows +0, +y, +z, +y+z) are
+/// split into two lanes of integers and converted at once, and the four lerps along x are one vector operation.
+/// uint8 converts to float exactly, so the result is bit-identical to the scalar code's.
+[[gnu::always_inline]] inline float reconstruct_trilinear_bytes(const std::uint8_t* data, const SampleGrid& grid,
+                                                                std::size_t b, const glm::vec3& f) {
+    static_assert(std::endian::native == std::endian::little, "the pair split assumes little-endian");
+    auto pair = [&](std::size_t n) {
+        std::uint16_t both;
+        std::memcpy(&both, data + n, sizeof both);  // voxel n in the low byte, voxel n + 1 in the high byte
+        return static_cast<std::int32_t>(both);
+    };
+    const std::size_t sy = grid.stride_y, sz = grid.stride_z;
+    const IntLanes pairs{pair(b), pair(b + sy), pair(b + sz), pair(b + sz + sy)};
+    const FloatLanes lower = __builtin_convertvector(pairs & 0xff, FloatLanes);
+    const FloatLanes upper = __builtin_convertvector(pairs >> 8, FloatLanes);
+    const FloatLanes along_x = lower + (upper - lower) * f.x;                        // c00, c10, c01, c11
+    const FloatLanes front = __builtin_shufflevector(along_x, along_x, 0, 2, 0, 2);  // c00, c01
+    const FloatLanes back = __builtin_shufflevector(along_x, along_x, 1, 3, 1, 3);   // c10, c11
+    const FloatLanes along_y = front + (back - front) * f.y;                         // c0, c1
+    return along_y[0] + (along_y[1] - along_y[0]) * f.z;
+}
+
 /// Trilinear interpolation of a vec3 channel (the gradient), in the order of reconstruct_trilinear below.
-[[gnu::always_inline]] inline glm::vec3 reconstruct_trilinear_vec3(const glm::vec3* data, const SampleGrid& grid, std::size_t b,
-                                            const glm::vec3& f) {
+[[gnu::always_inline]] inline glm::vec3 reconstruct_trilinear_vec3(const glm::vec3* data, const SampleGrid& grid,
+                                                                  std::size_t b, const glm::vec3& f) {
     const std::size_t sx = grid.stride_x, sy = grid.stride_y, sz = grid.stride_z;
     auto lerp_x = [&](std::size_t n) {
         const FloatLanes lower = load_lanes(data[n]);
@@ -167,6 +195,9 @@ template <class Out, FilterKind kind, class Stored>
         if constexpr (std::is_same_v<Out, glm::vec3> && std::is_same_v<Stored, glm::vec3>) {
             return reconstruct_trilinear_vec3(data, grid, footprint.base, footprint.fraction);
         } else {
+            if constexpr (std::is_same_v<Out, float> && std::is_same_v<Stored, std::uint8_t>)
+                if (grid.stride_x == 1)
+                    return reconstruct_trilinear_bytes(data, grid, footprint.base, footprint.fraction);
             return reconstruct_trilinear<Out>(data, grid, footprint.base, footprint.fraction);
         }
     } else {

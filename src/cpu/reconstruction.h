@@ -124,11 +124,9 @@ template <class Out, class Stored> inline Out load(const Stored& stored) { retur
 /// result is bit-identical to glm's component-wise arithmetic.
 using FloatLanes = float __attribute__((vector_size(16)));
 
-[[gnu::always_inline]] inline FloatLanes load_lanes(const glm::vec3& v) {
-    FloatLanes lanes{};
-    std::memcpy(&lanes, &v, sizeof(glm::vec3));  // three floats; the fourth lane stays 0
-    return lanes;
-}
+/// The fourth lane is 0. (Built from the three floats, not by a 12-byte memcpy into a vector: GCC does that through
+/// the stack, and the 16-byte reload of two smaller stores stalls on store forwarding.)
+[[gnu::always_inline]] inline FloatLanes load_lanes(const glm::vec3& v) { return FloatLanes{v.x, v.y, v.z, 0.0f}; }
 
 using IntLanes = std::int32_t __attribute__((vector_size(16)));
 

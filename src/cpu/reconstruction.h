@@ -6,7 +6,11 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
 
 #include <glm/common.hpp>
 #include <glm/vec3.hpp>
@@ -74,9 +78,14 @@ template <> struct Footprint<FilterKind::cubic> {
     std::array<float, 4> wx, wy, wz;
 };
 
+// The per-sample functions below are always inlined: they run once or twice per sample, and GCC's inliner, left to
+// itself in the raycaster's large kernels, calls some of them out of line (spilling every vector register around
+// the call) and flips that choice with unrelated edits, moving a frame's cost by 10% (docs/vtk-race.md).
+
 /// The footprint of position p (index space, clamped into the grid).
 template <FilterKind kind>
-inline Footprint<kind> locate(const SampleGrid& grid, glm::vec3 p, const CubicKernel* cubic = nullptr) {
+[[gnu::always_inline]] inline Footprint<kind> locate(const SampleGrid& grid, glm::vec3 p,
+                                                     const CubicKernel* cubic = nullptr) {
     p = glm::clamp(p, glm::vec3(0.0f), grid.max_position);
     if constexpr (kind == FilterKind::nearest) {
         const glm::ivec3 n = glm::min(glm::ivec3(p + 0.5f), grid.dims - 1);
@@ -110,23 +119,85 @@ inline Footprint<kind> locate(const SampleGrid& grid, glm::vec3 p, const CubicKe
 /// Converts a stored voxel to the arithmetic type of its channel.
 template <class Out, class Stored> inline Out load(const Stored& stored) { return static_cast<Out>(stored); }
 
+/// Four float lanes (GCC/Clang vector extension): a vec3 channel interpolated with one vector operation per step
+/// instead of three scalar ones. Each lane computes what the scalar code computes, in the same order, so the
+/// result is bit-identical to glm's component-wise arithmetic.
+using FloatLanes = float __attribute__((vector_size(16)));
+
+/// The fourth lane is 0. (Built from the three floats, not by a 12-byte memcpy into a vector: GCC does that through
+/// the stack, and the 16-byte reload of two smaller stores stalls on store forwarding.)
+[[gnu::always_inline]] inline FloatLanes load_lanes(const glm::vec3& v) { return FloatLanes{v.x, v.y, v.z, 0.0f}; }
+
+using IntLanes = std::int32_t __attribute__((vector_size(16)));
+
+/// Trilinear interpolation of 8-bit voxels whose +x neighbour is the next byte (stride_x 1), in the order of
+/// reconstruct_trilinear below: each voxel pair along x is one 16-bit read, the four pairs (rows +0, +y, +z, +y+z) are
+/// split into two lanes of integers and converted at once, and the four lerps along x are one vector operation.
+/// uint8 converts to float exactly, so the result is bit-identical to the scalar code's.
+[[gnu::always_inline]] inline float reconstruct_trilinear_bytes(const std::uint8_t* data, const SampleGrid& grid,
+                                                                std::size_t b, const glm::vec3& f) {
+    static_assert(std::endian::native == std::endian::little, "the pair split assumes little-endian");
+    auto pair = [&](std::size_t n) {
+        std::uint16_t both;
+        std::memcpy(&both, data + n, sizeof both);  // voxel n in the low byte, voxel n + 1 in the high byte
+        return static_cast<std::int32_t>(both);
+    };
+    const std::size_t sy = grid.stride_y, sz = grid.stride_z;
+    const IntLanes pairs{pair(b), pair(b + sy), pair(b + sz), pair(b + sz + sy)};
+    const FloatLanes lower = __builtin_convertvector(pairs & 0xff, FloatLanes);
+    const FloatLanes upper = __builtin_convertvector(pairs >> 8, FloatLanes);
+    const FloatLanes along_x = lower + (upper - lower) * f.x;                        // c00, c10, c01, c11
+    const FloatLanes front = __builtin_shufflevector(along_x, along_x, 0, 2, 0, 2);  // c00, c01
+    const FloatLanes back = __builtin_shufflevector(along_x, along_x, 1, 3, 1, 3);   // c10, c11
+    const FloatLanes along_y = front + (back - front) * f.y;                         // c0, c1
+    return along_y[0] + (along_y[1] - along_y[0]) * f.z;
+}
+
+/// Trilinear interpolation of a vec3 channel (the gradient), in the order of reconstruct_trilinear below.
+[[gnu::always_inline]] inline glm::vec3 reconstruct_trilinear_vec3(const glm::vec3* data, const SampleGrid& grid,
+                                                                  std::size_t b, const glm::vec3& f) {
+    const std::size_t sx = grid.stride_x, sy = grid.stride_y, sz = grid.stride_z;
+    auto lerp_x = [&](std::size_t n) {
+        const FloatLanes lower = load_lanes(data[n]);
+        return lower + (load_lanes(data[n + sx]) - lower) * f.x;
+    };
+    const FloatLanes c00 = lerp_x(b), c10 = lerp_x(b + sy), c01 = lerp_x(b + sz), c11 = lerp_x(b + sz + sy);
+    const FloatLanes c0 = c00 + (c10 - c00) * f.y;
+    const FloatLanes c1 = c01 + (c11 - c01) * f.y;
+    const FloatLanes c = c0 + (c1 - c0) * f.z;
+    return {c[0], c[1], c[2]};
+}
+
+/// Trilinear interpolation along x, then y, then z: the order every specialised version above keeps.
+template <class Out, class Stored>
+[[gnu::always_inline]] inline Out reconstruct_trilinear(const Stored* data, const SampleGrid& grid, std::size_t b,
+                                                        const glm::vec3& f) {
+    const std::size_t sx = grid.stride_x, sy = grid.stride_y, sz = grid.stride_z;
+    auto v = [&](std::size_t n) { return load<Out>(data[n]); };
+    const Out c00 = v(b) + (v(b + sx) - v(b)) * f.x;
+    const Out c10 = v(b + sy) + (v(b + sy + sx) - v(b + sy)) * f.x;
+    const Out c01 = v(b + sz) + (v(b + sz + sx) - v(b + sz)) * f.x;
+    const Out c11 = v(b + sz + sy) + (v(b + sz + sy + sx) - v(b + sz + sy)) * f.x;
+    const Out c0 = c00 + (c10 - c00) * f.y;
+    const Out c1 = c01 + (c11 - c01) * f.y;
+    return c0 + (c1 - c0) * f.z;
+}
+
 /// The channel reconstructed over a footprint: Out is float for scalars, glm::vec2/3/4 for vector channels.
 template <class Out, FilterKind kind, class Stored>
-inline Out reconstruct(const Stored* data, const SampleGrid& grid, const Footprint<kind>& footprint) {
+[[gnu::always_inline]] inline Out reconstruct(const Stored* data, const SampleGrid& grid,
+                                              const Footprint<kind>& footprint) {
     if constexpr (kind == FilterKind::nearest) {
         return load<Out>(data[footprint.index]);
     } else if constexpr (kind == FilterKind::trilinear) {
-        const std::size_t b = footprint.base, sx = grid.stride_x, sy = grid.stride_y, sz = grid.stride_z;
-        const glm::vec3 f = footprint.fraction;
-        auto v = [&](std::size_t n) { return load<Out>(data[n]); };
-        // Along x, then y, then z.
-        const Out c00 = v(b) + (v(b + sx) - v(b)) * f.x;
-        const Out c10 = v(b + sy) + (v(b + sy + sx) - v(b + sy)) * f.x;
-        const Out c01 = v(b + sz) + (v(b + sz + sx) - v(b + sz)) * f.x;
-        const Out c11 = v(b + sz + sy) + (v(b + sz + sy + sx) - v(b + sz + sy)) * f.x;
-        const Out c0 = c00 + (c10 - c00) * f.y;
-        const Out c1 = c01 + (c11 - c01) * f.y;
-        return c0 + (c1 - c0) * f.z;
+        if constexpr (std::is_same_v<Out, glm::vec3> && std::is_same_v<Stored, glm::vec3>) {
+            return reconstruct_trilinear_vec3(data, grid, footprint.base, footprint.fraction);
+        } else {
+            if constexpr (std::is_same_v<Out, float> && std::is_same_v<Stored, std::uint8_t>)
+                if (grid.stride_x == 1)
+                    return reconstruct_trilinear_bytes(data, grid, footprint.base, footprint.fraction);
+            return reconstruct_trilinear<Out>(data, grid, footprint.base, footprint.fraction);
+        }
     } else {
         Out sum(0.0f);
         for (int k = 0; k < 4; ++k) {

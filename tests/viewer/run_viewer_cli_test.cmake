@@ -12,6 +12,10 @@ function(expect_one_line_error pattern)
   endif()
 endfunction()
 
+# xvfb-run's own authority file, not one in a temporary directory of its own: when that directory cannot be removed
+# (seen once while two suites ran at the same time) xvfb-run exits 5 instead of the command's status.
+set(xvfb_authority ${CMAKE_CURRENT_BINARY_DIR}/viewer_cli_${CASE}.Xauthority)
+
 if(CASE STREQUAL "help")
   # Every binding of the table in bindings.cpp appears in --help.
   execute_process(COMMAND ${VOLREN} view --help RESULT_VARIABLE result OUTPUT_VARIABLE output)
@@ -47,14 +51,14 @@ elseif(CASE STREQUAL "no_display")
                         ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=WAYLAND_DISPLAY ${VOLREN} view ${DATA_DIR}/engine_small.json)
 elseif(CASE STREQUAL "unsupported_gl")
   expect_one_line_error("glfw: cannot open a window with an OpenGL 4.5 core context"
-                        ${XVFB_RUN} -a -n ${DISPLAY_NUMBER} ${CMAKE_COMMAND} -E env MESA_GL_VERSION_OVERRIDE=3.3
+                        ${XVFB_RUN} -a -n ${DISPLAY_NUMBER} -f ${xvfb_authority} ${CMAKE_COMMAND} -E env MESA_GL_VERSION_OVERRIDE=3.3
                         ${VOLREN} view ${DATA_DIR}/engine_small.json)
 elseif(CASE STREQUAL "refused_scene")
   # A scene the parser accepts but its renderer refuses: found when the window opens, still one line and exit 1.
   expect_one_line_error(".*engine_small.json: sampling.step: 1e-07 voxels would take more than 1e8 samples"
-                        ${XVFB_RUN} -a -n ${DISPLAY_NUMBER} ${VOLREN} view ${DATA_DIR}/engine_small.json --set sampling.step=1e-7)
+                        ${XVFB_RUN} -a -n ${DISPLAY_NUMBER} -f ${xvfb_authority} ${VOLREN} view ${DATA_DIR}/engine_small.json --set sampling.step=1e-7)
   expect_one_line_error(".*engine_small.json: gl3d: classification 'pre' is not available"
-                        ${XVFB_RUN} -a -n ${DISPLAY_NUMBER} ${VOLREN} view ${DATA_DIR}/engine_small.json --set renderer=gl3d
+                        ${XVFB_RUN} -a -n ${DISPLAY_NUMBER} -f ${xvfb_authority} ${VOLREN} view ${DATA_DIR}/engine_small.json --set renderer=gl3d
                         --set classification=pre)
 else()
   message(FATAL_ERROR "unknown CASE ${CASE}")

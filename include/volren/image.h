@@ -29,6 +29,10 @@ private:
     std::vector<glm::vec4> pixels_;
 };
 
+/// Root-mean-square difference over the RGB channels of two images of the same size (alpha not counted): the
+/// metric of the image tests and of sampling.max_error. 0 for empty images.
+double rgb_rmse(const Image& a, const Image& b);
+
 /// Writes by extension: .exr keeps linear float RGBA; .png stores 8-bit RGB, linear values (no gamma),
 /// rounded and clamped to [0,1]. Throws volren::Error naming the path on failure or an unknown extension.
 void write_image(const Image& image, const std::filesystem::path& path);

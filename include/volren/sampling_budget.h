@@ -92,9 +92,11 @@ PilotImageSize sampling_pilot_image(int width, int height);
 constexpr double pilot_safety = 0.85;
 /// The pilot's reference step is the model's divided by this.
 constexpr double pilot_reference_ratio = 8.0;
-/// The pilot holds at most this many images at once: its candidates (4 h to h / 2, sqrt(2) apart) and the reference.
-constexpr int sampling_pilot_images_held = 8;
+/// The reference's step is never finer than this.
 constexpr double finest_pilot_step = 1.0 / 64.0;
+/// The pilot's candidate steps for the model's step h, coarsest first: sqrt(2) apart from 4 h down to h / 2 (within
+/// [smallest_chosen_step, largest_chosen_step]). It holds their images and the reference's at once.
+std::vector<double> sampling_pilot_steps(double model_step);
 
 /// The cheapest configuration (fewest samples) the model expects to stay within max_error for the scene. Requires
 /// scene.volume and scene.sampling.max_error. The model is an upper bound calibrated on the bundled scenes and

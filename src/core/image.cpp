@@ -16,6 +16,21 @@ Image::Image(int width, int height, glm::vec4 fill) : width_(width), height_(hei
     pixels_.assign(static_cast<std::size_t>(width) * height, fill);
 }
 
+double rgb_rmse(const Image& a, const Image& b) {
+    if (a.pixels().size() != b.pixels().size())
+        throw Error("rgb_rmse: the images differ in size (" + std::to_string(a.width()) + "x" +
+                    std::to_string(a.height()) + " and " + std::to_string(b.width()) + "x" +
+                    std::to_string(b.height()) + ")");
+    if (a.pixels().empty()) return 0.0;
+    double sum = 0.0;
+    for (std::size_t n = 0; n < a.pixels().size(); ++n)
+        for (int c = 0; c < 3; ++c) {
+            const double difference = a.pixels()[n][c] - b.pixels()[n][c];
+            sum += difference * difference;
+        }
+    return std::sqrt(sum / (3.0 * double(a.pixels().size())));
+}
+
 void write_image(const Image& image, const std::filesystem::path& path) {
     std::string extension = path.extension().string();
     std::transform(extension.begin(), extension.end(), extension.begin(), ::tolower);

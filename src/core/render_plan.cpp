@@ -183,7 +183,9 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
     else if (plan.sampling_choice) pilot_why = "not used: preintegrated keeps the model's step";
     else pilot_why = "not needed: the scene gives sampling.step";
     add("sampling_pilot", pilot, pilot_why,
-        std::uint64_t(sampling_pilot_images_held) * pilot_image.width * pilot_image.height * 16);
+        pilot ? std::uint64_t(sampling_pilot_steps(plan.sampling_choice->model_step).size() + 1) * pilot_image.width *
+                    pilot_image.height * 16
+              : 0);
 
     // Shading per sample (post, preintegrated) or per voxel (folded into pre-classification).
     std::string shading_why;

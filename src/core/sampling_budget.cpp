@@ -160,6 +160,14 @@ PilotImageSize sampling_pilot_image(int width, int height) {
     return {(width + stride - 1) / stride, (height + stride - 1) / stride};
 }
 
+std::vector<double> sampling_pilot_steps(double model_step) {
+    const double coarsest = std::min(4.0 * model_step, largest_chosen_step);
+    const double finest = std::max(model_step / 2.0, smallest_chosen_step);
+    std::vector<double> steps;
+    for (double step = coarsest; step >= finest * (1.0 - 1e-9); step /= std::sqrt(2.0)) steps.push_back(step);
+    return steps;
+}
+
 SamplingChoice choose_sampling(const Scene& scene) {
     if (!scene.sampling_max_error) throw Error("sampling.max_error: not set");
     const ErrorModel& model = error_model;

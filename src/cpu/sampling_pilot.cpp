@@ -16,17 +16,6 @@ namespace volren::cpu {
 
 namespace {
 
-/// RMSE over the RGB channels: the metric of the budget (docs/effects.md section 5).
-double rgb_rmse(const Image& a, const Image& b) {
-    double sum = 0.0;
-    for (std::size_t n = 0; n < a.pixels().size(); ++n)
-        for (int c = 0; c < 3; ++c) {
-            const double d = double(a.pixels()[n][c]) - double(b.pixels()[n][c]);
-            sum += d * d;
-        }
-    return a.pixels().empty() ? 0.0 : std::sqrt(sum / (3.0 * double(a.pixels().size())));
-}
-
 std::string format(double value) {
     std::ostringstream out;
     out << std::setprecision(3) << value;
@@ -60,13 +49,9 @@ void refine_sampling_by_pilot(const CpuRaycaster& raycaster, CpuRaycasterData& d
     // Candidate steps from 4 h down to h / 2 around the model's h, sqrt(2) apart (the coarse ones are cheap), and a
     // reference (below).
     const double termination = choice.early_termination;
-    const double coarsest = std::min(4.0 * choice.model_step, largest_chosen_step);
-    const double finest = std::max(choice.model_step / 2.0, smallest_chosen_step);
+    pilot.steps = sampling_pilot_steps(choice.model_step);
     std::vector<Image> images;
-    for (double step = coarsest; step >= finest * (1.0 - 1e-9); step /= std::sqrt(2.0)) {
-        pilot.steps.push_back(step);
-        images.push_back(render_at(step, termination));
-    }
+    for (const double step : pilot.steps) images.push_back(render_at(step, termination));
     // The reference: pilot_reference_ratio times finer in step and in what early termination leaves out (the error
     // it drops grows with 1 - t); switching termination off altogether would cost a full traversal of every ray.
     const double reference_step = std::max(choice.model_step / pilot_reference_ratio, finest_pilot_step);

@@ -12,13 +12,8 @@
 
 namespace volren::test {
 
-/// RMSE over the RGB channels of two images of the same size.
-inline double rmse(const Image& a, const Image& b) {
-    double sum = 0.0;
-    for (std::size_t n = 0; n < a.pixels().size(); ++n)
-        for (int c = 0; c < 3; ++c) sum += std::pow(a.pixels()[n][c] - b.pixels()[n][c], 2.0);
-    return std::sqrt(sum / (3.0 * a.pixels().size()));
-}
+/// RMSE over the RGB channels of two images of the same size (the library's rgb_rmse).
+inline double rmse(const Image& a, const Image& b) { return rgb_rmse(a, b); }
 
 /// The largest absolute difference of any channel, alpha included.
 inline double max_abs_difference(const Image& a, const Image& b) {

@@ -3,7 +3,8 @@
 // LightVolume (src/cpu/light_volume.{h,cpp}; Behrens & Ratering 1998): a cell's transmittance is the previous
 // slice's, bilinear at the point one slice nearer the light, times exp(-(own + previous) / 2 * step) (trapezoidal
 // rule); a path leaving through a side face first crosses only the part inside. Cells are stored in volume axis
-// order, one every `stride` voxels (the last clamped to the far face). The first slice is cleared to 1 beforehand.
+// order, spaced evenly from face to face (cell_spacing voxels apart, the CPU's light_cell_spacing), each reading
+// the voxel nearest to it. The first slice is cleared to 1 beforehand.
 //   CLASSIFY_2D  extinction from the 2D unit-distance table over (value, gradient magnitude); otherwise the 1D one
 layout(local_size_x = 8, local_size_y = 8) in;
 
@@ -14,7 +15,7 @@ uniform vec3 value_index;          // minimum, scale, last entry (as raycast.fra
 uniform vec3 gradient_index;
 uniform int value_entries;
 uniform float inverse_unit;        // 1 / opacity_unit_distance
-uniform int stride;
+uniform vec3 cell_spacing;          // voxels between neighbouring cells along each axis
 uniform ivec3 axes;                // the sweep axis, then the slice's u and v axes
 uniform int slice, previous_slice;
 uniform vec2 offset;               // (du, dv): one slice towards the light, in cells
@@ -37,7 +38,7 @@ ivec3 cell_at(int s, int u, int v) {
 // Sigma = -ln(1 - alpha) / unit (Max 1995) of the voxel a cell sits on; an opaque voxel capped so that its depth
 // stays finite; NaN and Inf voxels transparent.
 float extinction(ivec3 cell) {
-    ivec3 voxel = min(cell * stride, textureSize(value_texture, 0) - 1);
+    ivec3 voxel = min(ivec3(round(vec3(cell) * cell_spacing)), textureSize(value_texture, 0) - 1);
     float value = texelFetch(value_texture, voxel, 0).r;
     if (isnan(value) || isinf(value)) return 0.0;
 #if CLASSIFY_2D

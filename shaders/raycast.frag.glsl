@@ -18,8 +18,8 @@ uniform samplerBuffer table_2d;        // ClassificationTable2D entries, value f
 uniform samplerBuffer preintegration;  // PreintegrationTable entries, front fastest
 uniform usampler3D cell_radius;        // 0: the macrocell is not empty; r: empty, and so is every cell within r - 1
 #if SHADOWS
-uniform sampler3D light_volume;        // transmittance towards the light, one cell every 1 / inverse_stride voxels
-uniform float inverse_stride;
+uniform sampler3D light_volume;        // transmittance towards the light, one cell every 1 / inverse_cell_spacing voxels
+uniform vec3 inverse_cell_spacing;
 #endif
 
 // Table indexing, as the CPU tables compute it: entry = clamp((value - minimum) * scale + 0.5, 0, last).
@@ -102,7 +102,7 @@ int table_entry(float value, vec3 index) { return int(clamp((value - index.x) * 
 #if SHADOWS
 // The light volume at index-space p, trilinear with its cells clamped (the CPU's LightVolume::transmittance).
 float light_transmittance(vec3 p) {
-    return texture(light_volume, (p * inverse_stride + 0.5) / vec3(textureSize(light_volume, 0))).r;
+    return texture(light_volume, (p * inverse_cell_spacing + 0.5) / vec3(textureSize(light_volume, 0))).r;
 }
 // Eq. 3.7 with Phong (src/cpu/shading.h, in_shadow): ambient stands for light from everywhere and is not shadowed.
 vec2 in_shadow(vec2 light, float transmittance) {

@@ -95,6 +95,9 @@ volren_add_unit_test(shading_test cpu/shading_test.cpp)
 target_include_directories(shading_test PRIVATE ${PROJECT_SOURCE_DIR}/src/cpu)  # the internal shading.h
 volren_add_unit_test(reconstruction_test cpu/reconstruction_test.cpp)
 target_include_directories(reconstruction_test PRIVATE ${PROJECT_SOURCE_DIR}/src/cpu)  # the internal reconstruction.h
+volren_add_unit_test(opacity_ratio_test cpu/opacity_ratio_test.cpp)  # the internal raycaster_data.h
+target_include_directories(opacity_ratio_test PRIVATE ${PROJECT_SOURCE_DIR}/src/cpu ${PROJECT_SOURCE_DIR}/src/core)
+target_link_libraries(opacity_ratio_test PRIVATE volren::cpu)
 if(VOLREN_WITH_GL AND VOLREN_HAVE_VIEWER)
   add_subdirectory(viewer)
 endif()
@@ -110,6 +113,17 @@ if(VOLREN_WITH_GL)
   target_link_libraries(stability_test PRIVATE volren::gl)
   target_compile_definitions(stability_test PRIVATE VOLREN_WITH_GL=1)
 endif()
+# The generated sweep of lattices, opacities, pipelines, optical models and renderers; its GL case is skipped (not
+# passed) without a context.
+add_executable(stability_sweep_test stability/stability_sweep_test.cpp)
+target_include_directories(stability_sweep_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/
+target_link_libraries(stability_sweep_test PRIVATE volren::cpu volren_warnings GTest::gtest GTest::gtest_main)
+if(VOLREN_WITH_GL)
+  target_link_libraries(stability_sweep_test PRIVATE volren::gl)
+  target_compile_definitions(stability_sweep_test PRIVATE VOLREN_WITH_GL=1)
+endif()
+gtest_discover_tests(stability_sweep_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 900 LABELS gl SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 volren_add_unit_test(fuzz_regression_test core/fuzz_regression_test.cpp)
 
 # The VTK peer of the benchmarks (bench/peer_vtk) must render the scene volren renders. Unshaded, both mappers

@@ -25,8 +25,25 @@ public:
     PreintegrationTable(const TransferFunction1D& function, double value_min, double value_max, double step_world,
                         std::size_t resolution = 256);
 
-    /// The entry nearest to (front, back), clamped at the borders. Inputs must be finite.
+    /// The entry nearest to (front, back), clamped at the borders. Inputs must be finite. (What the tables of
+    /// Engel et al. 2001 give; segment() is the accurate evaluation the renderers use.)
     const glm::vec4& lookup(float front, float back) const;
+
+    /// The segment from scalar `front` to `back` (finite; clamped to the table's range), `length_fraction` (in
+    /// [0, 1]) of step_world long, without quantising its ends to the table's entries:
+    ///  - opacity 1 - exp(-D / |s_b - s_f| * int tau ds) exactly from the antiderivative of the extinction
+    ///    (Lum, Wilson & Ma 2004, "High-quality lighting and efficient pre-integration"), tabulated finely
+    ///    (integral_intervals) and interpolated linearly; any length, so a partial segment needs no shortening
+    ///    and one of length 0 is exactly transparent;
+    ///  - associated colour = opacity times the segment's mean colour: the extinction-weighted mean colour from
+    ///    the antiderivative of colour x extinction (exact without self-attenuation inside the segment), plus the
+    ///    self-attenuation's correction, the exact table's mean colour minus that one, interpolated bilinearly
+    ///    between the resolution x resolution entries per entry the segment spans (colour_correction) and
+    ///    multiplied by the entries this one spans: zero for a constant scalar, exact at the entries.
+    /// A segment through a fully opaque value range (alpha = 1 over an interval) is opaque.
+    glm::vec4 segment(float front, float back, float length_fraction = 1.0f) const;
+    /// Intervals of the fine 1D antiderivatives over the value range.
+    static constexpr std::size_t integral_intervals = 16384;
     /// The exact entry (n_front, n_back).
     const glm::vec4& entry(std::size_t front_index, std::size_t back_index) const;
     /// The value entry n stands for.
@@ -41,8 +58,40 @@ public:
     double value_min() const { return value_min_; }
     double value_max() const { return value_max_; }
 
+    /// The fine antiderivatives at node n (n <= integral_intervals), from the range's low end, in units of the
+    /// normalised value u = (s - value_min) / (value_max - value_min): extinction int tau du (tau = -ln(1 - alpha),
+    /// per opacity_unit_distance), colour x extinction int c tau du, and for the opaque ranges (alpha = 1 over an
+    /// interval, infinite tau) their width and int c du. Exposed for the GL renderers, which upload them.
+    struct IntegralNode {
+        double extinction = 0.0;
+        glm::dvec3 colour_extinction{0.0};
+        double opaque = 0.0;
+        glm::dvec3 opaque_colour{0.0};
+        /// tau and c tau at the node itself (tau capped at 64): the antiderivatives' shape inside a cell
+        double point_extinction = 0.0;
+        glm::dvec3 point_colour_extinction{0.0};
+    };
+    const std::vector<IntegralNode>& integral_nodes() const { return nodes_; }
+    /// The self-attenuation correction of the mean colour at entry (front, back) per entry spanned, i.e. divided
+    /// by back_index - front_index (on the diagonal: the mean of its neighbours), see segment().
+    const glm::vec3& colour_correction(std::size_t front_index, std::size_t back_index) const {
+        return correction_[back_index * resolution_ + front_index];
+    }
+
 private:
     std::size_t index_of(float value) const;  ///< the nearest entry, clamped (what lookup() uses)
+    /// The mean colour and the mean extinction per opacity_unit_distance (infinite: opaque) of the segment between
+    /// normalised values u_front and u_back (in node units, [0, integral_intervals]), from the antiderivatives.
+    struct SegmentMeans {
+        glm::dvec3 colour;
+        double extinction;
+        bool opaque;
+    };
+    SegmentMeans means(double node_front, double node_back) const;
+    void build_integrals(const std::vector<TransferFunctionPoint>& points);
+
+    std::vector<IntegralNode> nodes_;
+    std::vector<glm::vec3> correction_;  ///< front fastest, like entries_
 
     std::vector<glm::vec4> entries_;  ///< front fastest
     /// per value entry interval n, [entry_value(n), entry_value(n + 1)]: the 1D function's opacity is zero there
@@ -50,6 +99,7 @@ private:
     std::vector<std::size_t> transparent_prefix_;  ///< transparent_prefix_[n]: transparent intervals below n
     std::size_t resolution_;
     double value_min_, value_max_, step_world_;
+    double depth_per_extinction_ = 0.0;  ///< step_world / opacity_unit_distance
     float index_scale_;
 };
 

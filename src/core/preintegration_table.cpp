@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 #include <glm/common.hpp>
 #include <glm/vec3.hpp>
@@ -40,6 +41,25 @@ constexpr double split_tolerance = 1e-6;
 constexpr int max_split_level = 24;
 /// Compositing stops once the transmittance is below this: what is left cannot show in a float result.
 constexpr double negligible_transmittance = 1e-10;
+/// The point extinction only shapes the antiderivative inside a cell (its integral there is exact): capped where
+/// alpha reaches 1 so that the shape stays finite.
+constexpr double max_shape_extinction = 64.0;
+
+/// The part of a cell's integral reached at fraction t of it, when the integrand runs linearly from a to b (its
+/// values at the cell's ends): (a t + (b - a) t^2 / 2) / ((a + b) / 2); t itself where both are 0.
+double shape(double a, double b, double t) {
+    const double mean = 0.5 * (a + b);
+    return mean > 0.0 ? (a * t + 0.5 * (b - a) * t * t) / mean : t;
+}
+/// The mean of that shape's slope over [t0, t1] of the cell: (shape(t1) - shape(t0)) / (t1 - t0) without the
+/// quotient, so that t0 == t1 gives the slope at the point.
+double shape_slope(double a, double b, double t0, double t1) {
+    const double mean = 0.5 * (a + b);
+    return mean > 0.0 ? (a + (b - a) * 0.5 * (t0 + t1)) / mean : 1.0;
+}
+
+/// An entry fainter than this keeps no colour correction: its colour cannot show (and rgb / a would be noise).
+constexpr float faint_opacity = 1e-6f;
 
 double unit_clamp(double x) { return x > 0.0 ? std::min(x, 1.0) : 0.0; }  // NaN -> 0
 
@@ -249,7 +269,11 @@ PreintegrationTable::PreintegrationTable(const TransferFunction1D& function, dou
         transparent_entry_[n] = alpha_zero_over(points, entry_value(n), entry_value(n + 1)) ? 1 : 0;
         transparent_prefix_[n + 1] = transparent_prefix_[n] + transparent_entry_[n];
     }
-    if (points.empty() || !(step_world > 0.0)) return;
+    if (points.empty() || !(step_world > 0.0)) {  // nothing to integrate: every segment is transparent
+        nodes_.assign(integral_intervals + 1, IntegralNode{});
+        correction_.assign(resolution * resolution, glm::vec3(0.0f));
+        return;
+    }
 
     // Cut the value axis into cells: cells_per_entry per entry interval, and at every control point inside one.
     std::vector<double> cuts;
@@ -317,6 +341,176 @@ PreintegrationTable::PreintegrationTable(const TransferFunction1D& function, dou
                 entries_[back * resolution + front] = glm::vec4(rgba);
             }
     });
+    build_integrals(points);
+    depth_per_extinction_ = step_world / unit_distance;
+    // The self-attenuation correction of the mean colour at each entry: the exact entry's mean colour minus the
+    // extinction-weighted mean of the antiderivatives (0 where the entry is too faint for its colour to matter),
+    // divided by the entries the segment spans, back - front. The correction vanishes with the segment's extent
+    // (a constant scalar has no self-attenuation to correct) and to first order grows with it, so this quotient is
+    // smooth across the diagonal where the correction itself changes sign; segment() multiplies it back.
+    correction_.assign(resolution * resolution, glm::vec3(0.0f));
+    const double nodes_per_entry = static_cast<double>(integral_intervals) / static_cast<double>(resolution - 1);
+    detail::parallel_for(std::size_t(0), resolution, std::size_t(1), [&](std::size_t first_row, std::size_t end_row) {
+        for (std::size_t back = first_row; back != end_row; ++back)
+            for (std::size_t front = 0; front < resolution; ++front) {
+                const glm::vec4& exact = entries_[back * resolution + front];
+                if (front == back || !(exact.a > faint_opacity)) continue;
+                const SegmentMeans mean = means(front * nodes_per_entry, back * nodes_per_entry);
+                const double entries_spanned = static_cast<double>(back) - static_cast<double>(front);
+                correction_[back * resolution + front] =
+                    glm::vec3((glm::dvec3(exact) / double(exact.a) - mean.colour) / entries_spanned);
+            }
+    });
+    // On the diagonal, the quotient's limit: the mean of its neighbours across and along it.
+    for (std::size_t n = 0; n < resolution; ++n) {
+        glm::dvec3 sum(0.0);
+        int count = 0;
+        auto add = [&](std::size_t front, std::size_t back) {
+            sum += glm::dvec3(correction_[back * resolution + front]);
+            ++count;
+        };
+        if (n + 1 < resolution) add(n, n + 1), add(n + 1, n);
+        if (n > 0) add(n, n - 1), add(n - 1, n);
+        correction_[n * resolution + n] = glm::vec3(sum / static_cast<double>(count));
+    }
+}
+
+void PreintegrationTable::build_integrals(const std::vector<TransferFunctionPoint>& points) {
+    // Fine cells between the nodes, cut again at every control point so that alpha and the colour are linear in
+    // each piece; per piece the extinction's integral is exact (mean_optical_thickness) and the colour's weight
+    // is its extinction-weighted mean by 8-point Gauss-Legendre quadrature (a ratio, so the log singularity of an
+    // end at alpha = 1 costs the mean colour little and the extinction nothing).
+    static constexpr double gauss_x[8] = {0.0198550717512319, 0.1016667612931866, 0.2372337950418355,
+                                          0.4082826787521751, 0.5917173212478249, 0.7627662049581645,
+                                          0.8983332387068134, 0.9801449282487681};
+    static constexpr double gauss_w[8] = {0.0506142681451881, 0.1111905172266872, 0.1568533229389436,
+                                          0.1813418916891810, 0.1813418916891810, 0.1568533229389436,
+                                          0.1111905172266872, 0.0506142681451881};
+    nodes_.assign(integral_intervals + 1, IntegralNode{});
+    if (points.empty()) return;
+    const double range = value_max_ - value_min_;
+    auto value_at_node = [&](std::size_t n) {
+        return value_min_ + range * static_cast<double>(n) / static_cast<double>(integral_intervals);
+    };
+    IntegralNode sum;
+    std::vector<double> cuts;
+    for (std::size_t n = 0; n < integral_intervals; ++n) {
+        const double lo = value_at_node(n), hi = value_at_node(n + 1);
+        cuts.assign({lo});
+        for (const TransferFunctionPoint& p : points)
+            if (p.value > lo && p.value < hi) cuts.push_back(p.value);
+        cuts.push_back(hi);
+        for (std::size_t c = 0; c + 1 < cuts.size(); ++c) {
+            const double width = (cuts[c + 1] - cuts[c]) / range;
+            if (!(width > 0.0)) continue;
+            const CellEnds ends = cell_ends(points, cuts[c], cuts[c + 1]);
+            if (ends.alpha_lo >= 1.0 && ends.alpha_hi >= 1.0) {
+                sum.opaque += width;
+                sum.opaque_colour += width * 0.5 * (ends.rgb_lo + ends.rgb_hi);
+                continue;
+            }
+            const double extinction = width * mean_optical_thickness(ends.alpha_lo, ends.alpha_hi);
+            if (!(extinction > 0.0)) continue;
+            glm::dvec3 weighted(0.0);
+            double weight = 0.0;
+            for (int g = 0; g < 8; ++g) {
+                const double x = gauss_x[g];
+                const double tau = optical_thickness(ends.alpha_lo + (ends.alpha_hi - ends.alpha_lo) * x);
+                weighted += gauss_w[g] * tau * (ends.rgb_lo + (ends.rgb_hi - ends.rgb_lo) * x);
+                weight += gauss_w[g] * tau;
+            }
+            sum.extinction += extinction;
+            if (weight > 0.0) sum.colour_extinction += extinction * (weighted / weight);
+        }
+        nodes_[n + 1] = sum;
+    }
+    // The point extinction and colour x extinction at each node: the shape of the antiderivatives inside a cell.
+    for (std::size_t n = 0; n <= integral_intervals; ++n) {
+        const double value = value_at_node(n);
+        const CellEnds ends = n < integral_intervals ? cell_ends(points, value, value_at_node(n + 1))
+                                                     : cell_ends(points, value_at_node(n - 1), value);
+        const double alpha = n < integral_intervals ? ends.alpha_lo : ends.alpha_hi;
+        const glm::dvec3 rgb = n < integral_intervals ? ends.rgb_lo : ends.rgb_hi;
+        const double tau = std::min(optical_thickness(alpha), max_shape_extinction);
+        nodes_[n].point_extinction = tau;
+        nodes_[n].point_colour_extinction = rgb * tau;
+    }
+}
+
+PreintegrationTable::SegmentMeans PreintegrationTable::means(double node_front, double node_back) const {
+    // Inside a cell each antiderivative follows the shape of its integrand's values at the cell's nodes (linear
+    // between them), scaled to the cell's exact integral: exact at the nodes, the point value's slope inside.
+    const double lo = std::min(node_front, node_back), hi = std::max(node_front, node_back);
+    const std::size_t last = integral_intervals - 1;
+    const std::size_t k_lo = std::min(static_cast<std::size_t>(lo), last), k_hi = std::min(static_cast<std::size_t>(hi), last);
+    const double t_lo = lo - static_cast<double>(k_lo), t_hi = hi - static_cast<double>(k_hi);
+    double extinction, opaque;  // per node width, over [lo, hi]
+    glm::dvec3 colour_extinction, opaque_colour;
+    if (k_lo == k_hi) {
+        // One cell: the mean slopes of the shapes, no quotient of differences (t_lo == t_hi is the point's).
+        const IntegralNode &a = nodes_[k_lo], &b = nodes_[k_lo + 1];
+        extinction = (b.extinction - a.extinction) *
+                     shape_slope(a.point_extinction, b.point_extinction, t_lo, t_hi);
+        for (int c = 0; c < 3; ++c)
+            colour_extinction[c] = (b.colour_extinction[c] - a.colour_extinction[c]) *
+                                   shape_slope(a.point_colour_extinction[c], b.point_colour_extinction[c], t_lo, t_hi);
+        opaque = b.opaque - a.opaque;
+        opaque_colour = b.opaque_colour - a.opaque_colour;
+    } else {
+        // The antiderivatives at both ends, differenced: the whole cells between as the nodes' difference.
+        auto at = [&](std::size_t k, double t, double& e, glm::dvec3& ce, double& o, glm::dvec3& oc) {
+            const IntegralNode &a = nodes_[k], &b = nodes_[k + 1];
+            e = a.extinction + (b.extinction - a.extinction) * shape(a.point_extinction, b.point_extinction, t);
+            for (int c = 0; c < 3; ++c)
+                ce[c] = a.colour_extinction[c] + (b.colour_extinction[c] - a.colour_extinction[c]) *
+                                                     shape(a.point_colour_extinction[c], b.point_colour_extinction[c], t);
+            o = a.opaque + (b.opaque - a.opaque) * t;
+            oc = a.opaque_colour + (b.opaque_colour - a.opaque_colour) * t;
+        };
+        double e_lo, e_hi, o_lo, o_hi;
+        glm::dvec3 ce_lo, ce_hi, oc_lo, oc_hi;
+        at(k_lo, t_lo, e_lo, ce_lo, o_lo, oc_lo);
+        at(k_hi, t_hi, e_hi, ce_hi, o_hi, oc_hi);
+        const double width = hi - lo;
+        extinction = (e_hi - e_lo) / width;
+        colour_extinction = (ce_hi - ce_lo) / width;
+        opaque = o_hi - o_lo;
+        opaque_colour = oc_hi - oc_lo;
+    }
+    if (opaque > 0.0) return {opaque_colour / opaque, std::numeric_limits<double>::infinity(), true};
+    if (!(extinction > 0.0)) return {glm::dvec3(0.0), 0.0, false};
+    // In normalised value units: a node is 1 / integral_intervals wide.
+    return {colour_extinction / extinction, extinction * static_cast<double>(integral_intervals), false};
+}
+
+glm::vec4 PreintegrationTable::segment(float front, float back, float length_fraction) const {
+    if (!(length_fraction > 0.0f)) return glm::vec4(0.0f);  // a segment of length 0 contributes nothing
+    const double to_node = static_cast<double>(integral_intervals) / (value_max_ - value_min_);
+    auto node_of = [&](float value) {
+        return std::fmin(std::fmax((static_cast<double>(value) - value_min_) * to_node, 0.0),
+                         static_cast<double>(integral_intervals));
+    };
+    const SegmentMeans mean = means(node_of(front), node_of(back));
+    double opacity = 1.0;
+    if (!mean.opaque) {
+        opacity = -std::expm1(-mean.extinction * depth_per_extinction_ * static_cast<double>(length_fraction));
+        if (!(opacity > 0.0)) return glm::vec4(0.0f);
+    }
+    // The correction, bilinear between the entries around (front, back).
+    auto entry_position = [&](float value) {
+        const double p = (static_cast<double>(value) - value_min_) * static_cast<double>(index_scale_);
+        const double clamped = std::fmin(std::fmax(p, 0.0), static_cast<double>(resolution_ - 1));
+        const std::size_t base = std::min(static_cast<std::size_t>(clamped), resolution_ - 2);
+        return std::pair{base, clamped - static_cast<double>(base)};
+    };
+    const auto [f0, tf] = entry_position(front);
+    const auto [b0, tb] = entry_position(back);
+    auto at = [&](std::size_t f, std::size_t b) { return glm::dvec3(correction_[b * resolution_ + f]); };
+    const double entries_spanned = (static_cast<double>(back) - static_cast<double>(front)) * index_scale_;
+    const glm::dvec3 correction = entries_spanned * ((at(f0, b0) * (1.0 - tf) + at(f0 + 1, b0) * tf) * (1.0 - tb) +
+                                                     (at(f0, b0 + 1) * (1.0 - tf) + at(f0 + 1, b0 + 1) * tf) * tb);
+    const glm::dvec3 colour = glm::clamp(mean.colour + correction, 0.0, 1.0) * opacity;
+    return glm::vec4(glm::vec3(colour), static_cast<float>(opacity));
 }
 
 std::size_t PreintegrationTable::index_of(float value) const {

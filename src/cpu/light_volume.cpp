@@ -15,12 +15,21 @@ glm::ivec3 light_volume_dims(glm::ivec3 grid_dims, int stride) {
     return dims;
 }
 
+glm::dvec3 light_cell_spacing(glm::ivec3 grid_dims, int stride) {
+    const glm::ivec3 cells = light_volume_dims(grid_dims, stride);
+    glm::dvec3 spacing(1.0);
+    for (int axis = 0; axis < 3; ++axis)
+        if (cells[axis] > 1) spacing[axis] = static_cast<double>(grid_dims[axis] - 1) / (cells[axis] - 1);
+    return spacing;
+}
+
 LightVolume::Sweep LightVolume::prepare(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 to_light, int stride) {
     dims_ = light_volume_dims(grid.dims, stride);
-    inverse_stride_ = glm::vec3(1.0f / static_cast<float>(stride));
+    const glm::dvec3 cell_spacing = light_cell_spacing(grid.dims, stride);
+    inverse_cell_spacing_ = glm::vec3(1.0 / cell_spacing);
 
     // The light direction in light-cell units; the sweep runs along its largest component.
-    const glm::dvec3 cell_size = spacing * static_cast<double>(stride);
+    const glm::dvec3 cell_size = spacing * cell_spacing;
     const glm::dvec3 direction = to_light / cell_size;
     Sweep sweep{};
     sweep.axis = 0;

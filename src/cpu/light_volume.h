@@ -24,8 +24,9 @@ class LightVolume {
 public:
     LightVolume() = default;
     /// grid: the volume's voxel grid; spacing: world size of a voxel; to_light: unit world vector towards the light;
-    /// stride: voxels per light cell along each axis (1, 2 or 4); extinction(n): extinction coefficient (per world
-    /// unit, finite, >= 0) at voxel n. Light cells sit on every stride-th voxel (the last clamped to the far face).
+    /// stride: at most this many voxels per light cell along each axis (1, 2 or 4); extinction(n): extinction
+    /// coefficient (per world unit, finite, >= 0) at voxel n. The cells are spaced evenly from face to face
+    /// (light_cell_spacing), each reading the voxel nearest to it.
     /// Extinction is a callable float(std::size_t voxel) (a template so that the sweep's per-cell call inlines).
     template <class Extinction>
     LightVolume(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 to_light, int stride,
@@ -34,7 +35,7 @@ public:
     /// Trilinearly interpolated transmittance towards the light at index-space position p (inside the volume).
     float transmittance(const glm::vec3& p) const {
         // The cells are stored slice by slice along the sweep (see layout_), so that the sweep writes them in order.
-        const glm::vec3 scaled = p * inverse_stride_;
+        const glm::vec3 scaled = p * inverse_cell_spacing_;
         const glm::vec3 in_layout(scaled[layout_[0]], scaled[layout_[1]], scaled[layout_[2]]);
         const glm::vec3 q = glm::clamp(in_layout, glm::vec3(0.0f), max_position_);
         const glm::ivec3 base = glm::min(glm::ivec3(q), max_base_);
@@ -75,19 +76,25 @@ private:
     glm::ivec3 layout_{0, 1, 2};  ///< the volume axes of the storage's fastest, middle and slowest (sweep) axes
     glm::ivec3 max_base_{0};
     glm::vec3 max_position_{0.0f};
-    glm::vec3 inverse_stride_{1.0f};
+    glm::vec3 inverse_cell_spacing_{1.0f};  ///< light cells per voxel along each axis
     glm::ivec3 step_{0};  ///< offsets to the +x, +y, +z neighbours (0 on a one-cell axis)
     std::size_t row_ = 0, slice_ = 0;
     std::size_t build_bytes_ = 0;
 };
 
-/// Cells of a light volume over grid_dims with the given stride along each axis.
+/// Cells of a light volume over grid_dims with at most `stride` voxels between cells along each axis.
 glm::ivec3 light_volume_dims(glm::ivec3 grid_dims, int stride);
+/// The voxels between neighbouring light cells along each axis: (dims - 1) / (cells - 1), at most stride, so that
+/// the first and the last cell sit on the volume's faces and every cell interval is the same length. (Cells on
+/// every stride-th voxel with the last clamped to the far face made the last interval shorter than the sweep and
+/// the look-up took it to be, which over-darkened every shadow; issue 14.) 1 on a one-voxel axis.
+glm::dvec3 light_cell_spacing(glm::ivec3 grid_dims, int stride);
 
 template <class Extinction>
 LightVolume::LightVolume(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 to_light, int stride,
                          const Extinction& extinction) {
     const Sweep sweep = prepare(grid, spacing, to_light, stride);
+    const glm::dvec3 cell_spacing = light_cell_spacing(grid.dims, stride);
     const int slices = dims_[sweep.axis], nu = dims_[sweep.u_axis], nv = dims_[sweep.v_axis];
     // Two slices of extinction: the one being filled and the one nearer the light.
     std::vector<float> previous(static_cast<std::size_t>(nu) * nv), current(previous.size());
@@ -100,7 +107,8 @@ LightVolume::LightVolume(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 
                 cell[sweep.v_axis] = v;
                 for (int u = 0; u < nu; ++u) {
                     cell[sweep.u_axis] = u;
-                    const glm::ivec3 voxel = glm::min(cell * stride, grid.dims - 1);
+                    const glm::ivec3 voxel =
+                        glm::min(glm::ivec3(glm::round(glm::dvec3(cell) * cell_spacing)), grid.dims - 1);
                     out[static_cast<std::size_t>(v) * nu + u] = extinction(grid.index(voxel.x, voxel.y, voxel.z));
                 }
             }

@@ -78,6 +78,7 @@ template <class Colour> struct Accumulator<Optics::emission, Colour> {
     Colour colour{0.0f};
     float opacity = 0.0f;  ///< stays 0: nothing is attenuated, so early termination never fires
     void add(const Colour& associated_colour, float alpha) {
+        if (!(alpha > 0.0f)) return;  // a transparent (or zero-length) segment emits nothing, and depth / alpha is 0/0
         const float depth = -std::log1p(-std::min(alpha, max_alpha));
         colour += associated_colour * (depth / alpha);
     }
@@ -85,8 +86,11 @@ template <class Colour> struct Accumulator<Optics::emission, Colour> {
 };
 
 /// A segment shorter than the step: its opacity is 1 - (1 - alpha_step)^fraction (exact for a homogeneous
-/// segment) and its associated colour scales with the opacity.
+/// segment) and its associated colour scales with the opacity. A segment of length 0 contributes nothing, whatever
+/// its opacity: for alpha_step = 1 the product log1p(-1) * 0 would be -inf * 0 = NaN, so it is decided first.
 template <class Colour> BasicSample<Colour> shorten(const BasicSample<Colour>& full, float fraction) {
+    if (!(fraction > 0.0f) || !(full.alpha > 0.0f)) return {Colour(0.0f), 0.0f};
+    if (full.alpha >= 1.0f) return full;  // opaque over any positive length
     const float alpha = -std::expm1(std::log1p(-full.alpha) * fraction);
     return {full.colour * (alpha / full.alpha), alpha};
 }
@@ -127,7 +131,14 @@ std::optional<RayLattice> make_lattice(const CpuRaycasterData& data, const Ray& 
     const double remaining = chord - lattice.lead_length;
     // The constructor bounds chord / step by max_samples_per_ray, so the count fits an int.
     lattice.count = remaining > 0.0 ? static_cast<int>(std::max(1.0, std::ceil(remaining / step))) : 0;
-    const double last_length = remaining - static_cast<double>(lattice.count - 1) * step;
+    double last_length = remaining - static_cast<double>(lattice.count - 1) * step;
+    // Where the chord is (within rounding) a whole number of steps, the quotient can round up past it and leave a
+    // last segment of length 0 or a few ulps (or even below 0): no such segment is marched, its sliver of length
+    // goes to the segment before it (a relative change below 1e-9 of that segment).
+    if (lattice.count > 1 && last_length <= 1e-9 * step) {
+        --lattice.count;
+        last_length += step;
+    }
     lattice.last_fraction = static_cast<float>(std::clamp(last_length / step, 0.0, 1.0));
     lattice.start = glm::vec3(lattice.index_ray.origin + lattice.index_ray.direction * lattice.t_first);
     lattice.delta = glm::vec3(lattice.index_ray.direction * step);
@@ -323,8 +334,9 @@ template <FilterKind filter, bool grey> struct PreClassifier {
     }
 };
 
-// Pre-integrated classification (Engel, Kraus & Ertl 2001): per segment, the table entry for the scalar at its
-// front and back. Shading uses the mean of the gradients at both ends (see docs/pipelines.md).
+// Pre-integrated classification (Engel, Kraus & Ertl 2001): per segment, the integral for the scalar at its
+// front and back (PreintegrationTable::segment: exact opacity from the extinction's antiderivative). Shading uses
+// the mean of the gradients at both ends (see docs/pipelines.md).
 template <Optics model, class Voxel, FilterKind filter, bool shaded, bool shadowed>
 RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, const ShadingTerms& terms,
                           const LightVolume* light, const Ray& world_ray, float jitter) {
@@ -354,10 +366,11 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
         ++outcome.samples;
         if constexpr (std::is_floating_point_v<Voxel>)
             if (!std::isfinite(front.value) || !std::isfinite(back.value)) return;
-        const glm::vec4& entry = table.lookup(front.value, back.value);
+        // The segment's exact opacity for its own length (a partial one included) and its mean colour, without
+        // quantising its ends to the table's entries (PreintegrationTable::segment).
+        const glm::vec4 entry = table.segment(front.value, back.value, fraction);
         if (!(entry.a > 0.0f)) return;
         Sample sample{glm::vec3(entry), entry.a};
-        if (fraction < 1.0f) sample = shorten(sample, fraction);
         // The segment's light transmittance: the mean of both ends (like its gradient).
         [[maybe_unused]] const float light_transmittance = 0.5f * (front.light_transmittance + back.light_transmittance);
         if constexpr (shaded) {

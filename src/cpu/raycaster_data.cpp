@@ -16,18 +16,6 @@
 
 namespace volren {
 
-namespace cpu {
-OpacityRatio::OpacityRatio(double step_ratio)
-    : step_ratio_(static_cast<float>(step_ratio)), exact_(step_ratio < 1.0 / 16.0 || step_ratio > 16.0) {
-    if (exact_) return;
-    ratio_.resize(intervals + 1);
-    ratio_[0] = static_cast<float>(step_ratio);  // the limit of (1 - (1 - a)^k) / a as a -> 0
-    for (int n = 1; n <= intervals; ++n) {
-        const double alpha = static_cast<double>(n) / intervals;
-        ratio_[n] = static_cast<float>(corrected_opacity(alpha, step_ratio, 1.0) / alpha);
-    }
-}
-} // namespace cpu
 
 namespace {
 

@@ -23,29 +23,24 @@ namespace volren {
 namespace cpu {
 
 /// The per-sample opacity correction of the pre-classified pipelines, 1 - (1 - alpha)^k for the step ratio
-/// k = step_world / opacity_unit_distance, without a log1p/expm1 pair per sample where that is safe: for
-/// 1/16 <= k <= 16 the quotient (1 - (1 - alpha)^k) / alpha is smooth (it tends to k as alpha -> 0 and is 1 at
-/// alpha = 1) and 4096 linearly interpolated intervals keep the result within 1e-6 relative. Outside that range
-/// the quotient changes too fast near alpha = 0 for a table (interpolating it could even exceed opacity 1), so
-/// the correction is computed exactly.
+/// k = step_world / opacity_unit_distance (the thesis's opacity correction, eq. 4.3; Lacroute 1995), computed
+/// exactly as -expm1(k log1p(-alpha)) for every sample. A table of (1 - (1 - a)^k) / a interpolated linearly was
+/// used before; for k < 1 its slope is infinite at a = 1 (k = 1/16, a = 0.9999 gave 0.756 instead of 0.438) and it
+/// missed its stated 1e-6 well below that too, so it is gone: the exact form costs a log1p and an expm1 per
+/// sample (docs/robustness.md measures the frame).
 class OpacityRatio {
 public:
     OpacityRatio() = default;
-    explicit OpacityRatio(double step_ratio);
-    /// The corrected opacity for alpha in (0, 1], always in [0, 1].
+    explicit OpacityRatio(double step_ratio) : step_ratio_(static_cast<float>(step_ratio)) {}
+    /// The corrected opacity for alpha in (0, 1], always in [0, 1]; alpha >= 1 stays opaque (no -inf * k).
     float corrected(float alpha) const {
-        if (exact_) return -std::expm1(std::log1p(-alpha) * step_ratio_);
-        const float position = alpha * static_cast<float>(intervals);
-        const int n = std::min(static_cast<int>(position), intervals - 1);
-        const float t = position - static_cast<float>(n);
-        return std::min(alpha * (ratio_[n] + (ratio_[n + 1] - ratio_[n]) * t), 1.0f);
+        if (alpha >= 1.0f) return 1.0f;
+        return std::clamp(-std::expm1(std::log1p(-alpha) * step_ratio_), 0.0f, 1.0f);
     }
+    float step_ratio() const { return step_ratio_; }
 
 private:
-    static constexpr int intervals = 4096;
-    std::vector<float> ratio_;
     float step_ratio_ = 1.0f;
-    bool exact_ = true;
 };
 
 /// Associated (opacity-weighted) colour and opacity per voxel: RGBA for "pre", (luminance, alpha) for "pre_grey".

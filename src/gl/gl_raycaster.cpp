@@ -494,7 +494,9 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
     gl_.Uniform1i(program.uniform("cell_radius"), cell_radius_unit);
     if (light_volume_) {
         gl_.Uniform1i(program.uniform("light_volume"), light_volume_unit);
-        gl_.Uniform1f(program.uniform("inverse_stride"), 1.0f / float(shadows_->stride()));
+        const glm::dvec3 inverse_cell_spacing = 1.0 / light_volume_->cell_spacing();
+        gl_.Uniform3f(program.uniform("inverse_cell_spacing"), float(inverse_cell_spacing.x),
+                      float(inverse_cell_spacing.y), float(inverse_cell_spacing.z));
         gl_.ActiveTexture(GL_TEXTURE0 + light_volume_unit);
         gl_.BindTexture(GL_TEXTURE_3D, light_volume_->texture());
     }

@@ -10,12 +10,16 @@ namespace volren::gl {
 
 LightVolume::LightVolume(const GladGLContext& gl, glm::ivec3 grid_dims, glm::dvec3 spacing, int stride,
                          bool two_dimensional)
-    : gl_(gl), stride_(stride) {
+    : gl_(gl) {
     program_.emplace(gl_, "light_volume.comp.glsl",
                      std::vector<ShaderDefine>{{"CLASSIFY_2D", two_dimensional ? 1 : 0}});
-    // The CPU's light_volume_dims: a cell on every stride-th voxel, the last clamped to the far face.
-    for (int axis = 0; axis < 3; ++axis) dims_[axis] = (grid_dims[axis] - 1 + stride - 1) / stride + 1;
-    cell_size_ = spacing * static_cast<double>(stride);
+    // The CPU's light_volume_dims and light_cell_spacing (src/cpu/light_volume.h): at most `stride` voxels between
+    // cells, spaced evenly from face to face.
+    for (int axis = 0; axis < 3; ++axis) {
+        dims_[axis] = (grid_dims[axis] - 1 + stride - 1) / stride + 1;
+        cell_spacing_[axis] = dims_[axis] > 1 ? double(grid_dims[axis] - 1) / (dims_[axis] - 1) : 1.0;
+    }
+    cell_size_ = spacing * cell_spacing_;
     gl_.GenTextures(1, &texture_);
     gl_.BindTexture(GL_TEXTURE_3D, texture_);
     gl_.TexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);  // trilinear, as the CPU reads it
@@ -64,7 +68,8 @@ void LightVolume::build(const glm::dvec3& to_light, GLint value_unit, GLint grad
     gl_.Uniform1i(program_->uniform("value_texture"), value_unit);
     gl_.Uniform1i(program_->uniform("gradient_texture"), gradient_unit);
     gl_.Uniform1i(program_->uniform("base_table"), table_unit);
-    gl_.Uniform1i(program_->uniform("stride"), stride_);
+    gl_.Uniform3f(program_->uniform("cell_spacing"), float(cell_spacing_.x), float(cell_spacing_.y),
+                  float(cell_spacing_.z));
     gl_.Uniform3i(program_->uniform("axes"), axis, u_axis, v_axis);
     gl_.Uniform2f(program_->uniform("offset"), float(one_slice[u_axis]), float(one_slice[v_axis]));
     gl_.Uniform1f(program_->uniform("step_world"), float(glm::length(one_slice * cell_size_)));

@@ -1,7 +1,7 @@
 #pragma once
 // Internal: glray's light volume for shadows (thesis eq. 3.7), built on the GPU by shaders/light_volume.comp.glsl
 // with the CPU LightVolume's sweep (src/cpu/light_volume.h), so that glray's shadows are the CPU's: an R32F 3D
-// texture of the transmittance towards a directional light at one cell every `stride` voxels, read trilinearly.
+// texture of the transmittance towards a directional light, cells at most `stride` voxels apart, read trilinearly.
 
 #include <cstddef>
 #include <optional>
@@ -23,8 +23,9 @@ struct TableIndex {
 
 class LightVolume {
 public:
-    /// grid_dims and spacing: the volume's; stride: voxels per light cell (1, 2 or 4); two_dimensional: the
-    /// extinction comes from a 2D table over (value, gradient magnitude). Allocates the texture; builds nothing yet.
+    /// grid_dims and spacing: the volume's; stride: at most this many voxels between light cells (1, 2 or 4);
+    /// two_dimensional: the extinction comes from a 2D table over (value, gradient magnitude). Allocates the
+    /// texture; builds nothing yet.
     LightVolume(const GladGLContext& gl, glm::ivec3 grid_dims, glm::dvec3 spacing, int stride, bool two_dimensional);
     ~LightVolume();
     LightVolume(const LightVolume&) = delete;
@@ -39,6 +40,8 @@ public:
     void build(const glm::dvec3& to_light, GLint value_unit, GLint gradient_unit, GLint table_unit);
 
     GLuint texture() const { return texture_; }
+    /// Voxels between neighbouring light cells along each axis (the CPU's light_cell_spacing).
+    glm::dvec3 cell_spacing() const { return cell_spacing_; }
     glm::ivec3 dims() const { return dims_; }
     std::size_t bytes() const { return std::size_t(dims_.x) * std::size_t(dims_.y) * std::size_t(dims_.z) * 4; }
 
@@ -46,8 +49,8 @@ private:
     const GladGLContext& gl_;
     std::optional<Program> program_;
     glm::ivec3 dims_{0};
-    glm::dvec3 cell_size_{1.0};
-    int stride_ = 1;
+    glm::dvec3 cell_spacing_{1.0};  ///< voxels between cells
+    glm::dvec3 cell_size_{1.0};     ///< world size of a cell interval
     GLuint texture_ = 0, table_buffer_ = 0, table_texture_ = 0;
 };
 

@@ -70,7 +70,7 @@ TEST(PreintegrationTable, FrontEqualsBackIsTheClosedForm) {
     // A constant scalar along the segment: C = c (1 - e^(-tau D)), A = 1 - e^(-tau D), tau = -ln(1 - alpha) / L.
     const TransferFunction1D tf = varied_tf(0.7);
     const double step = 0.3;
-    const PreintegrationTable table(tf, 0.0, 1.0, step, 64);
+    const PreintegrationTable table(tf, 0.0, 1.0, step);
     for (std::size_t n = 0; n < 64; ++n) {
         const glm::dvec4 rgba = tf.evaluate(table.entry_value(n));
         const double opacity = -std::expm1(std::log1p(-rgba.a) * step / 0.7);
@@ -202,7 +202,7 @@ TEST(PreintegrationTable, ExtremeStepsStayFiniteAndOrdered) {
     const TransferFunction1D tf = varied_tf(1.0);
     for (double step : {1e-9, 1e-5, 1.0, 1e5, 1e9}) {
         SCOPED_TRACE(testing::Message() << "step " << step);
-        const PreintegrationTable table(tf, 0.0, 1.0, step, 64);
+        const PreintegrationTable table(tf, 0.0, 1.0, step);
         expect_valid_entries(table);
     }
     // Tiny steps keep tiny opacities: alpha 1e-6 over 1e-9 unit distances is about 1e-15, not 0.
@@ -331,6 +331,102 @@ TEST(PreintegrationTable, Resolution256BuildTime) {
     const glm::dvec4 expected = brute_force(tf, table.entry_value(40), table.entry_value(200), 0.5, 20000);
     EXPECT_NEAR(table.entry(40, 200).a, expected.a, 1e-5);
     EXPECT_NEAR(table.entry(40, 200).r, expected.r, 1e-5);
+}
+
+} // namespace
+} // namespace volren
+
+namespace volren {
+namespace {
+
+// A one-value-wide opacity spike (alpha 0.8 at its centre, white to orange to white) over a [0, 255] range with the
+// default 256 entries, one value apart: the spike fits between two entries wherever it is placed.
+TransferFunction1D spike_tf(double centre) {
+    return make_tf({{0, {1, 1, 1}, 0.0},
+                    {centre - 0.5, {1, 1, 1}, 0.0},
+                    {centre, {1.0, 0.3, 0.1}, 0.8},
+                    {centre + 0.5, {1, 1, 1}, 0.0},
+                    {255, {1, 1, 1}, 0.0}});
+}
+
+// Issue 14: the nearest entry quantises a segment's ends to 1/255 of the range, which at step 1 errs up to 0.21 on
+// such a spike. segment() against the brute-force integral for segments of every length ending anywhere (inside the
+// spike too), for spikes anywhere between entries, and for partial segments.
+TEST(PreintegrationTableSegment, MeetsTheBruteForceIntegralOnSpikesBetweenEntries) {
+    std::mt19937 random(14);
+    double worst = 0.0, worst_opacity = 0.0, worst_nearest = 0.0;
+    for (double offset : {0.0, 0.13, 0.37, 0.5, 0.81}) {
+        const double centre = 100.5 + offset;
+        const TransferFunction1D tf = spike_tf(centre);
+        const PreintegrationTable table(tf, 0.0, 255.0, 1.0);
+        std::uniform_real_distribution<double> end(centre - 6.0, centre + 6.0), fraction(0.05, 1.0);
+        for (int n = 0; n < 3000; ++n) {
+            const float front = static_cast<float>(end(random));
+            const float back = n % 7 == 0 ? front : static_cast<float>(end(random));
+            const float length = n % 3 == 0 ? static_cast<float>(fraction(random)) : 1.0f;
+            const glm::dvec4 expected = brute_force(tf, front, back, length, 20000);
+            const glm::vec4 got = table.segment(front, back, length);
+            const glm::vec4 nearest = table.lookup(front, back);
+            for (int c = 0; c < 4; ++c) {
+                double& worst_here = c == 3 ? worst_opacity : worst;
+                worst_here = std::max(worst_here, std::abs(got[c] - expected[c]));
+                // The nearest entry is only the full step's.
+                if (length == 1.0f) worst_nearest = std::max(worst_nearest, std::abs(nearest[c] - expected[c]));
+                // Opacity: the issue's target, 0.005; the antiderivative's shape inside the fine cell that holds a
+                // control point rounds its kink (measured up to 0.0044 at the spike's foot and peak). Colour: the
+                // mean colour ignores the order of colours inside the segment (self-attenuation), which the
+                // entries' correction cannot resolve inside a spike narrower than one entry: measured up to 0.024
+                // for segments that start or end inside the spike (whole rays through it: 0.005, the render test
+                // in tests/cpu/pipelines_test.cpp). The nearest entry errs 0.79 here.
+                ASSERT_LE(std::abs(got[c] - expected[c]), c == 3 ? 0.005 : 0.03)
+                    << "spike at " << centre << " segment " << front << " -> " << back << " length " << length
+                    << " channel " << c << ": " << got[c] << " for " << expected[c];
+            }
+        }
+    }
+    std::cout << "segment(): largest colour error " << worst << ", opacity error " << worst_opacity
+              << "; the nearest entry's " << worst_nearest << "\n";
+    RecordProperty("max_abs_error_colour", std::to_string(worst));
+    RecordProperty("max_abs_error_opacity", std::to_string(worst_opacity));
+    RecordProperty("nearest_entry_max_abs_error", std::to_string(worst_nearest));
+    EXPECT_GT(worst_nearest, 0.05) << "the case must be one the nearest entry gets wrong";
+}
+
+// Thick segments (optical depths up to ~15) between arbitrary values of a function with ramps, a plateau, a gap
+// and colour changes, at the default 256 entries, against the brute-force integral.
+TEST(PreintegrationTableSegment, MeetsTheBruteForceIntegralBetweenEntries) {
+    const TransferFunction1D tf = varied_tf(0.01);
+    const double step = 0.05;
+    const PreintegrationTable table(tf, 0.0, 1.0, step);
+    std::mt19937 random(15);
+    std::uniform_real_distribution<double> end(0.0, 1.0);
+    double worst_opacity = 0.0, worst_colour = 0.0;
+    for (int n = 0; n < 4000; ++n) {
+        const float front = static_cast<float>(end(random));
+        const float back = n % 5 == 0 ? static_cast<float>(std::clamp(front + 0.01 * (end(random) - 0.5), 0.0, 1.0))
+                                      : static_cast<float>(end(random));
+        const glm::dvec4 expected = brute_force(tf, front, back, step, 20000);
+        const glm::vec4 got = table.segment(front, back);
+        worst_opacity = std::max(worst_opacity, std::abs(got.a - expected.a));
+        for (int c = 0; c < 3; ++c) worst_colour = std::max(worst_colour, std::abs(got[c] - expected[c]));
+        // Opacity: the antiderivative's interpolation (measured below 1e-5); colour: the interpolated
+        // self-attenuation correction over optical depths up to 15 (measured up to 1.1e-3).
+        ASSERT_NEAR(got.a, expected.a, 1e-4) << front << " -> " << back;
+        for (int c = 0; c < 3; ++c) ASSERT_NEAR(got[c], expected[c], 3e-3) << front << " -> " << back << " " << c;
+    }
+    std::cout << "segment(): largest opacity error " << worst_opacity << ", colour " << worst_colour << "\n";
+}
+
+TEST(PreintegrationTableSegment, ZeroLengthIsTransparentAndOpaqueRangesAreOpaque) {
+    const TransferFunction1D opaque = make_tf({{0, {1, 1, 1}, 1.0}, {255, {1, 1, 1}, 1.0}});
+    const PreintegrationTable table(opaque, 0.0, 255.0, 0.3);
+    EXPECT_EQ(table.segment(100.0f, 100.0f, 0.0f), glm::vec4(0.0f)) << "length 0 contributes nothing";
+    EXPECT_EQ(table.segment(100.0f, 100.0f), glm::vec4(1.0f));
+    EXPECT_EQ(table.segment(10.0f, 200.0f, 1e-6f), glm::vec4(1.0f)) << "alpha 1 is opaque over any length";
+    const PreintegrationTable faint(make_tf({{0, {1, 1, 1}, 1e-9}, {255, {1, 1, 1}, 1e-9}}), 0.0, 255.0, 0.3);
+    const glm::vec4 e = faint.segment(3.0f, 250.0f);
+    EXPECT_NEAR(e.a, 0.3e-9, 1e-15);
+    EXPECT_NEAR(e.r, 0.3e-9, 1e-15);
 }
 
 } // namespace

@@ -28,18 +28,18 @@ Camera side_camera(glm::dvec3 centre, double height) {
     return camera;
 }
 
-// A constant box 21 x 17 x 33 seen from -y, unshaded: every ray is horizontal, so the transmittance towards a light
-// straight above (+z) is constant along it and the image has a closed form.
-Scene constant_box(double alpha) {
+// A constant box (21 x 17 x 33 unless told) seen from -y, unshaded: every ray is horizontal, so the transmittance
+// towards a light straight above (+z) is constant along it and the image has a closed form.
+Scene constant_box(double alpha, glm::ivec3 dims = {21, 17, 33}) {
     Scene scene;
     GeneratorOptions options;
-    options.dims = {21, 17, 33};
+    options.dims = dims;
     options.value = 100.0;
     scene.volume = std::make_shared<const Volume>(generate("constant", options));
     scene.transfer_function.points = {{0.0, {0.9, 0.5, 0.1}, alpha}, {255.0, {0.9, 0.5, 0.1}, alpha}};
     scene.sampling.early_termination = 1.0;
-    scene.image = {42, 66, {0.2, 0.4, 0.9}};
-    scene.camera = side_camera({10, 8, 16}, 33.0);
+    scene.image = {2 * dims.x, 2 * dims.z, {0.2, 0.4, 0.9}};
+    scene.camera = side_camera(glm::dvec3(dims - 1) / 2.0, dims.z);
     return scene;
 }
 
@@ -59,9 +59,11 @@ const StageMeasurement* measured(const RenderStats& stats, std::string_view name
 // Eq. 3.7 for a light straight above: a sample at height z receives exp(-tau (z_max - z)); the ray through it
 // (chord L = 16 along y) composites c * exp(-tau (z_max - z)) * (1 - T_view) + background * T_view.
 // from_side: the light is along +x instead (distance 20 - x), which stores the light volume in another axis order.
-void expect_shadowed_box(Shadows::Quality quality, double tolerance, bool from_side = false) {
+void expect_shadowed_box(Shadows::Quality quality, double tolerance, bool from_side = false,
+                         glm::ivec3 dims = {21, 17, 33}) {
     const double alpha = 0.05;
-    Scene scene = constant_box(alpha);
+    Scene scene = constant_box(alpha, dims);
+    const glm::dvec3 far_corner(dims - 1);
     // Diffuse only: a constant volume has no gradient, which Phong lights as facing the light (factor 1), so the
     // colour reaching the viewer is the TF's times the light's transmittance alone.
     scene.shading = PhongShading{0.0, 1.0, 0.0, 1.0, false, from_side ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 0, 1)};
@@ -80,9 +82,10 @@ void expect_shadowed_box(Shadows::Quality quality, double tolerance, bool from_s
         for (int x = 0; x < image.width(); ++x) {
             const Ray ray = rays.pixel_ray(x, y);
             const glm::dvec3 p = ray.origin;
-            if (p.x <= 0.0 || p.x >= 20.0 || p.z <= 0.0 || p.z >= 32.0) continue;
-            const double view_transmittance = std::pow(1.0 - alpha, 16.0);
-            const double light_transmittance = std::exp(-tau * (from_side ? 20.0 - p.x : 32.0 - p.z));
+            if (p.x <= 0.0 || p.x >= far_corner.x || p.z <= 0.0 || p.z >= far_corner.z) continue;
+            const double view_transmittance = std::pow(1.0 - alpha, far_corner.y);
+            const double light_transmittance =
+                std::exp(-tau * (from_side ? far_corner.x - p.x : far_corner.z - p.z));
             for (int channel = 0; channel < 3; ++channel) {
                 const double colour = glm::dvec3(0.9, 0.5, 0.1)[channel];
                 const double expected = colour * light_transmittance * (1.0 - view_transmittance) +
@@ -102,6 +105,17 @@ void expect_shadowed_box(Shadows::Quality quality, double tolerance, bool from_s
 TEST(Shadows, LightStraightAboveMatchesTheClosedForm) { expect_shadowed_box(Shadows::Quality::high, 1e-3); }
 TEST(Shadows, LowQualityLightVolumeStaysClose) { expect_shadowed_box(Shadows::Quality::low, 1.5e-2); }
 TEST(Shadows, LightFromTheSideMatchesTheClosedForm) { expect_shadowed_box(Shadows::Quality::high, 1e-3, true); }
+// 34 voxels along the light (33 intervals, not a multiple of the stride 2 or 4) and 22 across it: with cells on
+// every stride-th voxel and the last clamped to the far face, the sweep and the look-up took the short last interval
+// for a full one and every shadow was too dark (0.857 of the exact transmittance at low quality). Evenly spaced
+// cells are within the interpolation bound above: h = 33/17 (medium), 33/9 (low) voxels.
+TEST(Shadows, CoarseLightCellsOffTheStrideMatchTheClosedForm) {
+    for (bool from_side : {false, true}) {
+        SCOPED_TRACE(from_side ? "light along +x" : "light along +z");
+        expect_shadowed_box(Shadows::Quality::medium, 4e-3, from_side, {22, 17, 34});
+        expect_shadowed_box(Shadows::Quality::low, 1.5e-2, from_side, {22, 17, 34});
+    }
+}
 
 // An oblique light: the transmittance is exp(-tau d) with d the distance to the box along the light. d has a kink
 // along the line from the box's top edge where the exit face changes from the top to the side; interpolating

@@ -202,6 +202,40 @@ TEST(Preintegration, BeatsPostClassificationOnANarrowSpike) {
     EXPECT_GT(reference.at(4, 3).a, 0.1f) << "the converged image must see the spike";
 }
 
+// Issue 14, at the default table size (256 entries, one value apart on this ramp): the spike placed anywhere
+// between entries, pre-integrated at step 1 (segments 4.05 values long) against the brute-force integral of the
+// transfer function along the ray, computed here in double by the midpoint rule over 200000 steps from the ramp's
+// closed form s(x) = 255 x / 63 (trilinear reconstruction of a linear ramp is exact). Nearest-entry look-ups erred
+// 0.21; the target is 0.005.
+TEST(Preintegration, MeetsTheBruteForceIntegralOnSpikesAnywhereBetweenEntries) {
+    double worst = 0.0;
+    for (double offset : {0.0, 0.1, 0.25, 0.5, 0.77}) {
+        Scene scene = spike_scene(Classification::preintegrated, 1.0);
+        for (TransferFunctionPoint& point : scene.transfer_function.points)
+            if (point.value > 99.0 && point.value < 102.0) point.value += offset;
+        const Image image = render_cpu(scene);
+        const int steps = 200000;
+        const double dx = 63.0 / steps;
+        double transmittance = 1.0;
+        glm::dvec3 colour(0.0);
+        for (int i = 0; i < steps; ++i) {
+            const glm::dvec4 sample = scene.transfer_function.evaluate(255.0 * (i + 0.5) * dx / 63.0);
+            const double attenuation = std::pow(1.0 - sample.a, dx);
+            colour += transmittance * glm::dvec3(sample) * (1.0 - attenuation);
+            transmittance *= attenuation;
+        }
+        for (int y = 1; y + 1 < image.height(); ++y)
+            for (int x = 1; x + 1 < image.width(); ++x)
+                for (int c = 0; c < 3; ++c) {
+                    const double error = std::abs(image.at(x, y)[c] - colour[c]);
+                    worst = std::max(worst, error);
+                    ASSERT_LE(error, 0.005) << "spike offset " << offset << " pixel " << x << "," << y << " channel "
+                                            << c << ": " << image.at(x, y)[c] << " for " << colour[c];
+                }
+    }
+    RecordProperty("max_abs_error", std::to_string(worst));
+}
+
 TEST(Convergence, PostClassifiedErrorFallsAsTheStepShrinks) {
     Scene scene;
     scene.volume = make_volume("marschner_lobb", {41, 41, 41});

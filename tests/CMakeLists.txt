@@ -17,6 +17,7 @@ function(volren_add_unit_test name)
 endfunction()
 
 volren_add_unit_test(volume_test core/volume_test.cpp)
+volren_add_unit_test(image_test core/image_test.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core/volume_io_test.cpp)
   volren_add_unit_test(volume_io_test core/volume_io_test.cpp)
 endif()

@@ -17,7 +17,7 @@ Image::Image(int width, int height, glm::vec4 fill) : width_(width), height_(hei
 }
 
 double rgb_rmse(const Image& a, const Image& b) {
-    if (a.pixels().size() != b.pixels().size())
+    if (a.width() != b.width() || a.height() != b.height())
         throw Error("rgb_rmse: the images differ in size (" + std::to_string(a.width()) + "x" +
                     std::to_string(a.height()) + " and " + std::to_string(b.width()) + "x" +
                     std::to_string(b.height()) + ")");

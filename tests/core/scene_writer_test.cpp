@@ -2,8 +2,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -11,6 +13,7 @@
 #include <volren/scene.h>
 
 #include "support/image_checks.h"
+#include "support/scene_fields.h"
 
 namespace volren {
 namespace {
@@ -22,39 +25,19 @@ std::string read_text(const std::filesystem::path& path) {
     return text.str();
 }
 
-// The written JSON of a scene is a complete description of it (every key the parser reads is written), so two
-// scenes are equal exactly when their written forms are: this compares every field without a hand-kept list.
-void expect_round_trip(const std::string& text, const std::filesystem::path& path) {
+// The written scene, read back, equals the parsed input in every field (tests/support/scene_fields.h compares them
+// by hand, not through the writer); and writing it again gives the same text. Returns the parsed input.
+Scene expect_round_trip(const std::string& text, const std::filesystem::path& path) {
     const Scene parsed = parse_scene(text, path);
     const std::filesystem::path destination = std::filesystem::path(testing::TempDir()) / "sub" / "written.json";
     std::filesystem::create_directories(destination.parent_path());
     const std::string written = scene_to_json(parsed, destination);
     const Scene reparsed = parse_scene(written, destination);
+    const test::SceneFieldDifferences differences(parsed, reparsed);
+    EXPECT_TRUE(differences.differing().empty()) << path << ": fields lost or changed by the writer:\n"
+                                                  << differences.report() << written;
     EXPECT_EQ(scene_to_json(reparsed, destination), written) << path;
-    // And a few fields checked directly, so the test does not rest on the writer alone.
-    EXPECT_EQ(reparsed.renderer, parsed.renderer);
-    EXPECT_EQ(reparsed.classification, parsed.classification);
-    EXPECT_EQ(reparsed.optics, parsed.optics);
-    EXPECT_EQ(reparsed.shadows.has_value(), parsed.shadows.has_value());
-    if (parsed.shadows) {
-        EXPECT_EQ(reparsed.shadows->quality, parsed.shadows->quality);
-    }
-    EXPECT_EQ(reparsed.transfer_function.points.size(), parsed.transfer_function.points.size());
-    for (std::size_t n = 0; n < parsed.transfer_function.points.size(); ++n) {
-        EXPECT_EQ(reparsed.transfer_function.points[n].value, parsed.transfer_function.points[n].value);
-        EXPECT_EQ(reparsed.transfer_function.points[n].rgb, parsed.transfer_function.points[n].rgb);
-        EXPECT_EQ(reparsed.transfer_function.points[n].alpha, parsed.transfer_function.points[n].alpha);
-    }
-    EXPECT_EQ(reparsed.transfer_function_2d.has_value(), parsed.transfer_function_2d.has_value());
-    EXPECT_EQ(reparsed.shading.has_value(), parsed.shading.has_value());
-    EXPECT_EQ(reparsed.sampling.step, parsed.sampling.step);
-    EXPECT_EQ(reparsed.sampling_max_error, parsed.sampling_max_error);
-    EXPECT_EQ(reparsed.image.width, parsed.image.width);
-    EXPECT_EQ(reparsed.image.background, parsed.image.background);
-    if (const auto* file = std::get_if<VolumeFromFile>(&parsed.volume_source)) {
-        const auto& back = std::get<VolumeFromFile>(reparsed.volume_source);
-        EXPECT_TRUE(std::filesystem::equivalent(file->path, back.path)) << file->path << " vs " << back.path;
-    }
+    return parsed;
 }
 
 TEST(SceneWriter, EveryDatasetSceneRoundTrips) {
@@ -67,44 +50,66 @@ TEST(SceneWriter, EveryDatasetSceneRoundTrips) {
     EXPECT_GE(scenes, 5);
 }
 
+// Between them these inputs set every field of a Scene to something other than its default (asserted at the end),
+// so a field the writer drops or changes comes back as its default and fails the comparison.
 TEST(SceneWriter, EveryKindOfSettingRoundTrips) {
     const std::filesystem::path dir = std::filesystem::path(VOLREN_SOURCE_DIR) / "tests/cli/data";
+    std::vector<Scene> inputs;
     // Raw volume, explicit perspective camera, a step point, light direction, non-default everything.
-    expect_round_trip(R"({"volume": {"raw": "a.raw", "dims": [4, 5, 6], "type": "uint16", "spacing": [0.5, 1, 2],
+    inputs.push_back(expect_round_trip(R"({"volume": {"raw": "a.raw", "dims": [4, 5, 6], "type": "uint16", "spacing": [0.5, 1, 2],
                                      "origin": [1, 2, 3], "endian": "big", "offset": 16},
         "transfer_function": {"type": "1d", "opacity_unit_distance": 2.5,
                               "points": [{"value": 0, "rgb": [0, 0, 0], "alpha": 0},
                                          {"value": 100, "rgb": [0.1, 0.2, 0.3], "alpha": 0.1, "step": true},
                                          {"value": 255, "rgb": [1, 0.5, 0.25], "alpha": 0.5}]},
-        "classification": "preintegrated", "preintegration": {"resolution": 64},
-        "shading": {"model": "phong", "ambient": 0.1, "diffuse": 0.6, "specular": 0.2, "shininess": 8, "light": [0, 0, 2]},
+        "classification": "preintegrated", "preintegration": {"resolution": 64}, "optics": "absorption",
+        "shading": {"model": "phong", "ambient": 0.1, "diffuse": 0.6, "specular": 0.2, "shininess": 8, "light": [0, 3, 4]},
         "gradient": "zucker_hummel", "filter": "catmull_rom",
         "sampling": {"step": 0.3, "early_termination": 0.95, "empty_space_skipping": false, "jitter": true},
         "gl": {"framebuffer": "rgba16f", "interpolate_slices": true},
-        "camera": {"projection": "perspective", "position": [0, -5, 0.1], "look_at": [0, 0, 0], "up": [0, 0, 1], "fov_y": 40},
+        "camera": {"projection": "perspective", "position": [0, -5, 0.1], "look_at": [0.5, 0, 0], "up": [0, 0, 1], "fov_y": 40},
         "image": {"width": 64, "height": 32, "background": [0.1, 0.2, 0.3]}, "renderer": "gl3d"})",
-                      dir / "full.json");
-    expect_round_trip(R"({"volume": {"generate": "ramp", "dims": [8, 8, 8], "axis": 2, "type": "float32"},
+                      dir / "full.json"));
+    inputs.push_back(expect_round_trip(R"({"volume": {"generate": "ramp", "dims": [8, 8, 8], "axis": 2, "type": "float32",
+                                     "spacing": [0.5, 0.5, 2], "origin": [1, -2, 3]},
         "transfer_function": {"type": "2d", "opacity_unit_distance": 3,
                               "widgets": [{"shape": "triangle", "value": [10, 20], "gradient_magnitude": [0, 5],
                                            "rgb": [1, 0, 0], "alpha": 0.5},
                                           {"value": [30, 40], "gradient_magnitude": [1, 2]}]},
         "shading": "none", "camera": {"projection": "orthographic", "position": [1, 2, 3], "look_at": [0, 0, 0], "height": 7},
         "classification": "pre"})",
-                      dir / "widgets.json");
-    expect_round_trip(R"({"volume": {"generate": "constant", "value": 7},
-        "transfer_function": {"type": "isovalue_contours", "surfaces": [{"value": 7, "width": 2, "alpha": 0.3}]},
+                      dir / "widgets.json"));
+    inputs.push_back(expect_round_trip(R"({"volume": {"generate": "constant", "value": 7},
+        "transfer_function": {"type": "isovalue_contours",
+                              "surfaces": [{"value": 7, "rgb": [0.5, 0.25, 1], "width": 2, "alpha": 0.3}]},
         "camera": {"azimuth": -10, "elevation": 80, "zoom": 2, "projection": "perspective", "fov_y": 20},
         "optics": "emission"})",
-                      dir / "iso.json");
-    expect_round_trip(R"({"volume": {"generate": "sphere"},
-        "transfer_function": {"type": "region_boundaries", "materials": [{"value": 1}, {"value": 2, "rgb": [0, 1, 0]}]},
+                      dir / "iso.json"));
+    inputs.push_back(expect_round_trip(R"({"volume": {"generate": "sphere"},
+        "transfer_function": {"type": "region_boundaries",
+                              "materials": [{"value": 1, "alpha": 0.25}, {"value": 2, "rgb": [0, 1, 0]}]},
         "classification": "pre_grey", "shadows": {"quality": "low"}})",
-                      dir / "regions.json");
-    expect_round_trip(R"({"volume": {"generate": "sphere"},
+                      dir / "regions.json"));
+    inputs.push_back(expect_round_trip(R"({"volume": {"path": "head.nii.gz"},
         "transfer_function": {"type": "1d", "points": [{"value": 0, "alpha": 0}, {"value": 255, "alpha": 0.5}]},
         "sampling": {"max_error": 0.004, "early_termination": 0.995}})",
-                      dir / "budget.json");
+                      dir / "budget.json"));
+    // Every field compared is set away from its default by some input. The shape of the scene (which variant
+    // alternative, which optional set, how many list elements) is the default's too, by construction.
+    std::set<std::string> compared, set_away_from_default;
+    for (const Scene& input : inputs) {
+        const test::SceneFieldDifferences from_default(test::defaults_shaped_like(input), input);
+        compared.insert(from_default.compared().begin(), from_default.compared().end());
+        set_away_from_default.insert(from_default.differing().begin(), from_default.differing().end());
+    }
+    const auto is_shape = [](const std::string& name) {
+        for (const char* suffix : {".set", ".alternative", ".size"})
+            if (name.ends_with(suffix)) return true;
+        return false;
+    };
+    for (const std::string& name : compared)
+        if (!is_shape(name)) EXPECT_TRUE(set_away_from_default.contains(name)) << name << " is default in every input";
+    EXPECT_GE(compared.size(), 60u);  // the comparison reached every section of the scene
 }
 
 TEST(SceneWriter, AWrittenSceneRendersIdentically) {

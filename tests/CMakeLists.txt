@@ -10,7 +10,9 @@ function(volren_add_unit_test name)
                                              VOLREN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # VOLREN_TEST_LABELS (set by the caller) labels every case, e.g. "gl" for tests that open a GL context.
   if(VOLREN_TEST_LABELS)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS "${VOLREN_TEST_LABELS}")
+    # A GL test without a context skips (GTEST_SKIP): ctest reports it skipped, not passed.
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS "${VOLREN_TEST_LABELS}"
+                         SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endif()

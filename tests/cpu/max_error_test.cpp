@@ -1,7 +1,8 @@
 // sampling.max_error (docs/effects.md section 5): the configuration the render plan chooses for an error budget meets
 // the budget against a converged reference and takes no more samples than the fixed step that meets it (within the
 // pilot's margin); the pilot's 32 x 32 rays estimate the image's error; the error model's constants hold on every
-// calibration point; bad budgets are one-line errors naming the key.
+// calibration point (and, disabled while it fails, on a scene held out of the calibration: held_out_scenes, below);
+// bad budgets are one-line errors naming the key.
 //
 // The metric is RMSE over the RGB channels (tests/support/image_checks.h). The converged reference is
 // post-classified, trilinear, at 1/16 voxel, with early termination off. Convergence: on marschner_lobb at
@@ -42,14 +43,30 @@ std::vector<std::string> with(std::vector<std::string> overrides, std::vector<st
     return overrides;
 }
 
+const std::vector<std::string> small_engine = with(small_image, {"volume.dims=[64,64,28]"});
+
+// The four scenes the error model's constants were fitted on (ErrorModel, include/volren/sampling_budget.h; the
+// smallest round values above every point these scenes measure, docs/effects.md section 5): on them the model
+// bounds its own data.
 std::vector<BundledScene> bundled_scenes() {
-    const std::vector<std::string> small_engine = with(small_image, {"volume.dims=[64,64,28]"});
     return {
         {"mni_head", "datasets/scenes/mni_head.json", small_image},
         {"engine_like", "datasets/scenes/engine_like.json", small_engine},
         {"engine_region_boundaries", "datasets/scenes/engine_region_boundaries.json", small_engine},
         {"ramp_high_frequency", "bench/scenes/ramp_high_frequency.json", small_image},
     };
+}
+
+// A scene held out of the fit: never used to choose a constant, so on it the model's bound is a prediction, held to
+// exactly the assertions of the fitted scenes. A ParaView preset's 1D transfer function over the engine (it
+// exercises the pre-integrated bound too). It FAILS today (measured in docs/testing.md): the pre-integrated error at
+// 1/8 voxel is 0.000770 against the model's 0.000746, and the configuration chosen for a budget of 0.004 errs
+// 0.004009. Its instantiation is DISABLED_ (ctest lists it as not run, disabled) until the model is refitted on
+// more scenes; run it with --gtest_also_run_disabled_tests. (Levoy's isovalue contours on the head were tried as a
+// second held-out scene and left out: their reference does not converge, 1/16 against 1/32 voxel RMSE 0.0027,
+// like Marschner-Lobb's.)
+std::vector<BundledScene> held_out_scenes() {
+    return {{"engine_paraview_preset", "datasets/scenes/engine_paraview_preset.json", small_engine}};
 }
 
 Scene load(const BundledScene& bundled, std::vector<std::string> overrides) {
@@ -196,8 +213,9 @@ TEST_P(MaxErrorScenes, PilotLatticeEstimatesTheImageError) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Bundled, MaxErrorScenes, ::testing::ValuesIn(bundled_scenes()),
-                         [](const auto& info) { return std::string(info.param.name); });
+const auto scene_name = [](const auto& info) { return std::string(info.param.name); };
+INSTANTIATE_TEST_SUITE_P(Fitted, MaxErrorScenes, ::testing::ValuesIn(bundled_scenes()), scene_name);
+INSTANTIATE_TEST_SUITE_P(DISABLED_HeldOut, MaxErrorScenes, ::testing::ValuesIn(held_out_scenes()), scene_name);
 
 // With a step the plan is the scene's: the default path is unchanged.
 TEST(MaxErrorPlan, AnExplicitStepIsKept) {

@@ -1,16 +1,26 @@
 // The numerical stability suite: every renderer and pipeline, on each hard case, produces finite pixels with every
-// channel in [0,1], and meets the closed form where one is known (constant volumes: c(1-T) + bg T,
-// T = (1-alpha)^(L/d), L the ray's chord computed here independently by Liang-Barsky clipping).
+// channel in [0,1], and meets a known answer wherever the case has one:
+//  - a constant medium: c (1 - T) + bg T, T = (1 - alpha)^(L / d), L the ray's chord computed here independently by
+//    Liang-Barsky clipping (support/chord_length.h); alpha 1 gives the medium's colour on every covered pixel and
+//    alpha 0 the background;
+//  - Phong on a zero gradient (every sample of a constant volume): scene.h's documented formula, "a zero gradient
+//    gives ambient + diffuse" and no highlight, so the emitted colour is c (ambient + diffuse), computed here from
+//    the PhongShading coefficients;
+//  - pre_grey composites the luminance of the colour (Rec. 709 weights).
+// The few cases with no closed form (varied data, the one-entry spike) say so where they are and assert what they
+// can: finite pixels, and that the volume is drawn at all.
 //
-// Renderers: the CPU raycaster with pre, pre_grey, post and preintegrated classification; gl2d (post), gl3d and
-// glray (post, preintegrated) when a GL 4.5 context exists (otherwise those configurations are skipped, reported
-// once). glray marches the CPU's lattice and is held to the CPU's closed-form bounds.
+// Each case runs once per configuration (one ctest entry each): the CPU raycaster with pre, pre_grey, post and
+// preintegrated classification; gl2d (post), gl3d and glray (post, preintegrated). Without a GL 4.5 context the GL
+// configurations are skipped (GTEST_SKIP, reported by ctest as skipped), never passed. glray marches the CPU's
+// lattice and is held to the CPU's bounds; the slicers (gl2d, gl3d) to their own, each with its reason.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,8 +33,7 @@
 #include <volren/generators.h>
 #include <volren/raycaster.h>
 #if VOLREN_WITH_GL
-#include <volren/gl_context.h>
-#include <volren/gl_renderer.h>
+#include "support/gl_context_test.h"
 #endif
 
 namespace volren {
@@ -33,74 +42,168 @@ namespace {
 struct Configuration {
     std::string renderer;
     Classification classification;
-    std::string name() const { return renderer + "/" + std::string(to_string(classification)); }
+    std::string name() const { return renderer + "_" + std::string(to_string(classification)); }
+    bool slicer() const { return renderer == "gl2d" || renderer == "gl3d"; }
 };
 
-const std::vector<Configuration>& configurations() {
-    static const std::vector<Configuration> all = {
-        {"cpu", Classification::pre},  {"cpu", Classification::pre_grey}, {"cpu", Classification::post},
-        {"cpu", Classification::preintegrated}, {"gl2d", Classification::post}, {"gl3d", Classification::post},
-        {"gl3d", Classification::preintegrated}, {"glray", Classification::post},
-        {"glray", Classification::preintegrated}};
-    return all;
-}
-
-#if VOLREN_WITH_GL
-GlContext* gl_context() {
-    static std::unique_ptr<GlContext> context = [] {
-        try {
-            return create_gl_context();
-        } catch (const Error& e) {
-            std::printf("stability: GL configurations skipped: %s\n", e.what());
-            return std::unique_ptr<GlContext>();
-        }
-    }();
-    return context.get();
-}
-#endif
-
-/// Renders with a configuration; nullopt when the configuration is not available here (no GL context) or does
-/// not support the scene (a 2D transfer function on gl2d or preintegrated).
-std::optional<Image> render_with(Scene scene, const Configuration& configuration) {
-    scene.renderer = configuration.renderer;
-    scene.classification = configuration.classification;
-    if (scene.transfer_function_2d &&
-        (configuration.renderer == "gl2d" || configuration.classification == Classification::preintegrated))
-        return std::nullopt;
-    if (configuration.renderer == "cpu") return render_cpu(scene);
-#if VOLREN_WITH_GL
-    GlContext* context = gl_context();
-    if (!context) return std::nullopt;
-    GlRenderer renderer(scene, *context);
-    return renderer.render(resolve_camera(scene), scene.image);
-#else
-    return std::nullopt;
-#endif
-}
+const std::vector<Configuration> configurations = {
+    {"cpu", Classification::pre},          {"cpu", Classification::pre_grey},  {"cpu", Classification::post},
+    {"cpu", Classification::preintegrated}, {"gl2d", Classification::post},     {"gl3d", Classification::post},
+    {"gl3d", Classification::preintegrated}, {"glray", Classification::post}, {"glray", Classification::preintegrated}};
 
 using test::chord_length;
 using test::finite_unit;
 
-/// Largest deviation from the constant-volume closed form over the image.
-double closed_form_error(const Scene& scene, const Image& image, glm::dvec3 colour, double alpha) {
-    const CameraRays rays(resolve_camera(scene), scene.image.width, scene.image.height);
-    double worst = 0.0;
-    for (int y = 0; y < image.height(); ++y)
-        for (int x = 0; x < image.width(); ++x) {
-            const Ray ray = rays.pixel_ray(x, y);
-            const double chord =
-                chord_length(ray.origin, ray.direction, scene.volume->bounds_min(), scene.volume->bounds_max());
-            const double transmittance =
-                alpha >= 1.0 ? (chord > 0.0 ? 0.0 : 1.0)
-                             : std::pow(1.0 - alpha, chord / scene.transfer_function.opacity_unit_distance);
-            const glm::dvec3 expected = colour * (1.0 - transmittance) + scene.image.background * transmittance;
-            for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(image.at(x, y)[c] - expected[c]));
-        }
-    return worst;
+/// A constant medium's known answer: its emitted colour (after shading) and its opacity per opacity_unit_distance.
+/// The CPU and glray integrate the exact chord (segments shortened to the box): held to 1e-4, which leaves float's
+/// compositing error over the few thousand samples at most and no more (measured: below 1e-6). The slicers (gl2d,
+/// gl3d) are held to one slice (one_slice, below) unless slicer_bound says otherwise, with its reason.
+struct ConstantMedium {
+    glm::dvec3 colour;
+    double alpha;
+    std::optional<double> slicer_bound = std::nullopt;
+};
+constexpr double exact = 1e-4;
+
+/// The slicers' bound on a constant medium: one slice's opacity times the largest colour-background difference (and
+/// never below the CPU's, float's rounding).
+/// Their slices need not start or end at a face, so a ray's optical depth can be off by up to one slice: gl3d's
+/// slices are sampling.step apart along the view; gl2d's are the voxel planes of the axis nearest the view, up to
+/// sqrt(3) plane spacings apart along an oblique ray.
+double one_slice(const Scene& scene, const std::string& renderer, glm::dvec3 colour, double alpha) {
+    const glm::dvec3 spacing = scene.volume->spacing();
+    const double slice_world = renderer == "gl3d" ? scene.sampling.step * std::min({spacing.x, spacing.y, spacing.z})
+                                                  : std::sqrt(3.0) * std::max({spacing.x, spacing.y, spacing.z});
+    const glm::dvec3 contrast = glm::abs(colour - scene.image.background);
+    return std::max({contrast.r, contrast.g, contrast.b}) *
+           (1.0 - std::pow(1.0 - alpha, slice_world / scene.transfer_function.opacity_unit_distance));
 }
 
+// Issue 14 item 4: the slicers correct a slab's opacity for the step along the central view direction, so under a
+// perspective camera a ray at angle phi from it is too transparent by cos(phi). Measured here (docs/testing.md):
+// gl3d 0.092 (camera inside, fov 90), gl2d 0.177; the bounds keep a margin over those and still fail a black or
+// empty image (errors of 0.5 and more). To be tightened to one_slice when item 4 is fixed.
+constexpr double gl3d_perspective = 0.11;
+constexpr double gl2d_perspective = 0.21;
+
+/// The colour Phong shading gives a zero gradient (scene.h: ambient + diffuse, no highlight), clamped at 1.
+glm::dvec3 lit_by_zero_gradient(glm::dvec3 colour, const PhongShading& phong) {
+    return glm::min(colour * (phong.ambient + phong.diffuse), glm::dvec3(1.0));
+}
+
+double luminance(glm::dvec3 c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }  // Rec. 709
+
+class Stability : public ::testing::TestWithParam<Configuration> {
+protected:
+    void SetUp() override {
+        if (GetParam().renderer == "cpu") return;
+#if VOLREN_WITH_GL
+        static std::string reason;
+        static const std::unique_ptr<GlContext> shared = test::context_or_skip(std::nullopt, reason);
+        context_ = shared.get();
+        if (!context_) GTEST_SKIP() << "no OpenGL 4.5 context: " << reason;
+#else
+        GTEST_SKIP() << "built without GL (VOLREN_WITH_GL off)";
+#endif
+    }
+
+    /// The scene rendered by this configuration; nullopt where the configuration does not take the scene (a 2D
+    /// transfer function on gl2d or with pre-integration: refused by design, not a platform's lack).
+    std::optional<Image> render(Scene scene, RenderStats* stats = nullptr) const {
+        scene.renderer = GetParam().renderer;
+        scene.classification = GetParam().classification;
+        if (scene.transfer_function_2d &&
+            (scene.renderer == "gl2d" || scene.classification == Classification::preintegrated))
+            return std::nullopt;
+        if (scene.renderer == "cpu") return render_cpu(scene, {}, stats);
+#if VOLREN_WITH_GL
+        GlRenderer renderer(scene, *context_);
+        return renderer.render(resolve_camera(scene), scene.image, stats);
+#else
+        return std::nullopt;
+#endif
+    }
+
+    /// Renders and checks finite, in [0,1] and within the configuration's bound of the constant medium's closed form;
+    /// the error is printed (docs/testing.md records it).
+    void expect_constant_medium(const std::string& what, const Scene& scene, const ConstantMedium& medium) const {
+        std::optional<Image> image;
+        try {
+            image = render(scene);
+        } catch (const Error& e) {
+            ADD_FAILURE() << what << ": " << e.what();
+            return;
+        }
+        if (!image) return;
+        EXPECT_TRUE(finite_unit(*image)) << what;
+        const Configuration& configuration = GetParam();
+        const glm::dvec3 colour = configuration.classification == Classification::pre_grey
+                                      ? glm::dvec3(luminance(medium.colour))
+                                      : medium.colour;
+        const double error = closed_form_error(scene, *image, colour, medium.alpha, configuration.slicer());
+        std::printf("stability %s %s: closed-form error %.3g\n", configuration.name().c_str(), what.c_str(), error);
+        const double bound = !configuration.slicer() ? exact
+                             : medium.slicer_bound ? *medium.slicer_bound
+                                                   : std::max(exact, one_slice(scene, configuration.renderer, colour, medium.alpha));
+        EXPECT_LE(error, bound) << what;
+    }
+
+    /// For a case without a closed form: finite, in [0,1], and the volume drawn (at least min_fraction of the pixels
+    /// differ from the background by more than 0.02), so that a black or empty image fails.
+    void expect_drawn(const std::string& what, const Scene& scene, double min_fraction) const {
+        const std::optional<Image> image = render(scene);
+        if (!image) return;
+        EXPECT_TRUE(finite_unit(*image)) << what;
+        int drawn = 0;
+        for (const glm::vec4& p : image->pixels())
+            if (glm::length(glm::dvec3(p) - scene.image.background) > 0.02) ++drawn;
+        const double fraction = double(drawn) / double(image->pixels().size());
+        std::printf("stability %s %s: drawn fraction %.3g\n", GetParam().name().c_str(), what.c_str(), fraction);
+        EXPECT_GE(fraction, min_fraction) << what;
+    }
+
+private:
+    /// Largest deviation of any RGB channel from the constant-medium closed form over the image. With
+    /// footprint_only, pixels whose footprint (the rays at +-1/4 pixel) straddles the box's silhouette are left out:
+    /// a rasteriser's fill rule decides those (a centre exactly on a slice's right or top edge is not drawn), where
+    /// the CPU's closed box includes them.
+    static double closed_form_error(const Scene& scene, const Image& image, glm::dvec3 colour, double alpha,
+                                    bool footprint_only) {
+        const CameraRays rays(resolve_camera(scene), scene.image.width, scene.image.height);
+        const glm::dvec3 lo = scene.volume->bounds_min(), hi = scene.volume->bounds_max();
+        const auto hits = [&](double x, double y) {
+            const Ray ray = rays.ray(x, y);
+            return chord_length(ray.origin, ray.direction, lo, hi) > 0.0;
+        };
+        double worst = 0.0;
+        for (int y = 0; y < image.height(); ++y)
+            for (int x = 0; x < image.width(); ++x) {
+                if (footprint_only) {
+                    const bool centre = hits(x + 0.25, y + 0.25);
+                    if (hits(x + 0.75, y + 0.25) != centre || hits(x + 0.25, y + 0.75) != centre ||
+                        hits(x + 0.75, y + 0.75) != centre)
+                        continue;
+                }
+                const Ray ray = rays.pixel_ray(x, y);
+                const double chord = chord_length(ray.origin, ray.direction, lo, hi);
+                const double transmittance =
+                    alpha >= 1.0 ? (chord > 0.0 ? 0.0 : 1.0)
+                                 : std::pow(1.0 - alpha, chord / scene.transfer_function.opacity_unit_distance);
+                const glm::dvec3 expected = colour * (1.0 - transmittance) + scene.image.background * transmittance;
+                for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(image.at(x, y)[c] - expected[c]));
+            }
+        return worst;
+    }
+
+#if VOLREN_WITH_GL
+    GlContext* context_ = nullptr;
+#endif
+};
+
+const glm::dvec3 orange{0.9, 0.5, 0.1};
+
 Scene constant_scene(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin, double alpha,
-                     glm::dvec3 colour = {0.9, 0.5, 0.1}) {
+                     glm::dvec3 colour = orange) {
     Scene scene;
     GeneratorOptions options;
     options.dims = dims;
@@ -133,104 +236,76 @@ Camera perspective(glm::dvec3 position, glm::dvec3 look_at, glm::dvec3 up, doubl
     return camera;
 }
 
-/// Every configuration renders the scene finite and in [0,1]; CPU pipelines also meet the closed form within
-/// cpu_bound when one is given, GL ones within gl_bound (one slice's opacity, as slices need not start at a face).
-void check_all(const std::string& what, const Scene& scene, std::optional<double> cpu_bound = std::nullopt,
-               std::optional<double> gl_bound = std::nullopt, glm::dvec3 colour = {0.9, 0.5, 0.1},
-               double alpha = 0.05) {
-    for (const Configuration& configuration : configurations()) {
-        std::optional<Image> image;
-        try {
-            image = render_with(scene, configuration);
-        } catch (const Error& e) {
-            ADD_FAILURE() << what << " " << configuration.name() << ": " << e.what();
-            continue;
-        }
-        if (!image) continue;
-        EXPECT_TRUE(finite_unit(*image)) << what << " " << configuration.name();
-        const bool cpu = configuration.renderer == "cpu";
-        // glray marches the CPU's lattice: it is held to the CPU's bound, not the slicers'.
-        const std::optional<double> bound = cpu || configuration.renderer == "glray" ? cpu_bound : gl_bound;
-        if (bound) {
-            // pre_grey composites the luminance of the colour.
-            const glm::dvec3 expected_colour =
-                configuration.classification == Classification::pre_grey && cpu
-                    ? glm::dvec3(0.2126 * colour.r + 0.7152 * colour.g + 0.0722 * colour.b)
-                    : colour;
-            EXPECT_LE(closed_form_error(scene, *image, expected_colour, alpha), *bound)
-                << what << " " << configuration.name();
-        }
-    }
-}
-
 // ---- Geometry -------------------------------------------------------------------------------------------------
 
-TEST(Stability, RaysExactlyParallelToAndOnFaces) {
+TEST_P(Stability, RaysExactlyParallelToAndOnFaces) {
     // 8 x 8 pixels of an 8-wide orthographic view centred on x = 3.5: the pixel centres sit exactly on x = 0 and
     // x = 7 (the faces) and every integer in between; rays along -z.
     Scene scene = constant_scene({8, 8, 8}, {1, 1, 1}, {0, 0, 0}, 0.05);
     scene.image = {8, 8, {0.2, 0.4, 0.9}};
     scene.camera = ortho({3.5, 3.5, 50.0}, {3.5, 3.5, 0.0}, {0, 1, 0}, 8.0);
-    // GL rasterisation's fill rule leaves out pixel centres lying exactly on the right and top edges of a slice
-    // (a sliver of zero width), where the closed box of the CPU includes them: GL is checked for finiteness only.
-    check_all("parallel to faces", scene, 1e-4);
+    expect_constant_medium("parallel to faces", scene, {orange, 0.05});
 }
 
-TEST(Stability, RaysGrazingAnEdgeAndACorner) {
+TEST_P(Stability, RaysGrazingAnEdgeAndACorner) {
     // A 45-degree view in the xy plane whose middle pixel column passes exactly through the edge x = y = 0 line's
     // neighbourhood, and a view down the body diagonal through two corners.
     Scene scene = constant_scene({8, 8, 8}, {1, 1, 1}, {0, 0, 0}, 0.05);
     scene.camera = ortho({-20.0, -20.0, 3.5}, {0.0, 0.0, 3.5}, {0, 0, 1}, 12.0);
-    check_all("grazing an edge", scene, 1e-4);
+    expect_constant_medium("grazing an edge", scene, {orange, 0.05});
     scene.camera = ortho({-20.0, -20.0, -20.0}, {0.0, 0.0, 0.0}, {0, 0, 1}, 16.0);
-    check_all("through a corner", scene, 1e-4);
+    expect_constant_medium("through a corner", scene, {orange, 0.05});
 }
 
-TEST(Stability, CameraOnAFaceAndInsideTheVolume) {
+TEST_P(Stability, CameraOnAFaceAndInsideTheVolume) {
     Scene scene = constant_scene({9, 9, 9}, {1, 1, 1}, {0, 0, 0}, 0.05);
+    const double perspective_bound = GetParam().renderer == "gl2d" ? gl2d_perspective : gl3d_perspective;
     scene.camera = perspective({4.0, 0.0, 4.0}, {4.0, 8.0, 4.0}, {0, 0, 1}, 60.0);
-    check_all("camera on a face", scene, 1e-4);
+    expect_constant_medium("camera on a face", scene, {orange, 0.05, perspective_bound});
     scene.camera = perspective({4.0, 3.0, 4.5}, {8.0, 8.0, 4.5}, {0, 0, 1}, 90.0);
-    check_all("camera inside", scene, 1e-4);
+    expect_constant_medium("camera inside", scene, {orange, 0.05, perspective_bound});
     scene.camera = ortho({4.0, 4.0, 4.0}, {4.0, 4.0, 0.0}, {0, 1, 0}, 6.0);
-    check_all("orthographic plane inside", scene, 1e-4);
+    expect_constant_medium("orthographic plane inside", scene, {orange, 0.05});
 }
 
-TEST(Stability, ViewsAtExactAnglesAndEitherSideOfTheStackSwitch) {
+TEST_P(Stability, ViewsAtExactAnglesAndEitherSideOfTheStackSwitch) {
     Scene scene = constant_scene({10, 8, 6}, {1, 1, 1}, {0, 0, 0}, 0.05);
     for (double azimuth : {0.0, 45.0, 90.0, 44.999, 45.001, 180.0, 270.0})
         for (double elevation : {0.0, 45.0, 90.0, -90.0}) {
             scene.camera = OrbitView{azimuth, elevation, 1.0};
-            check_all("azimuth " + std::to_string(azimuth) + " elevation " + std::to_string(elevation), scene, 1e-4);
+            expect_constant_medium("azimuth " + std::to_string(azimuth) + " elevation " + std::to_string(elevation),
+                                   scene, {orange, 0.05});
         }
 }
 
 // ---- Dims, spacing, origin ---------------------------------------------------------------------------------
 
-TEST(Stability, DegenerateDims) {
+TEST_P(Stability, DegenerateDims) {
     for (glm::ivec3 dims : {glm::ivec3(1, 1, 1), glm::ivec3(1, 9, 9), glm::ivec3(2, 2, 2), glm::ivec3(9, 9, 1),
                             glm::ivec3(9, 1, 9)}) {
         Scene scene = constant_scene(dims, {1, 1, 1}, {0, 0, 0}, 0.3);
         scene.camera = OrbitView{30.0, 20.0, 1.0};
-        check_all("dims " + std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" + std::to_string(dims.z),
-                  scene, 1e-4, std::nullopt, {0.9, 0.5, 0.1}, 0.3);
+        expect_constant_medium(
+            "dims " + std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" + std::to_string(dims.z), scene,
+            {orange, 0.3});
     }
 }
 
-TEST(Stability, ExtremeSpacingAndAFarOrigin) {
+TEST_P(Stability, ExtremeSpacingAndAFarOrigin) {
     Scene scene = constant_scene({12, 10, 8}, {0.01, 1.0, 10.0}, {0, 0, 0}, 0.05);
     scene.transfer_function.opacity_unit_distance = 5.0;
     scene.sampling.step = 10.0;  // in units of the 0.01 spacing: 0.1 world units
     scene.camera = OrbitView{30.0, 20.0, 1.0};
-    check_all("spacing 0.01 x 1 x 10", scene, 1e-4);
+    expect_constant_medium("spacing 0.01 x 1 x 10", scene, {orange, 0.05});
     Scene far = constant_scene({10, 10, 10}, {1, 1, 1}, {1e6, -1e6, 1e6}, 0.05);
     far.camera = OrbitView{30.0, 20.0, 1.0};
-    check_all("origin 1e6", far, 1e-4);
+    expect_constant_medium("origin 1e6", far, {orange, 0.05});
 }
 
 // ---- Values ---------------------------------------------------------------------------------------------------
 
-TEST(Stability, ValueRanges) {
+TEST_P(Stability, ValueRanges) {
+    // Varied data under Phong shading: no closed form; finite, and drawn.
     // uint16 data using only 0..3.
     Scene scene;
     auto small = std::make_shared<Volume>(glm::ivec3(8, 8, 8), ScalarType::uint16);
@@ -242,7 +317,8 @@ TEST(Stability, ValueRanges) {
     scene.shading = PhongShading{};
     scene.image = {16, 12, {0.1, 0.1, 0.1}};
     scene.camera = OrbitView{30.0, 20.0, 1.0};
-    check_all("uint16 0..3", scene);
+    // Drawn on 0.36 to 0.40 of the pixels by every configuration; a blank image gives 0.
+    expect_drawn("uint16 0..3", scene, 0.25);
     // float32 spanning 1e-30..1e30, with NaN and Inf voxels.
     auto wide = std::make_shared<Volume>(glm::ivec3(8, 8, 8), ScalarType::float32);
     for (int k = 0; k < 8; ++k)
@@ -256,42 +332,49 @@ TEST(Stability, ValueRanges) {
             }
     scene.volume = wide;
     scene.transfer_function.points = {{0, {0, 0, 1}, 0.1}, {1e29, {1, 0, 0}, 0.5}, {1e30, {1, 1, 1}, 1.0}};
-    check_all("float 1e-30..1e30 with NaN/Inf", scene);
+    expect_drawn("float 1e-30..1e30 with NaN/Inf", scene, 0.25);  // drawn on 0.35 to 0.43 of the pixels
 }
 
 // ---- Sampling and transfer functions ---------------------------------------------------------------------------
 
-TEST(Stability, ExtremeStepsAndOpacityUnitDistances) {
+TEST_P(Stability, ExtremeStepsAndOpacityUnitDistances) {
     Scene scene = constant_scene({5, 5, 5}, {1, 1, 1}, {0, 0, 0}, 0.05);
     scene.image = {6, 5, {0.2, 0.4, 0.9}};
     scene.camera = OrbitView{30.0, 20.0, 1.0};
     for (double step : {1e-4, 1e-2, 100.0}) {
         scene.sampling.step = step;
-        // A step of 100 voxels leaves one (shortened) segment per ray: still the exact chord.
-        check_all("step " + std::to_string(step), scene, 1e-4);
+        // A step of 100 voxels leaves one (shortened) segment per ray: still the exact chord on the CPU and glray;
+        // a slicer's one slab stands for 100 voxels (one_slice allows it). At 1e-4 and 1e-2 voxel gl3d blends up to
+        // 87,000 and 870 slices into float32, whose rounding adds up: measured 1.3e-3 and 5.7e-4 on llvmpipe
+        // (docs/testing.md); 0.002 bounds both, far below a blank image's error (0.5).
+        // (gl2d's slices are the voxel planes whatever the step: one_slice.)
+        const std::optional<double> slicer_bound =
+            step < 1.0 && GetParam().renderer == "gl3d" ? std::optional<double>(0.002) : std::nullopt;
+        expect_constant_medium("step " + std::to_string(step), scene, {orange, 0.05, slicer_bound});
     }
     scene.sampling.step = 0.5;
     for (double unit : {1e-6, 1e6}) {
         scene.transfer_function.opacity_unit_distance = unit;
-        check_all("opacity_unit_distance " + std::to_string(unit), scene, 1e-4);
+        expect_constant_medium("opacity_unit_distance " + std::to_string(unit), scene,
+                               {orange, 0.05});
     }
 }
 
-TEST(Stability, OpacityExactlyZeroAndOne) {
+TEST_P(Stability, OpacityExactlyZeroAndOne) {
     for (double alpha : {0.0, 1.0}) {
         Scene scene = constant_scene({6, 6, 6}, {1, 1, 1}, {0, 0, 0}, alpha);
         scene.camera = OrbitView{30.0, 20.0, 1.0};
+        // Alpha 0: exactly the background, shaded or not. Alpha 1: the medium's colour on every covered pixel,
+        // lit as a zero gradient when shaded (a constant volume).
         scene.shading = PhongShading{};
-        // Shading changes the colour: only the opacity (background weight) has a closed form; alpha 0 leaves
-        // exactly the background, which the bound 0 would check if shading were off, so check it unshaded too.
-        check_all("alpha " + std::to_string(alpha) + " shaded", scene);
+        expect_constant_medium("alpha " + std::to_string(alpha) + " shaded", scene,
+                               {lit_by_zero_gradient(orange, *scene.shading), alpha});
         scene.shading.reset();
-        check_all("alpha " + std::to_string(alpha), scene, 1e-4, alpha == 0.0 ? std::optional<double>(1e-6) : std::nullopt,
-                  {0.9, 0.5, 0.1}, alpha);
+        expect_constant_medium("alpha " + std::to_string(alpha), scene, {orange, alpha});
     }
 }
 
-TEST(Stability, StepPointsAndPointsOutsideTheDataRange) {
+TEST_P(Stability, StepPointsAndPointsOutsideTheDataRange) {
     Scene scene;
     GeneratorOptions options;
     options.dims = {16, 16, 16};
@@ -301,23 +384,41 @@ TEST(Stability, StepPointsAndPointsOutsideTheDataRange) {
     scene.shading = PhongShading{};
     scene.image = {16, 12, {0.1, 0.1, 0.1}};
     scene.camera = OrbitView{30.0, 20.0, 1.0};
-    check_all("step at 128, points outside", scene);
-    scene.transfer_function.points = {{300, {1, 1, 1}, 0.5}, {400, {1, 1, 1}, 0.9}};  // entirely above the data
-    check_all("all points above the data", scene);
+    // A shaded sphere behind a step: no closed form; finite, and drawn.
+    expect_drawn("step at 128, points outside", scene, 0.08);  // drawn on 0.125 to 0.167 of the pixels
+    // Entirely above the data: the function is constant below its first point (transfer_function.h), so every
+    // voxel, the sphere's zeros included, is white at alpha 0.5: a constant medium filling the box (unshaded, as the
+    // sphere's gradients would change the colour).
+    scene.transfer_function.points = {{300, {1, 1, 1}, 0.5}, {400, {1, 1, 1}, 0.9}};
+    scene.shading.reset();
+    scene.sampling.early_termination = 1.0;  // the closed form is the whole integral
+    expect_constant_medium("all points above the data", scene, {glm::dvec3(1.0), 0.5});
 }
 
-TEST(Stability, ZeroGradientsAndPreintegrationEdgeCases) {
+TEST_P(Stability, ZeroGradientsAndPreintegrationEdgeCases) {
     // A constant volume: zero gradients everywhere, and every pre-integrated segment has front == back.
     Scene scene = constant_scene({8, 8, 8}, {1, 1, 1}, {0, 0, 0}, 0.05);
     scene.camera = OrbitView{30.0, 20.0, 1.0};
-    check_all("front == back", scene, 1e-4);
+    expect_constant_medium("front == back", scene, {orange, 0.05});
     scene.shading = PhongShading{};
-    check_all("phong on zero gradients", scene);
+    const glm::dvec3 lit = lit_by_zero_gradient(orange, *scene.shading);
+    expect_constant_medium("phong on zero gradients", scene, {lit, 0.05});
+    // transfer_function_2d.h: an isovalue contour gives alpha_v exactly at f_v under a zero gradient, so the
+    // contour at the volume's value is a constant white medium of alpha 0.5, lit as a zero gradient.
     scene.transfer_function_2d = IsovalueContours{{{100.0, {1, 1, 1}, 0.5, 1.0}}};
-    check_all("isovalue contour at the value with zero gradients", scene);
+    expect_constant_medium("isovalue contour at the value with zero gradients", scene,
+                           {lit_by_zero_gradient(glm::dvec3(1.0), *scene.shading), 0.5});
+    // Region boundaries scale the opacity by |grad f| / max |grad f|, which is 0 when the largest gradient is 0:
+    // nothing is drawn, the background exactly.
     scene.transfer_function_2d = RegionBoundaries{{{0.0, {1, 0, 0}, 0.2}, {200.0, {0, 1, 0}, 0.9}}};
-    check_all("region boundaries with zero gradients", scene);
-    // A transfer function spike one table entry wide on a ramp.
+    expect_constant_medium("region boundaries with zero gradients", scene, {lit, 0.0});
+    // A transfer function spike one table entry wide on a ramp, crossed once by every ray along x. Its optical depth
+    // has a closed form: the opacity rises linearly 0 -> 1 -> 0 over 127.50 .. 127.52, the ramp climbs 255/31 per
+    // world unit, and the integral of -ln(1 - u) over [0, 1] is 1, so tau = 2 * 0.01 * 31/255 = 0.00243. The red
+    // channel is 1 all along the spike: red = 1 - exp(-tau), whatever the colour's mix (background black).
+    // Pre-integration integrates the segment: held to 0.005, issue 14's target for it on spikes between table
+    // entries (today's nearest-entry table misses this spike, error 0.0024). Post-classification samples the spike
+    // or not by chance (a sample within 0.01 of 127.51 gets opacity near 1): only finite and in [0,1].
     Scene spike;
     GeneratorOptions options;
     options.dims = {32, 8, 8};
@@ -326,16 +427,38 @@ TEST(Stability, ZeroGradientsAndPreintegrationEdgeCases) {
     spike.transfer_function.points = {{0, {1, 1, 1}, 0}, {127.5, {1, 1, 1}, 0}, {127.51, {1, 0.2, 0.1}, 1.0},
                                       {127.52, {1, 1, 1}, 0}};
     spike.preintegration.resolution = 64;
+    spike.sampling.early_termination = 1.0;
     spike.image = {12, 8, {0, 0, 0}};
     spike.camera = OrbitView{90.0, 0.0, 1.0};
-    check_all("one-entry spike", spike);
+    const std::optional<Image> image = render(spike);
+    ASSERT_TRUE(image);
+    EXPECT_TRUE(finite_unit(*image)) << "one-entry spike";
+    if (GetParam().classification != Classification::preintegrated) return;
+    const double red = 1.0 - std::exp(-2.0 * 0.01 * 31.0 / 255.0);
+    const CameraRays rays(resolve_camera(spike), spike.image.width, spike.image.height);
+    double worst = 0.0;
+    int crossing = 0;
+    for (int y = 0; y < image->height(); ++y)
+        for (int x = 0; x < image->width(); ++x) {
+            const Ray ray = rays.pixel_ray(x, y);
+            // Rays that cross the whole ramp: a chord of the box's full x extent.
+            const double chord = chord_length(ray.origin, ray.direction, spike.volume->bounds_min(),
+                                              spike.volume->bounds_max());
+            if (chord < 31.0 - 1e-9) continue;
+            ++crossing;
+            worst = std::max(worst, std::abs(image->at(x, y).r - red));
+        }
+    std::printf("stability %s one-entry spike: red error %.3g over %d pixels\n", GetParam().name().c_str(), worst,
+                crossing);
+    EXPECT_GT(crossing, 0);
+    EXPECT_LE(worst, 0.005) << "one-entry spike, pre-integrated";
 }
 
 // ---- Accumulation -----------------------------------------------------------------------------------------------
 
-TEST(Stability, TenThousandFaintSamplesMatchTheClosedForm) {
-    // 10,000 samples of opacity 1e-4 each: 1 - (1 - 1e-4)^10000 = 0.632139. The CPU composites in float;
-    // its accumulated error over 10,000 samples is stated by this bound, 1e-5.
+TEST_P(Stability, TenThousandFaintSamplesMatchTheClosedForm) {
+    // 10,000 samples of opacity 1e-4 each: 1 - (1 - 1e-4)^10000 = 0.632139. The CPU and glray composite in float;
+    // their accumulated error over 10,000 samples is stated by this bound, 1e-5.
     Scene scene;
     GeneratorOptions options;
     options.dims = {2, 2, 1001};
@@ -346,45 +469,34 @@ TEST(Stability, TenThousandFaintSamplesMatchTheClosedForm) {
     scene.image = {1, 1, {0, 0, 0}};
     scene.camera = ortho({0.5, 0.5, 5000.0}, {0.5, 0.5, 0.0}, {0, 1, 0}, 0.5);
     const double expected = 1.0 - std::pow(1.0 - 1e-4, 10000.0);
-    for (Classification classification : {Classification::pre, Classification::post, Classification::preintegrated}) {
-        scene.classification = classification;
-        RenderStats stats;
-        const Image image = render_cpu(scene, {}, &stats);
-        EXPECT_EQ(stats.samples, 10000u) << to_string(classification);
-        EXPECT_NEAR(image.at(0, 0).r, expected, 1e-5) << to_string(classification);
-        EXPECT_NEAR(image.at(0, 0).a, expected, 1e-5) << to_string(classification);
-        RecordProperty(std::string("cpu_error_") + std::string(to_string(classification)),
-                       std::to_string(std::abs(image.at(0, 0).r - expected)));
-    }
-#if VOLREN_WITH_GL
-    if (GlContext* context = gl_context()) {
-        // The GL 8-bit framebuffer on the same case: measured and reported (docs/gl-backend.md), not bounded.
-        scene.renderer = "gl3d";
-        scene.classification = Classification::post;
+    const Configuration& configuration = GetParam();
+    if (configuration.slicer()) {
+        // The slicers blend into the framebuffer: float32 is held to one slice; rgba8 loses every slice
+        // (1e-4 * 255 rounds to 0) and is measured and recorded only (docs/gl-backend.md).
         for (auto format : {GlOptions::Framebuffer::rgba8, GlOptions::Framebuffer::rgba32f}) {
             scene.gl.framebuffer = format;
-            GlRenderer renderer(scene, *context);
-            const Image image = renderer.render(resolve_camera(scene), scene.image);
+            const Image image = *render(scene);
             const double error = std::abs(image.at(0, 0).r - expected);
-            std::printf("accumulation: gl3d %s error %.6f\n", std::string(to_string(format)).c_str(), error);
-            RecordProperty(std::string("gl3d_error_") + std::string(to_string(format)), std::to_string(error));
+            std::printf("stability %s accumulation %s: error %.3g\n", configuration.name().c_str(),
+                        std::string(to_string(format)).c_str(), error);
+            RecordProperty(configuration.name() + "_error_" + std::string(to_string(format)), std::to_string(error));
             EXPECT_TRUE(finite_unit(image));
+            if (format == GlOptions::Framebuffer::rgba32f) {
+                EXPECT_LE(error, one_slice(scene, configuration.renderer, glm::dvec3(1.0), 1e-4));
+            }
         }
-        // glray composites in the shader, in float like the CPU: held to the CPU's bound, with the same samples.
-        scene.renderer = "glray";
-        scene.gl.framebuffer = GlOptions::Framebuffer::rgba32f;
-        for (Classification classification : {Classification::post, Classification::preintegrated}) {
-            scene.classification = classification;
-            GlRenderer renderer(scene, *context);
-            RenderStats stats;
-            const Image image = renderer.render(resolve_camera(scene), scene.image, &stats);
-            EXPECT_EQ(stats.samples, 10000u) << "glray " << to_string(classification);
-            EXPECT_NEAR(image.at(0, 0).r, expected, 1e-5) << "glray " << to_string(classification);
-            EXPECT_NEAR(image.at(0, 0).a, expected, 1e-5) << "glray " << to_string(classification);
-        }
+        return;
     }
-#endif
+    RenderStats stats;
+    const Image image = *render(scene, &stats);
+    EXPECT_EQ(stats.samples, 10000u);
+    EXPECT_NEAR(image.at(0, 0).r, expected, 1e-5);
+    EXPECT_NEAR(image.at(0, 0).a, expected, 1e-5);
+    RecordProperty(configuration.name() + "_error", std::to_string(std::abs(image.at(0, 0).r - expected)));
 }
+
+INSTANTIATE_TEST_SUITE_P(Configurations, Stability, ::testing::ValuesIn(configurations),
+                         [](const auto& info) { return info.param.name(); });
 
 } // namespace
 } // namespace volren

@@ -12,6 +12,16 @@ set(default_max_abs 0.15)
 set(default_pixel_threshold 0.0118)   # 3/255
 set(default_fail_fraction 0.002)      # 0.2% of the pixels
 
+# The GL cases (GL in volren_image_test), and why: on llvmpipe (Mesa, EGL or OSMesa) every GL case reproduces its
+# reference bit for bit (measured RMSE 0, max 0, no pixel over 3/255 on all 21 cases; docs/testing.md), so nothing
+# like the CPU's cross-toolchain allowance is needed. What is left is a margin for another Mesa or LLVM
+# build rounding a blend or a texture filter differently: 1/255-level noise (RMSE 0.001 is 0.26/255 over the image),
+# up to a dozen edge pixels moved by a silhouette shift (13 pixels are 0.02% of 256 x 256), each by less than 0.05.
+# A local bug of 100 pixels (0.15% of 256 x 256) fails the fraction; image_compare_test checks exactly that.
+set(gl_rmse 0.001)
+set(gl_max_abs 0.05)
+set(gl_fail_fraction 0.0002)          # 0.02% of the pixels: 13 of 256 x 256
+
 add_executable(volren_image_compare ${PROJECT_SOURCE_DIR}/tests/tools/image_compare.cpp)
 target_link_libraries(volren_image_compare PRIVATE volren_warnings PkgConfig::OpenImageIO CLI11::CLI11)
 
@@ -19,19 +29,23 @@ set(scenes ${PROJECT_SOURCE_DIR}/datasets/scenes)
 set(local_scenes ${CMAKE_CURRENT_SOURCE_DIR}/scenes)
 set(bless_commands)
 
-# volren_image_test(NAME SCENE [ARGS "..."] [RMSE r] [MAX_ABS m] [REASON "why these limits"])
+# volren_image_test(NAME SCENE [GL] [ARGS "..."] [RMSE r] [MAX_ABS m] [FAIL_FRACTION f] [REASON "why these limits"])
 function(volren_image_test name scene)
-  cmake_parse_arguments(PARSE_ARGV 2 case "GL" "ARGS;RMSE;MAX_ABS;REASON" "")
-  foreach(field RMSE MAX_ABS)
+  cmake_parse_arguments(PARSE_ARGV 2 case "GL" "ARGS;RMSE;MAX_ABS;FAIL_FRACTION;REASON" "")
+  set(limits default)
+  if(case_GL)
+    set(limits gl)
+  endif()
+  foreach(field RMSE MAX_ABS FAIL_FRACTION)
     if(NOT DEFINED case_${field})
       string(TOLOWER ${field} lower)
-      set(case_${field} ${default_${lower}})
+      set(case_${field} ${${limits}_${lower}})
     endif()
   endforeach()
   set(common -DVOLREN=$<TARGET_FILE:volren> -DCOMPARE=$<TARGET_FILE:volren_image_compare> -DSCENE=${scene}
              -DNAME=${name} "-DARGS=${case_ARGS}" -DREFERENCE_DIR=${PROJECT_SOURCE_DIR}/tests/references
              -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${name} -DMAX_RMSE=${case_RMSE} -DMAX_ABS=${case_MAX_ABS}
-             -DPIXEL_THRESHOLD=${default_pixel_threshold} -DMAX_FAIL_FRACTION=${default_fail_fraction})
+             -DPIXEL_THRESHOLD=${default_pixel_threshold} -DMAX_FAIL_FRACTION=${case_FAIL_FRACTION})
   add_test(NAME image.${name} COMMAND ${CMAKE_COMMAND} ${common} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_image_test.cmake)
   set_tests_properties(image.${name} PROPERTIES LABELS image TIMEOUT 300)
   if(case_GL)
@@ -41,6 +55,15 @@ function(volren_image_test name scene)
   set(bless_commands ${bless_commands} COMMAND ${CMAKE_COMMAND} ${common} -DBLESS=ON
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/run_image_test.cmake PARENT_SCOPE)
 endfunction()
+
+# The comparison rule itself: a deliberate local bug must fail the GL limits (and is shown to pass the former ones).
+add_executable(image_compare_test ${PROJECT_SOURCE_DIR}/tests/tools/image_compare_test.cpp)
+target_link_libraries(image_compare_test PRIVATE volren_warnings PkgConfig::OpenImageIO GTest::gtest GTest::gtest_main)
+target_compile_definitions(image_compare_test PRIVATE
+  VOLREN_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/tests/references" GL_RMSE=${gl_rmse} GL_MAX_ABS=${gl_max_abs}
+  GL_FAIL_FRACTION=${gl_fail_fraction} PIXEL_THRESHOLD=${default_pixel_threshold} DEFAULT_RMSE=${default_rmse}
+  DEFAULT_MAX_ABS=${default_max_abs} DEFAULT_FAIL_FRACTION=${default_fail_fraction})
+gtest_discover_tests(image_compare_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS image TIMEOUT 60)
 
 set(small "--set image.width=256 --set image.height=256")
 volren_image_test(engine_like_shaded ${scenes}/engine_like.json ARGS "${small}")

@@ -10,20 +10,21 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
+
+#include "image_compare.h"
 
 int main(int argc, char** argv) {
     CLI::App app("Compare a rendered image with its reference");
     std::string reference, actual, diff;
-    double max_rmse = 0.0, max_abs = 0.0, pixel_threshold = 0.0, max_fail_fraction = 0.0, diff_scale = 8.0;
+    volren::test::ImageLimits limits;
+    double diff_scale = 8.0;
     app.add_option("--reference", reference, "Reference image")->required();
     app.add_option("--actual", actual, "Rendered image")->required();
     app.add_option("--diff", diff, "Where to write the diff image on failure")->required();
-    app.add_option("--max-rmse", max_rmse, "Largest RMSE over all pixels and channels")->required();
-    app.add_option("--max-abs", max_abs, "Largest absolute difference of any channel")->required();
-    app.add_option("--pixel-threshold", pixel_threshold, "A pixel fails when a channel differs by more");
-    app.add_option("--max-fail-fraction", max_fail_fraction, "Fraction of pixels allowed to fail");
+    app.add_option("--max-rmse", limits.max_rmse, "Largest RMSE over all pixels and channels")->required();
+    app.add_option("--max-abs", limits.max_abs, "Largest absolute difference of any channel")->required();
+    app.add_option("--pixel-threshold", limits.pixel_threshold, "A pixel fails when a channel differs by more");
+    app.add_option("--max-fail-fraction", limits.max_fail_fraction, "Fraction of pixels allowed to fail");
     app.add_option("--diff-scale", diff_scale, "Multiplier for the diff image");
     CLI11_PARSE(app, argc, argv);
 
@@ -43,14 +44,14 @@ int main(int argc, char** argv) {
                      as.width, as.height, as.nchannels);
         return 1;
     }
-    const auto result = OIIO::ImageBufAlgo::compare(actual_image, reference_image, pixel_threshold, pixel_threshold);
-    const double pixels = static_cast<double>(rs.width) * rs.height;
-    const double fail_fraction = static_cast<double>(result.nfail) / pixels;
-    const bool pass = result.rms_error <= max_rmse && result.maxerror <= max_abs && fail_fraction <= max_fail_fraction;
+    const volren::test::ImageComparison comparison = volren::test::compare_images(actual_image, reference_image, limits);
+    const auto& result = comparison.results;
+    const bool pass = comparison.pass;
     std::printf("rmse %.6f (limit %.6f)  max_abs %.6f (limit %.6f) at (%d,%d)  pixels over %.4f: %.4f%% (limit %.4f%%)"
                 "  -> %s\n",
-                result.rms_error, max_rmse, result.maxerror, max_abs, result.maxx, result.maxy, pixel_threshold,
-                100.0 * fail_fraction, 100.0 * max_fail_fraction, pass ? "PASS" : "FAIL");
+                result.rms_error, limits.max_rmse, result.maxerror, limits.max_abs, result.maxx, result.maxy,
+                limits.pixel_threshold, 100.0 * comparison.fail_fraction, 100.0 * limits.max_fail_fraction,
+                pass ? "PASS" : "FAIL");
     if (!pass) {
         OIIO::ImageBuf difference = OIIO::ImageBufAlgo::absdiff(actual_image, reference_image);
         difference = OIIO::ImageBufAlgo::mul(difference, static_cast<float>(diff_scale));

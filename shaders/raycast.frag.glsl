@@ -150,16 +150,7 @@ bool classify_point(vec3 p, out vec4 sample_rgba) {
     return true;
 }
 
-// -log(1 - a) and 1 - exp(-y), the CPU's log1p and expm1: below 0.01 by their series (the terms left out are under
-// 3e-7 relative), where 1 - a would round to 1 in float and lose a faint segment.
-float extinction(float a) { return a < 0.01 ? a * (1.0 + a * (0.5 + a * (1.0 / 3.0))) : -log(1.0 - a); }
-float opacity_of(float y) { return y < 0.01 ? y * (1.0 - y * (0.5 - y * (1.0 / 6.0))) : 1.0 - exp(-y); }
-
-// A segment shorter than the step: opacity 1 - (1 - alpha)^fraction, associated colour scaled with it.
-vec4 shorten(vec4 full, float fraction) {
-    float alpha = full.a >= 1.0 ? 1.0 : opacity_of(extinction(full.a) * fraction);
-    return vec4(full.rgb * (alpha / full.a), alpha);
-}
+// extinction, opacity_of and shorten (a segment shorter than the step) come from opacity.glsl.
 
 // Front to back (Porter & Duff 1984 "over"; thesis eq. 3.10-3.11): C += (1 - A) c, A += (1 - A) alpha.
 void composite(inout vec4 accumulated, vec4 sample_rgba) {

@@ -67,7 +67,6 @@ uniform vec3 back_offset;      // texture-coordinate offset from a slab's front 
 // The entry of an n-entry table for t in [0,1], entries at t = k / (n - 1) (nearest, like the CPU tables).
 float table_coordinate(float t, float n) { return (clamp(t, 0.0, 1.0) * (n - 1.0) + 0.5) / n; }
 
-#if PREINTEGRATED
 uniform vec3 box_min;  // texture coordinates of the first and the last voxel centres: the volume's box
 uniform vec3 box_max;
 
@@ -81,6 +80,58 @@ float inside_fraction(vec3 p, vec3 d) {
     return clamp(fraction, 0.0, 1.0);
 }
 
+#if !SHADOWS && !LIGHT_PASS
+// The slab a fragment stands for, measured along the fragment's own ray. Slices lie slab_spacing apart along
+// slab_normal (gl3d: the central view direction; gl2d: the stack's axis), but a ray at angle phi to the normal
+// crosses them slab_spacing / cos(phi) apart; correcting the opacity once for the central direction leaves the
+// optical depth too low by cos(phi) off centre (issue 14, item 4). Half-angle slicing (SHADOWS) keeps its
+// spacing along the view (src/gl/half_angle.h).
+in vec3 world_position;     // relative to the volume's centre
+uniform bool perspective;
+uniform vec3 eye;           // the camera's position relative to the volume's centre
+uniform vec3 view_forward;  // the central view direction: every orthographic ray's
+uniform float near_depth;   // the projection's near plane, a depth along view_forward: nearer fragments are clipped
+uniform vec3 slab_normal;   // unit normal of the slice planes
+uniform float slab_spacing; // world distance between neighbouring slice planes
+uniform float table_step;   // world length the classification table's opacities are for
+uniform vec3 texture_scale; // world -> texture coordinates (as in slice.vert.glsl)
+
+struct SlabPath {
+    float length;   // world distance between this slice's plane and the next along the ray
+    float steps;    // length / table_step: the table's opacity is for one such step
+    vec3 offset;    // texture-coordinate offset from here to the next plane along the ray
+    float to_start; // world distance back along the ray to where it starts (the eye, or the orthographic plane)
+    bool before_clipped;  // the plane before along the ray is nearer than the near plane (so it is not drawn)
+};
+
+SlabPath slab_path() {
+    vec3 direction = perspective ? normalize(world_position - eye) : view_forward;
+    SlabPath path;
+    path.length = slab_spacing / max(abs(dot(direction, slab_normal)), 1e-6);
+    path.steps = path.length / table_step;
+    path.offset = direction * path.length * texture_scale;
+    path.to_start = max(dot(world_position - eye, direction), 0.0);
+    path.before_clipped = dot(world_position - direction * path.length - eye, view_forward) <= near_depth;
+    return path;
+}
+
+// The fraction of a slab (in units of path.length) this fragment integrates: from its plane to the next or to where
+// the ray leaves the box, plus, when the plane before is not drawn on this ray (it meets the ray outside the box,
+// or nearer than the near plane: the ray starts between the two), the lead from where the ray enters the box or
+// starts. The slabs along a ray then add up to its chord exactly, as the CPU's lattice does with its partial first
+// and last segments. A plane before that lies on the box's face (gl2d's first voxel layer) is reached at a
+// fraction rounding to just below 1: within 1e-3 of a whole slab it counts as inside (costing at most 1e-3 of a
+// slab where a plane really ends that close to the face).
+float slab_fraction(SlabPath path) {
+    float tail = inside_fraction(texcoord, path.offset);
+    float inside = inside_fraction(texcoord, -path.offset);
+    bool before_drawn = inside >= 0.999 && !path.before_clipped;
+    return tail + (before_drawn ? 0.0 : min(inside, path.to_start / path.length));
+}
+#endif
+
+#if PREINTEGRATED
+
 // The table's entry for a slab from normalised value t_front to the value back.
 vec4 slab(float t_front, float back) {
     vec2 size = vec2(textureSize(preintegration_table, 0));
@@ -88,13 +139,7 @@ vec4 slab(float t_front, float back) {
                                               table_coordinate((back - value_mapping.x) * value_mapping.y, size.y)));
 }
 
-// A slab shortened to a fraction of the step: the same medium, opacity 1 - (1 - alpha)^fraction and the colour
-// scaled with it (src/cpu/raycaster.cpp, shorten).
-vec4 shortened(vec4 entry, float fraction) {
-    if (fraction >= 1.0 || !(entry.a > 0.0)) return entry;
-    float alpha = 1.0 - pow(max(1.0 - entry.a, 0.0), fraction);
-    return vec4(entry.rgb * (alpha / entry.a), alpha);
-}
+// A slab shortened (or lengthened) to a fraction of the step: shorten in opacity.glsl.
 #endif
 
 void main() {
@@ -106,6 +151,12 @@ void main() {
     fragment = vec4(1.0 + clamp(t, 0.0, 1.0), 0.0, 0.0, 0.0);
     return;
 #endif
+#if !SHADOWS && !LIGHT_PASS
+    SlabPath path = slab_path();
+    float path_steps = path.steps;
+#else
+    float path_steps = 1.0;  // half-angle slices: the table's step is the slab's length along the view and the light
+#endif
 #if PREINTEGRATED
     // The slab from this slice to the next along back_offset, cut where the ray leaves the volume's box; where the
     // ray entered the box after the previous slice (whose polygon then misses it) this fragment also adds the lead
@@ -113,12 +164,12 @@ void main() {
     float tail = inside_fraction(texcoord, back_offset);
     float back = sample_value(texcoord + back_offset * tail);
     if (isnan(back) || isinf(back)) discard;
-    vec4 entry = shortened(slab(t, back), tail);
+    vec4 entry = shorten(slab(t, back), tail * path_steps);
     float lead = inside_fraction(texcoord, -back_offset);
     if (lead > 0.0 && lead < 1.0) {
         float entry_value = sample_value(texcoord - back_offset * lead);
         if (isnan(entry_value) || isinf(entry_value)) discard;
-        vec4 front = shortened(slab((entry_value - value_mapping.x) * value_mapping.y, value), lead);
+        vec4 front = shorten(slab((entry_value - value_mapping.x) * value_mapping.y, value), lead * path_steps);
         entry = vec4(front.rgb + (1.0 - front.a) * entry.rgb, front.a + (1.0 - front.a) * entry.a);
     }
     if (!(entry.a > 0.0)) discard;
@@ -160,6 +211,14 @@ void main() {
     fragment = vec4(0.0, 0.0, 0.0, entry.a);
     return;
 #endif
+    // The slab's length in table steps: along the fragment's ray and cut at the box and the eye (slab_fraction).
+#if !SHADOWS && !LIGHT_PASS
+    float steps = slab_fraction(path) * path_steps;
+#else
+    float steps = 1.0;
+#endif
+    if (!(steps > 0.0)) discard;  // a slab of length 0 contributes nothing, whatever its opacity
+    float alpha = opacity_over(entry.a, steps);
     vec3 colour = entry.rgb;
 #if SHADOWS
     // The table's opacity is for step_world, which is also the slab's length along the light.
@@ -178,12 +237,13 @@ void main() {
     colour *= transmittance;
 #endif
 #if ABSORPTION
-    fragment = vec4(0.0, 0.0, 0.0, entry.a);
+    fragment = vec4(0.0, 0.0, 0.0, alpha);
 #elif EMISSION
-    // The slab's optical depth -ln(1 - alpha), alpha kept below 1 as on the CPU (src/cpu/raycaster.cpp).
-    fragment = vec4(colour * -log(1.0 - min(entry.a, 0.99999994)), 0.0);
+    // The slab's optical depth -ln(1 - alpha) per step times its steps, alpha kept below 1 as on the CPU
+    // (src/cpu/raycaster.cpp), so that alpha = 1 gives a finite depth.
+    fragment = vec4(colour * (extinction(min(entry.a, 0.99999994)) * steps), 0.0);
 #else
-    fragment = vec4(colour * entry.a, entry.a);
+    fragment = vec4(colour * alpha, alpha);
 #endif
 #endif
 }

@@ -8,6 +8,7 @@ uniform vec3 texture_scale;
 uniform vec3 texture_offset;
 
 out vec3 texcoord;
+out vec3 world_position;  // relative to the volume's centre: the fragment's ray from the eye (slice.frag.glsl)
 #if SHADOWS
 // Half-angle slicing's eye pass: where the light buffer holds this point's transmittance towards the light (the
 // light's projection is orthographic, so w = 1).
@@ -18,6 +19,7 @@ out vec2 light_coordinate;
 void main() {
     gl_Position = view_projection * vec4(position, 1.0);
     texcoord = position * texture_scale + texture_offset;
+    world_position = position;
 #if SHADOWS
     light_coordinate = (light_view_projection * vec4(position, 1.0)).xy * 0.5 + 0.5;
 #endif

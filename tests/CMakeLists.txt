@@ -78,6 +78,19 @@ if(VOLREN_WITH_GL)
 endif()
 
 if(VOLREN_WITH_GL)
+  # Tests needing a GL 4.5 context (EGL or OSMesa), one binary per file; skipped (not passed) without a context.
+  function(volren_add_gl_test name)
+    add_executable(${name} gl/${name}.cpp)
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/
+    target_link_libraries(${name} PRIVATE volren::gl volren::cpu volren_warnings GTest::gtest GTest::gtest_main)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 300 LABELS gl SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+  endfunction()
+  # Slabs along each pixel's own ray (perspective, oblique views) against the chord closed form.
+  volren_add_gl_test(gl_slab_path_gl_test)
+endif()
+
+if(VOLREN_WITH_GL)
   # A window context needs a display: run under xvfb-run when there is none (xvfb comes with ./run's packages).
   add_executable(glfw_context_gl_test gl/glfw_context_gl_test.cpp)
   target_include_directories(glfw_context_gl_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/

@@ -35,6 +35,7 @@ struct GlRenderStats {
     std::string variant;          ///< the shader variant: gl2d/gl3d their #defines (e.g. "SHADING EMISSION") or "base"; glray its
                                   ///< configuration, e.g. "post 1d trilinear phong skipping early-termination"
     int light_buffer_size = 0;    ///< gl3d with shadows: the light buffer's side in texels (shadows.quality); else 0
+    int non_finite_channels = 0;  ///< channels read back as NaN or Inf (shown as 0 in the image): 0 unless a shader errs
 };
 
 class GlRendererState;

@@ -189,7 +189,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     if (shadows_ && shading_ && !shading_->headlight) shadow_light_ = shading_->light_direction;
     const int filter_define = filter_ == Filter::nearest ? 0 : filter_ == Filter::trilinear ? 1 : 2;
     const bool preintegrated = classification_ == Classification::preintegrated;
-    program_.emplace(gl_, "raycast.vert.glsl", std::vector<std::string_view>{"phong.glsl", "raycast.frag.glsl"},
+    program_.emplace(gl_, "raycast.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "raycast.frag.glsl"},
                      std::vector<gl::ShaderDefine>{{"FILTER", filter_define},
                                                    {"CLASSIFY_2D", function_2d_ ? 1 : 0},
                                                    {"PREINTEGRATED", preintegrated ? 1 : 0},
@@ -541,6 +541,7 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
         gl_stats->gl_version = gl_version_;
         gl_stats->upload_seconds = upload_seconds_;
         gl_stats->variant = variant_;
+        gl_stats->non_finite_channels = target_->non_finite_channels();
     }
     return image;
 }

@@ -78,6 +78,12 @@ private:
     /// slab's front to its back along back_direction (the view for the eye, the light's travel for the light pass).
     void set_volume_uniforms(const gl::Program& program, const glm::mat4& view_projection,
                              const glm::dvec3& back_direction);
+    /// Slices spacing world units apart along the unit normal, their table's opacity made for that spacing.
+    void set_slab_uniforms(const glm::dvec3& normal, double spacing) const {
+        gl_.Uniform3f(program_->uniform("slab_normal"), float(normal.x), float(normal.y), float(normal.z));
+        gl_.Uniform1f(program_->uniform("slab_spacing"), float(spacing));
+        gl_.Uniform1f(program_->uniform("table_step"), float(spacing));
+    }
     int draw_3d(const glm::dvec3& forward);
     /// Shadows: half-angle slices, each drawn into the eye buffer (bound, cleared) and then into the light buffer.
     int draw_half_angle(const gl::HalfAngleSlicing& slicing, const glm::dvec3& to_light);
@@ -214,14 +220,14 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     for (const gl::ShaderDefine& define : defines)
         if (define.value) variant_ += (variant_.empty() ? "" : " ") + define.name;
     if (variant_.empty()) variant_ = "base";
-    program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "slice.frag.glsl"}, defines);
+    program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "slice.frag.glsl"}, defines);
     if (shadows_) {
         // The light pass classifies as the eye pass does and keeps only the opacity.
         const std::vector<gl::ShaderDefine> light_defines{
             {"CLASSIFY_2D", function_2d_ ? 1 : 0},
             {"PREINTEGRATED", classification_ == Classification::preintegrated},
             {"LIGHT_PASS", 1}};
-        light_program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "slice.frag.glsl"},
+        light_program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "slice.frag.glsl"},
                                light_defines);
         light_target_.emplace(gl_);
         // The CPU light volume's resolution: one light texel per shadows.stride() voxels.
@@ -352,17 +358,23 @@ void SlicingRenderer::bind_common(const Camera& camera, const glm::dvec3& forwar
     const double distance = glm::dot(-eye, forward);  // the centre's depth in front of the camera
     const double aspect = static_cast<double>(settings.width) / settings.height;
     glm::dmat4 projection;
+    double near_plane = 0.0;
     if (camera.projection == Projection::orthographic) {
         // Orthographic rays start on the camera's plane (t >= 0), so nothing behind it is drawn.
         const double half_height = 0.5 * camera.height;
         projection = glm::ortho(-half_height * aspect, half_height * aspect, -half_height, half_height, 0.0,
                                 std::max(distance + radius * 1.01, 1e-6));
     } else {
-        const double near_plane = std::max(distance - radius * 1.01, radius * 1e-4);
+        near_plane = std::max(distance - radius * 1.01, radius * 1e-4);
         projection = glm::perspective(glm::radians(camera.fov_y), aspect, near_plane,
                                       std::max(distance + radius * 1.01, near_plane * 2.0));
     }
     set_volume_uniforms(*program_, glm::mat4(projection * view), forward);
+    // Each fragment's ray, for its slab's length along it (slice.frag.glsl, slab_path).
+    gl_.Uniform1i(program_->uniform("perspective"), camera.projection == Projection::perspective);
+    gl_.Uniform3f(program_->uniform("eye"), float(eye.x), float(eye.y), float(eye.z));
+    gl_.Uniform3f(program_->uniform("view_forward"), float(forward.x), float(forward.y), float(forward.z));
+    gl_.Uniform1f(program_->uniform("near_depth"), float(near_plane));
     if (shading_) gl::set_phong_uniforms(gl_, *program_, *shading_, forward);
 }
 
@@ -398,6 +410,7 @@ void SlicingRenderer::set_volume_uniforms(const gl::Program& program, const glm:
 int SlicingRenderer::draw_3d(const glm::dvec3& forward) {
     // View-aligned slices step_world apart, back to front, each the plane's polygon inside the volume's box.
     const glm::dvec3 lo = volume_->bounds_min(), hi = volume_->bounds_max();
+    set_slab_uniforms(forward, step_world_);
     std::vector<glm::vec3> triangles;
     int slices = 0;
     for (double offset : gl::slice_offsets(lo, hi, forward, step_world_)) {
@@ -489,10 +502,14 @@ int SlicingRenderer::draw_2d(const glm::dvec3& forward) {
     // With interpolated slices, intermediate slices between voxel layers at about sampling.step apart.
     const int per_gap = options_.interpolate_slices ? std::max(1, int(std::lround(spacing / step_world_))) : 1;
     const int slice_count = (dims[axis] - 1) * per_gap + 1;
-    // Opacity for the distance between slices along the view direction (it grows as the view turns from the axis).
-    const double along_view = (spacing / per_gap) / std::max(std::abs(forward[axis]), 1e-6);
+    // Opacity for the distance between slices along the stack's axis; each fragment lengthens it to its own ray's
+    // distance between the slices, (spacing / per_gap) / |cos| (slice.frag.glsl, slab_path).
+    const double slab_spacing = spacing / per_gap;
+    glm::dvec3 normal(0.0);
+    normal[axis] = 1.0;
+    set_slab_uniforms(normal, slab_spacing);
     const bool integer = volume_->type() != ScalarType::float32;
-    const ClassificationTable table(function_1d_, statistics_.min, statistics_.max, along_view,
+    const ClassificationTable table(function_1d_, statistics_.min, statistics_.max, slab_spacing,
                                     table_entries(statistics_.min, statistics_.max, integer));
     std::vector<glm::vec4> entries(table.size());
     for (std::size_t n = 0; n < entries.size(); ++n) entries[n] = table.entry(n);
@@ -612,6 +629,7 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
         gl_stats->gl_version = gl_version_;
         gl_stats->upload_seconds = upload_seconds_;
         gl_stats->variant = variant_;
+        gl_stats->non_finite_channels = target_->non_finite_channels();
         gl_stats->light_buffer_size = shadows_ ? light_buffer_size_ : 0;
     }
     return image;

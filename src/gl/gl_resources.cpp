@@ -129,6 +129,9 @@ std::vector<glm::vec4> RenderTarget::read_pixels() const {
     for (int y = 0; y < height_; ++y)
         std::copy_n(rows.begin() + std::ptrdiff_t(height_ - 1 - y) * width_, width_,
                     pixels.begin() + std::ptrdiff_t(y) * width_);
+    non_finite_channels_ = 0;
+    for (const glm::vec4& pixel : pixels)
+        for (int c = 0; c < 4; ++c) non_finite_channels_ += !std::isfinite(pixel[c]);
     return pixels;
 }
 

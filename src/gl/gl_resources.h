@@ -71,6 +71,8 @@ public:
     Image read() const { return to_image(read_pixels()); }
     /// The target's pixels as stored (unclamped), top row first.
     std::vector<glm::vec4> read_pixels() const;
+    /// Channels of the last read-back that were NaN or Inf as stored (to_image turns them into 0): a shader bug.
+    int non_finite_channels() const { return non_finite_channels_; }
     /// Pixels of this target's size, top row first, as an image: non-finite channels 0, the rest clamped to [0,1].
     Image to_image(std::vector<glm::vec4> pixels) const;
     /// The colour texture (0 before the first bind), for sampling what was drawn (gl3d's light buffer).
@@ -80,6 +82,7 @@ private:
     const GladGLContext& gl_;
     GLuint framebuffer_ = 0, colour_texture_ = 0;
     int width_ = 0, height_ = 0;
+    mutable int non_finite_channels_ = 0;
     GlOptions::Framebuffer format_ = GlOptions::Framebuffer::rgba32f;
 };
 

@@ -88,6 +88,8 @@ if(VOLREN_WITH_GL)
   endfunction()
   # Slabs along each pixel's own ray (perspective, oblique views) against the chord closed form.
   volren_add_gl_test(gl_slab_path_gl_test)
+  # Opaque samples and zero-length segments: every renderer, classification and optical model stays finite.
+  volren_add_gl_test(gl_finite_gl_test)
 endif()
 
 if(VOLREN_WITH_GL)

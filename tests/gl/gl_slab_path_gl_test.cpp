@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "support/chord_length.h"
+#include "support/pixel_ray.h"
 #include "support/gl_context_test.h"
 #include "support/image_checks.h"
 
@@ -24,6 +25,8 @@
 namespace volren {
 namespace {
 
+using test::pixel_ray;
+using test::PixelRay;
 using test::render_gl;
 
 class GlSlabPathTest : public test::GlContextTest {};
@@ -46,23 +49,6 @@ Scene constant_box(const Camera& camera, int size) {
     scene.image = {size, size, {0.0, 0.0, 0.0}};
     scene.camera = camera;
     return scene;
-}
-
-/// Pixel (x, y)'s ray (y from the top), as the camera convention of include/volren/camera.h states it: pixel
-/// centres on a view plane at unit distance (perspective) or of camera.height (orthographic).
-struct PixelRay {
-    glm::dvec3 origin, direction;
-};
-PixelRay pixel_ray(const Camera& camera, int width, int height, int x, int y) {
-    const glm::dvec3 forward = glm::normalize(camera.look_at - camera.position);
-    const glm::dvec3 right_unit = glm::normalize(glm::cross(forward, camera.up));
-    const glm::dvec3 up_unit = glm::cross(right_unit, forward);
-    const bool perspective = camera.projection == Projection::perspective;
-    const double view_height = perspective ? 2.0 * std::tan(glm::radians(camera.fov_y) / 2.0) : camera.height;
-    const glm::dvec3 offset = ((x + 0.5) / width - 0.5) * view_height * double(width) / height * right_unit -
-                              ((y + 0.5) / height - 0.5) * view_height * up_unit;
-    if (perspective) return {camera.position, glm::normalize(forward + offset)};
-    return {camera.position + offset, forward};
 }
 
 /// Whether gl2d's stack along axis (a quad at every voxel layer) meets the ray inside the box: a ray between two

@@ -90,6 +90,8 @@ if(VOLREN_WITH_GL)
   volren_add_gl_test(gl_slab_path_gl_test)
   # Opaque samples and zero-length segments: every renderer, classification and optical model stays finite.
   volren_add_gl_test(gl_finite_gl_test)
+  # Precision limits: MIP's maximum in the render target.
+  volren_add_gl_test(gl_precision_gl_test)
 endif()
 
 if(VOLREN_WITH_GL)

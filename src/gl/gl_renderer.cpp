@@ -169,9 +169,6 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
         throw Error(name + ": optics maximum_intensity needs a 1d transfer function");
     if (optics_ == Optics::emission && classification_ == Classification::preintegrated)
         throw Error(name + ": optics emission with classification preintegrated is not available");
-    if (optics_ == Optics::maximum_intensity && options_.framebuffer == GlOptions::Framebuffer::rgba8)
-        throw Error(name + ": optics maximum_intensity keeps the maximum in the framebuffer: it needs gl.framebuffer "
-                           "rgba16f or rgba32f, not rgba8");
 
     gl_ = gl::load_functions(context_, name);
     target_.emplace(gl_);
@@ -549,7 +546,12 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
     const glm::dvec3 forward = rays.view_direction();
     context_.make_current();
     const auto start = Clock::now();
-    target_->bind(settings.width, settings.height, options_.framebuffer, scratch_unit);
+    // MIP keeps 1 + the normalised maximum in the target and accumulates nothing: a 16-bit float would quantise it
+    // to 2^-10 of the data range (an 8-bit one to 1/255), so MIP always keeps it in 32-bit float, whatever
+    // gl.framebuffer (the accumulation's precision) says.
+    const GlOptions::Framebuffer format =
+        optics_ == Optics::maximum_intensity ? GlOptions::Framebuffer::rgba32f : options_.framebuffer;
+    target_->bind(settings.width, settings.height, format, scratch_unit);
     gl_.Disable(GL_DEPTH_TEST);
     gl_.Disable(GL_CULL_FACE);
     gl_.Disable(GL_MULTISAMPLE);  // multisampling seams the box edges
@@ -623,7 +625,7 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
     }
     if (gl_stats) {
         gl_stats->slices_drawn = slices;
-        gl_stats->framebuffer = std::string(to_string(options_.framebuffer));
+        gl_stats->framebuffer = std::string(to_string(format));
         gl_stats->context = context_.description();
         gl_stats->gl_renderer = gl_renderer_;
         gl_stats->gl_version = gl_version_;

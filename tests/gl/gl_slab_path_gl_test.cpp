@@ -160,12 +160,8 @@ TEST_P(SlabPath, ConstantMediumMeetsTheChordClosedForm) {
 
 const glm::dvec3 centre(16.0, 16.8, 9.6);
 Camera oblique_orthographic() {
-    Camera camera;
-    camera.position = centre + 80.0 * glm::normalize(glm::dvec3(-0.8, -0.45, 0.55));
-    camera.look_at = centre;
-    camera.up = {0.0, 0.0, 1.0};
-    camera.height = 50.0;
-    return camera;
+    return test::orthographic_camera(centre + 80.0 * glm::normalize(glm::dvec3(-0.8, -0.45, 0.55)), centre, 50.0,
+                                     {0.0, 0.0, 1.0});
 }
 
 // Thresholds. Each fragment's slab is measured along its own ray and cut at the box faces and at the ray's start, so

@@ -1,5 +1,5 @@
 #pragma once
-// Test support: pixel (x, y)'s ray written out from the camera convention of include/volren/camera.h, independent of
+// Test support: cameras, and pixel (x, y)'s ray written out from the camera convention of include/volren/camera.h, independent of
 // the renderers' CameraRays, for the closed-form checks.
 
 #include <cmath>
@@ -27,6 +27,17 @@ inline PixelRay pixel_ray(const Camera& camera, int width, int height, int x, in
                               ((y + 0.5) / height - 0.5) * view_height * up_unit;
     if (perspective) return {camera.position, glm::normalize(forward + offset)};
     return {camera.position + offset, forward};
+}
+
+/// An orthographic camera at position looking at look_at, the image camera.height world units tall.
+inline Camera orthographic_camera(glm::dvec3 position, glm::dvec3 look_at, double height,
+                                  glm::dvec3 up = {0.0, 1.0, 0.0}) {
+    Camera camera;
+    camera.position = position;
+    camera.look_at = look_at;
+    camera.up = up;
+    camera.height = height;
+    return camera;
 }
 
 } // namespace volren::test

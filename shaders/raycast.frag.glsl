@@ -15,7 +15,6 @@ uniform sampler3D value_texture;
 uniform sampler3D gradient_texture;
 uniform samplerBuffer table_1d;        // ClassificationTable entries
 uniform samplerBuffer table_2d;        // ClassificationTable2D entries, value fastest
-uniform samplerBuffer preintegration;  // PreintegrationTable entries, front fastest
 uniform usampler3D cell_radius;        // 0: the macrocell is not empty; r: empty, and so is every cell within r - 1
 #if SHADOWS
 uniform sampler3D light_volume;        // transmittance towards the light, one cell every 1 / inverse_cell_spacing voxels
@@ -293,10 +292,9 @@ void main() {
             float segment = n < 0 ? lattice.lead_length / step_world : last ? lattice.last_fraction : 1.0;
             ++samples;
             if (!isnan(front) && !isinf(front) && !isnan(back) && !isinf(back)) {
-                vec4 entry = texelFetch(preintegration, table_entry(back, value_index) * value_entries +
-                                                            table_entry(front, value_index));
+                // The CPU's PreintegrationTable::segment (preintegration.glsl): exact opacity for its own length.
+                vec4 entry = preintegrated_segment(front, back, segment);
                 if (entry.a > 0.0) {
-                    if (segment < 1.0) entry = shorten(entry, segment);
 #if SHADOWS
                     // The segment's light: the mean of both ends (like its gradient), as on the CPU.
                     float transmittance =

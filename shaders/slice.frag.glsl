@@ -59,7 +59,6 @@ vec3 sample_gradient(vec3 coordinate) { return texture(gradient_texture, coordin
 
 uniform sampler1D transfer_1d;
 uniform sampler2D transfer_2d;
-uniform sampler2D preintegration_table;
 uniform vec2 value_mapping;    // t = (value - value_mapping.x) * value_mapping.y maps the data range to [0,1]
 uniform float gradient_scale;  // 1 / the 2D table's largest gradient magnitude
 uniform vec3 back_offset;      // texture-coordinate offset from a slab's front to its back (pre-integration)
@@ -130,18 +129,6 @@ float slab_fraction(SlabPath path) {
 }
 #endif
 
-#if PREINTEGRATED
-
-// The table's entry for a slab from normalised value t_front to the value back.
-vec4 slab(float t_front, float back) {
-    vec2 size = vec2(textureSize(preintegration_table, 0));
-    return texture(preintegration_table, vec2(table_coordinate(t_front, size.x),
-                                              table_coordinate((back - value_mapping.x) * value_mapping.y, size.y)));
-}
-
-// A slab shortened (or lengthened) to a fraction of the step: shorten in opacity.glsl.
-#endif
-
 void main() {
     float value = sample_value(texcoord);
     // NaN/Inf voxels reconstruct to NaN/Inf: transparent, as on the CPU.
@@ -164,12 +151,12 @@ void main() {
     float tail = inside_fraction(texcoord, back_offset);
     float back = sample_value(texcoord + back_offset * tail);
     if (isnan(back) || isinf(back)) discard;
-    vec4 entry = shorten(slab(t, back), tail * path_steps);
+    vec4 entry = preintegrated_segment(value, back, tail * path_steps);
     float lead = inside_fraction(texcoord, -back_offset);
     if (lead > 0.0 && lead < 1.0) {
         float entry_value = sample_value(texcoord - back_offset * lead);
         if (isnan(entry_value) || isinf(entry_value)) discard;
-        vec4 front = shorten(slab((entry_value - value_mapping.x) * value_mapping.y, value), lead * path_steps);
+        vec4 front = preintegrated_segment(entry_value, value, lead * path_steps);
         entry = vec4(front.rgb + (1.0 - front.a) * entry.rgb, front.a + (1.0 - front.a) * entry.a);
     }
     if (!(entry.a > 0.0)) discard;

@@ -55,6 +55,8 @@ public:
 
     std::size_t resolution() const { return resolution_; }
     double step_world() const { return step_world_; }
+    /// step_world / opacity_unit_distance: a segment's optical depth per unit mean extinction.
+    double depth_per_extinction() const { return depth_per_extinction_; }
     double value_min() const { return value_min_; }
     double value_max() const { return value_max_; }
 

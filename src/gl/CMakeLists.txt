@@ -51,6 +51,7 @@ add_library(volren_gl SHARED
   slice_geometry.cpp
   half_angle.cpp
   light_volume.cpp
+  preintegration_buffers.cpp
   ${shader_cpp})
 add_library(volren::gl ALIAS volren_gl)
 set_target_properties(volren_gl PROPERTIES OUTPUT_NAME volren_gl EXPORT_NAME gl)

@@ -28,6 +28,7 @@
 #include "gl_program.h"
 #include "gl_resources.h"
 #include "light_volume.h"
+#include "preintegration_buffers.h"
 #include "renderer_state.h"
 
 namespace volren {
@@ -47,6 +48,8 @@ enum Unit : GLint {
     light_volume_unit = 5,  ///< shadows: the light volume's transmittance
     base_table_unit = 6,    ///< shadows: the unit-distance table the light volume's extinction comes from
     scratch_unit = 7,
+    preintegration_integrals_unit = 8,   ///< pre-integrated: the antiderivatives (preintegration.glsl)
+    preintegration_correction_unit = 9,  ///< pre-integrated: the self-attenuation corrections
 };
 
 constexpr int cell_size = 8;         // voxels per macrocell edge, as the CPU's MacrocellGrid
@@ -104,6 +107,7 @@ private:
     std::optional<Shadows> shadows_;
     std::optional<glm::dvec3> shadow_light_;  ///< towards the fixed light; nullopt: a headlight (along the view)
     std::optional<gl::LightVolume> light_volume_;
+    std::optional<gl::PreintegrationBuffers> preintegration_;  ///< pre-integrated: what the march evaluates
     double light_volume_seconds_ = 0.0;       ///< the last sweep
 
     std::optional<gl::Program> program_, ranges_program_, classify_program_, distance_program_;
@@ -189,7 +193,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     if (shadows_ && shading_ && !shading_->headlight) shadow_light_ = shading_->light_direction;
     const int filter_define = filter_ == Filter::nearest ? 0 : filter_ == Filter::trilinear ? 1 : 2;
     const bool preintegrated = classification_ == Classification::preintegrated;
-    program_.emplace(gl_, "raycast.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "raycast.frag.glsl"},
+    program_.emplace(gl_, "raycast.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "raycast.frag.glsl"},
                      std::vector<gl::ShaderDefine>{{"FILTER", filter_define},
                                                    {"CLASSIFY_2D", function_2d_ ? 1 : 0},
                                                    {"PREINTEGRATED", preintegrated ? 1 : 0},
@@ -226,6 +230,7 @@ Raycaster::~Raycaster() {
     delete_buffer_texture(opaque_count_);
     if (counters_) gl_.DeleteBuffers(1, &counters_);
     if (vertex_array_) gl_.DeleteVertexArrays(1, &vertex_array_);
+    preintegration_.reset();
     program_.reset();
     ranges_program_.reset();
     classify_program_.reset();
@@ -283,7 +288,9 @@ void Raycaster::upload_tables() {
         check_size(preintegration_resolution_ * preintegration_resolution_, "preintegration.resolution");
         const PreintegrationTable table(function_1d_, value_min, value_max, step_world_, preintegration_resolution_);
         const std::size_t n = table.resolution();
-        entries = gl::preintegration_entries(table);
+        entries = gl::preintegration_entries(table);  // the macrocells' classification reads the entries
+        if (!preintegration_) preintegration_.emplace(gl_);
+        preintegration_->upload(table, preintegration_integrals_unit, preintegration_correction_unit);
         value_index_ = {float(table.value_min()), float(double(n - 1) / (table.value_max() - table.value_min())),
                         float(n - 1)};
         value_entries_ = int(n);
@@ -490,7 +497,8 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
     const bool preintegrated = classification_ == Classification::preintegrated;
     gl_.Uniform1i(program.uniform("value_texture"), value_unit);
     gl_.Uniform1i(program.uniform("gradient_texture"), gradient_unit);
-    gl_.Uniform1i(program.uniform(preintegrated ? "preintegration" : function_2d_ ? "table_2d" : "table_1d"), table_unit);
+    if (preintegrated) preintegration_->bind(program, preintegration_integrals_unit, preintegration_correction_unit);
+    else gl_.Uniform1i(program.uniform(function_2d_ ? "table_2d" : "table_1d"), table_unit);
     gl_.Uniform1i(program.uniform("cell_radius"), cell_radius_unit);
     if (light_volume_) {
         gl_.Uniform1i(program.uniform("light_volume"), light_volume_unit);

@@ -23,6 +23,7 @@
 #include "gl_program.h"
 #include "gl_resources.h"
 #include "half_angle.h"
+#include "preintegration_buffers.h"
 #include "renderer_state.h"
 #include "slice_geometry.h"
 
@@ -39,8 +40,9 @@ enum Unit : GLint {
     gradient_unit = 1,
     transfer_1d_unit = 2,
     transfer_2d_unit = 3,
-    preintegration_unit = 4,
+    preintegration_integrals_unit = 4,  ///< pre-integrated: the antiderivatives (preintegration.glsl)
     light_buffer_unit = 5,  ///< gl3d shadows: the light buffer's transmittance
+    preintegration_correction_unit = 6,  ///< pre-integrated: the self-attenuation corrections
     scratch_unit = 7,  ///< for binding textures while creating them, so no sampler's binding is disturbed
 };
 
@@ -65,7 +67,7 @@ private:
         context_.make_current();
         function_1d_ = function;
         function_2d_ = function_2d;
-        for (GLuint* texture : {&transfer_1d_, &transfer_2d_, &preintegration_})
+        for (GLuint* texture : {&transfer_1d_, &transfer_2d_})
             if (*texture) {
                 gl_.DeleteTextures(1, texture);
                 *texture = 0;
@@ -122,7 +124,8 @@ private:
     std::optional<gl::Program> program_;
     GLuint value_texture_ = 0, gradient_texture_ = 0;  // gl3d
     GLuint value_layers_[3] = {0, 0, 0}, gradient_layers_[3] = {0, 0, 0};  // gl2d: one stack per axis
-    GLuint transfer_1d_ = 0, transfer_2d_ = 0, preintegration_ = 0;
+    GLuint transfer_1d_ = 0, transfer_2d_ = 0;
+    std::optional<gl::PreintegrationBuffers> preintegration_;  ///< pre-integrated: what preintegration.glsl reads
     GLuint vertex_array_ = 0, vertex_buffer_ = 0;
     std::optional<gl::RenderTarget> target_;
     std::optional<gl::Program> light_program_;       ///< shadows: the light pass (opacity only)
@@ -217,14 +220,14 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     for (const gl::ShaderDefine& define : defines)
         if (define.value) variant_ += (variant_.empty() ? "" : " ") + define.name;
     if (variant_.empty()) variant_ = "base";
-    program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "slice.frag.glsl"}, defines);
+    program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "slice.frag.glsl"}, defines);
     if (shadows_) {
         // The light pass classifies as the eye pass does and keeps only the opacity.
         const std::vector<gl::ShaderDefine> light_defines{
             {"CLASSIFY_2D", function_2d_ ? 1 : 0},
             {"PREINTEGRATED", classification_ == Classification::preintegrated},
             {"LIGHT_PASS", 1}};
-        light_program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "slice.frag.glsl"},
+        light_program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "slice.frag.glsl"},
                                light_defines);
         light_target_.emplace(gl_);
         // The CPU light volume's resolution: one light texel per shadows.stride() voxels.
@@ -248,8 +251,7 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
 SlicingRenderer::~SlicingRenderer() {
     if (!gl_.DeleteTextures) return;
     GLuint textures[] = {value_texture_, gradient_texture_, value_layers_[0], value_layers_[1], value_layers_[2],
-                         gradient_layers_[0], gradient_layers_[1], gradient_layers_[2], transfer_1d_, transfer_2d_,
-                         preintegration_};
+                         gradient_layers_[0], gradient_layers_[1], gradient_layers_[2], transfer_1d_, transfer_2d_};
     for (GLuint texture : textures)
         if (texture) gl_.DeleteTextures(1, &texture);
     if (vertex_buffer_) gl_.DeleteBuffers(1, &vertex_buffer_);
@@ -321,10 +323,8 @@ void SlicingRenderer::upload_tables() {
     const double value_min = statistics_.min, value_max = statistics_.max;
     if (classification_ == Classification::preintegrated) {
         const PreintegrationTable table(function_1d_, value_min, value_max, step_world_, preintegration_resolution_);
-        const std::size_t n = table.resolution();
-        const std::vector<glm::vec4> entries = gl::preintegration_entries(table);
-        preintegration_ = nearest_texture(GL_TEXTURE_2D, preintegration_unit);
-        gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, GLsizei(n), GLsizei(n), 0, GL_RGBA, GL_FLOAT, entries.data());
+        if (!preintegration_) preintegration_.emplace(gl_);
+        preintegration_->upload(table, preintegration_integrals_unit, preintegration_correction_unit);
     } else if (function_2d_) {
         const ClassificationTable2D table(*function_2d_, value_min, value_max, max_gradient_magnitude_, step_world_,
                                           function_1d_.opacity_unit_distance);
@@ -401,7 +401,7 @@ void SlicingRenderer::set_volume_uniforms(const gl::Program& program, const glm:
     gl_.Uniform1i(program.uniform(stack_2d_ ? "gradient_layers" : "gradient_texture"), gradient_unit);
     gl_.Uniform1i(program.uniform("transfer_1d"), transfer_1d_unit);
     gl_.Uniform1i(program.uniform("transfer_2d"), transfer_2d_unit);
-    gl_.Uniform1i(program.uniform("preintegration_table"), preintegration_unit);
+    if (preintegration_) preintegration_->bind(program, preintegration_integrals_unit, preintegration_correction_unit);
 }
 
 int SlicingRenderer::draw_3d(const glm::dvec3& forward) {
@@ -577,8 +577,7 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
     // Every sampler's texture, bound each frame: nothing else may have left another texture on its unit.
     const std::pair<GLint, std::pair<GLenum, GLuint>> tables[] = {
         {transfer_1d_unit, {GL_TEXTURE_1D, transfer_1d_}},
-        {transfer_2d_unit, {GL_TEXTURE_2D, transfer_2d_}},
-        {preintegration_unit, {GL_TEXTURE_2D, preintegration_}}};
+        {transfer_2d_unit, {GL_TEXTURE_2D, transfer_2d_}}};
     for (const auto& [unit, texture] : tables) {
         gl_.ActiveTexture(GL_TEXTURE0 + unit);
         gl_.BindTexture(texture.first, texture.second);

@@ -108,7 +108,9 @@ TEST(SceneWriter, EveryKindOfSettingRoundTrips) {
         return false;
     };
     for (const std::string& name : compared)
-        if (!is_shape(name)) EXPECT_TRUE(set_away_from_default.contains(name)) << name << " is default in every input";
+        if (!is_shape(name)) {
+            EXPECT_TRUE(set_away_from_default.contains(name)) << name << " is default in every input";
+        }
     EXPECT_GE(compared.size(), 60u);  // the comparison reached every section of the scene
 }
 

@@ -168,8 +168,15 @@ void check_scene(Scene scene, bool slicing, Tally& tally, const Render& render) 
                     if (!expected || !expected_for_float) continue;
                     ++tally.closed_form_pixels;
                     // Float compositing of up to a few hundred segments: 2e-5 relative to the value (or to 1).
+                    double relative = 2e-5;
+                    if (scene.optics == Optics::emission && alpha < 1.0) {
+                        // Emission's depth per step is -ln(1 - opacity of the step), and that opacity is a float:
+                        // two ulps of 1 - opacity, relative to the step's transmittance and depth.
+                        const double step_transmittance = std::pow(1.0 - alpha, step_world);
+                        relative += 1.2e-7 / (step_transmittance * std::max(-std::log(step_transmittance), 1.0));
+                    }
                     const double tolerance =
-                        2e-5 * std::max(1.0, *expected) + std::abs(*expected_for_float - *expected);
+                        relative * std::max(1.0, *expected) + std::abs(*expected_for_float - *expected);
                     for (int c = 0; c < 3; ++c)
                         ASSERT_NEAR(pixel[c], *expected, tolerance)
                             << describe(scene, alpha, view) << " pixel " << x << "," << y << " chord " << chord;

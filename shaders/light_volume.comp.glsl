@@ -4,7 +4,8 @@
 // slice's, bilinear at the point one slice nearer the light, times exp(-(own + previous) / 2 * step) (trapezoidal
 // rule); a path leaving through a side face first crosses only the part inside. Cells are stored in volume axis
 // order, spaced evenly from face to face (cell_spacing voxels apart, the CPU's light_cell_spacing), each reading
-// the voxel nearest to it. The first slice is cleared to 1 beforehand.
+// the voxels nearest to it across the sweep and their tent-weighted mean along it. The first slice is cleared to
+// 1 beforehand.
 //   CLASSIFY_2D  extinction from the 2D unit-distance table over (value, gradient magnitude); otherwise the 1D one
 layout(local_size_x = 8, local_size_y = 8) in;
 
@@ -35,10 +36,9 @@ ivec3 cell_at(int s, int u, int v) {
     return cell;
 }
 
-// Sigma = -ln(1 - alpha) / unit (Max 1995) of the voxel a cell sits on; an opaque voxel capped so that its depth
-// stays finite; NaN and Inf voxels transparent.
-float extinction(ivec3 cell) {
-    ivec3 voxel = min(ivec3(round(vec3(cell) * cell_spacing)), textureSize(value_texture, 0) - 1);
+// Sigma = -ln(1 - alpha) / unit (Max 1995) of a voxel; an opaque voxel capped so that its depth stays finite;
+// NaN and Inf voxels transparent.
+float voxel_extinction(ivec3 voxel) {
     float value = texelFetch(value_texture, voxel, 0).r;
     if (isnan(value) || isinf(value)) return 0.0;
 #if CLASSIFY_2D
@@ -49,6 +49,23 @@ float extinction(ivec3 cell) {
     float alpha = texelFetch(base_table, table_entry(value, value_index)).a;
 #endif
     return optical_depth(min(alpha, 1.0 - 1e-6)) * inverse_unit;
+}
+
+// A cell's extinction: the voxel nearest to it across the sweep, the tent-weighted mean of the voxels within one
+// cell spacing along it (the CPU's LightVolume: the sweep's optical depth is then the voxels' own at any stride).
+float extinction(ivec3 cell) {
+    ivec3 size = textureSize(value_texture, 0);
+    ivec3 voxel = min(ivec3(round(vec3(cell) * cell_spacing)), size - 1);
+    float along = cell_spacing[axes.x], centre = float(cell[axes.x]) * along;
+    int first = max(int(floor(centre - along)) + 1, 0), last = min(int(ceil(centre + along)) - 1, size[axes.x] - 1);
+    float sum = 0.0, weights = 0.0;
+    for (int n = first; n <= last; ++n) {
+        voxel[axes.x] = n;
+        float weight = 1.0 - abs(float(n) - centre) / along;
+        sum += weight * voxel_extinction(voxel);
+        weights += weight;
+    }
+    return sum / weights;
 }
 
 void main() {

@@ -39,6 +39,9 @@ volren_add_unit_test(raycaster_test cpu/raycaster_test.cpp)
 target_link_libraries(raycaster_test PRIVATE volren::cpu)
 volren_add_unit_test(effects_test cpu/effects_test.cpp)
 target_link_libraries(effects_test PRIVATE volren::cpu)
+# Shadows against a brute-force eq. 3.7 (a ray to the light per sample): tests/support/shadow_reference.h.
+volren_add_unit_test(shadows_reference_test cpu/shadows_reference_test.cpp)
+target_link_libraries(shadows_reference_test PRIVATE volren::cpu)
 volren_add_unit_test(max_error_test cpu/max_error_test.cpp)
 target_link_libraries(max_error_test PRIVATE volren::cpu)
 
@@ -95,6 +98,8 @@ if(VOLREN_WITH_GL)
   volren_add_gl_test(gl_finite_gl_test)
   # Precision limits: MIP's maximum in the render target.
   volren_add_gl_test(gl_precision_gl_test)
+  # gl3d and glray shadows against a brute-force eq. 3.7 (tests/support/shadow_reference.h).
+  volren_add_gl_test(gl_shadows_reference_gl_test)
 endif()
 
 if(VOLREN_WITH_GL)

@@ -8,6 +8,8 @@
 // bilinearly interpolated in the previous slice, times the slab between them. The cost is one pass over the cells,
 // never a ray per sample.
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <functional>
 #include <vector>
@@ -26,7 +28,8 @@ public:
     /// grid: the volume's voxel grid; spacing: world size of a voxel; to_light: unit world vector towards the light;
     /// stride: at most this many voxels per light cell along each axis (1, 2 or 4); extinction(n): extinction
     /// coefficient (per world unit, finite, >= 0) at voxel n. The cells are spaced evenly from face to face
-    /// (light_cell_spacing), each reading the voxel nearest to it.
+    /// (light_cell_spacing), each reading the voxels nearest to it across the sweep and their tent-weighted
+    /// mean along it.
     /// Extinction is a callable float(std::size_t voxel) (a template so that the sweep's per-cell call inlines).
     template <class Extinction>
     LightVolume(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 to_light, int stride,
@@ -99,7 +102,18 @@ LightVolume::LightVolume(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 
     // Two slices of extinction: the one being filled and the one nearer the light.
     std::vector<float> previous(static_cast<std::size_t>(nu) * nv), current(previous.size());
     build_bytes_ = bytes() + 2 * previous.size() * sizeof(float);
+    // Along the sweep a cell's extinction is the tent-weighted mean of the voxels within one cell spacing (the
+    // hat of the trapezoidal rule between the cells, whose hats sum to 1): the sweep's optical depth through a
+    // structure is then the voxels' own, whatever the stride. Reading only the nearest voxel counted a 5-voxel slab
+    // as 2 cells, 7.75 voxels of depth, at low quality (tests/cpu/shadows_reference_test.cpp). At stride 1 the tent
+    // holds the voxel alone. Across the sweep the nearest voxel is read: errors there move a shadow's edge, not its
+    // depth.
+    const double along = cell_spacing[sweep.axis];
+    const int sweep_voxels = grid.dims[sweep.axis];
     auto fill_extinction = [&](int s, std::vector<float>& out) {
+        const double centre = s * along;
+        const int first = std::max(static_cast<int>(std::floor(centre - along)) + 1, 0);
+        const int last = std::min(static_cast<int>(std::ceil(centre + along)) - 1, sweep_voxels - 1);
         detail::parallel_for(0, nv, 8, [&](int v0, int v1) {
             glm::ivec3 cell;
             cell[sweep.axis] = s;
@@ -107,9 +121,16 @@ LightVolume::LightVolume(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 
                 cell[sweep.v_axis] = v;
                 for (int u = 0; u < nu; ++u) {
                     cell[sweep.u_axis] = u;
-                    const glm::ivec3 voxel =
+                    glm::ivec3 voxel =
                         glm::min(glm::ivec3(glm::round(glm::dvec3(cell) * cell_spacing)), grid.dims - 1);
-                    out[static_cast<std::size_t>(v) * nu + u] = extinction(grid.index(voxel.x, voxel.y, voxel.z));
+                    float sum = 0.0f, weights = 0.0f;
+                    for (int n = first; n <= last; ++n) {
+                        voxel[sweep.axis] = n;
+                        const float weight = static_cast<float>(1.0 - std::abs(n - centre) / along);
+                        sum += weight * extinction(grid.index(voxel.x, voxel.y, voxel.z));
+                        weights += weight;
+                    }
+                    out[static_cast<std::size_t>(v) * nu + u] = sum / weights;
                 }
             }
         });

@@ -57,7 +57,7 @@ float sample_value(vec3 coordinate) { return texture(value_texture, coordinate).
 vec3 sample_gradient(vec3 coordinate) { return texture(gradient_texture, coordinate).rgb; }
 #endif
 
-uniform sampler1D transfer_1d;
+uniform samplerBuffer transfer_1d;  // the CPU's 1D table, entry for entry (up to 65536 entries)
 uniform sampler2D transfer_2d;
 uniform vec2 value_mapping;    // t = (value - value_mapping.x) * value_mapping.y maps the data range to [0,1]
 uniform float gradient_scale;  // 1 / the 2D table's largest gradient magnitude
@@ -191,7 +191,7 @@ void main() {
     vec4 entry = texture(transfer_2d, vec2(table_coordinate(t, size.x),
                                            table_coordinate(length(gradient) * gradient_scale, size.y)));
 #else
-    vec4 entry = texture(transfer_1d, table_coordinate(t, float(textureSize(transfer_1d, 0))));
+    vec4 entry = texelFetch(transfer_1d, int(clamp(t, 0.0, 1.0) * float(textureSize(transfer_1d) - 1) + 0.5));
 #endif
     if (!(entry.a > 0.0)) discard;
 #if LIGHT_PASS

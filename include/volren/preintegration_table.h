@@ -90,6 +90,9 @@ private:
         bool opaque;
     };
     SegmentMeans means(double node_front, double node_back) const;
+    /// The segment's associated colour and opacity from the antiderivatives alone: a few equal parts, each with its
+    /// exact opacity and mean colour, composited front to back (depth_per_extinction: length / unit distance).
+    glm::dvec4 pieces(double node_front, double node_back, double depth_per_extinction) const;
     void build_integrals(const std::vector<TransferFunctionPoint>& points);
 
     std::vector<IntegralNode> nodes_;

@@ -58,6 +58,12 @@ double shape_slope(double a, double b, double t0, double t1) {
     return mean > 0.0 ? (a + (b - a) * 0.5 * (t0 + t1)) / mean : 1.0;
 }
 
+/// The parts a segment's colour is composited from (PreintegrationTable::pieces). Measured on a one-value spike at
+/// step 1 voxel, rays changing the scalar by ~1 value per step (tests/cpu/pipelines_test.cpp), the largest pixel
+/// error against the brute-force integral is 0.0056 with 2 parts, 0.0022 with 4 and 1.6e-4 with 16; each part
+/// costs one more pair of node look-ups.
+constexpr int segment_pieces = 4;
+
 /// An entry fainter than this keeps no colour correction: its colour cannot show (and rgb / a would be noise).
 constexpr float faint_opacity = 1e-6f;
 
@@ -355,10 +361,13 @@ PreintegrationTable::PreintegrationTable(const TransferFunction1D& function, dou
             for (std::size_t front = 0; front < resolution; ++front) {
                 const glm::vec4& exact = entries_[back * resolution + front];
                 if (front == back || !(exact.a > faint_opacity)) continue;
-                const SegmentMeans mean = means(front * nodes_per_entry, back * nodes_per_entry);
+                const glm::dvec4 estimate = pieces(front * nodes_per_entry, back * nodes_per_entry,
+                                                   depth_per_extinction_);
+                const glm::dvec3 estimate_colour =
+                    estimate.a > 0.0 ? glm::dvec3(estimate) / estimate.a : glm::dvec3(0.0);
                 const double entries_spanned = static_cast<double>(back) - static_cast<double>(front);
                 correction_[back * resolution + front] =
-                    glm::vec3((glm::dvec3(exact) / double(exact.a) - mean.colour) / entries_spanned);
+                    glm::vec3((glm::dvec3(exact) / double(exact.a) - estimate_colour) / entries_spanned);
             }
     });
     // On the diagonal, the quotient's limit: the mean of its neighbours across and along it.
@@ -490,12 +499,10 @@ glm::vec4 PreintegrationTable::segment(float front, float back, float length_fra
         return std::fmin(std::fmax((static_cast<double>(value) - value_min_) * to_node, 0.0),
                          static_cast<double>(integral_intervals));
     };
-    const SegmentMeans mean = means(node_of(front), node_of(back));
-    double opacity = 1.0;
-    if (!mean.opaque) {
-        opacity = -std::expm1(-mean.extinction * depth_per_extinction_ * static_cast<double>(length_fraction));
-        if (!(opacity > 0.0)) return glm::vec4(0.0f);
-    }
+    const glm::dvec4 estimate =
+        pieces(node_of(front), node_of(back), depth_per_extinction_ * static_cast<double>(length_fraction));
+    const double opacity = estimate.a;
+    if (!(opacity > 0.0)) return glm::vec4(0.0f);
     // The correction, bilinear between the entries around (front, back).
     auto entry_position = [&](float value) {
         const double p = (static_cast<double>(value) - value_min_) * static_cast<double>(index_scale_);
@@ -509,8 +516,27 @@ glm::vec4 PreintegrationTable::segment(float front, float back, float length_fra
     const double entries_spanned = (static_cast<double>(back) - static_cast<double>(front)) * index_scale_;
     const glm::dvec3 correction = entries_spanned * ((at(f0, b0) * (1.0 - tf) + at(f0 + 1, b0) * tf) * (1.0 - tb) +
                                                      (at(f0, b0 + 1) * (1.0 - tf) + at(f0 + 1, b0 + 1) * tf) * tb);
-    const glm::dvec3 colour = glm::clamp(mean.colour + correction, 0.0, 1.0) * opacity;
+    const glm::dvec3 colour = glm::clamp(glm::dvec3(estimate) / opacity + correction, 0.0, 1.0) * opacity;
     return glm::vec4(glm::vec3(colour), static_cast<float>(opacity));
+}
+
+glm::dvec4 PreintegrationTable::pieces(double node_front, double node_back, double depth_per_extinction) const {
+    // The segment in segment_pieces equal parts (the scalar is linear along it), each with its exact opacity and
+    // its extinction-weighted mean colour, composited front to back: the order of colours inside the segment (its
+    // self-attenuation) is kept between the parts, and inside each to first order in the part's optical depth.
+    // The opacity accumulates as a += (1 - a) o (not 1 - transmittance, which would lose a faint segment's digits).
+    glm::dvec3 rgb(0.0);
+    double opacity = 0.0;
+    const double step = (node_back - node_front) / segment_pieces;
+    for (int piece = 0; piece < segment_pieces && opacity < 1.0; ++piece) {
+        const double start = node_front + step * piece;
+        const SegmentMeans part = means(start, piece + 1 == segment_pieces ? node_back : start + step);
+        const double part_opacity =
+            part.opaque ? 1.0 : -std::expm1(-part.extinction * depth_per_extinction / segment_pieces);
+        rgb += (1.0 - opacity) * part_opacity * part.colour;
+        opacity += (1.0 - opacity) * part_opacity;
+    }
+    return glm::dvec4(rgb, opacity);
 }
 
 std::size_t PreintegrationTable::index_of(float value) const {

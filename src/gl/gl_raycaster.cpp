@@ -107,7 +107,8 @@ private:
     std::optional<Shadows> shadows_;
     std::optional<glm::dvec3> shadow_light_;  ///< towards the fixed light; nullopt: a headlight (along the view)
     std::optional<gl::LightVolume> light_volume_;
-    std::optional<gl::PreintegrationBuffers> preintegration_;  ///< pre-integrated: what the march evaluates
+    std::optional<gl::PreintegrationBuffers> preintegration_;
+    double step_voxels_ = 0.0;  ///< sampling.step, for messages  ///< pre-integrated: what the march evaluates
     double light_volume_seconds_ = 0.0;       ///< the last sweep
 
     std::optional<gl::Program> program_, ranges_program_, classify_program_, distance_program_;
@@ -178,6 +179,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     target_.emplace(gl_);
     gl_renderer_ = reinterpret_cast<const char*>(gl_.GetString(GL_RENDERER));
     gl_version_ = reinterpret_cast<const char*>(gl_.GetString(GL_VERSION));
+    step_voxels_ = scene.sampling.step;
     const glm::ivec3 dims = volume_->dims();
     GLint max_3d = 0;
     gl_.GetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max_3d);
@@ -440,6 +442,22 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
                         GlRenderStats* gl_stats) {
     const CameraRays rays(camera, settings.width, settings.height);  // validates the camera like the CPU path
     const glm::dvec3 forward = rays.view_direction();
+    // Mesa's llvmpipe stops any shader loop after 65535 iterations (gallivm's loop limiter), which would end a
+    // longer ray's march early and darken the image without a word: measured, a 9^3 constant volume at step 1e-4
+    // took 65531 samples per ray of 80000 (docs/gl-backend.md). Refused instead, from the longest chord a ray of
+    // this camera can have: an orthographic one's is the box's thickness along the view, min extent_i / |d_i|.
+    if (gl_renderer_.find("llvmpipe") != std::string::npos) {
+        const glm::dvec3 extent = volume_->bounds_max() - volume_->bounds_min();
+        double longest = glm::length(extent);
+        if (rays.projection() == Projection::orthographic)
+            for (int axis = 0; axis < 3; ++axis)
+                if (forward[axis] != 0.0) longest = std::min(longest, extent[axis] / std::abs(forward[axis]));
+        constexpr double llvmpipe_loop_limit = 65535.0;
+        if (longest / step_world_ + 2.0 > llvmpipe_loop_limit)
+            throw Error("sampling.step: " + (std::ostringstream() << std::setprecision(6) << step_voxels_).str() +
+                        " voxels would take more than 65535 samples on a ray of this view, the most a shader loop "
+                        "runs on " + gl_renderer_ + " (use a larger step, or renderer cpu)");
+    }
     context_.make_current();
     const auto start = Clock::now();
     if (light_volume_ && !shadow_light_) {

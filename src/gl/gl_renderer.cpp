@@ -67,6 +67,10 @@ private:
         context_.make_current();
         function_1d_ = function;
         function_2d_ = function_2d;
+        if (transfer_1d_buffer_) {
+            gl_.DeleteBuffers(1, &transfer_1d_buffer_);
+            transfer_1d_buffer_ = 0;
+        }
         for (GLuint* texture : {&transfer_1d_, &transfer_2d_})
             if (*texture) {
                 gl_.DeleteTextures(1, texture);
@@ -92,11 +96,14 @@ private:
     int draw_2d(const glm::dvec3& forward);
     /// MIP: turns the framebuffer's maxima (1 + normalised value, 0 where nothing was drawn) into pixels.
     void classify_maxima(std::vector<glm::vec4>& pixels, const glm::dvec3& background) const;
-    /// The CPU's table size, capped at GL_MAX_TEXTURE_SIZE (a 1D texture holds no more; 16384 on llvmpipe).
-    std::size_t table_entries(double value_min, double value_max, bool integer) const {
-        return std::min(ClassificationTable::recommended_entries(value_min, value_max, integer),
-                        static_cast<std::size_t>(max_texture_size_));
+    /// The CPU's table size. The 1D table is a buffer texture (GL_MAX_TEXTURE_BUFFER_SIZE is at least 65536 =
+    /// the largest recommended size), not a 1D texture, whose GL_MAX_TEXTURE_SIZE (16384 on llvmpipe) once capped
+    /// the table silently below the CPU's 65536 entries for float data.
+    static std::size_t table_entries(double value_min, double value_max, bool integer) {
+        return ClassificationTable::recommended_entries(value_min, value_max, integer);
     }
+    /// Fills the 1D table's buffer texture on transfer_1d_unit (created on first use).
+    void upload_table_1d(const ClassificationTable& table);
 
     GlContext& context_;
     GladGLContext gl_{};
@@ -124,14 +131,13 @@ private:
     std::optional<gl::Program> program_;
     GLuint value_texture_ = 0, gradient_texture_ = 0;  // gl3d
     GLuint value_layers_[3] = {0, 0, 0}, gradient_layers_[3] = {0, 0, 0};  // gl2d: one stack per axis
-    GLuint transfer_1d_ = 0, transfer_2d_ = 0;
+    GLuint transfer_1d_ = 0, transfer_1d_buffer_ = 0, transfer_2d_ = 0;
     std::optional<gl::PreintegrationBuffers> preintegration_;  ///< pre-integrated: what preintegration.glsl reads
     GLuint vertex_array_ = 0, vertex_buffer_ = 0;
     std::optional<gl::RenderTarget> target_;
     std::optional<gl::Program> light_program_;       ///< shadows: the light pass (opacity only)
     std::optional<gl::RenderTarget> light_target_;   ///< shadows: the light buffer
     double upload_seconds_ = 0.0;
-    GLint max_texture_size_ = 4096;
     std::string gl_renderer_, gl_version_;
 };
 
@@ -182,7 +188,6 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     GLint max_3d = 0, max_2d = 0, max_layers = 0;
     gl_.GetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max_3d);
     gl_.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_2d);
-    max_texture_size_ = max_2d;
     gl_.GetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
     const int largest = std::max({dims.x, dims.y, dims.z});
     if (!stack_2d_ && largest > max_3d)
@@ -255,7 +260,9 @@ SlicingRenderer::~SlicingRenderer() {
     for (GLuint texture : textures)
         if (texture) gl_.DeleteTextures(1, &texture);
     if (vertex_buffer_) gl_.DeleteBuffers(1, &vertex_buffer_);
+    if (transfer_1d_buffer_) gl_.DeleteBuffers(1, &transfer_1d_buffer_);
     if (vertex_array_) gl_.DeleteVertexArrays(1, &vertex_array_);
+    preintegration_.reset();
     program_.reset();
     light_program_.reset();
     target_.reset();
@@ -333,16 +340,25 @@ void SlicingRenderer::upload_tables() {
         transfer_2d_ = nearest_texture(GL_TEXTURE_2D, transfer_2d_unit);
         gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, GLsizei(nv), GLsizei(ng), 0, GL_RGBA, GL_FLOAT, entries.data());
     } else {
-        transfer_1d_ = nearest_texture(GL_TEXTURE_1D, transfer_1d_unit);  // filled per frame (gl2d) or once below
-        if (!stack_2d_) {
+        if (!stack_2d_) {  // gl2d fills it per frame, for its stack's spacing
             const bool integer = volume_->type() != ScalarType::float32;
-            const ClassificationTable table(function_1d_, value_min, value_max, step_world_,
-                                            table_entries(value_min, value_max, integer));
-            std::vector<glm::vec4> entries(table.size());
-            for (std::size_t n = 0; n < entries.size(); ++n) entries[n] = table.entry(n);
-            gl_.TexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, GLsizei(entries.size()), 0, GL_RGBA, GL_FLOAT, entries.data());
+            upload_table_1d(ClassificationTable(function_1d_, value_min, value_max, step_world_,
+                                                table_entries(value_min, value_max, integer)));
         }
     }
+}
+
+void SlicingRenderer::upload_table_1d(const ClassificationTable& table) {
+    std::vector<glm::vec4> entries(table.size());
+    for (std::size_t n = 0; n < entries.size(); ++n) entries[n] = table.entry(n);
+    if (!transfer_1d_buffer_) gl_.GenBuffers(1, &transfer_1d_buffer_);
+    gl_.BindBuffer(GL_TEXTURE_BUFFER, transfer_1d_buffer_);
+    gl_.BufferData(GL_TEXTURE_BUFFER, GLsizeiptr(entries.size() * sizeof(glm::vec4)), entries.data(), GL_DYNAMIC_DRAW);
+    gl_.ActiveTexture(GL_TEXTURE0 + transfer_1d_unit);
+    if (!transfer_1d_) gl_.GenTextures(1, &transfer_1d_);
+    gl_.BindTexture(GL_TEXTURE_BUFFER, transfer_1d_);
+    gl_.TexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, transfer_1d_buffer_);
+    gl_.BindBuffer(GL_TEXTURE_BUFFER, 0);
 }
 
 void SlicingRenderer::bind_common(const Camera& camera, const glm::dvec3& forward, const ImageSettings& settings) {
@@ -506,13 +522,8 @@ int SlicingRenderer::draw_2d(const glm::dvec3& forward) {
     normal[axis] = 1.0;
     set_slab_uniforms(normal, slab_spacing);
     const bool integer = volume_->type() != ScalarType::float32;
-    const ClassificationTable table(function_1d_, statistics_.min, statistics_.max, slab_spacing,
-                                    table_entries(statistics_.min, statistics_.max, integer));
-    std::vector<glm::vec4> entries(table.size());
-    for (std::size_t n = 0; n < entries.size(); ++n) entries[n] = table.entry(n);
-    gl_.ActiveTexture(GL_TEXTURE0 + transfer_1d_unit);
-    gl_.BindTexture(GL_TEXTURE_1D, transfer_1d_);
-    gl_.TexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, GLsizei(entries.size()), 0, GL_RGBA, GL_FLOAT, entries.data());
+    upload_table_1d(ClassificationTable(function_1d_, statistics_.min, statistics_.max, slab_spacing,
+                                        table_entries(statistics_.min, statistics_.max, integer)));
 
     std::vector<glm::vec3> triangles;
     triangles.reserve(std::size_t(slice_count) * 6);
@@ -576,7 +587,7 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
     bind_common(camera, forward, settings);
     // Every sampler's texture, bound each frame: nothing else may have left another texture on its unit.
     const std::pair<GLint, std::pair<GLenum, GLuint>> tables[] = {
-        {transfer_1d_unit, {GL_TEXTURE_1D, transfer_1d_}},
+        {transfer_1d_unit, {GL_TEXTURE_BUFFER, transfer_1d_}},
         {transfer_2d_unit, {GL_TEXTURE_2D, transfer_2d_}}};
     for (const auto& [unit, texture] : tables) {
         gl_.ActiveTexture(GL_TEXTURE0 + unit);

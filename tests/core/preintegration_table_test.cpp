@@ -372,13 +372,12 @@ TEST(PreintegrationTableSegment, MeetsTheBruteForceIntegralOnSpikesBetweenEntrie
                 worst_here = std::max(worst_here, std::abs(got[c] - expected[c]));
                 // The nearest entry is only the full step's.
                 if (length == 1.0f) worst_nearest = std::max(worst_nearest, std::abs(nearest[c] - expected[c]));
-                // Opacity: the target, 0.005; the antiderivative's shape inside the fine cell that holds a
+                // The target, 0.005. Opacity: the antiderivative's shape inside the fine cell that holds a
                 // control point rounds its kink (measured up to 0.0044 at the spike's foot and peak). Colour: the
-                // mean colour ignores the order of colours inside the segment (self-attenuation), which the
-                // entries' correction cannot resolve inside a spike narrower than one entry: measured up to 0.024
-                // for segments that start or end inside the spike (whole rays through it: 0.005, the render test
-                // in tests/cpu/pipelines_test.cpp). The nearest entry errs 0.79 here.
-                ASSERT_LE(std::abs(got[c] - expected[c]), c == 3 ? 0.005 : 0.03)
+                // order of colours inside each of the segment's four parts (self-attenuation) is kept only to first
+                // order, and the entries' correction cannot resolve a spike narrower than one entry: measured up to
+                // 0.0044. The nearest entry errs 0.79 here.
+                ASSERT_LE(std::abs(got[c] - expected[c]), 0.005)
                     << "spike at " << centre << " segment " << front << " -> " << back << " length " << length
                     << " channel " << c << ": " << got[c] << " for " << expected[c];
             }
@@ -409,8 +408,8 @@ TEST(PreintegrationTableSegment, MeetsTheBruteForceIntegralBetweenEntries) {
         const glm::vec4 got = table.segment(front, back);
         worst_opacity = std::max(worst_opacity, std::abs(got.a - expected.a));
         for (int c = 0; c < 3; ++c) worst_colour = std::max(worst_colour, std::abs(got[c] - expected[c]));
-        // Opacity: the antiderivative's interpolation (measured below 1e-5); colour: the interpolated
-        // self-attenuation correction over optical depths up to 15 (measured up to 1.1e-3).
+        // Opacity: the antiderivative's interpolation (measured below 1e-7); colour: the interpolated
+        // self-attenuation correction over optical depths up to 15 (measured up to 1.7e-3).
         ASSERT_NEAR(got.a, expected.a, 1e-4) << front << " -> " << back;
         for (int c = 0; c < 3; ++c) ASSERT_NEAR(got[c], expected[c], 3e-3) << front << " -> " << back << " " << c;
     }

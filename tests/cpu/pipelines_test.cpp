@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <iostream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -202,38 +203,64 @@ TEST(Preintegration, BeatsPostClassificationOnANarrowSpike) {
     EXPECT_GT(reference.at(4, 3).a, 0.1f) << "the converged image must see the spike";
 }
 
-// Issue 14, at the default table size (256 entries, one value apart on this ramp): the spike placed anywhere
-// between entries, pre-integrated at step 1 (segments 4.05 values long) against the brute-force integral of the
-// transfer function along the ray, computed here in double by the midpoint rule over 200000 steps from the ramp's
-// closed form s(x) = 255 x / 63 (trilinear reconstruction of a linear ramp is exact). Nearest-entry look-ups erred
-// 0.21; the target is 0.005.
+// Issue 14, at the default table size (256 entries, one value apart on this ramp): a one-value-wide spike placed
+// anywhere between entries, pre-integrated at step 1 voxel, against the brute-force integral of the transfer
+// function along each pixel's ray, computed here in double by the midpoint rule from the ramp's closed form
+// s(x) = 255 x / 63 (trilinear reconstruction of a linear ramp is exact) over the ray's chord (clipped here).
+// Rays at 75 degrees to the ramp change the scalar by ~1 value per step, so nearest-entry look-ups quantise a
+// segment's span by up to its whole length (they erred 0.2 here); the target is 0.005.
 TEST(Preintegration, MeetsTheBruteForceIntegralOnSpikesAnywhereBetweenEntries) {
     double worst = 0.0;
-    for (double offset : {0.0, 0.1, 0.25, 0.5, 0.77}) {
+    for (double offset : {0.0, 0.13, 0.37, 0.5, 0.81}) {
         Scene scene = spike_scene(Classification::preintegrated, 1.0);
+        scene.volume = make_volume("ramp", {64, 8, 64}, ScalarType::float32);
         for (TransferFunctionPoint& point : scene.transfer_function.points)
             if (point.value > 99.0 && point.value < 102.0) point.value += offset;
+        const double angle = 75.0 * std::acos(-1.0) / 180.0;
+        const glm::dvec3 direction(std::cos(angle), 0.0, std::sin(angle)), centre(31.5, 3.5, 31.5);
+        Camera camera;
+        camera.position = centre - 100.0 * direction;
+        camera.look_at = centre;
+        camera.up = {0.0, 1.0, 0.0};
+        camera.height = 6.0;
+        scene.camera = camera;
+        scene.image = {24, 7, {0, 0, 0}};
         const Image image = render_cpu(scene);
-        const int steps = 200000;
-        const double dx = 63.0 / steps;
-        double transmittance = 1.0;
-        glm::dvec3 colour(0.0);
-        for (int i = 0; i < steps; ++i) {
-            const glm::dvec4 sample = scene.transfer_function.evaluate(255.0 * (i + 0.5) * dx / 63.0);
-            const double attenuation = std::pow(1.0 - sample.a, dx);
-            colour += transmittance * glm::dvec3(sample) * (1.0 - attenuation);
-            transmittance *= attenuation;
-        }
+        const CameraRays rays(camera, scene.image.width, scene.image.height);
         for (int y = 1; y + 1 < image.height(); ++y)
-            for (int x = 1; x + 1 < image.width(); ++x)
+            for (int x = 0; x < image.width(); ++x) {
+                const Ray ray = rays.pixel_ray(x, y);
+                double t0 = 0.0, t1 = 1e300;  // the chord through [0,63] x [0,7] x [0,63]
+                const glm::dvec3 hi(63.0, 7.0, 63.0);
+                for (int axis = 0; axis < 3; ++axis) {
+                    if (ray.direction[axis] == 0.0) continue;
+                    double a = (0.0 - ray.origin[axis]) / ray.direction[axis];
+                    double b = (hi[axis] - ray.origin[axis]) / ray.direction[axis];
+                    t0 = std::max(t0, std::min(a, b));
+                    t1 = std::min(t1, std::max(a, b));
+                }
+                if (!(t1 > t0)) continue;
+                const int steps = 20000;
+                const double dt = (t1 - t0) / steps;
+                double transmittance = 1.0;
+                glm::dvec3 colour(0.0);
+                for (int i = 0; i < steps; ++i) {
+                    const double px = ray.origin.x + ray.direction.x * (t0 + (i + 0.5) * dt);
+                    const glm::dvec4 sample = scene.transfer_function.evaluate(255.0 * px / 63.0);
+                    const double attenuation = std::pow(1.0 - sample.a, dt);
+                    colour += transmittance * glm::dvec3(sample) * (1.0 - attenuation);
+                    transmittance *= attenuation;
+                }
                 for (int c = 0; c < 3; ++c) {
                     const double error = std::abs(image.at(x, y)[c] - colour[c]);
                     worst = std::max(worst, error);
                     ASSERT_LE(error, 0.005) << "spike offset " << offset << " pixel " << x << "," << y << " channel "
                                             << c << ": " << image.at(x, y)[c] << " for " << colour[c];
                 }
+            }
     }
     RecordProperty("max_abs_error", std::to_string(worst));
+    std::cout << "pre-integrated at step 1 against the brute-force integral: max abs error " << worst << "\n";
 }
 
 TEST(Convergence, PostClassifiedErrorFallsAsTheStepShrinks) {

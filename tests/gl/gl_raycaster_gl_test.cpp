@@ -285,6 +285,39 @@ TEST_F(GlRayTest, ConstantVolumeMeetsTheClosedForm) {
     }
 }
 
+// llvmpipe ends any shader loop after 65535 iterations: a ray needing more samples would stop early and darken the
+// image silently (65531 of 80000 samples measured through a 9^3 volume at step 1e-4). glray refuses such a view
+// there, naming the key, and still renders one whose rays stay within the limit.
+TEST_F(GlRayTest, RaysLongerThanLlvmpipesLoopLimitAreRefusedNamingTheStep) {
+    Scene scene;
+    GeneratorOptions options;
+    options.dims = {9, 9, 9};
+    scene.volume = std::make_shared<const Volume>(generate("constant", options));
+    scene.transfer_function.points = {{0.0, {1, 1, 1}, 0.05}};
+    scene.sampling.early_termination = 1.0;
+    scene.image = {4, 4, {0, 0, 0}};
+    scene.renderer = "glray";
+    Camera camera;
+    camera.position = {4.0, 4.0, 100.0};
+    camera.look_at = {4.0, 4.0, 0.0};
+    camera.height = 2.0;
+    scene.camera = camera;
+    scene.sampling.step = 1e-4;  // 80,000 samples along the 8-voxel chord
+    GlRenderStats stats;
+    GlRenderer renderer(scene, *context_);
+    try {
+        (void)renderer.render(camera, scene.image, nullptr, &stats);
+        if (stats.gl_renderer.find("llvmpipe") != std::string::npos) ADD_FAILURE() << "llvmpipe must refuse";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("sampling.step:"), std::string::npos) << e.what();
+    }
+    scene.sampling.step = 1.5e-4;  // 53,333 samples: within the limit, and exact
+    const Image image = render_glray(scene, *context_);
+    const double expected = 1.0 - std::pow(0.95, 8.0);
+    // 53,333 float compositing steps of opacity 9.6e-7 each: measured within 1e-4 (relative rounding 2e-4).
+    for (const glm::vec4& pixel : image.pixels()) ASSERT_NEAR(pixel.r, expected, 5e-4);
+}
+
 TEST_F(GlRayTest, JitterIsTheCpusPerPixelOffset) {
     Scene scene = engine_scene();
     scene.sampling.step = 2.0;  // coarse, so that the offset shows

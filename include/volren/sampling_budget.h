@@ -88,8 +88,9 @@ struct PilotImageSize {
 };
 PilotImageSize sampling_pilot_image(int width, int height);
 /// Fraction of the budget the pilot's measured error may use: the rest covers the lattice's sampling of the image's
-/// rays (at 32 x 32 rays it under-estimated the 96 x 96 images' RMSE by at most 7% on the bundled scenes).
-constexpr double pilot_safety = 0.85;
+/// rays (at 32 x 32 rays it under-estimated the 96 x 96 images' RMSE by at most 7% on the fitted scenes, by 18% on
+/// the held-out engine_paraview_preset, which 0.85 did not cover: tests/cpu/max_error_test.cpp).
+constexpr double pilot_safety = 0.8;
 /// The pilot's reference step is the model's divided by this.
 constexpr double pilot_reference_ratio = 8.0;
 /// The reference's step is never finer than this.

@@ -4,57 +4,58 @@
 // composited from four parts, each with the extinction-weighted mean colour from the antiderivative of colour x
 // extinction, plus the self-attenuation correction interpolated between the table's entries. Uploaded by
 // src/gl/preintegration_buffers.cpp.
-uniform samplerBuffer preintegration_integrals;   // 4 texels per node: hi, lo of (T, K); point (tau, c tau); opaque
+uniform samplerBuffer preintegration_integrals;   // 4 texels per node: hi, lo of (T, K); the cell's shape; opaque
 uniform samplerBuffer preintegration_correction;  // per entry (front fastest): correction per entry spanned
 uniform vec4 preintegration_mapping;  // value_min, nodes per value, entries per value, step_world / unit distance
 uniform ivec2 preintegration_sizes;   // node intervals, entries
 
-// The share of a cell's integral reached at fraction t when its integrand runs linearly from a to b.
-float preintegration_shape(float a, float b, float t) {
-    float mean = 0.5 * (a + b);
-    return mean > 0.0 ? (a * t + 0.5 * (b - a) * t * t) / mean : t;
-}
-vec4 preintegration_shape(vec4 a, vec4 b, float t) {
-    return vec4(preintegration_shape(a.x, b.x, t), preintegration_shape(a.y, b.y, t), preintegration_shape(a.z, b.z, t),
-                preintegration_shape(a.w, b.w, t));
-}
-// Its mean slope over [t0, t1], without a quotient (t0 == t1: the point's slope).
-vec4 preintegration_slope(vec4 a, vec4 b, float t0, float t1) {
-    vec4 mean = 0.5 * (a + b);
-    vec4 slope = (a + (b - a) * (0.5 * (t0 + t1))) / max(mean, vec4(1e-30));
-    return mix(vec4(1.0), slope, greaterThan(mean, vec4(0.0)));
+// The antiderivatives at a node position, as PreintegrationTable::position: the cell's start as a float pair
+// (hi + lo) so that differences keep their digits, the cell's own integral, and the share of it reached.
+struct PreintegrationPosition {
+    float node;
+    int cell;
+    vec4 base_hi, base_lo;  // (T, K) at the cell's first node
+    vec4 cell_integral;     // (T, K) over the cell
+    vec4 shape;             // the cell's shape coefficients
+    vec4 reached;           // the share of the cell's integral reached at this position
+    vec4 opaque;            // (width, colour x width) of the opaque ranges up to this position
+    vec4 cell_opaque;       // the same over the cell
+};
+
+PreintegrationPosition preintegration_position(float node) {
+    PreintegrationPosition p;
+    p.node = node;
+    p.cell = min(int(node), preintegration_sizes.x - 1);
+    float t = node - float(p.cell);
+    int a = 4 * p.cell;
+    p.base_hi = texelFetch(preintegration_integrals, a);
+    p.base_lo = texelFetch(preintegration_integrals, a + 1);
+    p.shape = texelFetch(preintegration_integrals, a + 2);
+    vec4 opaque_a = texelFetch(preintegration_integrals, a + 3);
+    vec4 next_hi = texelFetch(preintegration_integrals, a + 4), next_lo = texelFetch(preintegration_integrals, a + 5);
+    p.cell_integral = (next_hi - p.base_hi) + (next_lo - p.base_lo);
+    p.reached = t + p.shape * (t * t - t);
+    p.cell_opaque = texelFetch(preintegration_integrals, a + 7) - opaque_a;
+    p.opaque = opaque_a + p.cell_opaque * t;
+    return p;
 }
 
-// The mean colour (rgb) and mean extinction (a, per normalised value) of the scalar range between nodes a and b,
-// as PreintegrationTable::means; opaque when the range holds values of alpha 1 over an interval.
-vec4 preintegration_means(float node_a, float node_b, out bool opaque) {
-    float lo = min(node_a, node_b), hi = max(node_a, node_b);
-    int k_lo = min(int(lo), preintegration_sizes.x - 1), k_hi = min(int(hi), preintegration_sizes.x - 1);
-    float t_lo = lo - float(k_lo), t_hi = hi - float(k_hi);
-    int a = 4 * k_lo;
-    vec4 lo_hi0 = texelFetch(preintegration_integrals, a), lo_lo0 = texelFetch(preintegration_integrals, a + 1);
-    vec4 lo_point0 = texelFetch(preintegration_integrals, a + 2), lo_opaque0 = texelFetch(preintegration_integrals, a + 3);
-    vec4 lo_hi1 = texelFetch(preintegration_integrals, a + 4), lo_lo1 = texelFetch(preintegration_integrals, a + 5);
-    vec4 lo_point1 = texelFetch(preintegration_integrals, a + 6), lo_opaque1 = texelFetch(preintegration_integrals, a + 7);
-    // The low cell's integral as (hi - hi) + (lo - lo): each difference of neighbours keeps its digits.
-    precise vec4 cell_lo = (lo_hi1 - lo_hi0) + (lo_lo1 - lo_lo0);
-    precise vec4 integral;  // (extinction, colour x extinction) per node width over [lo, hi]
-    vec4 opaque_measure;    // (width, colour x width) of the opaque values over [lo, hi]
-    if (k_lo == k_hi) {
-        integral = cell_lo * preintegration_slope(lo_point0, lo_point1, t_lo, t_hi);
-        opaque_measure = lo_opaque1 - lo_opaque0;
+// The mean colour (rgb) and mean extinction (a, per normalised value) between two positions, as
+// PreintegrationTable::between; opaque when the range holds values of alpha 1 over an interval.
+vec4 preintegration_between(PreintegrationPosition p, PreintegrationPosition q, out bool opaque) {
+    bool ordered = p.node <= q.node;
+    PreintegrationPosition lo = ordered ? p : q, hi = ordered ? q : p;
+    precise vec4 integral;  // (extinction, colour x extinction) per node width
+    vec4 opaque_measure;
+    if (lo.cell == hi.cell) {
+        float t_sum = (lo.node - float(lo.cell)) + (hi.node - float(lo.cell));
+        integral = lo.cell_integral * (1.0 + lo.shape * (t_sum - 1.0));
+        opaque_measure = lo.cell_opaque;
     } else {
-        int b = 4 * k_hi;
-        vec4 hi_hi0 = texelFetch(preintegration_integrals, b), hi_lo0 = texelFetch(preintegration_integrals, b + 1);
-        vec4 hi_point0 = texelFetch(preintegration_integrals, b + 2), hi_opaque0 = texelFetch(preintegration_integrals, b + 3);
-        vec4 hi_hi1 = texelFetch(preintegration_integrals, b + 4), hi_lo1 = texelFetch(preintegration_integrals, b + 5);
-        vec4 hi_point1 = texelFetch(preintegration_integrals, b + 6), hi_opaque1 = texelFetch(preintegration_integrals, b + 7);
-        precise vec4 cell_hi = (hi_hi1 - hi_hi0) + (hi_lo1 - hi_lo0);
-        precise vec4 between = (hi_hi0 - lo_hi0) + (hi_lo0 - lo_lo0);
-        precise vec4 difference = between + cell_hi * preintegration_shape(hi_point0, hi_point1, t_hi) -
-                                  cell_lo * preintegration_shape(lo_point0, lo_point1, t_lo);
-        integral = difference / (hi - lo);
-        opaque_measure = (hi_opaque0 - lo_opaque0) + (hi_opaque1 - hi_opaque0) * t_hi - (lo_opaque1 - lo_opaque0) * t_lo;
+        precise vec4 difference = ((hi.base_hi - lo.base_hi) + (hi.base_lo - lo.base_lo)) +
+                                  (hi.cell_integral * hi.reached - lo.cell_integral * lo.reached);
+        integral = difference / (hi.node - lo.node);
+        opaque_measure = hi.opaque - lo.opaque;
     }
     opaque = opaque_measure.x > 0.0;
     if (opaque) return vec4(opaque_measure.yzw / opaque_measure.x, 0.0);
@@ -62,12 +63,25 @@ vec4 preintegration_means(float node_a, float node_b, out bool opaque) {
     return vec4(integral.yzw / integral.x, integral.x * float(preintegration_sizes.x));
 }
 
-// One of a segment's parts, from node a to node b, composited behind what `accumulated` holds (associated rgb, a).
-void preintegration_add_piece(inout vec4 accumulated, float node_a, float node_b, float depth) {
+// One of a segment's parts, between two positions, composited behind what `accumulated` holds (rgb, a).
+void preintegration_add_piece(inout vec4 accumulated, PreintegrationPosition a, PreintegrationPosition b, float depth) {
     bool opaque;
-    vec4 part = preintegration_means(node_a, node_b, opaque);
+    vec4 part = preintegration_between(a, b, opaque);
     float part_opacity = opaque ? 1.0 : opacity_of(part.a * depth);
     accumulated += (1.0 - accumulated.a) * part_opacity * vec4(part.rgb, 1.0);
+}
+
+// The self-attenuation correction of the mean colour (rgb; a = 0) for a segment from front to back: per entry
+// spanned, bilinear between the entries around its (front, back) entry position, times the entries it spans.
+vec4 preintegration_correction_at(vec2 position, float front, float back) {
+    ivec2 base = min(ivec2(position), ivec2(preintegration_sizes.y - 2));
+    vec2 f = position - vec2(base);
+    int row = preintegration_sizes.y;
+    int n = base.y * row + base.x;
+    vec3 c00 = texelFetch(preintegration_correction, n).rgb, c10 = texelFetch(preintegration_correction, n + 1).rgb;
+    vec3 c01 = texelFetch(preintegration_correction, n + row).rgb;
+    vec3 c11 = texelFetch(preintegration_correction, n + row + 1).rgb;
+    return vec4(mix(mix(c00, c10, f.x), mix(c01, c11, f.x), f.y) * ((back - front) * preintegration_mapping.z), 0.0);
 }
 
 // The segment from scalar front to back, length_fraction (>= 0) of the table's step long: associated colour and
@@ -78,31 +92,39 @@ vec4 preintegrated_segment(float front, float back, float length_fraction) {
     float intervals = float(preintegration_sizes.x);
     float node_front = clamp((front - preintegration_mapping.x) * preintegration_mapping.y, 0.0, intervals);
     float node_back = clamp((back - preintegration_mapping.x) * preintegration_mapping.y, 0.0, intervals);
-    // The parts, each with its exact opacity and mean colour, front to back (PreintegrationTable::pieces).
+    PreintegrationPosition p0 = preintegration_position(node_front), p4 = preintegration_position(node_back);
+    bool opaque;
+    vec4 whole = preintegration_between(p0, p4, opaque);
+    if (!opaque && !(whole.a > 0.0)) return vec4(0.0);  // transparent: no parts to composite
+    // A faint segment is composited whole (its self-attenuation errs by at most opacity^2 times its colours'
+    // spread), as the CPU does below its single_part_opacity.
+    if (!opaque) {
+        float faint = opacity_of(whole.a * preintegration_mapping.w * length_fraction);
+        if (faint < 0.03) {
+            vec2 position = clamp((vec2(front, back) - preintegration_mapping.x) * preintegration_mapping.z, 0.0,
+                                  float(preintegration_sizes.y - 1));
+            vec3 colour = whole.rgb + preintegration_correction_at(position, front, back).rgb;
+            return vec4(clamp(colour, 0.0, 1.0) * faint, faint);
+        }
+    }
+    // The parts, each with its exact opacity and mean colour, front to back (PreintegrationTable::pieces). The
+    // opacity accumulates as a += (1 - a) o, never as 1 - transmittance, which would lose a faint segment's digits
+    // in float. Written out rather than looped: llvmpipe caps a shader's loop iterations at 65535 in all
+    // (gallivm's loop limiter), and an inner loop here would leave a long ray's march a fifth of that.
     float depth = preintegration_mapping.w * length_fraction / float(preintegration_pieces);
     float step = (node_back - node_front) / float(preintegration_pieces);
-    // The opacity accumulates as a += (1 - a) o, never as 1 - transmittance, which would lose a faint segment's
-    // digits in float. Written out rather than looped: llvmpipe caps a shader's loop iterations at 65535 in all
-    // (gallivm's loop limiter), and an inner loop here would leave a long ray's march a fifth of that.
+    PreintegrationPosition p1 = preintegration_position(node_front + step);
+    PreintegrationPosition p2 = preintegration_position(node_front + 2.0 * step);
+    PreintegrationPosition p3 = preintegration_position(node_front + 3.0 * step);
     vec4 accumulated = vec4(0.0);
-    preintegration_add_piece(accumulated, node_front, node_front + step, depth);
-    preintegration_add_piece(accumulated, node_front + step, node_front + 2.0 * step, depth);
-    preintegration_add_piece(accumulated, node_front + 2.0 * step, node_front + 3.0 * step, depth);
-    preintegration_add_piece(accumulated, node_front + 3.0 * step, node_back, depth);
-    vec3 rgb = accumulated.rgb;
+    preintegration_add_piece(accumulated, p0, p1, depth);
+    preintegration_add_piece(accumulated, p1, p2, depth);
+    preintegration_add_piece(accumulated, p2, p3, depth);
+    preintegration_add_piece(accumulated, p3, p4, depth);
     float opacity = accumulated.a;
     if (!(opacity > 0.0)) return vec4(0.0);
-    // The correction per entry spanned, bilinear between the entries around (front, back), times the entries
-    // this segment spans.
-    float last = float(preintegration_sizes.y - 1);
-    vec2 position = clamp((vec2(front, back) - preintegration_mapping.x) * preintegration_mapping.z, 0.0, last);
-    ivec2 base = min(ivec2(position), ivec2(preintegration_sizes.y - 2));
-    vec2 f = position - vec2(base);
-    int row = preintegration_sizes.y;
-    int n = base.y * row + base.x;
-    vec3 c00 = texelFetch(preintegration_correction, n).rgb, c10 = texelFetch(preintegration_correction, n + 1).rgb;
-    vec3 c01 = texelFetch(preintegration_correction, n + row).rgb;
-    vec3 c11 = texelFetch(preintegration_correction, n + row + 1).rgb;
-    vec3 correction = mix(mix(c00, c10, f.x), mix(c01, c11, f.x), f.y) * ((back - front) * preintegration_mapping.z);
-    return vec4(clamp(rgb / opacity + correction, 0.0, 1.0) * opacity, opacity);
+    vec2 position = clamp((vec2(front, back) - preintegration_mapping.x) * preintegration_mapping.z, 0.0,
+                          float(preintegration_sizes.y - 1));
+    vec3 colour = accumulated.rgb / opacity + preintegration_correction_at(position, front, back).rgb;
+    return vec4(clamp(colour, 0.0, 1.0) * opacity, opacity);
 }

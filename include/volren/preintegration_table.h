@@ -69,9 +69,10 @@ public:
         glm::dvec3 colour_extinction{0.0};
         double opaque = 0.0;
         glm::dvec3 opaque_colour{0.0};
-        /// tau and c tau at the node itself (tau capped at 64): the antiderivatives' shape inside a cell
-        double point_extinction = 0.0;
-        glm::dvec3 point_colour_extinction{0.0};
+        /// The shape of (extinction, colour x extinction) inside the cell after this node: at fraction t of the
+        /// cell the antiderivative has reached t + shape (t^2 - t) of the cell's integral (the integrand linear
+        /// between its point values at the two nodes, tau capped at 64).
+        glm::dvec4 shape{0.0};
     };
     const std::vector<IntegralNode>& integral_nodes() const { return nodes_; }
     /// The self-attenuation correction of the mean colour at entry (front, back) per entry spanned, i.e. divided
@@ -83,13 +84,21 @@ public:
 private:
     std::size_t index_of(float value) const;  ///< the nearest entry, clamped (what lookup() uses)
     /// The mean colour and the mean extinction per opacity_unit_distance (infinite: opaque) of the segment between
-    /// normalised values u_front and u_back (in node units, [0, integral_intervals]), from the antiderivatives.
+    /// two positions, from the antiderivatives.
     struct SegmentMeans {
         glm::dvec3 colour;
         double extinction;
         bool opaque;
     };
-    SegmentMeans means(double node_front, double node_back) const;
+    /// The antiderivatives at a node position (in [0, integral_intervals]).
+    struct Position {
+        double node;
+        std::size_t cell;
+        glm::dvec4 integral;  ///< (extinction, colour x extinction)
+        glm::dvec4 opaque;    ///< (width, colour x width) of the opaque ranges
+    };
+    Position position(double node) const;
+    SegmentMeans between(const Position& a, const Position& b) const;
     /// The segment's associated colour and opacity from the antiderivatives alone: a few equal parts, each with its
     /// exact opacity and mean colour, composited front to back (depth_per_extinction: length / unit distance).
     glm::dvec4 pieces(double node_front, double node_back, double depth_per_extinction) const;

@@ -45,24 +45,13 @@ constexpr double negligible_transmittance = 1e-10;
 /// alpha reaches 1 so that the shape stays finite.
 constexpr double max_shape_extinction = 64.0;
 
-/// The part of a cell's integral reached at fraction t of it, when the integrand runs linearly from a to b (its
-/// values at the cell's ends): (a t + (b - a) t^2 / 2) / ((a + b) / 2); t itself where both are 0.
-double shape(double a, double b, double t) {
-    const double mean = 0.5 * (a + b);
-    return mean > 0.0 ? (a * t + 0.5 * (b - a) * t * t) / mean : t;
-}
-/// The mean of that shape's slope over [t0, t1] of the cell: (shape(t1) - shape(t0)) / (t1 - t0) without the
-/// quotient, so that t0 == t1 gives the slope at the point.
-double shape_slope(double a, double b, double t0, double t1) {
-    const double mean = 0.5 * (a + b);
-    return mean > 0.0 ? (a + (b - a) * 0.5 * (t0 + t1)) / mean : 1.0;
-}
-
 /// The parts a segment's colour is composited from (PreintegrationTable::pieces). Measured on a one-value spike at
 /// step 1 voxel, rays changing the scalar by ~1 value per step (tests/cpu/pipelines_test.cpp), the largest pixel
 /// error against the brute-force integral is 0.0056 with 2 parts, 0.0022 with 4 and 1.6e-4 with 16; each part
 /// costs one more pair of node look-ups.
 constexpr int segment_pieces = 4;
+/// Below this opacity a segment is composited whole (see PreintegrationTable::pieces).
+constexpr double single_part_opacity = 0.03;
 
 /// An entry fainter than this keeps no colour correction: its colour cannot show (and rgb / a would be noise).
 constexpr float faint_opacity = 1e-6f;
@@ -433,7 +422,10 @@ void PreintegrationTable::build_integrals(const std::vector<TransferFunctionPoin
         }
         nodes_[n + 1] = sum;
     }
-    // The point extinction and colour x extinction at each node: the shape of the antiderivatives inside a cell.
+    // The point extinction and colour x extinction at each node give the shape of the antiderivatives inside the
+    // cell after it: with the integrand linear from p0 to p1 across the cell, the share of the cell's integral
+    // reached at fraction t is t + r (t^2 - t), r = (p1 - p0) / (p0 + p1) in [-1, 1] (0 where both are 0).
+    std::vector<glm::dvec4> point(integral_intervals + 1);
     for (std::size_t n = 0; n <= integral_intervals; ++n) {
         const double value = value_at_node(n);
         const CellEnds ends = n < integral_intervals ? cell_ends(points, value, value_at_node(n + 1))
@@ -441,55 +433,52 @@ void PreintegrationTable::build_integrals(const std::vector<TransferFunctionPoin
         const double alpha = n < integral_intervals ? ends.alpha_lo : ends.alpha_hi;
         const glm::dvec3 rgb = n < integral_intervals ? ends.rgb_lo : ends.rgb_hi;
         const double tau = std::min(optical_thickness(alpha), max_shape_extinction);
-        nodes_[n].point_extinction = tau;
-        nodes_[n].point_colour_extinction = rgb * tau;
+        point[n] = glm::dvec4(tau, rgb * tau);
     }
+    for (std::size_t n = 0; n < integral_intervals; ++n)
+        for (int c = 0; c < 4; ++c) {
+            const double sum = point[n][c] + point[n + 1][c];
+            nodes_[n].shape[c] = sum > 0.0 ? (point[n + 1][c] - point[n][c]) / sum : 0.0;
+        }
 }
 
-PreintegrationTable::SegmentMeans PreintegrationTable::means(double node_front, double node_back) const {
+PreintegrationTable::Position PreintegrationTable::position(double node) const {
     // Inside a cell each antiderivative follows the shape of its integrand's values at the cell's nodes (linear
-    // between them), scaled to the cell's exact integral: exact at the nodes, the point value's slope inside.
-    const double lo = std::min(node_front, node_back), hi = std::max(node_front, node_back);
-    const std::size_t last = integral_intervals - 1;
-    const std::size_t k_lo = std::min(static_cast<std::size_t>(lo), last), k_hi = std::min(static_cast<std::size_t>(hi), last);
-    const double t_lo = lo - static_cast<double>(k_lo), t_hi = hi - static_cast<double>(k_hi);
-    double extinction, opaque;  // per node width, over [lo, hi]
-    glm::dvec3 colour_extinction, opaque_colour;
-    if (k_lo == k_hi) {
-        // One cell: the mean slopes of the shapes, no quotient of differences (t_lo == t_hi is the point's).
-        const IntegralNode &a = nodes_[k_lo], &b = nodes_[k_lo + 1];
-        extinction = (b.extinction - a.extinction) *
-                     shape_slope(a.point_extinction, b.point_extinction, t_lo, t_hi);
-        for (int c = 0; c < 3; ++c)
-            colour_extinction[c] = (b.colour_extinction[c] - a.colour_extinction[c]) *
-                                   shape_slope(a.point_colour_extinction[c], b.point_colour_extinction[c], t_lo, t_hi);
-        opaque = b.opaque - a.opaque;
-        opaque_colour = b.opaque_colour - a.opaque_colour;
+    // between them), scaled to the cell's exact integral: exact at the nodes, the point values' slope inside.
+    Position p;
+    p.node = node;
+    p.cell = std::min(static_cast<std::size_t>(node), integral_intervals - 1);
+    const double t = node - static_cast<double>(p.cell);
+    const IntegralNode &a = nodes_[p.cell], &b = nodes_[p.cell + 1];
+    const glm::dvec4 a_integral(a.extinction, a.colour_extinction), b_integral(b.extinction, b.colour_extinction);
+    p.integral = a_integral + (b_integral - a_integral) * (t + a.shape * (t * t - t));
+    p.opaque = glm::dvec4(a.opaque, a.opaque_colour) +
+               (glm::dvec4(b.opaque, b.opaque_colour) - glm::dvec4(a.opaque, a.opaque_colour)) * t;
+    return p;
+}
+
+PreintegrationTable::SegmentMeans PreintegrationTable::between(const Position& p, const Position& q) const {
+    const Position& lo = p.node <= q.node ? p : q;
+    const Position& hi = p.node <= q.node ? q : p;
+    glm::dvec4 integral, opaque;  // (extinction, colour x extinction) per node width; opaque (width, colour x width)
+    if (lo.cell == hi.cell) {
+        // One cell: the mean slope of the shape over [t_lo, t_hi], 1 + r (t_lo + t_hi - 1), no quotient of
+        // differences (t_lo == t_hi is the point's).
+        const IntegralNode &a = nodes_[lo.cell], &b = nodes_[lo.cell + 1];
+        const double t_sum = (lo.node - static_cast<double>(lo.cell)) + (hi.node - static_cast<double>(lo.cell));
+        integral = (glm::dvec4(b.extinction, b.colour_extinction) - glm::dvec4(a.extinction, a.colour_extinction)) *
+                   (1.0 + a.shape * (t_sum - 1.0));
+        opaque = glm::dvec4(b.opaque, b.opaque_colour) - glm::dvec4(a.opaque, a.opaque_colour);
     } else {
-        // The antiderivatives at both ends, differenced: the whole cells between as the nodes' difference.
-        auto at = [&](std::size_t k, double t, double& e, glm::dvec3& ce, double& o, glm::dvec3& oc) {
-            const IntegralNode &a = nodes_[k], &b = nodes_[k + 1];
-            e = a.extinction + (b.extinction - a.extinction) * shape(a.point_extinction, b.point_extinction, t);
-            for (int c = 0; c < 3; ++c)
-                ce[c] = a.colour_extinction[c] + (b.colour_extinction[c] - a.colour_extinction[c]) *
-                                                     shape(a.point_colour_extinction[c], b.point_colour_extinction[c], t);
-            o = a.opaque + (b.opaque - a.opaque) * t;
-            oc = a.opaque_colour + (b.opaque_colour - a.opaque_colour) * t;
-        };
-        double e_lo, e_hi, o_lo, o_hi;
-        glm::dvec3 ce_lo, ce_hi, oc_lo, oc_hi;
-        at(k_lo, t_lo, e_lo, ce_lo, o_lo, oc_lo);
-        at(k_hi, t_hi, e_hi, ce_hi, o_hi, oc_hi);
-        const double width = hi - lo;
-        extinction = (e_hi - e_lo) / width;
-        colour_extinction = (ce_hi - ce_lo) / width;
-        opaque = o_hi - o_lo;
-        opaque_colour = oc_hi - oc_lo;
+        integral = (hi.integral - lo.integral) / (hi.node - lo.node);
+        opaque = hi.opaque - lo.opaque;
     }
-    if (opaque > 0.0) return {opaque_colour / opaque, std::numeric_limits<double>::infinity(), true};
-    if (!(extinction > 0.0)) return {glm::dvec3(0.0), 0.0, false};
+    if (opaque.x > 0.0)
+        return {glm::dvec3(opaque.y, opaque.z, opaque.w) / opaque.x, std::numeric_limits<double>::infinity(), true};
+    if (!(integral.x > 0.0)) return {glm::dvec3(0.0), 0.0, false};
     // In normalised value units: a node is 1 / integral_intervals wide.
-    return {colour_extinction / extinction, extinction * static_cast<double>(integral_intervals), false};
+    return {glm::dvec3(integral.y, integral.z, integral.w) / integral.x,
+            integral.x * static_cast<double>(integral_intervals), false};
 }
 
 glm::vec4 PreintegrationTable::segment(float front, float back, float length_fraction) const {
@@ -524,13 +513,25 @@ glm::dvec4 PreintegrationTable::pieces(double node_front, double node_back, doub
     // The segment in segment_pieces equal parts (the scalar is linear along it), each with its exact opacity and
     // its extinction-weighted mean colour, composited front to back: the order of colours inside the segment (its
     // self-attenuation) is kept between the parts, and inside each to first order in the part's optical depth.
+    // The antiderivatives are evaluated once per part boundary; a transparent segment stops after its two ends.
+    Position boundary[segment_pieces + 1];
+    boundary[0] = position(node_front);
+    boundary[segment_pieces] = position(node_back);
+    const SegmentMeans whole = between(boundary[0], boundary[segment_pieces]);
+    if (!whole.opaque && !(whole.extinction > 0.0)) return glm::dvec4(0.0);
+    // A faint segment needs no parts: self-attenuation reweights its colours by at most its own opacity a, so
+    // taking them unattenuated errs by at most a^2 times their spread (9e-4 at single_part_opacity).
+    if (!whole.opaque) {
+        const double opacity = -std::expm1(-whole.extinction * depth_per_extinction);
+        if (opacity < single_part_opacity) return glm::dvec4(whole.colour * opacity, opacity);
+    }
+    const double step = (node_back - node_front) / segment_pieces;
+    for (int piece = 1; piece < segment_pieces; ++piece) boundary[piece] = position(node_front + step * piece);
     // The opacity accumulates as a += (1 - a) o (not 1 - transmittance, which would lose a faint segment's digits).
     glm::dvec3 rgb(0.0);
     double opacity = 0.0;
-    const double step = (node_back - node_front) / segment_pieces;
     for (int piece = 0; piece < segment_pieces && opacity < 1.0; ++piece) {
-        const double start = node_front + step * piece;
-        const SegmentMeans part = means(start, piece + 1 == segment_pieces ? node_back : start + step);
+        const SegmentMeans part = between(boundary[piece], boundary[piece + 1]);
         const double part_opacity =
             part.opaque ? 1.0 : -std::expm1(-part.extinction * depth_per_extinction / segment_pieces);
         rgb += (1.0 - opacity) * part_opacity * part.colour;

@@ -10,7 +10,8 @@ namespace volren::gl {
 
 void PreintegrationBuffers::upload(const PreintegrationTable& table, GLint integrals_unit, GLint correction_unit) {
     release();
-    // Per node, four texels: hi and lo of (extinction, colour x extinction), the point values, the opaque measures.
+    // Per node, four texels: hi and lo of (extinction, colour x extinction), the shape of the cell after it, the
+    // opaque measures.
     const auto& nodes = table.integral_nodes();
     std::vector<glm::vec4> integrals;
     integrals.reserve(nodes.size() * 4);
@@ -19,7 +20,7 @@ void PreintegrationBuffers::upload(const PreintegrationTable& table, GLint integ
         const glm::vec4 hi(exact);
         integrals.push_back(hi);
         integrals.emplace_back(exact - glm::dvec4(hi));
-        integrals.emplace_back(node.point_extinction, node.point_colour_extinction);
+        integrals.emplace_back(node.shape);
         integrals.emplace_back(node.opaque, node.opaque_colour);
     }
     const std::size_t n = table.resolution();

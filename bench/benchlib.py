@@ -159,6 +159,7 @@ def markdown_table(rows, columns, headers=None, formats=None):
         cells = []
         for column in columns:
             value = row.get(column, "")
+            value = "" if value is None else value  # a value not measured is an empty cell
             spec = formats.get(column)
             cells.append(format(value, spec) if spec and value != "" and value is not None else str(value))
         lines.append("| " + " | ".join(cells) + " |")

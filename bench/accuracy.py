@@ -410,8 +410,10 @@ def main():
                 # The VTK peers get no limit of their own: the fixed-point mapper's, at 1/16 voxel, was still
                 # 2.6e-3 from itself at 1/32 on marschner_lobb_unshaded, too far from converged to measure against.
                 limit = None if any(s.startswith("peer=") for s in sets) else limits.get(limit_key(sets))
-                if limit is not None and family not in limit["families"]:
-                    limit["families"].append(family)
+                # Named by family, and by the setting where a family's setting is not the step (gradient=sobel).
+                name = family if label.replace(".", "", 1).isdigit() else f"{family} {label}"
+                if limit is not None and name not in limit["families"]:
+                    limit["families"].append(name)
                 own = benchlib.compare(image, limit["image"]) if limit and limit["image"] is not None else None
                 row = {"scene": scene, "family": family, "label": label, "renderer": stats["renderer"],
                        "seconds": stats["seconds"], "samples": stats["samples"], **metrics,

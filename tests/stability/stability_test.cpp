@@ -27,6 +27,7 @@
 #include <gtest/gtest.h>
 
 #include "support/chord_length.h"
+#include "support/pixel_ray.h"
 #include "support/image_checks.h"
 
 #include <volren/error.h>
@@ -218,12 +219,7 @@ Scene constant_scene(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin, dou
 }
 
 Camera ortho(glm::dvec3 position, glm::dvec3 look_at, glm::dvec3 up, double height) {
-    Camera camera;
-    camera.position = position;
-    camera.look_at = look_at;
-    camera.up = up;
-    camera.height = height;
-    return camera;
+    return test::orthographic_camera(position, look_at, height, up);
 }
 
 Camera perspective(glm::dvec3 position, glm::dvec3 look_at, glm::dvec3 up, double fov_y) {

@@ -47,8 +47,8 @@ constexpr double max_shape_extinction = 64.0;
 
 /// The parts a segment's colour is composited from (PreintegrationTable::pieces). Measured on a one-value spike at
 /// step 1 voxel, rays changing the scalar by ~1 value per step (tests/cpu/pipelines_test.cpp), the largest pixel
-/// error against the brute-force integral is 0.0056 with 2 parts, 0.0022 with 4 and 1.6e-4 with 16; each part
-/// costs one more pair of node look-ups.
+/// error against the brute-force integral is 0.0056 with 2 parts, 0.0022 with 4 and 1.6e-4 with 16 (this constant
+/// changed, `pipelines_test --gtest_filter='*Anywhere*'` rerun); each part costs one more antiderivative look-up.
 constexpr int segment_pieces = 4;
 /// Below this opacity a segment is composited whole (see PreintegrationTable::pieces).
 constexpr double single_part_opacity = 0.03;
@@ -338,8 +338,9 @@ PreintegrationTable::PreintegrationTable(const TransferFunction1D& function, dou
     });
     build_integrals(points);
     depth_per_extinction_ = step_world / unit_distance;
-    // The self-attenuation correction of the mean colour at each entry: the exact entry's mean colour minus the
-    // extinction-weighted mean of the antiderivatives (0 where the entry is too faint for its colour to matter),
+    // The self-attenuation correction of the mean colour at each entry: the exact entry's mean colour minus that of
+    // the estimate segment() makes from the antiderivatives (pieces(); 0 where the entry is too faint for its
+    // colour to matter),
     // divided by the entries the segment spans, back - front. The correction vanishes with the segment's extent
     // (a constant scalar has no self-attenuation to correct) and to first order grows with it, so this quotient is
     // smooth across the diagonal where the correction itself changes sign; segment() multiplies it back.

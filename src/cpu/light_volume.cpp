@@ -25,13 +25,14 @@ glm::dvec3 light_cell_spacing(glm::ivec3 grid_dims, int stride) {
 
 LightVolume::Sweep LightVolume::prepare(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 to_light, int stride) {
     dims_ = light_volume_dims(grid.dims, stride);
-    const glm::dvec3 cell_spacing = light_cell_spacing(grid.dims, stride);
+    Sweep sweep{};
+    sweep.cell_spacing = light_cell_spacing(grid.dims, stride);
+    const glm::dvec3& cell_spacing = sweep.cell_spacing;
     inverse_cell_spacing_ = glm::vec3(1.0 / cell_spacing);
 
     // The light direction in light-cell units; the sweep runs along its largest component.
     const glm::dvec3 cell_size = spacing * cell_spacing;
     const glm::dvec3 direction = to_light / cell_size;
-    Sweep sweep{};
     sweep.axis = 0;
     for (int a = 1; a < 3; ++a)
         if (std::abs(direction[a]) > std::abs(direction[sweep.axis])) sweep.axis = a;

@@ -65,6 +65,7 @@ private:
         double du, dv;
         float step_world;
         int towards_light;
+        glm::dvec3 cell_spacing;  ///< voxels between cells (light_cell_spacing)
     };
     Sweep prepare(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 to_light, int stride);
     /// Fills slice s from slice s_previous (one slice nearer the light) given both slices' extinction.
@@ -97,7 +98,7 @@ template <class Extinction>
 LightVolume::LightVolume(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 to_light, int stride,
                          const Extinction& extinction) {
     const Sweep sweep = prepare(grid, spacing, to_light, stride);
-    const glm::dvec3 cell_spacing = light_cell_spacing(grid.dims, stride);
+    const glm::dvec3& cell_spacing = sweep.cell_spacing;
     const int slices = dims_[sweep.axis], nu = dims_[sweep.u_axis], nv = dims_[sweep.v_axis];
     // Two slices of extinction: the one being filled and the one nearer the light.
     std::vector<float> previous(static_cast<std::size_t>(nu) * nv), current(previous.size());

@@ -16,7 +16,6 @@
 
 namespace volren {
 
-
 namespace {
 
 std::string format_number(double value) {

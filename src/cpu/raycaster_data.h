@@ -23,11 +23,11 @@ namespace volren {
 namespace cpu {
 
 /// The per-sample opacity correction of the pre-classified pipelines, 1 - (1 - alpha)^k for the step ratio
-/// k = step_world / opacity_unit_distance (the thesis's opacity correction, eq. 4.3; Lacroute 1995), computed
+/// k = step_world / opacity_unit_distance (corrected_opacity in float, per sample; Lacroute 1995), computed
 /// exactly as -expm1(k log1p(-alpha)) for every sample. A table of (1 - (1 - a)^k) / a interpolated linearly was
 /// used before; for k < 1 its slope is infinite at a = 1 (k = 1/16, a = 0.9999 gave 0.756 instead of 0.438) and it
 /// missed its stated 1e-6 well below that too, so it is gone: the exact form costs a log1p and an expm1 per
-/// sample (docs/robustness.md measures the frame).
+/// sample, 9% more instructions per pre-classified frame (docs/robustness.md).
 class OpacityRatio {
 public:
     OpacityRatio() = default;
@@ -37,7 +37,6 @@ public:
         if (alpha >= 1.0f) return 1.0f;
         return std::clamp(-std::expm1(std::log1p(-alpha) * step_ratio_), 0.0f, 1.0f);
     }
-    float step_ratio() const { return step_ratio_; }
 
 private:
     float step_ratio_ = 1.0f;

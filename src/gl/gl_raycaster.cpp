@@ -55,10 +55,7 @@ enum Unit : GLint {
 constexpr int cell_size = 8;         // voxels per macrocell edge, as the CPU's MacrocellGrid
 constexpr int counters_per_row = 6;  // see the Counters buffer in raycast.frag.glsl
 
-/// A buffer object seen through a buffer texture (samplerBuffer / usamplerBuffer).
-struct BufferTexture {
-    GLuint buffer = 0, texture = 0;
-};
+using gl::BufferTexture;
 
 using gl::TableIndex;
 
@@ -84,8 +81,6 @@ private:
         gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
         gl_.BindTexture(GL_TEXTURE_3D, gradient_texture_);
     }
-    BufferTexture make_buffer_texture(GLenum internal_format, const void* data, std::size_t bytes, GLint unit);
-    void delete_buffer_texture(BufferTexture& buffer);
 
     GlContext& context_;
     GladGLContext gl_{};
@@ -107,8 +102,8 @@ private:
     std::optional<Shadows> shadows_;
     std::optional<glm::dvec3> shadow_light_;  ///< towards the fixed light; nullopt: a headlight (along the view)
     std::optional<gl::LightVolume> light_volume_;
-    std::optional<gl::PreintegrationBuffers> preintegration_;
-    double step_voxels_ = 0.0;  ///< sampling.step, for messages  ///< pre-integrated: what the march evaluates
+    std::optional<gl::PreintegrationBuffers> preintegration_;  ///< pre-integrated: what the march evaluates
+    double step_voxels_ = 0.0;                                 ///< sampling.step, for messages
     double light_volume_seconds_ = 0.0;       ///< the last sweep
 
     std::optional<gl::Program> program_, ranges_program_, classify_program_, distance_program_;
@@ -228,8 +223,8 @@ Raycaster::~Raycaster() {
     if (!gl_.DeleteTextures) return;
     for (GLuint texture : {value_texture_, gradient_texture_, ranges_texture_, cell_radius_[0], cell_radius_[1]})
         if (texture) gl_.DeleteTextures(1, &texture);
-    delete_buffer_texture(table_);
-    delete_buffer_texture(opaque_count_);
+    gl::delete_buffer_texture(gl_, table_);
+    gl::delete_buffer_texture(gl_, opaque_count_);
     if (counters_) gl_.DeleteBuffers(1, &counters_);
     if (vertex_array_) gl_.DeleteVertexArrays(1, &vertex_array_);
     preintegration_.reset();
@@ -239,24 +234,6 @@ Raycaster::~Raycaster() {
     distance_program_.reset();
     light_volume_.reset();
     target_.reset();
-}
-
-BufferTexture Raycaster::make_buffer_texture(GLenum internal_format, const void* data, std::size_t bytes, GLint unit) {
-    BufferTexture result;
-    gl_.GenBuffers(1, &result.buffer);
-    gl_.BindBuffer(GL_TEXTURE_BUFFER, result.buffer);
-    gl_.BufferData(GL_TEXTURE_BUFFER, GLsizeiptr(bytes), data, GL_STATIC_DRAW);
-    gl_.ActiveTexture(GL_TEXTURE0 + unit);
-    gl_.GenTextures(1, &result.texture);
-    gl_.BindTexture(GL_TEXTURE_BUFFER, result.texture);
-    gl_.TexBuffer(GL_TEXTURE_BUFFER, internal_format, result.buffer);
-    return result;
-}
-
-void Raycaster::delete_buffer_texture(BufferTexture& buffer) {
-    if (buffer.texture) gl_.DeleteTextures(1, &buffer.texture);
-    if (buffer.buffer) gl_.DeleteBuffers(1, &buffer.buffer);
-    buffer = {};
 }
 
 void Raycaster::upload_volume() {
@@ -323,11 +300,11 @@ void Raycaster::upload_tables() {
         value_index_ = {float(value_min), float(double(table.size() - 1) / (table.value_max() - value_min)),
                         float(table.size() - 1)};
     }
-    delete_buffer_texture(table_);
-    delete_buffer_texture(opaque_count_);
-    table_ = make_buffer_texture(GL_RGBA32F, entries.data(), entries.size() * sizeof(glm::vec4), table_unit);
-    if (!opaque.empty())
-        opaque_count_ = make_buffer_texture(GL_R32UI, opaque.data(), opaque.size() * sizeof(std::uint32_t), opaque_count_unit);
+    gl::fill_buffer_texture(gl_, table_, GL_RGBA32F, entries.data(), entries.size() * sizeof(glm::vec4), table_unit);
+    if (opaque.empty()) gl::delete_buffer_texture(gl_, opaque_count_);
+    else
+        gl::fill_buffer_texture(gl_, opaque_count_, GL_R32UI, opaque.data(), opaque.size() * sizeof(std::uint32_t),
+                                opaque_count_unit);
 }
 
 void Raycaster::build_macrocell_ranges() {

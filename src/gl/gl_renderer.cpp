@@ -67,15 +67,11 @@ private:
         context_.make_current();
         function_1d_ = function;
         function_2d_ = function_2d;
-        if (transfer_1d_buffer_) {
-            gl_.DeleteBuffers(1, &transfer_1d_buffer_);
-            transfer_1d_buffer_ = 0;
+        gl::delete_buffer_texture(gl_, transfer_1d_);
+        if (transfer_2d_) {
+            gl_.DeleteTextures(1, &transfer_2d_);
+            transfer_2d_ = 0;
         }
-        for (GLuint* texture : {&transfer_1d_, &transfer_2d_})
-            if (*texture) {
-                gl_.DeleteTextures(1, texture);
-                *texture = 0;
-            }
         upload_tables();
         check("uploading the transfer function");
     }
@@ -131,7 +127,8 @@ private:
     std::optional<gl::Program> program_;
     GLuint value_texture_ = 0, gradient_texture_ = 0;  // gl3d
     GLuint value_layers_[3] = {0, 0, 0}, gradient_layers_[3] = {0, 0, 0};  // gl2d: one stack per axis
-    GLuint transfer_1d_ = 0, transfer_1d_buffer_ = 0, transfer_2d_ = 0;
+    gl::BufferTexture transfer_1d_;
+    GLuint transfer_2d_ = 0;
     std::optional<gl::PreintegrationBuffers> preintegration_;  ///< pre-integrated: what preintegration.glsl reads
     GLuint vertex_array_ = 0, vertex_buffer_ = 0;
     std::optional<gl::RenderTarget> target_;
@@ -256,11 +253,11 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
 SlicingRenderer::~SlicingRenderer() {
     if (!gl_.DeleteTextures) return;
     GLuint textures[] = {value_texture_, gradient_texture_, value_layers_[0], value_layers_[1], value_layers_[2],
-                         gradient_layers_[0], gradient_layers_[1], gradient_layers_[2], transfer_1d_, transfer_2d_};
+                         gradient_layers_[0], gradient_layers_[1], gradient_layers_[2], transfer_2d_};
     for (GLuint texture : textures)
         if (texture) gl_.DeleteTextures(1, &texture);
     if (vertex_buffer_) gl_.DeleteBuffers(1, &vertex_buffer_);
-    if (transfer_1d_buffer_) gl_.DeleteBuffers(1, &transfer_1d_buffer_);
+    gl::delete_buffer_texture(gl_, transfer_1d_);
     if (vertex_array_) gl_.DeleteVertexArrays(1, &vertex_array_);
     preintegration_.reset();
     program_.reset();
@@ -351,14 +348,8 @@ void SlicingRenderer::upload_tables() {
 void SlicingRenderer::upload_table_1d(const ClassificationTable& table) {
     std::vector<glm::vec4> entries(table.size());
     for (std::size_t n = 0; n < entries.size(); ++n) entries[n] = table.entry(n);
-    if (!transfer_1d_buffer_) gl_.GenBuffers(1, &transfer_1d_buffer_);
-    gl_.BindBuffer(GL_TEXTURE_BUFFER, transfer_1d_buffer_);
-    gl_.BufferData(GL_TEXTURE_BUFFER, GLsizeiptr(entries.size() * sizeof(glm::vec4)), entries.data(), GL_DYNAMIC_DRAW);
-    gl_.ActiveTexture(GL_TEXTURE0 + transfer_1d_unit);
-    if (!transfer_1d_) gl_.GenTextures(1, &transfer_1d_);
-    gl_.BindTexture(GL_TEXTURE_BUFFER, transfer_1d_);
-    gl_.TexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, transfer_1d_buffer_);
-    gl_.BindBuffer(GL_TEXTURE_BUFFER, 0);
+    gl::fill_buffer_texture(gl_, transfer_1d_, GL_RGBA32F, entries.data(), entries.size() * sizeof(glm::vec4),
+                            transfer_1d_unit);
 }
 
 void SlicingRenderer::bind_common(const Camera& camera, const glm::dvec3& forward, const ImageSettings& settings) {
@@ -587,7 +578,7 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
     bind_common(camera, forward, settings);
     // Every sampler's texture, bound each frame: nothing else may have left another texture on its unit.
     const std::pair<GLint, std::pair<GLenum, GLuint>> tables[] = {
-        {transfer_1d_unit, {GL_TEXTURE_BUFFER, transfer_1d_}},
+        {transfer_1d_unit, {GL_TEXTURE_BUFFER, transfer_1d_.texture}},
         {transfer_2d_unit, {GL_TEXTURE_2D, transfer_2d_}}};
     for (const auto& [unit, texture] : tables) {
         gl_.ActiveTexture(GL_TEXTURE0 + unit);

@@ -48,6 +48,24 @@ GLuint make_texture(const GladGLContext& gl, GLenum target, GLint filter) {
     return texture;
 }
 
+void fill_buffer_texture(const GladGLContext& gl, BufferTexture& target, GLenum internal_format, const void* data,
+                         std::size_t bytes, GLint unit) {
+    if (!target.buffer) gl.GenBuffers(1, &target.buffer);
+    gl.BindBuffer(GL_TEXTURE_BUFFER, target.buffer);
+    gl.BufferData(GL_TEXTURE_BUFFER, GLsizeiptr(bytes), data, GL_STATIC_DRAW);
+    gl.ActiveTexture(GL_TEXTURE0 + unit);
+    if (!target.texture) gl.GenTextures(1, &target.texture);
+    gl.BindTexture(GL_TEXTURE_BUFFER, target.texture);
+    gl.TexBuffer(GL_TEXTURE_BUFFER, internal_format, target.buffer);
+    gl.BindBuffer(GL_TEXTURE_BUFFER, 0);
+}
+
+void delete_buffer_texture(const GladGLContext& gl, BufferTexture& target) {
+    if (target.texture && gl.DeleteTextures) gl.DeleteTextures(1, &target.texture);
+    if (target.buffer && gl.DeleteBuffers) gl.DeleteBuffers(1, &target.buffer);
+    target = {};
+}
+
 std::vector<float> float_values(const Volume& volume) {
     std::vector<float> values(volume.voxel_count());
     for (std::size_t n = 0; n < values.size(); ++n) values[n] = static_cast<float>(volume.value(n));

@@ -35,6 +35,17 @@ void check_error(const GladGLContext& gl, const char* what);
 /// A new texture bound to target on the active unit, with the given min/mag filter and clamp-to-edge wrapping.
 GLuint make_texture(const GladGLContext& gl, GLenum target, GLint filter);
 
+/// A buffer object seen through a buffer texture (samplerBuffer / usamplerBuffer).
+struct BufferTexture {
+    GLuint buffer = 0, texture = 0;
+};
+/// Fills `target` with `bytes` of data as a buffer texture of internal_format, creating its buffer and texture on
+/// first use (a refill reuses them), and leaves the texture bound on unit.
+void fill_buffer_texture(const GladGLContext& gl, BufferTexture& target, GLenum internal_format, const void* data,
+                         std::size_t bytes, GLint unit);
+/// Deletes what `target` holds (nothing when empty, or when the context's functions are gone) and empties it.
+void delete_buffer_texture(const GladGLContext& gl, BufferTexture& target);
+
 /// The volume's values as 32-bit floats (NaN and Inf kept, so that shaders see them).
 std::vector<float> float_values(const Volume& volume);
 

@@ -9,25 +9,28 @@
 #include <volren/preintegration_table.h>
 
 #include "gl_program.h"
+#include "gl_resources.h"
 
 namespace volren::gl {
 
 class PreintegrationBuffers {
 public:
     explicit PreintegrationBuffers(const GladGLContext& gl) : gl_(gl) {}
-    ~PreintegrationBuffers() { release(); }
+    ~PreintegrationBuffers() {
+        delete_buffer_texture(gl_, integrals_);
+        delete_buffer_texture(gl_, correction_);
+    }
     PreintegrationBuffers(const PreintegrationBuffers&) = delete;
     PreintegrationBuffers& operator=(const PreintegrationBuffers&) = delete;
 
-    /// Uploads the table's antiderivatives and corrections (replacing earlier ones); binds units while doing so.
+    /// Uploads the table's antiderivatives and corrections (replacing earlier ones), bound on the two units.
     void upload(const PreintegrationTable& table, GLint integrals_unit, GLint correction_unit);
     /// Binds both buffer textures to their units and sets preintegration.glsl's uniforms in `program` (in use).
     void bind(const Program& program, GLint integrals_unit, GLint correction_unit) const;
 
 private:
-    void release();
     const GladGLContext& gl_;
-    GLuint buffers_[2] = {0, 0}, textures_[2] = {0, 0};
+    BufferTexture integrals_, correction_;
     float value_min_ = 0.0f, nodes_per_value_ = 0.0f, entries_per_value_ = 0.0f, depth_per_extinction_ = 0.0f;
     int resolution_ = 0;
 };

@@ -4,6 +4,7 @@
 #include <glm/vec3.hpp>
 
 #include <volren/ray.h>
+#include <volren/volume.h>
 
 namespace volren {
 
@@ -32,6 +33,10 @@ struct OrbitView {
 /// A camera for the orbit view whose image (at zoom 1, of aspect >= 1) holds the whole bounding sphere of the box.
 Camera orbit_camera(const OrbitView& view, const glm::dvec3& bounds_min, const glm::dvec3& bounds_max);
 
+/// The same, for a volume that may be turned in the world: the orbit circles its world centre (the bounding sphere
+/// does not depend on the turn), with azimuth and elevation about the world's axes.
+Camera orbit_camera(const OrbitView& view, const Volume& volume);
+
 /// The rays of a W x H image. Pixel (i, j), i from the left and j from the top, takes its ray through the pixel
 /// centre ((i + 0.5) / W, (j + 0.5) / H) of the view plane. Orthographic rays all share the direction
 /// normalize(look_at - position) and start on the plane through the position; perspective rays start at it.
@@ -45,6 +50,14 @@ public:
     Ray pixel_ray(int i, int j) const { return ray(i + 0.5, j + 0.5); }
     glm::dvec3 view_direction() const { return forward_; }
     Projection projection() const { return projection_; }
+    glm::dvec3 position() const { return position_; }  ///< orthographic: the centre of the view plane
+    glm::dvec3 right() const { return right_; }        ///< one image width, towards increasing i
+    glm::dvec3 down() const { return down_; }          ///< one image height, towards increasing j
+
+    /// The same rays in the frame of a volume (Volume::to_frame): every renderer marches there. The basis turns
+    /// as vectors, so a direction matrix with a reflection keeps the image unmirrored; for an axis-aligned
+    /// volume the rays are bit-identical.
+    CameraRays in_frame_of(const Volume& volume) const;
 
 private:
     Projection projection_;

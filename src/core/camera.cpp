@@ -38,6 +38,13 @@ Camera orbit_camera(const OrbitView& view, const glm::dvec3& bounds_min, const g
     return camera;
 }
 
+Camera orbit_camera(const OrbitView& view, const Volume& volume) {
+    if (volume.axis_aligned()) return orbit_camera(view, volume.bounds_min(), volume.bounds_max());
+    const glm::dvec3 half_diagonal = 0.5 * (volume.bounds_max() - volume.bounds_min());
+    const glm::dvec3 centre = volume.world_centre();
+    return orbit_camera(view, centre - half_diagonal, centre + half_diagonal);  // same centre and sphere
+}
+
 CameraRays::CameraRays(const Camera& camera, int width, int height) : projection_(camera.projection) {
     if (width <= 0 || height <= 0)
         throw Error("image size must be positive, got " + std::to_string(width) + "x" + std::to_string(height));
@@ -66,6 +73,16 @@ CameraRays::CameraRays(const Camera& camera, int width, int height) : projection
     down_ = -up_unit * view_height;
     inverse_width_ = 1.0 / width;
     inverse_height_ = 1.0 / height;
+}
+
+CameraRays CameraRays::in_frame_of(const Volume& volume) const {
+    if (volume.axis_aligned()) return *this;
+    CameraRays turned = *this;
+    turned.position_ = volume.to_frame(position_);
+    turned.forward_ = volume.to_frame_direction(forward_);
+    turned.right_ = volume.to_frame_direction(right_);
+    turned.down_ = volume.to_frame_direction(down_);
+    return turned;
 }
 
 Ray CameraRays::ray(double pixel_x, double pixel_y) const {

@@ -7,6 +7,10 @@
 #include <limits>
 #include <string>
 
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
+
 #include <volren/error.h>
 
 namespace volren {
@@ -98,6 +102,40 @@ void Volume::set_spacing(glm::dvec3 spacing) {
 void Volume::set_origin(glm::dvec3 origin) {
     check_origin(origin);
     origin_ = origin;
+}
+
+void Volume::set_direction(const glm::dmat3& direction) {
+    for (int a = 0; a < 3; ++a) {
+        for (int b = 0; b < 3; ++b)
+            if (!std::isfinite(direction[a][b])) throw Error("volume direction must be finite");
+        for (int b = a; b < 3; ++b) {
+            const double expected = a == b ? 1.0 : 0.0;
+            if (std::abs(glm::dot(direction[a], direction[b]) - expected) > 1e-6)
+                throw Error(a == b ? "volume direction's axis " + std::to_string(a) + " is not of unit length"
+                                   : "volume direction's axes " + std::to_string(a) + " and " + std::to_string(b) +
+                                         " are not orthogonal (a sheared grid)");
+        }
+    }
+    direction_ = direction;
+    axis_aligned_ = direction == glm::dmat3(1.0);
+}
+
+glm::dvec3 Volume::world_bounds_min() const {
+    glm::dvec3 lo(std::numeric_limits<double>::infinity());
+    for (int corner = 0; corner < 8; ++corner) {
+        const glm::dvec3 pick((corner & 1) ? 1.0 : 0.0, (corner & 2) ? 1.0 : 0.0, (corner & 4) ? 1.0 : 0.0);
+        lo = glm::min(lo, to_world(bounds_min() + pick * (bounds_max() - bounds_min())));
+    }
+    return lo;
+}
+
+glm::dvec3 Volume::world_bounds_max() const {
+    glm::dvec3 hi(-std::numeric_limits<double>::infinity());
+    for (int corner = 0; corner < 8; ++corner) {
+        const glm::dvec3 pick((corner & 1) ? 1.0 : 0.0, (corner & 2) ? 1.0 : 0.0, (corner & 4) ? 1.0 : 0.0);
+        hi = glm::max(hi, to_world(bounds_min() + pick * (bounds_max() - bounds_min())));
+    }
+    return hi;
 }
 
 template <class T> std::span<T> Volume::data() {

@@ -72,7 +72,15 @@ struct PhongShading {
     double specular = 0.3;
     double shininess = 20.0;
     bool headlight = true;                  ///< light from the camera, along the view direction
-    glm::dvec3 light_direction{0, 0, 1};    ///< when !headlight: unit vector from the scene towards the light
+    glm::dvec3 light_direction{0, 0, 1};    ///< when !headlight: unit vector from the scene towards the light (world)
+
+    /// The same shading with the light direction turned into a volume's frame (Volume::to_frame_direction), where
+    /// the renderers shade: a gradient g in the frame is D g in the world, and dot(D g, l) = dot(g, D^T l).
+    PhongShading in_frame_of(const Volume& volume) const {
+        PhongShading turned = *this;
+        turned.light_direction = volume.to_frame_direction(light_direction);
+        return turned;
+    }
 };
 
 struct Sampling {

@@ -54,6 +54,8 @@ int run_info(const InfoArguments& arguments) {
                                                       : load_volume(path, options);
     const VolumeStatistics stats = volume.statistics();
     const glm::ivec3 dims = volume.dims();
+    const glm::dmat3 direction = volume.direction();
+    const glm::dvec3 world_min = volume.world_bounds_min(), world_max = volume.world_bounds_max();
     if (arguments.json) {
         const nlohmann::json line = {
             {"path", arguments.path},
@@ -61,6 +63,11 @@ int run_info(const InfoArguments& arguments) {
             {"type", std::string(to_string(volume.type()))},
             {"spacing", {volume.spacing().x, volume.spacing().y, volume.spacing().z}},
             {"origin", {volume.origin().x, volume.origin().y, volume.origin().z}},
+            // Column a: the world (LPS) direction of index axis a, as in ITK's and NRRD's "space directions".
+            {"direction", {{direction[0].x, direction[0].y, direction[0].z},
+                           {direction[1].x, direction[1].y, direction[1].z},
+                           {direction[2].x, direction[2].y, direction[2].z}}},
+            {"world_bounds", {{world_min.x, world_min.y, world_min.z}, {world_max.x, world_max.y, world_max.z}}},
             {"min", stats.min},
             {"max", stats.max},
             {"nan_count", stats.nan_count},
@@ -74,7 +81,9 @@ int run_info(const InfoArguments& arguments) {
               << "type:        " << to_string(volume.type()) << "\n"
               << "spacing:     " << vec3_text(volume.spacing()) << "\n"
               << "origin:      " << vec3_text(volume.origin()) << "\n"
-              << "bounds:      " << vec3_text(volume.bounds_min()) << " .. " << vec3_text(volume.bounds_max()) << "\n"
+              << "direction:   i " << vec3_text(direction[0]) << ", j " << vec3_text(direction[1]) << ", k "
+              << vec3_text(direction[2]) << (volume.axis_aligned() ? " (axis-aligned)" : "") << "\n"
+              << "bounds:      " << vec3_text(world_min) << " .. " << vec3_text(world_max) << " (world, LPS)\n"
               << "value range: " << std::setprecision(9) << stats.min << " .. " << stats.max
               << (stats.finite_count == 0 ? " (no finite voxel)" : "") << "\n"
               << "NaN voxels:  " << stats.nan_count << "\n"

@@ -12,6 +12,8 @@
 
 #include <zlib.h>
 
+#include <glm/geometric.hpp>
+
 #include <volren/error.h>
 
 namespace volren::io {
@@ -105,6 +107,46 @@ Volume make_volume(const std::filesystem::path& path, glm::ivec3 dims, ScalarTyp
         fail(path, "out of memory allocating a " + format_dims(dims) + " " + std::string(to_string(type)) +
                        " volume");
     }
+}
+
+glm::dmat3 checked_direction(const std::filesystem::path& path, std::string_view field, const glm::dmat3& columns) {
+    constexpr double shear_cosine = 1e-4;  // see the header: between decimal rounding and any real tilt
+    glm::dmat3 unit;
+    for (int axis = 0; axis < 3; ++axis) {
+        const double length = glm::length(columns[axis]);
+        if (!(length > 0.0) || !std::isfinite(length))
+            fail(path, std::string(field) + ": axis " + std::to_string(axis) + "'s direction is zero or not finite");
+        unit[axis] = columns[axis] / length;
+    }
+    for (int a = 0; a < 3; ++a)
+        for (int b = a + 1; b < 3; ++b)
+            if (std::abs(glm::dot(unit[a], unit[b])) > shear_cosine)
+                fail(path, std::string(field) + ": axes " + std::to_string(a) + " and " + std::to_string(b) +
+                               " are not orthogonal (cosine " + std::to_string(glm::dot(unit[a], unit[b])) +
+                               "): a sheared grid, e.g. a gantry tilt; resample it to an orthogonal grid first");
+    glm::dmat3 direction;
+    direction[0] = unit[0];
+    direction[1] = glm::normalize(unit[1] - glm::dot(unit[1], direction[0]) * direction[0]);
+    const glm::dvec3 normal = glm::cross(direction[0], direction[1]);
+    direction[2] = glm::dot(normal, unit[2]) < 0.0 ? -normal : normal;
+    return direction;
+}
+
+void split_axis_steps(const std::filesystem::path& path, std::string_view field, const glm::dmat3& steps,
+                      GridPlacement& placement) {
+    for (int axis = 0; axis < 3; ++axis) placement.spacing[axis] = glm::length(steps[axis]);
+    placement.direction = checked_direction(path, field, steps);
+}
+
+Volume make_volume(const std::filesystem::path& path, glm::ivec3 dims, ScalarType type,
+                   const GridPlacement& placement) {
+    Volume volume = make_volume(path, dims, type, placement.spacing, placement.origin);
+    try {
+        volume.set_direction(placement.direction);
+    } catch (const Error& error) {
+        fail(path, error.what());
+    }
+    return volume;
 }
 
 void read_exact(const std::filesystem::path& path, std::uint64_t offset, std::span<std::byte> out) {

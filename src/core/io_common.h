@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 
+#include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
 #include <volren/volume.h>
@@ -42,6 +43,27 @@ void check_budget(const std::filesystem::path& path, glm::ivec3 dims, std::uint6
 /// Constructs the volume, turning Volume's own errors (bad spacing, origin) and bad_alloc into path errors.
 Volume make_volume(const std::filesystem::path& path, glm::ivec3 dims, ScalarType type, glm::dvec3 spacing,
                    glm::dvec3 origin);
+
+/// Where a file places its grid in volren's world (LPS): voxel (i,j,k) at origin + direction * (ijk * spacing).
+struct GridPlacement {
+    glm::dvec3 spacing{1.0};
+    glm::dvec3 origin{0.0};
+    glm::dmat3 direction{1.0};
+};
+
+/// A file's direction cosines (column a: index axis a), checked and made exactly orthonormal. Files write them
+/// in decimal, often to 6 digits, so each column is normalised and the set re-orthogonalised (Gram-Schmidt,
+/// keeping the handedness); a pair whose cosine exceeds 1e-4 is a sheared grid (a gantry tilt of 0.006 degrees
+/// already exceeds it, rounding to 6 digits stays below 1e-5) and fails naming the field, as does a zero or
+/// non-finite column.
+glm::dmat3 checked_direction(const std::filesystem::path& path, std::string_view field, const glm::dmat3& columns);
+/// Spacing (the column lengths) and direction from a matrix whose column a is index axis a's world step, as in
+/// NRRD's "space directions" and a NIfTI affine.
+void split_axis_steps(const std::filesystem::path& path, std::string_view field, const glm::dmat3& steps,
+                      GridPlacement& placement);
+/// make_volume, then the placement's direction.
+Volume make_volume(const std::filesystem::path& path, glm::ivec3 dims, ScalarType type,
+                   const GridPlacement& placement);
 
 /// Reads exactly out.size() bytes starting at offset; fails naming how many bytes were missing.
 void read_exact(const std::filesystem::path& path, std::uint64_t offset, std::span<std::byte> out);

@@ -27,6 +27,7 @@ struct MetaHeader {
     std::optional<glm::dvec3> spacing;
     std::optional<glm::dvec3> element_size;
     glm::dvec3 origin{0.0};
+    glm::dmat3 direction{1.0};
     Endian endian = Endian::little;
     long long header_size = 0;
     bool compressed = false;
@@ -96,11 +97,12 @@ void parse_field(const std::filesystem::path& path, MetaHeader& header, const st
         const auto n = parse_numbers(path, key, value, 3);
         header.origin = glm::dvec3(n[0], n[1], n[2]);
     } else if (name == "transformmatrix" || name == "rotation" || name == "orientation") {
+        // MetaIO lists the axes one after another: values 3a..3a+2 are index axis a's direction (ITK's
+        // MetaImageIO::ReadImageInformation sets direction column a from them), in ITK's LPS world.
         const auto n = parse_numbers(path, key, value, 9);
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c)
-                if (n[3 * r + c] != (r == c ? 1.0 : 0.0))
-                    fail(path, key + " is not the identity (only axis-aligned volumes are supported)");
+        glm::dmat3 columns;
+        for (int axis = 0; axis < 3; ++axis) columns[axis] = glm::dvec3(n[3 * axis], n[3 * axis + 1], n[3 * axis + 2]);
+        header.direction = checked_direction(path, key, columns);
     } else if (name == "binarydatabyteordermsb" || name == "elementbyteordermsb") {
         header.endian = parse_bool(path, key, value) ? Endian::big : Endian::little;
     } else if (name == "binarydata") {
@@ -126,7 +128,8 @@ void parse_field(const std::filesystem::path& path, MetaHeader& header, const st
         if (value.empty()) fail(path, "empty ElementDataFile");
         header.data_file = value;
     }
-    // Other fields (AnatomicalOrientation, CenterOfRotation, Comment, ...) do not change the voxel layout.
+    // Other fields (CenterOfRotation, Comment, ...) do not change the voxel layout; AnatomicalOrientation only
+    // describes the directions, which ITK's reader ignores too (TransformMatrix is always in LPS).
 }
 
 MetaHeader parse_header(const std::filesystem::path& path) {
@@ -201,7 +204,7 @@ Volume load_metaimage(const std::filesystem::path& path, const LoadOptions& opti
                             " but only " + std::to_string(available) + " bytes follow the header");
     }
 
-    Volume volume = make_volume(path, dims, *header.type, spacing, header.origin);
+    Volume volume = make_volume(path, dims, *header.type, GridPlacement{spacing, header.origin, header.direction});
     if (header.compressed)  // MetaIO compresses with zlib's deflate (zlib stream format)
         inflate_exact(data_path, offset, header.compressed_size.value_or(available), 0, volume.bytes());
     else

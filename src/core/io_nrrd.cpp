@@ -23,7 +23,8 @@ struct NrrdHeader {
     int dimension = 0;
     std::vector<long long> sizes;
     std::optional<glm::dvec3> spacings;
-    std::optional<glm::dvec3> direction_spacings;  // from `space directions`
+    std::optional<glm::dmat3> space_directions;  // column a: index axis a's step, in the header's space
+    std::string space;                            // the `space` field, lower case ("" when absent)
     glm::dvec3 origin{0.0};
     std::optional<Endian> endian;
     std::string encoding = "raw";
@@ -114,18 +115,13 @@ void parse_field(const std::filesystem::path& path, NrrdHeader& header, const st
         header.spacings = s;
     } else if (key == "space directions") {
         if (words.size() != 3) fail(path, "space directions needs 3 vectors, got '" + std::string(trim(value)) + "'");
-        glm::dvec3 s;
+        glm::dmat3 steps;
         for (int axis = 0; axis < 3; ++axis) {
             const auto v = parse_vector(words[axis]);
             if (!v) fail(path, "bad space directions '" + std::string(trim(value)) + "'");
-            // volren volumes are axis-aligned with positive spacing: axis i must point along +x_i.
-            for (int other = 0; other < 3; ++other)
-                if (other != axis && (*v)[other] != 0.0)
-                    fail(path, "space directions are not axis-aligned (only diagonal directions are supported)");
-            if (!((*v)[axis] > 0.0)) fail(path, "space directions must have positive spacing (no flipped axes)");
-            s[axis] = (*v)[axis];
+            steps[axis] = *v;
         }
-        header.direction_spacings = s;
+        header.space_directions = steps;
     } else if (key == "space origin") {
         const auto v = parse_vector(value);
         if (!v) fail(path, "bad space origin '" + std::string(trim(value)) + "'");
@@ -156,7 +152,8 @@ void parse_field(const std::filesystem::path& path, NrrdHeader& header, const st
             fail(path, "multi-file data ('data file: " + std::string(trim(value)) + "') is not supported");
         header.data_file = std::string(trim(value));
     } else if (key == "space") {
-        // The named space (RAS, LPS, ...) says what the axes mean, not how they are stored: nothing to do.
+        // Which world the directions and origin are in; converted to volren's LPS once the header is read.
+        header.space = lower(value);
     }
     // Other fields (kinds, centerings, units, labels, content, min/max, ...) do not change the voxel layout.
 }
@@ -242,7 +239,26 @@ Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) 
     if (type_size > 1 && header.encoding != "ascii" && !header.endian)
         fail(path, "missing field 'endian' (required for multi-byte types)");
     if (header.byte_skip == -1 && header.encoding != "raw") fail(path, "byte skip -1 needs raw encoding");
-    const glm::dvec3 spacing = header.direction_spacings.value_or(header.spacings.value_or(glm::dvec3(1.0)));
+    // Placement: `space directions` (each column an axis's step, so its length is the spacing) win over
+    // `spacings`, as in the NRRD spec. The named spaces are turned into volren's LPS world (docs/formats.md):
+    // RAS and LAS flip the axes they name opposite; LPS and the spaces without anatomy (scanner-xyz,
+    // 3D-right-handed, ...) are taken as they are.
+    GridPlacement placement;
+    placement.origin = header.origin;
+    if (header.space_directions) {
+        split_axis_steps(path, "space directions", *header.space_directions, placement);
+    } else {
+        placement.spacing = header.spacings.value_or(glm::dvec3(1.0));
+    }
+    glm::dvec3 to_lps(1.0);
+    if (header.space == "right-anterior-superior" || header.space == "ras") to_lps = {-1.0, -1.0, 1.0};
+    else if (header.space == "left-anterior-superior" || header.space == "las") to_lps = {1.0, -1.0, 1.0};
+    else if (header.space == "right-anterior-superior-time" || header.space == "left-anterior-superior-time")
+        fail(path, "space '" + header.space + "' (a time series) is not supported");
+    if (to_lps != glm::dvec3(1.0)) {
+        placement.origin *= to_lps;
+        for (int axis = 0; axis < 3; ++axis) placement.direction[axis] *= to_lps;
+    }
 
     const std::uint64_t data_bytes = check_volume_size(path, dims, *header.type, options);
     const std::filesystem::path data_path =
@@ -271,7 +287,7 @@ Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) 
                                     " bytes more than the header's " + format_dims(dims) + " " +
                                     std::string(to_string(*header.type)) + " data");
         }
-        Volume volume = make_volume(path, dims, *header.type, spacing, header.origin);
+        Volume volume = make_volume(path, dims, *header.type, placement);
         if (header.encoding == "raw") {
             const std::uint64_t offset = header.byte_skip == -1
                                              ? data_file_bytes - data_bytes

@@ -16,6 +16,7 @@
 
 #include <vtkCommand.h>
 #include <vtkDICOMImageReader.h>
+#include <vtkDataArraySelection.h>
 #include <vtkDataArray.h>
 #include <vtkExecutive.h>
 #include <vtkImageData.h>
@@ -180,10 +181,35 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
                            " gives a non-positive size");
         dims[axis] = static_cast<int>(high - low + 1);
     }
+    // The array volren reads: the point data's active Scalars (<PointData Scalars="NAME">, as ParaView writes
+    // it, often after a gradient or normals array), else the first array, as VTK's reader makes it active.
     std::uint64_t bytes_per_voxel = 4;
-    static const std::regex array_pattern(R"re(<PointData[^>]*>\s*<DataArray([^>]*)>)re");
-    if (std::regex_search(prefix, match, array_pattern)) {
+    std::string scalars_name;
+    static const std::regex point_data_pattern(R"re(<PointData([^>]*)>)re"), scalars_pattern(
+        R"re(\bScalars\s*=\s*"([^"]*)")re");
+    if (std::regex_search(prefix, match, point_data_pattern)) {
         const std::string attributes = match[1];
+        std::smatch name;
+        if (std::regex_search(attributes, name, scalars_pattern)) scalars_name = name[1];
+    }
+    std::string array_attributes;
+    static const std::regex first_array_pattern(R"re(<PointData[^>]*>\s*<DataArray([^>]*)>)re"),
+        any_array_pattern(R"re(<DataArray([^>]*)>)re"), name_pattern(R"re(\bName\s*=\s*"([^"]*)")re");
+    if (scalars_name.empty()) {
+        if (std::regex_search(prefix, match, first_array_pattern)) array_attributes = match[1];
+    } else {
+        for (auto it = std::sregex_iterator(prefix.begin(), prefix.end(), any_array_pattern);
+             it != std::sregex_iterator(); ++it) {
+            const std::string attributes = (*it)[1];
+            std::smatch name;
+            if (std::regex_search(attributes, name, name_pattern) && name[1] == scalars_name) {
+                array_attributes = attributes;
+                break;
+            }
+        }
+    }
+    if (!array_attributes.empty()) {
+        const std::string attributes = array_attributes;
         static const std::regex type_pattern(R"re(type\s*=\s*"(\w+)")re"), components_pattern(
             R"re(NumberOfComponents\s*=\s*"(\d+)")re");
         std::smatch attribute;
@@ -197,6 +223,16 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
     vtkNew<vtkXMLImageDataReader> reader;
     const auto observer = observe(reader);
     reader->SetFileName(path.c_str());
+    if (!scalars_name.empty()) {
+        // Only the active array is read (the budget above is for it alone).
+        reader->UpdateInformation();
+        if (!observer->error.empty()) fail(path, observer->error);
+        vtkDataArraySelection* selection = reader->GetPointDataArraySelection();
+        if (!selection->ArrayExists(scalars_name.c_str()))
+            fail(path, "the active Scalars array '" + scalars_name + "' is not in the point data");
+        selection->DisableAllArrays();
+        selection->EnableArray(scalars_name.c_str());
+    }
     reader->Update();
     if (!observer->error.empty()) fail(path, observer->error);
     vtkImageData* image = reader->GetOutput();
@@ -205,19 +241,26 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
         fail(path, "reader returned " + format_dims(image_dims(image)) + " voxels, WholeExtent says " +
                        format_dims(dims));
     check_values(path, scalars, dims);
-    if (vtkMatrix3x3* direction = image->GetDirectionMatrix(); direction && !direction->IsIdentity())
-        fail(path, "Direction is not the identity (only axis-aligned volumes are supported)");
 
     double spacing[3], origin[3];
     int extent[6];
     image->GetSpacing(spacing);
     image->GetOrigin(origin);
     image->GetExtent(extent);
-    // VTK places point (i,j,k) of the extent at origin + i*spacing: an extent that does not start at 0 shifts
-    // volren's origin (index 0) to the extent's first point.
-    const glm::dvec3 s(spacing[0], spacing[1], spacing[2]);
-    const glm::dvec3 o = glm::dvec3(origin[0], origin[1], origin[2]) + glm::dvec3(extent[0], extent[2], extent[4]) * s;
-    Volume volume = make_volume(path, dims, volume_type(path, scalars, false), s, o);
+    // VTK 9's image data: point (i,j,k) of the extent sits at origin + Direction * (ijk * spacing), Direction
+    // (the XML attribute, row-major) holding index axis a's world direction in its column a, like volren's. An
+    // extent that does not start at 0 moves volren's origin (index 0) to the extent's first point. VTK's world
+    // has no anatomy of its own; it is taken as volren's LPS (docs/formats.md).
+    GridPlacement placement;
+    placement.spacing = glm::dvec3(spacing[0], spacing[1], spacing[2]);
+    glm::dmat3 columns(1.0);
+    if (vtkMatrix3x3* direction = image->GetDirectionMatrix())
+        for (int row = 0; row < 3; ++row)
+            for (int column = 0; column < 3; ++column) columns[column][row] = direction->GetElement(row, column);
+    placement.direction = checked_direction(path, "Direction", columns);
+    placement.origin = glm::dvec3(origin[0], origin[1], origin[2]) +
+                       placement.direction * (glm::dvec3(extent[0], extent[2], extent[4]) * placement.spacing);
+    Volume volume = make_volume(path, dims, volume_type(path, scalars, false), placement);
     copy_values(scalars, 0, volume.voxel_count(), volume, 0);
     return volume;
 }

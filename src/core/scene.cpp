@@ -541,7 +541,7 @@ Volume load_scene_volume(const VolumeSource& source, const LoadOptions& load_opt
 Camera resolve_camera(const Scene& scene) {
     if (const auto* camera = std::get_if<Camera>(&scene.camera)) return *camera;
     if (!scene.volume) throw Error("resolve_camera: the scene's volume is not loaded");
-    return orbit_camera(std::get<OrbitView>(scene.camera), scene.volume->bounds_min(), scene.volume->bounds_max());
+    return orbit_camera(std::get<OrbitView>(scene.camera), *scene.volume);
 }
 
 } // namespace volren

@@ -110,10 +110,21 @@ void save_nrrd(const Volume& volume, const std::filesystem::path& path) {
     const glm::dvec3 o = volume.origin();
     std::string header = "NRRD0004\n# written by volren\n";
     header += "type: " + std::string(nrrd_type(volume.type())) + "\n";
-    header += "dimension: 3\nspace dimension: 3\n";
+    header += "dimension: 3\n";
     header += "sizes: " + std::to_string(dims.x) + " " + std::to_string(dims.y) + " " + std::to_string(dims.z) + "\n";
-    header += "space directions: (" + format_number(s.x) + ",0,0) (0," + format_number(s.y) + ",0) (0,0," +
-              format_number(s.z) + ")\n";
+    if (volume.axis_aligned()) {
+        // Exact: the reader's step lengths are the spacings themselves.
+        header += "space dimension: 3\nspace directions: (" + format_number(s.x) + ",0,0) (0," + format_number(s.y) +
+                  ",0) (0,0," + format_number(s.z) + ")\n";
+    } else {
+        // volren's world is LPS; each axis's step is spacing * direction (read back to rounding).
+        header += "space: left-posterior-superior\nspace directions:";
+        for (int axis = 0; axis < 3; ++axis) {
+            const glm::dvec3 step = volume.direction()[axis] * s[axis];
+            header += " (" + format_number(step.x) + "," + format_number(step.y) + "," + format_number(step.z) + ")";
+        }
+        header += "\n";
+    }
     header += "space origin: (" + format_number(o.x) + "," + format_number(o.y) + "," + format_number(o.z) + ")\n";
     header += "endian: little\nencoding: raw\n\n";
     write_little_endian(volume, path, header);

@@ -574,7 +574,8 @@ const RenderPlan& CpuRaycaster::plan() const { return data_->plan; }
 
 Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, const RenderOptions& options,
                            RenderStats* stats) const {
-    const CameraRays rays(camera, settings.width, settings.height);
+    // Every ray marches in the volume's frame (Volume::to_frame), where the volume is an axis-aligned box.
+    const CameraRays rays = CameraRays(camera, settings.width, settings.height).in_frame_of(*data_->volume);
     Image image(settings.width, settings.height);
     FrameCounters counters;
     const int threads = options.threads > 0 ? options.threads : detail::max_concurrency();

@@ -124,7 +124,7 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forci
     spacing = volume->spacing();
     origin = volume->origin();
     classification = plan.classification;
-    if (plan.shading) shading = scene.shading;
+    if (plan.shading && scene.shading) shading = scene.shading->in_frame_of(*volume);  // rays march in the frame
     early_termination = termination_threshold(plan.early_termination);
     jitter = scene.sampling.jitter;
     function_1d = scene.transfer_function;
@@ -204,7 +204,7 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forci
         record("classification_table", bytes);
     }
     if (plan.light_volume && !plan.light_volume_per_frame) {
-        light_volume = build_light_volume(scene.shading->light_direction);
+        light_volume = build_light_volume(scene.shading->in_frame_of(*volume).light_direction);
         record("light_volume", light_volume->bytes());
     }
     if (pre_classified() && !needs_per_frame_preclassification()) {

@@ -136,7 +136,8 @@ std::string variant_name(const Scene& scene) {
 Raycaster::Raycaster(const Scene& scene, GlContext& context)
     : context_(context),
       classification_(scene.classification),
-      shading_(scene.shading),
+      // Shaded in the volume's frame, where the rays march (PhongShading::in_frame_of).
+      shading_(scene.shading && scene.volume ? std::optional(scene.shading->in_frame_of(*scene.volume)) : scene.shading),
       gradient_operator_(scene.gradient),
       filter_(scene.filter),
       options_(scene.gl),
@@ -187,7 +188,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     statistics_ = volume_->statistics();
     needs_gradients_ = shading_.has_value() || function_2d_.has_value();
     // Eq. 3.7's light is the shading's, as on the CPU: a headlight without shading.
-    if (shadows_ && shading_ && !shading_->headlight) shadow_light_ = shading_->light_direction;
+    if (shadows_ && shading_ && !shading_->headlight) shadow_light_ = shading_->light_direction;  // in the frame
     const int filter_define = filter_ == Filter::nearest ? 0 : filter_ == Filter::trilinear ? 1 : 2;
     const bool preintegrated = classification_ == Classification::preintegrated;
     program_.emplace(gl_, "raycast.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "raycast.frag.glsl"},
@@ -417,7 +418,8 @@ void Raycaster::set_transfer_functions(const TransferFunction1D& function,
 
 Image Raycaster::render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
                         GlRenderStats* gl_stats) {
-    const CameraRays rays(camera, settings.width, settings.height);  // validates the camera like the CPU path
+    // Validates the camera like the CPU path, and marches in the volume's frame as it does.
+    const CameraRays rays = CameraRays(camera, settings.width, settings.height).in_frame_of(*volume_);
     const glm::dvec3 forward = rays.view_direction();
     // Mesa's llvmpipe stops any shader loop after 65535 iterations (gallivm's loop limiter), which would end a
     // longer ray's march early and darken the image without a word: measured, a 9^3 constant volume at step 1e-4
@@ -463,12 +465,8 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
     // The rays of CameraRays (src/core/camera.cpp), in world units relative to the volume's origin so that a
     // volume far from the world origin keeps float precision.
     const glm::dvec3 origin = volume_->origin();
-    const double aspect = static_cast<double>(settings.width) / settings.height;
     const bool perspective = camera.projection == Projection::perspective;
-    const double view_height = perspective ? 2.0 * std::tan(glm::radians(camera.fov_y) * 0.5) : camera.height;
-    const glm::dvec3 right_unit = glm::normalize(glm::cross(forward, camera.up));
-    const glm::dvec3 up_unit = glm::cross(right_unit, forward);
-    const glm::vec3 eye(camera.position - origin), right(right_unit * (view_height * aspect)), down(-up_unit * view_height);
+    const glm::vec3 eye(rays.position() - origin), right(rays.right()), down(rays.down());
     const glm::vec3 spacing(volume_->spacing()), forward_f(forward), background(settings.background);
     gl_.Uniform2i(program.uniform("image_size"), settings.width, settings.height);
     gl_.Uniform1i(program.uniform("perspective"), perspective ? 1 : 0);

@@ -75,7 +75,7 @@ private:
         upload_tables();
         check("uploading the transfer function");
     }
-    void bind_common(const Camera& camera, const glm::dvec3& forward, const ImageSettings& settings);
+    void bind_common(const Camera& camera, const CameraRays& rays, const ImageSettings& settings);
     /// The uniforms both of gl3d's programs read: the transform, the volume's texture mapping, and the offset from a
     /// slab's front to its back along back_direction (the view for the eye, the light's travel for the light pass).
     void set_volume_uniforms(const gl::Program& program, const glm::mat4& view_projection,
@@ -143,7 +143,8 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
       stack_2d_(scene.renderer == "gl2d"),
       classification_(scene.classification),
       optics_(scene.optics),
-      shading_(scene.shading),
+      // Shaded in the volume's frame, where the rays march (PhongShading::in_frame_of).
+      shading_(scene.shading && scene.volume ? std::optional(scene.shading->in_frame_of(*scene.volume)) : scene.shading),
       gradient_operator_(scene.gradient),
       filter_(scene.filter),
       options_(scene.gl),
@@ -208,7 +209,8 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     if (!plan.shading) shading_.reset();
     needs_gradients_ = plan.gradients;
     // Eq. 3.7's light is the shading's (the CPU's LightVolume takes the same one): a headlight without shading.
-    if (shadows_ && scene.shading && !scene.shading->headlight) shadow_light_ = scene.shading->light_direction;
+    if (shadows_ && scene.shading && !scene.shading->headlight)
+        shadow_light_ = scene.shading->in_frame_of(*volume_).light_direction;
 
     // The shader variant holds only the code the scene needs (the render plan's stages, as #defines).
     const std::vector<gl::ShaderDefine> defines{{"STACK_2D", stack_2d_ ? 1 : 0},
@@ -352,12 +354,24 @@ void SlicingRenderer::upload_table_1d(const ClassificationTable& table) {
                             transfer_1d_unit);
 }
 
-void SlicingRenderer::bind_common(const Camera& camera, const glm::dvec3& forward, const ImageSettings& settings) {
+void SlicingRenderer::bind_common(const Camera& camera, const CameraRays& rays, const ImageSettings& settings) {
     const GLuint id = program_->id();
     gl_.UseProgram(id);
-    // Camera relative to the volume's centre: the same rays as the CPU raycaster's CameraRays.
-    const glm::dvec3 eye = camera.position - centre_;
-    const glm::dmat4 view = glm::lookAt(eye, camera.look_at - centre_, camera.up);
+    // The view of the CPU raycaster's CameraRays in the volume's frame, relative to the volume's centre. Built
+    // from the rays' basis rather than glm::lookAt(position, look_at, up): a direction matrix with a reflection
+    // turns the basis into a left-handed one, which lookAt's cross product would mirror (culling is off, so
+    // the flipped winding does not matter).
+    const glm::dvec3 forward = rays.view_direction();
+    const glm::dvec3 eye = rays.position() - centre_;
+    const glm::dvec3 right_unit = glm::normalize(rays.right());
+    const glm::dvec3 up_unit = -glm::normalize(rays.down());
+    glm::dmat4 view(1.0);
+    for (int column = 0; column < 3; ++column) {
+        view[column][0] = right_unit[column];
+        view[column][1] = up_unit[column];
+        view[column][2] = -forward[column];
+    }
+    view[3] = glm::dvec4(-glm::dot(right_unit, eye), -glm::dot(up_unit, eye), glm::dot(forward, eye), 1.0);
     const double radius = 0.5 * glm::length(volume_->bounds_max() - volume_->bounds_min()) + 1e-6;
     const double distance = glm::dot(-eye, forward);  // the centre's depth in front of the camera
     const double aspect = static_cast<double>(settings.width) / settings.height;
@@ -544,7 +558,8 @@ int SlicingRenderer::draw_2d(const glm::dvec3& forward) {
 
 Image SlicingRenderer::render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
                               GlRenderStats* gl_stats) {
-    const CameraRays rays(camera, settings.width, settings.height);  // validates the camera like the CPU path
+    // Validates the camera like the CPU path, and marches in the volume's frame as it does.
+    const CameraRays rays = CameraRays(camera, settings.width, settings.height).in_frame_of(*volume_);
     const glm::dvec3 forward = rays.view_direction();
     context_.make_current();
     const auto start = Clock::now();
@@ -575,7 +590,7 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
     gl_.BlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     gl_.BindVertexArray(vertex_array_);
     gl_.BindBuffer(GL_ARRAY_BUFFER, vertex_buffer_);
-    bind_common(camera, forward, settings);
+    bind_common(camera, rays, settings);
     // Every sampler's texture, bound each frame: nothing else may have left another texture on its unit.
     const std::pair<GLint, std::pair<GLenum, GLuint>> tables[] = {
         {transfer_1d_unit, {GL_TEXTURE_BUFFER, transfer_1d_.texture}},
@@ -593,7 +608,7 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
         const glm::dvec3 to_light = shadow_light_ ? *shadow_light_ : -forward;
         const gl::HalfAngleSlicing slicing = gl::half_angle_slicing(forward, to_light, step_world_);
         if (camera.projection == Projection::perspective &&
-            !gl::slices_sorted_for_eye(volume_->bounds_min(), volume_->bounds_max(), slicing, camera.position))
+            !gl::slices_sorted_for_eye(volume_->bounds_min(), volume_->bounds_max(), slicing, rays.position()))
             throw Error("gl3d: shadows: the perspective camera is inside or too close beside the volume for "
                         "half-angle slicing (its rays would cross the slices in both orders): move it back, use an "
                         "orthographic camera or renderer cpu");

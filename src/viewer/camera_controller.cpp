@@ -18,7 +18,7 @@ glm::dvec3 rotate(const glm::dvec3& v, double angle, const glm::dvec3& axis) {
 } // namespace
 
 CameraController::CameraController(const Scene& scene)
-    : initial_(scene.camera), bounds_min_(scene.volume->bounds_min()), bounds_max_(scene.volume->bounds_max()) {
+    : initial_(scene.camera), volume_(scene.volume) {
     reset();
 }
 
@@ -30,7 +30,7 @@ void CameraController::reset() {
 
 void CameraController::to_explicit() {
     if (!orbit_form_) return;
-    explicit_ = orbit_camera(orbit_view_, bounds_min_, bounds_max_);
+    explicit_ = orbit_camera(orbit_view_, *volume_);
     orbit_form_ = false;
 }
 
@@ -83,7 +83,7 @@ void CameraController::pan(double right_fraction, double up_fraction) {
 }
 
 Camera CameraController::camera() const {
-    return orbit_form_ ? orbit_camera(orbit_view_, bounds_min_, bounds_max_) : explicit_;
+    return orbit_form_ ? orbit_camera(orbit_view_, *volume_) : explicit_;
 }
 
 CameraSetting CameraController::setting() const {

@@ -1,6 +1,8 @@
 #pragma once
 // Mouse-driven camera: turntable orbit about the volume centre, zoom and pan, on top of the scene's camera setting.
 
+#include <memory>
+
 #include <glm/vec3.hpp>
 
 #include <volren/camera.h>
@@ -30,7 +32,7 @@ private:
     void to_explicit();
 
     CameraSetting initial_;
-    glm::dvec3 bounds_min_, bounds_max_;
+    std::shared_ptr<const Volume> volume_;  ///< what the orbit fits (its world centre and bounding sphere)
     bool orbit_form_;
     OrbitView orbit_view_;
     Camera explicit_;

@@ -388,12 +388,29 @@ TEST_F(VolumeIoTest, NrrdRejectsMissingEndianForMultiByteTypes) {
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "e.nrrd", "endian");
 }
 
-TEST_F(VolumeIoTest, NrrdRejectsRotatedSpaceDirections) {
+// Turned axes are honoured (issue 20): each `space directions` vector is its axis's world step, converted from
+// the named space to volren's LPS world (RAS: x and y negated).
+TEST_F(VolumeIoTest, NrrdHonoursTurnedSpaceDirectionsInLps) {
     const fs::path path = write("r.nrrd", nrrd_header("uchar", "2 2 2",
-                                                      "space dimension: 3\nspace directions: (0,1,0) (1,0,0) "
-                                                      "(0,0,1)\nencoding: raw\n\n") +
-                                              std::string(8, 'a'));
-    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "r.nrrd", "not axis-aligned");
+                                                      "space: right-anterior-superior\nspace directions: (0,2,0) "
+                                                      "(0.5,0,0) (0,0,-3)\nspace origin: (10,20,30)\n"
+                                                      "encoding: raw\n\n") +
+                                              std::string("abcdefgh"));
+    const volren::Volume volume = volren::load_volume(path);
+    EXPECT_EQ(volume.spacing(), glm::dvec3(2.0, 0.5, 3.0));
+    EXPECT_EQ(volume.origin(), glm::dvec3(-10.0, -20.0, 30.0));
+    // Voxel (1,1,1) in RAS is origin + (0,2,0) + (0.5,0,0) + (0,0,-3) = (10.5, 22, 27); in LPS (-10.5, -22, 27).
+    EXPECT_EQ(volume.world_position(1, 1, 1), glm::dvec3(-10.5, -22.0, 27.0));
+    EXPECT_EQ(volume.value(1, 1, 1), double('h'));  // the voxel order stays the file's
+    EXPECT_FALSE(volume.axis_aligned());
+}
+
+TEST_F(VolumeIoTest, NrrdRejectsShearedSpaceDirections) {
+    const fs::path path = write("sh.nrrd", nrrd_header("uchar", "2 2 2",
+                                                       "space dimension: 3\nspace directions: (1,0,0) (0.1,1,0) "
+                                                       "(0,0,1)\nencoding: raw\n\n") +
+                                               std::string(8, 'a'));
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "sh.nrrd", "not orthogonal");
 }
 
 TEST_F(VolumeIoTest, NrrdRejectsNonPositiveSpacing) {
@@ -499,10 +516,23 @@ TEST_F(VolumeIoTest, MhdRejectsMissingDataFile) {
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "m.mhd", "absent.raw", "no such file");
 }
 
-TEST_F(VolumeIoTest, MhaRejectsRotatedTransform) {
-    const fs::path path = write("r.mha", mha_header("MET_UCHAR", "2 2 2", "TransformMatrix = 0 1 0 1 0 0 0 0 1\n") +
+// MetaIO lists TransformMatrix axis by axis (ITK's MetaImageIO): here i runs along world -y, j along +x.
+TEST_F(VolumeIoTest, MhaHonoursTurnedTransform) {
+    const fs::path path = write("r.mha", mha_header("MET_UCHAR", "2 2 2", "TransformMatrix = 0 -1 0 1 0 0 0 0 1\n"
+                                                                           "Offset = 1 2 3\n"
+                                                                           "ElementSpacing = 2 3 4\n") +
+                                             std::string("abcdefgh"));
+    const volren::Volume volume = volren::load_volume(path);
+    EXPECT_EQ(volume.world_position(1, 0, 0), glm::dvec3(1.0, 0.0, 3.0));  // 2 along -y
+    EXPECT_EQ(volume.world_position(0, 1, 0), glm::dvec3(4.0, 2.0, 3.0));  // 3 along +x
+    EXPECT_EQ(volume.world_position(0, 0, 1), glm::dvec3(1.0, 2.0, 7.0));
+    EXPECT_EQ(volume.value(1, 0, 0), double('b'));
+}
+
+TEST_F(VolumeIoTest, MhaRejectsShearedTransform) {
+    const fs::path path = write("s.mha", mha_header("MET_UCHAR", "2 2 2", "TransformMatrix = 1 0 0 0.2 1 0 0 0 1\n") +
                                              std::string(8, 'a'));
-    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "r.mha", "not the identity");
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "s.mha", "not orthogonal");
 }
 
 TEST_F(VolumeIoTest, MhaRejectsMultiChannelData) {

@@ -68,8 +68,8 @@ info("NRRD int16 without endian", "no_endian.nrrd", nrrd(["type: int16", "dimens
 info("NRRD dimension 4", "dim4.nrrd", nrrd(["type: uint8", "dimension: 4", "sizes: 1 2 2 2"], bytes(8)))
 info("NRRD detached header, data file missing", "detached.nhdr",
      nrrd(["type: uint8", "dimension: 3", "sizes: 2 2 2", "data file: missing.raw"]))
-info("NRRD rotated space directions", "rotated.nrrd", nrrd(["type: uint8", "dimension: 3", "sizes: 2 2 2",
-     "space directions: (0,1,0) (1,0,0) (0,0,1)"], bytes(8)))
+info("NRRD sheared space directions", "sheared.nrrd", nrrd(["type: uint8", "dimension: 3", "sizes: 2 2 2",
+     "space directions: (1,0,0) (0.5,1,0) (0,0,1)"], bytes(8)))
 info("NRRD empty file", "empty.nrrd", b"")
 info("NRRD ascii with too few values", "ascii_short.nrrd",
      nrrd(["type: float", "dimension: 3", "sizes: 2 2 2", "encoding: ascii"], b"1 2 3\n"))

@@ -44,6 +44,9 @@ target_link_libraries(effects_test PRIVATE volren::cpu)
 # Shadows against a brute-force eq. 3.7 (a ray to the light per sample): tests/support/shadow_reference.h.
 volren_add_unit_test(shadows_reference_test cpu/shadows_reference_test.cpp)
 target_link_libraries(shadows_reference_test PRIVATE volren::cpu)
+# Turned volumes (a direction matrix): twins, a chord closed form and a projected point (support/turned_volume.h).
+volren_add_unit_test(orientation_test cpu/orientation_test.cpp)
+target_link_libraries(orientation_test PRIVATE volren::cpu)
 volren_add_unit_test(max_error_test cpu/max_error_test.cpp)
 target_link_libraries(max_error_test PRIVATE volren::cpu)
 
@@ -96,6 +99,8 @@ if(VOLREN_WITH_GL)
   endfunction()
   # Slabs along each pixel's own ray (perspective, oblique views) against the chord closed form.
   volren_add_gl_test(gl_slab_path_gl_test)
+  # Turned volumes (a direction matrix) on gl2d, gl3d and glray: twins, a chord closed form, a projected point.
+  volren_add_gl_test(gl_orientation_gl_test)
   # Opaque samples and zero-length segments: every renderer, classification and optical model stays finite.
   volren_add_gl_test(gl_finite_gl_test)
   # Precision limits: MIP's maximum in the render target.

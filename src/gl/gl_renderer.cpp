@@ -30,6 +30,17 @@
 namespace volren {
 
 namespace {
+/// The phase that puts the planes dot(direction, x) = k * spacing + phase of the volume's frame on the planes
+/// dot(D direction, x_world) = k * spacing of the world: slices anchored in the world, so that the same voxels
+/// stored turned or mirrored (a direction matrix) are sliced where the axis-aligned ones are. With
+/// x_world = o + D (x - o), the world plane is dot(direction, x) = k * spacing + dot(direction, o) - dot(D direction,
+/// o). 0 for an axis-aligned volume.
+double world_anchored_phase(const Volume& volume, const glm::dvec3& frame_direction) {
+    if (volume.axis_aligned()) return 0.0;
+    return glm::dot(frame_direction, volume.origin()) -
+           glm::dot(volume.to_world_direction(frame_direction), volume.origin());
+}
+
 
 using Clock = std::chrono::steady_clock;
 using gl::seconds_since;
@@ -431,7 +442,7 @@ int SlicingRenderer::draw_3d(const glm::dvec3& forward) {
     set_slab_uniforms(forward, step_world_);
     std::vector<glm::vec3> triangles;
     int slices = 0;
-    for (double offset : gl::slice_offsets(lo, hi, forward, step_world_)) {
+    for (double offset : gl::slice_offsets(lo, hi, forward, step_world_, world_anchored_phase(*volume_, forward))) {
         const std::vector<glm::dvec3> polygon = gl::slice_polygon(lo, hi, forward, offset);
         if (polygon.size() < 3) continue;
         ++slices;
@@ -453,7 +464,7 @@ int SlicingRenderer::draw_half_angle(const gl::HalfAngleSlicing& slicing, const 
     const glm::dvec3 lo = volume_->bounds_min(), hi = volume_->bounds_max();
     std::vector<glm::vec3> triangles;
     std::vector<std::pair<GLint, GLsizei>> ranges;
-    for (double offset : gl::half_angle_offsets(lo, hi, slicing)) {
+    for (double offset : gl::half_angle_offsets(lo, hi, slicing, world_anchored_phase(*volume_, -slicing.normal))) {
         const std::vector<glm::dvec3> polygon = gl::slice_polygon(lo, hi, -slicing.normal, offset);
         if (polygon.size() < 3) continue;
         const GLint first = GLint(triangles.size());

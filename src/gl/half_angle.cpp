@@ -25,10 +25,10 @@ HalfAngleSlicing half_angle_slicing(const glm::dvec3& view_direction, const glm:
 }
 
 std::vector<double> half_angle_offsets(const glm::dvec3& box_min, const glm::dvec3& box_max,
-                                       const HalfAngleSlicing& slicing) {
+                                       const HalfAngleSlicing& slicing, double phase) {
     // slice_offsets orders planes back to front for a camera looking along its direction: looking along -normal,
     // "back" is the smallest dot(normal, x), which is where the light enters.
-    return slice_offsets(box_min, box_max, -slicing.normal, slicing.spacing);
+    return slice_offsets(box_min, box_max, -slicing.normal, slicing.spacing, phase);
 }
 
 bool slices_sorted_for_eye(const glm::dvec3& box_min, const glm::dvec3& box_max, const HalfAngleSlicing& slicing,

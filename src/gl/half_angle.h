@@ -33,7 +33,7 @@ HalfAngleSlicing half_angle_slicing(const glm::dvec3& view_direction, const glm:
 /// Offsets of the slicing's planes through the box, nearest the light first; each plane is
 /// dot(-normal, x) = offset, i.e. slice_polygon(box_min, box_max, -slicing.normal, offset).
 std::vector<double> half_angle_offsets(const glm::dvec3& box_min, const glm::dvec3& box_max,
-                                       const HalfAngleSlicing& slicing);
+                                       const HalfAngleSlicing& slicing, double phase = 0.0);
 
 /// True when every corner of the box lies on the side of the plane through eye (perpendicular to the slices) that
 /// the eye's compositing order expects, so that every perspective ray into the box crosses the slices in that order.

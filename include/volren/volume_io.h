@@ -21,6 +21,11 @@ struct LoadOptions {
     /// Largest volume (in bytes of voxel data) a loader will allocate; see default_memory_budget().
     std::uint64_t max_memory_bytes = default_memory_budget();
 
+    /// The frame (0-based) to read from a time series (a 4D NIfTI or NRRD; see time_frame_count()); only that
+    /// frame is read. -1 (none chosen): a time series is refused, naming its frame count. A frame past the
+    /// file's last (any frame but 0 for a 3D file) is refused.
+    int time_frame = -1;
+
     /// Half of the physical memory: a volume, its gradients and render buffers must fit together.
     static std::uint64_t default_memory_budget();
 };
@@ -40,8 +45,13 @@ struct RawVolumeDescription {
 Volume load_raw(const RawVolumeDescription& description, const LoadOptions& options = {});
 
 /// Loads a volume, choosing the reader from the path: .nrrd/.nhdr (NRRD), .mha/.mhd (MetaImage), .vti (VTK XML
-/// image data), .nii/.nii.gz (NIfTI-1), or a directory (a DICOM series).
+/// image data), .nii/.nii.gz (NIfTI-1 or NIfTI-2), or a directory (a DICOM series).
 Volume load_volume(const std::filesystem::path& path, const LoadOptions& options = {});
+
+/// How many time frames a volume file holds, from its header alone: dim[4] of a 4D NIfTI, the size of a 4D
+/// NRRD's time or list axis, 1 for any other file (every other format is 3D). Throws volren::Error as load_volume
+/// does for a missing file or a bad header.
+int time_frame_count(const std::filesystem::path& path);
 
 /// Writes a NRRD file (attached header, raw encoding, little-endian) that load_volume reads back exactly.
 void save_nrrd(const Volume& volume, const std::filesystem::path& path);

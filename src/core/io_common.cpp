@@ -107,6 +107,21 @@ Volume make_volume(const std::filesystem::path& path, glm::ivec3 dims, ScalarTyp
     }
 }
 
+int select_time_frame(const std::filesystem::path& path, std::int64_t frame_count, const LoadOptions& options) {
+    const std::string range = "0 to " + std::to_string(frame_count - 1);
+    if (options.time_frame < 0) {
+        // A time series has no natural frame to show: picking one silently would hide the other frames.
+        if (frame_count > 1)
+            fail(path, "is a 4D time series of " + std::to_string(frame_count) +
+                           " frames: choose one with volume.time (" + range + ")");
+        return 0;
+    }
+    if (options.time_frame >= frame_count)
+        fail(path, "volume.time = " + std::to_string(options.time_frame) + " is out of range: the file has " +
+                       std::to_string(frame_count) + (frame_count == 1 ? " frame (0)" : " frames (" + range + ")"));
+    return options.time_frame;
+}
+
 void read_exact(const std::filesystem::path& path, std::uint64_t offset, std::span<std::byte> out) {
     std::ifstream file(path, std::ios::binary);
     if (!file) fail(path, "cannot open for reading");
@@ -119,7 +134,7 @@ void read_exact(const std::filesystem::path& path, std::uint64_t offset, std::sp
 }
 
 void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std::uint64_t compressed_bytes,
-                   std::uint64_t skip_bytes, std::span<std::byte> out) {
+                   std::uint64_t skip_bytes, std::span<std::byte> out, bool more_follows) {
     std::ifstream file(path, std::ios::binary);
     if (!file) fail(path, "cannot open for reading");
     file.seekg(static_cast<std::streamoff>(offset));
@@ -140,6 +155,7 @@ void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std:
     std::uint64_t input_left = compressed_bytes;
     bool stream_ended = false;
     for (;;) {
+        if (more_follows && produced == wanted) return;
         if (stream.avail_in == 0 && input_left > 0 && file) {
             const auto chunk = static_cast<std::streamsize>(std::min<std::uint64_t>(input.size(), input_left));
             file.read(reinterpret_cast<char*>(input.data()), chunk);

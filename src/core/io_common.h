@@ -49,9 +49,10 @@ void read_exact(const std::filesystem::path& path, std::uint64_t offset, std::sp
 /// Inflates a zlib or gzip stream (auto-detected; concatenated gzip members allowed) that starts at offset and
 /// runs at most compressed_bytes (UINT64_MAX: to the end of the file). Skips the first skip_bytes of the
 /// decompressed data, then fills out. The stream must hold exactly skip_bytes + out.size() bytes: fewer is a
-/// truncated file, more means the header's sizes are wrong.
+/// truncated file, more means the header's sizes are wrong; unless more_follows (a time series' later frames):
+/// then inflation stops once out is full.
 void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std::uint64_t compressed_bytes,
-                   std::uint64_t skip_bytes, std::span<std::byte> out);
+                   std::uint64_t skip_bytes, std::span<std::byte> out, bool more_follows = false);
 
 /// Reverses the byte order of every element of element_size bytes (1: nothing to do).
 void swap_bytes(std::span<std::byte> data, std::size_t element_size);
@@ -69,5 +70,12 @@ Volume load_metaimage(const std::filesystem::path& path, const LoadOptions& opti
 Volume load_vti(const std::filesystem::path& path, const LoadOptions& options);
 Volume load_nifti(const std::filesystem::path& path, const LoadOptions& options);
 Volume load_dicom_series(const std::filesystem::path& directory, const LoadOptions& options);
+
+// Time series (a 4D NIfTI or NRRD): how many frames a file holds, from its header alone (1 for a 3D file).
+int nifti_time_frames(const std::filesystem::path& path);
+int nrrd_time_frames(const std::filesystem::path& path);
+/// The frame LoadOptions::time_frame picks out of frame_count: 0 for a 3D file when none is chosen; fails naming
+/// volume.time when a time series has no frame chosen or the choice is out of range.
+int select_time_frame(const std::filesystem::path& path, std::int64_t frame_count, const LoadOptions& options);
 
 } // namespace volren::io

@@ -31,6 +31,11 @@ struct NrrdHeader {
     long long line_skip = 0;
     std::optional<std::string> data_file;
     std::uint64_t header_bytes = 0;  // offset of the first byte after the header's blank line
+    // A time series (dimension 4): the axes' kinds, and the per-axis fields that list 4 values, parsed for the
+    // three spatial axes once the time axis is known (resolve_time_axis).
+    std::vector<std::string> kinds;
+    std::vector<std::pair<std::string, std::string>> four_axis_fields;
+    int time_axis = -1;  // which of the 4 axes is time, -1 for a 3D file
 };
 
 // The spec's type names ("Basic field specifications: type"), with every synonym of the four volren types.
@@ -93,8 +98,10 @@ void parse_field(const std::filesystem::path& path, NrrdHeader& header, const st
     } else if (key == "dimension") {
         const auto d = parse_number<int>(value);
         if (!d) fail(path, "bad dimension '" + std::string(trim(value)) + "'");
-        if (*d != 3) fail(path, "dimension " + std::to_string(*d) + " is not supported (volumes need dimension 3)");
-        header.dimension = 3;
+        if (*d != 3 && *d != 4)
+            fail(path, "dimension " + std::to_string(*d) +
+                           " is not supported (volumes need dimension 3, or 4 for a time series)");
+        header.dimension = *d;
     } else if (key == "sizes") {
         header.sizes.clear();
         for (auto word : words) {
@@ -155,10 +162,47 @@ void parse_field(const std::filesystem::path& path, NrrdHeader& header, const st
             (text.find('%') != std::string::npos && words.size() >= 4))
             fail(path, "multi-file data ('data file: " + std::string(trim(value)) + "') is not supported");
         header.data_file = std::string(trim(value));
+    } else if (key == "kinds") {
+        header.kinds.clear();
+        for (auto word : words) header.kinds.push_back(lower(word));
     } else if (key == "space") {
         // The named space (RAS, LPS, ...) says what the axes mean, not how they are stored: nothing to do.
     }
     // Other fields (kinds, centerings, units, labels, content, min/max, ...) do not change the voxel layout.
+}
+
+// A 4D file is a time series when exactly one axis has the kind "time" or "list" (the spec's kinds for a
+// sequence of samples) and the others are spatial ("domain", "space"). The deferred per-axis fields are then
+// parsed for the three spatial axes: the time axis's `space directions` entry must be "none" (spec: "none" for a
+// non-spatial axis), its `spacings` entry (often nan) is dropped.
+void resolve_time_axis(const std::filesystem::path& path, NrrdHeader& header) {
+    if (header.dimension != 4) return;
+    if (header.kinds.size() != 4)
+        fail(path, "dimension 4 needs 'kinds' for 4 axes, one of them 'time' or 'list' (a time series)");
+    for (int axis = 0; axis < 4; ++axis) {
+        const std::string& kind = header.kinds[static_cast<std::size_t>(axis)];
+        if (kind == "time" || kind == "list") {
+            if (header.time_axis >= 0) fail(path, "kinds name two time or list axes (only one time axis is supported)");
+            header.time_axis = axis;
+        } else if (kind != "domain" && kind != "space") {
+            fail(path, "axis " + std::to_string(axis) + " has kind '" + kind +
+                           "': only a time series (one 'time' or 'list' axis, the others 'domain' or 'space') is "
+                           "supported, not vector or multi-component data");
+        }
+    }
+    if (header.time_axis < 0) fail(path, "dimension 4 but no axis has kind 'time' or 'list'");
+    for (const auto& [key, value] : header.four_axis_fields) {
+        const auto words = split_words(value);
+        if (words.size() != 4)
+            fail(path, key + " needs 4 values for dimension 4, got '" + std::string(trim(value)) + "'");
+        const auto time_word = words[static_cast<std::size_t>(header.time_axis)];
+        if (key == "space directions" && lower(time_word) != "none")
+            fail(path, "space directions: the time axis " + std::to_string(header.time_axis) + " must be 'none'");
+        std::string spatial;
+        for (std::size_t axis = 0; axis < 4; ++axis)
+            if (static_cast<int>(axis) != header.time_axis) spatial += std::string(words[axis]) + " ";
+        parse_field(path, header, key, spatial);
+    }
 }
 
 NrrdHeader parse_header(const std::filesystem::path& path) {
@@ -183,10 +227,17 @@ NrrdHeader parse_header(const std::filesystem::path& path) {
         if (line.find(":=") != std::string::npos) continue;  // key/value pairs carry no layout
         const std::size_t colon = line.find(": ");
         if (colon == std::string::npos) fail(path, "malformed header line '" + line + "'");
-        parse_field(path, header, lower(line.substr(0, colon)), std::string_view(line).substr(colon + 2));
+        const std::string key = lower(line.substr(0, colon));
+        // The spec puts `dimension` before every per-axis field, so a time series is known by now.
+        if (header.dimension == 4 && (key == "spacings" || key == "space directions")) {
+            header.four_axis_fields.emplace_back(key, line.substr(colon + 2));
+            continue;
+        }
+        parse_field(path, header, key, std::string_view(line).substr(colon + 2));
     }
     header.header_bytes = consumed;
     if (!saw_blank_line && !header.data_file) fail(path, "header has no data (no blank line and no data file)");
+    resolve_time_axis(path, header);
     return header;
 }
 
@@ -203,26 +254,69 @@ std::uint64_t skip_lines(const std::filesystem::path& path, std::uint64_t offset
     return offset;
 }
 
-void read_ascii(const std::filesystem::path& path, std::uint64_t offset, Volume& volume) {
+// Reads the volume's values after skipping skip_values (the frames before the chosen one); the data must hold
+// total_values in all.
+void read_ascii(const std::filesystem::path& path, std::uint64_t offset, Volume& volume, std::uint64_t skip_values,
+                std::uint64_t total_values) {
     std::ifstream file(path, std::ios::binary);
     if (!file) fail(path, "cannot open for reading");
     file.seekg(static_cast<std::streamoff>(offset));
     const std::size_t count = volume.voxel_count();
     const glm::ivec3 d = volume.dims();
-    std::size_t n = 0;
     double value = 0.0;
+    for (std::uint64_t skipped = 0; skipped < skip_values; ++skipped)
+        if (!(file >> value))
+            fail(path, "ascii data holds " + std::to_string(skipped) + " values, the header needs " +
+                           std::to_string(total_values));
+    std::size_t n = 0;
     for (; n < count && (file >> value); ++n) {
         const auto i = static_cast<int>(n % static_cast<std::size_t>(d.x));
         const auto j = static_cast<int>(n / static_cast<std::size_t>(d.x) % static_cast<std::size_t>(d.y));
         const auto k = static_cast<int>(n / (static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y)));
         volume.set_value(i, j, k, value);
     }
-    if (n < count) fail(path, "ascii data holds " + std::to_string(n) + " values, the header needs " +
-                                  std::to_string(count));
-    if (file >> value) fail(path, "ascii data holds more values than the header's " + std::to_string(count));
+    if (n < count) fail(path, "ascii data holds " + std::to_string(skip_values + n) + " values, the header needs " +
+                                  std::to_string(total_values));
+    for (std::uint64_t later = skip_values + count; later < total_values; ++later)
+        if (!(file >> value))
+            fail(path, "ascii data holds " + std::to_string(later) + " values, the header needs " +
+                           std::to_string(total_values));
+    if (file >> value) fail(path, "ascii data holds more values than the header's " + std::to_string(total_values));
+}
+
+struct Grid {
+    glm::ivec3 dims{0};
+    long long frames = 1;  // the time axis's size; 1 for a 3D file
+};
+
+// The sizes of the three spatial axes, and of the time axis of a time series. Frames are read one at a time, so
+// the time axis must be the slowest (last): each frame is then one contiguous block.
+Grid read_grid(const std::filesystem::path& path, const NrrdHeader& header) {
+    if (header.sizes.size() != static_cast<std::size_t>(header.dimension))
+        fail(path, "sizes must list " + std::to_string(header.dimension) + " values for dimension " +
+                       std::to_string(header.dimension));
+    Grid grid;
+    int spatial = 0;
+    for (int axis = 0; axis < header.dimension; ++axis) {
+        const long long size = header.sizes[static_cast<std::size_t>(axis)];
+        if (size <= 0 || size > INT_MAX)
+            fail(path, "sizes must be positive and below 2^31, got " + std::to_string(size));
+        if (axis == header.time_axis) grid.frames = size;
+        else grid.dims[spatial++] = static_cast<int>(size);
+    }
+    if (header.time_axis >= 0 && header.time_axis != header.dimension - 1)
+        fail(path, "the time axis is axis " + std::to_string(header.time_axis) +
+                       ", so the frames are interleaved: volren reads a time series whose time axis is the last "
+                       "(e.g. reorder with: unu permute -p 1 2 3 0)");
+    return grid;
 }
 
 } // namespace
+
+int nrrd_time_frames(const std::filesystem::path& path) {
+    checked_file_size(path);
+    return static_cast<int>(read_grid(path, parse_header(path)).frames);
+}
 
 Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) {
     checked_file_size(path);  // "no such file" before anything else
@@ -231,20 +325,25 @@ Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) 
     // Validate the header's required fields ("Basic field specifications" of the spec).
     if (!header.type) fail(path, "missing field 'type'");
     if (header.dimension == 0) fail(path, "missing field 'dimension'");
-    if (header.sizes.size() != 3) fail(path, "sizes must list 3 values for dimension 3");
-    glm::ivec3 dims;
-    for (int axis = 0; axis < 3; ++axis) {
-        if (header.sizes[axis] <= 0 || header.sizes[axis] > INT_MAX)
-            fail(path, "sizes must be positive and below 2^31, got " + std::to_string(header.sizes[axis]));
-        dims[axis] = static_cast<int>(header.sizes[axis]);
-    }
+    const Grid grid = read_grid(path, header);
+    const glm::ivec3 dims = grid.dims;
+    const auto frame = static_cast<std::uint64_t>(select_time_frame(path, grid.frames, options));
     const std::size_t type_size = scalar_size(*header.type);
     if (type_size > 1 && header.encoding != "ascii" && !header.endian)
         fail(path, "missing field 'endian' (required for multi-byte types)");
     if (header.byte_skip == -1 && header.encoding != "raw") fail(path, "byte skip -1 needs raw encoding");
     const glm::dvec3 spacing = header.direction_spacings.value_or(header.spacings.value_or(glm::dvec3(1.0)));
 
-    const std::uint64_t data_bytes = check_volume_size(path, dims, *header.type, options);
+    const std::uint64_t frame_bytes = check_volume_size(path, dims, *header.type, options);
+    // The file holds every frame (data_bytes), one after the other; the volume is the chosen one, frame_offset
+    // bytes into the data.
+    const auto frames = static_cast<std::uint64_t>(grid.frames);
+    // Half the 64-bit range at most, leaving room for the header offset added to it.
+    if (frame_bytes > std::numeric_limits<std::uint64_t>::max() / 2 / frames)
+        fail(path, "the data size (" + std::to_string(frames) + " frames of " + format_dims(dims) +
+                       ") overflows a 64-bit size");
+    const std::uint64_t data_bytes = frames * frame_bytes;
+    const std::uint64_t frame_offset = frame * frame_bytes;
     const std::filesystem::path data_path =
         header.data_file ? path.parent_path() / *header.data_file : path;
     try {
@@ -276,13 +375,16 @@ Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) 
             const std::uint64_t offset = header.byte_skip == -1
                                              ? data_file_bytes - data_bytes
                                              : start + static_cast<std::uint64_t>(header.byte_skip);
-            read_exact(data_path, offset, volume.bytes());
+            read_exact(data_path, offset + frame_offset, volume.bytes());
         } else if (header.encoding == "gzip") {
-            // Spec: for compressed encodings the byte skip counts decompressed bytes.
+            // Spec: for compressed encodings the byte skip counts decompressed bytes. Frames after the chosen one
+            // are not inflated (so not checked either).
             inflate_exact(data_path, start, std::numeric_limits<std::uint64_t>::max(),
-                          static_cast<std::uint64_t>(header.byte_skip), volume.bytes());
+                          static_cast<std::uint64_t>(header.byte_skip) + frame_offset, volume.bytes(),
+                          frame + 1 < frames);
         } else {
-            read_ascii(data_path, start + static_cast<std::uint64_t>(header.byte_skip), volume);
+            read_ascii(data_path, start + static_cast<std::uint64_t>(header.byte_skip), volume,
+                       frame * volume.voxel_count(), frames * volume.voxel_count());
             return volume;
         }
         to_native(volume.bytes(), type_size, header.endian.value_or(Endian::little));

@@ -9,6 +9,7 @@ namespace volren {
 Volume load_raw(const RawVolumeDescription& description, const LoadOptions& options) {
     const auto& path = description.path;
     const std::uint64_t file_bytes = io::checked_file_size(path);
+    io::select_time_frame(path, 1, options);  // a raw file is one 3D frame
     const std::uint64_t data_bytes = io::check_volume_size(path, description.dims, description.type, options);
     // An exact match catches wrong dims or type, which a "large enough" check would let through as garbage.
     if (description.offset > file_bytes || file_bytes - description.offset != data_bytes)

@@ -1,4 +1,5 @@
-// VTK glue: .vti (vtkXMLImageDataReader), NIfTI-1 (vtkNIFTIImageReader) and DICOM series (vtkDICOMImageReader).
+// VTK glue: .vti (vtkXMLImageDataReader) and DICOM series (vtkDICOMImageReader). NIfTI has its own reader
+// (io_nifti.cpp).
 // All VTK includes live in this file because they compile slowly. VTK's own logging is silenced and failures
 // are detected here (an error observer, then checks of the output's dims, components and type), so that every
 // problem reaches the caller as one "PATH: problem" line.
@@ -21,7 +22,6 @@
 #include <vtkImageData.h>
 #include <vtkLogger.h>
 #include <vtkMatrix3x3.h>
-#include <vtkNIFTIImageReader.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkSmartPointer.h>
@@ -32,7 +32,6 @@
 #include <volren/error.h>
 
 #include "io_common.h"
-#include "io_nifti.h"
 
 namespace volren::io {
 namespace {
@@ -219,35 +218,6 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
     const glm::dvec3 o = glm::dvec3(origin[0], origin[1], origin[2]) + glm::dvec3(extent[0], extent[2], extent[4]) * s;
     Volume volume = make_volume(path, dims, volume_type(path, scalars, false), s, o);
     copy_values(scalars, 0, volume.voxel_count(), volume, 0);
-    return volume;
-}
-
-Volume load_nifti(const std::filesystem::path& path, const LoadOptions& options) {
-    silence_vtk();
-    const NiftiHeader header = read_nifti_header(path, options);
-    vtkNew<vtkNIFTIImageReader> reader;
-    const auto observer = observe(reader);
-    reader->SetFileName(path.c_str());
-    reader->Update();
-    if (!observer->error.empty()) fail(path, observer->error);
-    vtkImageData* image = reader->GetOutput();
-    vtkDataArray* scalars = single_component_scalars(path, image);
-    if (image_dims(image) != header.dims)
-        fail(path, "reader returned " + format_dims(image_dims(image)) + " voxels, the header says " +
-                       format_dims(header.dims));
-    check_values(path, scalars, header.dims);
-    // vtkNIFTIImageReader keeps the file's voxel order (i fastest, as nibabel indexes it) except when the affine
-    // is left-handed (QFac -1, e.g. a flipped sform): then it reverses the slices so that VTK's indices are
-    // right-handed. volren keeps the file's order, so such slices are reversed back. Spacing and origin come from
-    // our header parse (see read_nifti_header for the origin rule).
-    Volume volume = make_volume(path, header.dims, volume_type(path, scalars, header.apply_scaling), header.spacing,
-                                header.origin);
-    const auto slice_voxels = static_cast<std::size_t>(header.dims.x) * static_cast<std::size_t>(header.dims.y);
-    const auto slices = static_cast<std::size_t>(header.dims.z);
-    const bool reversed = reader->GetQFac() < 0.0;
-    for (std::size_t k = 0; k < slices; ++k)
-        copy_values(scalars, (reversed ? slices - 1 - k : k) * slice_voxels, slice_voxels, volume, k * slice_voxels,
-                    header.slope, header.intercept);
     return volume;
 }
 

@@ -34,10 +34,13 @@ bool ends_with(const std::string& text, std::string_view suffix) {
     return text.size() >= suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-Volume dispatch(const std::filesystem::path& path, const LoadOptions& options) {
+enum class Format { dicom_series, nrrd, metaimage, vti, nifti };
+
+// The reader a path selects: a directory is a DICOM series, a file goes by its extension.
+Format format_of(const std::filesystem::path& path) {
     std::error_code error;
     const auto status = std::filesystem::status(path, error);
-    if (std::filesystem::is_directory(status)) return io::load_dicom_series(path, options);
+    if (std::filesystem::is_directory(status)) return Format::dicom_series;
 
     const std::string name = io::lower(path.filename().string());
     const bool known = ends_with(name, ".nrrd") || ends_with(name, ".nhdr") || ends_with(name, ".mha") ||
@@ -50,9 +53,23 @@ Volume dispatch(const std::filesystem::path& path, const LoadOptions& options) {
         io::fail(path, (extension.empty() ? std::string("unknown format") : "unknown format '" + extension + "'") +
                            " (" + supported_formats + ")");
     }
-    if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return io::load_nrrd(path, options);
-    if (ends_with(name, ".mha") || ends_with(name, ".mhd")) return io::load_metaimage(path, options);
-    if (ends_with(name, ".vti")) return io::load_vti(path, options);
+    if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return Format::nrrd;
+    if (ends_with(name, ".mha") || ends_with(name, ".mhd")) return Format::metaimage;
+    if (ends_with(name, ".vti")) return Format::vti;
+    return Format::nifti;
+}
+
+Volume dispatch(const std::filesystem::path& path, const LoadOptions& options) {
+    const Format format = format_of(path);
+    // NIfTI and NRRD may hold a time series and pick the frame themselves; every other format is 3D: frame 0.
+    if (format != Format::nifti && format != Format::nrrd) io::select_time_frame(path, 1, options);
+    switch (format) {
+    case Format::dicom_series: return io::load_dicom_series(path, options);
+    case Format::nrrd: return io::load_nrrd(path, options);
+    case Format::metaimage: return io::load_metaimage(path, options);
+    case Format::vti: return io::load_vti(path, options);
+    case Format::nifti: return io::load_nifti(path, options);
+    }
     return io::load_nifti(path, options);
 }
 
@@ -100,6 +117,14 @@ Volume load_volume(const std::filesystem::path& path, const LoadOptions& options
     } catch (const std::bad_alloc&) {
         // A reader's own buffers (VTK's) can still run out after the budget check passed.
         throw Error(io::message(path, "out of memory while reading"));
+    }
+}
+
+int time_frame_count(const std::filesystem::path& path) {
+    switch (format_of(path)) {
+    case Format::nifti: return io::nifti_time_frames(path);
+    case Format::nrrd: return io::nrrd_time_frames(path);
+    default: return 1;
     }
 }
 

@@ -4,6 +4,7 @@
 
 #include <volren/volume_io.h>
 
+#include <algorithm>
 #include <array>
 #include <climits>
 #include <cstdint>
@@ -327,6 +328,68 @@ TEST_F(VolumeIoTest, NrrdLoadsAsciiEncoding) {
     EXPECT_EQ(volume.value(0, 1, 1), 60.0);
 }
 
+// A time series (dimension 4, kinds "domain domain domain time"): frame t is the t-th block of the data, in every
+// encoding; the time axis's "none" space direction and nan spacing are dropped.
+TEST_F(VolumeIoTest, NrrdReadsTheChosenFrameOfATimeSeries) {
+    const glm::ivec3 dims(5, 4, 3);
+    const Volume second = make_pattern(dims, ScalarType::uint16);
+    std::string frames = pattern_bytes(dims, ScalarType::uint8);
+    for (std::size_t n = 0; n < second.voxel_count(); ++n) frames += static_cast<char>(200 - second.value(n) / 300);
+    const std::string fields = "type: uint8\ndimension: 4\nsizes: 5 4 3 2\nkinds: domain domain domain time\n"
+                               "space dimension: 3\nspacings: 0.5 1 2 nan\n";
+    std::string ascii;
+    for (unsigned char c : frames) ascii += std::to_string(c) + " ";
+    for (const auto& [name, body] : {std::pair<std::string, std::string>{"r.nrrd", "encoding: raw\n\n" + frames},
+                                     {"g.nrrd", "encoding: gzip\n\n" + gzip_stored(frames)},
+                                     {"a.nrrd", "encoding: ascii\n\n" + ascii}}) {
+        SCOPED_TRACE(name);
+        const fs::path path = write(name, "NRRD0004\n" + fields + body);
+        EXPECT_EQ(volren::time_frame_count(path), 2);
+        EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), name.c_str(), "time series of 2 frames",
+                              "volume.time");
+        LoadOptions options;
+        options.time_frame = 0;
+        expect_pattern(volren::load_volume(path, options), dims, ScalarType::uint8);
+        options.time_frame = 1;
+        const Volume volume = volren::load_volume(path, options);
+        EXPECT_EQ(volume.spacing(), glm::dvec3(0.5, 1, 2));
+        for (int k = 0; k < dims.z; ++k)
+            for (int j = 0; j < dims.y; ++j)
+                for (int i = 0; i < dims.x; ++i)
+                    ASSERT_EQ(volume.value(i, j, k), 200 - pattern(ScalarType::uint16, i, j, k) / 300);
+        options.time_frame = 2;
+        EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path, options); }), name.c_str(), "volume.time = 2",
+                              "out of range");
+    }
+    // space directions: the time axis is "none", the spatial ones are kept.
+    const fs::path directions = write("sd.nrrd", "NRRD0004\ntype: uint8\ndimension: 4\nsizes: 5 4 3 2\n"
+                                                 "kinds: space space space list\nspace dimension: 3\n"
+                                                 "space directions: (0.5,0,0) (0,1,0) (0,0,2) none\n"
+                                                 "space origin: (1,2,3)\nencoding: raw\n\n" + frames);
+    LoadOptions options;
+    options.time_frame = 1;
+    const Volume volume = volren::load_volume(directions, options);
+    EXPECT_EQ(volume.spacing(), glm::dvec3(0.5, 1, 2));
+    EXPECT_EQ(volume.origin(), glm::dvec3(1, 2, 3));
+    EXPECT_EQ(volume.value(4, 3, 2), 200 - pattern(ScalarType::uint16, 4, 3, 2) / 300);
+}
+
+TEST_F(VolumeIoTest, NrrdRejectsTimeSeriesItCannotRead) {
+    const std::string data(5 * 4 * 3 * 2, 'a');
+    const auto nrrd = [&](const std::string& name, const std::string& sizes, const std::string& kinds) {
+        return write(name, "NRRD0004\ntype: uint8\ndimension: 4\nsizes: " + sizes + "\n" + kinds +
+                               "encoding: raw\n\n" + data);
+    };
+    const fs::path first = nrrd("first.nrrd", "2 5 4 3", "kinds: list domain domain domain\n");
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(first); }), "first.nrrd", "time axis is axis 0",
+                          "interleaved");
+    const fs::path none = nrrd("none.nrrd", "5 4 3 2", "");
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(none); }), "none.nrrd", "kinds");
+    const fs::path color = nrrd("rgb.nrrd", "5 4 3 2", "kinds: domain domain domain RGB-color\n");
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(color); }), "rgb.nrrd", "rgb-color",
+                          "multi-component");
+}
+
 TEST_F(VolumeIoTest, NrrdRejectsBadMagic) {
     const fs::path path = write("m.nrrd", "NRRX0004\ntype: uchar\n\n");
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "m.nrrd", "not a NRRD file");
@@ -626,14 +689,20 @@ NiftiFields nifti_fields(glm::ivec3 dims, std::int16_t datatype, std::int16_t bi
     return f;
 }
 
-TEST_F(VolumeIoTest, NiftiLoadsMniHeadWithSformOrigin) {
+// NIfTI's world is RAS, volren's LPS: x_LPS = diag(-1, -1, 1) x_RAS (docs/formats.md).
+const glm::dmat3 ras_to_lps(glm::dvec3(-1, 0, 0), glm::dvec3(0, -1, 0), glm::dvec3(0, 0, 1));
+
+TEST_F(VolumeIoTest, NiftiLoadsMniHeadWithSformPlacement) {
     const Volume volume = volren::load_volume(fs::path(VOLREN_SOURCE_DIR) / "datasets/mni152_t1_1mm.nii.gz");
     EXPECT_EQ(volume.dims(), glm::ivec3(197, 233, 189));
     EXPECT_EQ(volume.type(), ScalarType::uint8);
     EXPECT_EQ(volume.spacing(), glm::dvec3(1.0));
     EXPECT_EQ(volume.value(98, 116, 94), 198.0);  // the voxel order nibabel gives
-    // sform_code 2 with an identity rotation: its translation is the origin.
-    EXPECT_EQ(volume.origin(), glm::dvec3(-98, -134, -72));
+    // sform_code 2, identity rotation, translation (-98, -134, -72) in RAS (nibabel's affine for this file):
+    // voxel (i,j,k) lies at RAS (i - 98, j - 134, k - 72), so LPS (98 - i, 134 - j, k - 72).
+    EXPECT_EQ(volume.origin(), glm::dvec3(98, 134, -72));
+    EXPECT_EQ(volume.direction(), ras_to_lps);
+    EXPECT_EQ(volume.world_position(98, 116, 94), glm::dvec3(0, 18, 22));
 }
 
 TEST_F(VolumeIoTest, NiftiLoadsAsymmetricVolumeWithQformOrigin) {
@@ -647,20 +716,68 @@ TEST_F(VolumeIoTest, NiftiLoadsAsymmetricVolumeWithQformOrigin) {
         const Volume volume = volren::load_volume(path);
         expect_pattern(volume, dims, ScalarType::int16);
         EXPECT_EQ(volume.spacing(), glm::dvec3(0.5, 1.25, 2));
-        EXPECT_EQ(volume.origin(), glm::dvec3(10, -20, 30));
+        // The identity quaternion: RAS axes along +x +y +z from qoffset (10, -20, 30), so LPS from (-10, 20, 30).
+        EXPECT_EQ(volume.origin(), glm::dvec3(-10, 20, 30));
+        EXPECT_EQ(volume.direction(), ras_to_lps);
     }
 }
 
-TEST_F(VolumeIoTest, NiftiUsesZeroOriginForFlippedOrRotatedAffine) {
+// A flipped and a rotated sform: the voxels stay in the file's order, and each voxel's world position is the
+// sform's (srow . [i j k 1], worked by hand below) turned into LPS.
+TEST_F(VolumeIoTest, NiftiHonoursFlippedAndRotatedSform) {
     const glm::ivec3 dims(2, 2, 2);
     NiftiFields f = nifti_fields(dims, 2, 8);
     f.sform_code = 1;
     f.srow = {-0.5f, 0, 0, 7, 0, 1.25f, 0, 8, 0, 0, 2, 9};  // x flipped (radiological)
-    const Volume volume =
-        volren::load_volume(write("flip.nii", nifti_header(f) + pattern_bytes(dims, ScalarType::uint8)));
+    Volume volume = volren::load_volume(write("flip.nii", nifti_header(f) + pattern_bytes(dims, ScalarType::uint8)));
     expect_pattern(volume, dims, ScalarType::uint8);
-    EXPECT_EQ(volume.origin(), glm::dvec3(0.0));
     EXPECT_EQ(volume.spacing(), glm::dvec3(0.5, 1.25, 2));
+    EXPECT_EQ(volume.origin(), glm::dvec3(-7, -8, 9));  // RAS (7, 8, 9)
+    // Voxel (1,1,1): RAS (-0.5 + 7, 1.25 + 8, 2 + 9) = (6.5, 9.25, 11).
+    EXPECT_EQ(volume.world_position(1, 1, 1), glm::dvec3(-6.5, -9.25, 11));
+    EXPECT_EQ(volume.direction(), glm::dmat3(glm::dvec3(1, 0, 0), glm::dvec3(0, -1, 0), glm::dvec3(0, 0, 1)));
+
+    f.srow = {0, -1.25f, 0, 7, 0.5f, 0, 0, 8, 0, 0, 2, 9};  // 90 degrees about z: i runs along +y, j along -x
+    volume = volren::load_volume(write("turn.nii", nifti_header(f) + pattern_bytes(dims, ScalarType::uint8)));
+    expect_pattern(volume, dims, ScalarType::uint8);
+    EXPECT_EQ(volume.spacing(), glm::dvec3(0.5, 1.25, 2));
+    // Voxel (1,1,1): RAS (-1.25 + 7, 0.5 + 8, 2 + 9) = (5.75, 8.5, 11).
+    EXPECT_EQ(volume.world_position(1, 1, 1), glm::dvec3(-5.75, -8.5, 11));
+    // Voxel (1,0,0): RAS (7, 8.5, 9).
+    EXPECT_EQ(volume.world_position(1, 0, 0), glm::dvec3(-7, -8.5, 9));
+}
+
+TEST_F(VolumeIoTest, NiftiQformWithNegativeQfacFlipsTheThirdAxis) {
+    const glm::ivec3 dims(2, 2, 3);
+    NiftiFields f = nifti_fields(dims, 2, 8);  // pixdim 0.5, 1.25, 2
+    f.pixdim[0] = -1;                          // qfac
+    f.qform_code = 1;
+    // 180 degrees about x: quaternion (a, b, c, d) = (0, 1, 0, 0), rotation diag(1, -1, -1) (nifti1.h).
+    f.quatern = {1, 0, 0, 1, 2, 3};
+    const Volume volume = volren::load_volume(write("q.nii", nifti_header(f) + pattern_bytes(dims, ScalarType::uint8)));
+    expect_pattern(volume, dims, ScalarType::uint8);
+    // RAS = diag(1, -1, -1) diag(0.5, 1.25, 2 * qfac) ijk + (1, 2, 3): voxel (1,1,2) at (1.5, 0.75, 7).
+    EXPECT_EQ(volume.world_position(1, 1, 2), glm::dvec3(-1.5, -0.75, 7));
+    EXPECT_EQ(volume.spacing(), glm::dvec3(0.5, 1.25, 2));
+}
+
+TEST_F(VolumeIoTest, NiftiWithoutQformOrSformUsesPixdimAlone) {
+    const glm::ivec3 dims(2, 2, 2);
+    const Volume volume =
+        volren::load_volume(write("p.nii", nifti_header(nifti_fields(dims, 2, 8)) +
+                                                 pattern_bytes(dims, ScalarType::uint8)));
+    // nifti1.h Method 1: RAS (0.5 i, 1.25 j, 2 k).
+    EXPECT_EQ(volume.world_position(1, 1, 1), glm::dvec3(-0.5, -1.25, 2));
+    EXPECT_EQ(volume.origin(), glm::dvec3(0.0));
+}
+
+TEST_F(VolumeIoTest, NiftiRejectsShearedSform) {
+    NiftiFields f = nifti_fields({2, 2, 2}, 2, 8);
+    f.sform_code = 1;
+    f.srow = {1, 0.2f, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};  // j leans towards x: a gantry-tilt shear
+    const fs::path path = write("shear.nii", nifti_header(f) + std::string(8, 'a'));
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "shear.nii", "sheared", "i and j",
+                          "78.690", "resample");
 }
 
 TEST_F(VolumeIoTest, NiftiAcceptsFourDimensionsWithOneTimePoint) {
@@ -692,7 +809,7 @@ TEST_F(VolumeIoTest, NiftiConvertsFloat64AndAppliesScaling) {
 
 TEST_F(VolumeIoTest, NiftiRejectsBadSizeofHdr) {
     NiftiFields f = nifti_fields({2, 2, 2}, 2, 8);
-    f.sizeof_hdr = 540;  // a NIfTI-2 header
+    f.sizeof_hdr = 1000;  // neither NIfTI-1 (348) nor NIfTI-2 (540)
     const fs::path path = write("n2.nii", nifti_header(f) + std::string(8, 'a'));
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "n2.nii", "sizeof_hdr");
 }
@@ -702,12 +819,135 @@ TEST_F(VolumeIoTest, NiftiRejectsUnsupportedDatatype) {
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "c.nii", "unsupported datatype 32");
 }
 
-TEST_F(VolumeIoTest, NiftiRejectsTimeSeries) {
+TEST_F(VolumeIoTest, NiftiTimeSeriesNeedsAFrame) {
     NiftiFields f = nifti_fields({2, 2, 2}, 2, 8);
     f.dim[0] = 4;
     f.dim[4] = 3;
     const fs::path path = write("ts.nii", nifti_header(f) + std::string(24, 'a'));
-    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "ts.nii", "dim[4] = 3");
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "ts.nii", "time series of 3 frames",
+                          "volume.time", "0 to 2");
+    EXPECT_EQ(volren::time_frame_count(path), 3);
+    LoadOptions options;
+    options.time_frame = 3;
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path, options); }), "ts.nii", "volume.time = 3",
+                          "out of range", "3 frames");
+}
+
+// Frame t of a 4D file is the t-th block of dims voxels after vox_offset (nifti1.h: dim[4] is the slowest index).
+TEST_F(VolumeIoTest, NiftiReadsTheChosenFrame) {
+    const glm::ivec3 dims(5, 4, 3);
+    NiftiFields f = nifti_fields(dims, 4, 16);
+    f.dim[0] = 4;
+    f.dim[4] = 3;
+    std::string data;
+    for (int frame = 0; frame < 3; ++frame) {
+        std::string block = pattern_bytes(dims, ScalarType::int16);
+        // Frame t holds the pattern plus 1000 t (the pattern's int16 values stay far from overflow).
+        for (std::size_t n = 0; n < block.size(); n += 2) {
+            std::int16_t v;
+            std::memcpy(&v, block.data() + n, 2);
+            v = static_cast<std::int16_t>(v + 1000 * frame);
+            std::memcpy(block.data() + n, &v, 2);
+        }
+        data += block;
+    }
+    const std::string file = nifti_header(f) + data;
+    for (const fs::path& path : {write("t.nii", file), write("t.nii.gz", gzip_stored(file))}) {
+        SCOPED_TRACE(path.string());
+        EXPECT_EQ(volren::time_frame_count(path), 3);
+        for (int frame = 0; frame < 3; ++frame) {
+            LoadOptions options;
+            options.time_frame = frame;
+            const Volume volume = volren::load_volume(path, options);
+            ASSERT_EQ(volume.dims(), dims);
+            for (int k = 0; k < dims.z; ++k)
+                for (int j = 0; j < dims.y; ++j)
+                    for (int i = 0; i < dims.x; ++i)
+                        ASSERT_EQ(volume.value(i, j, k), pattern(ScalarType::int16, i, j, k) + 1000 * frame);
+        }
+    }
+    // The frames after the chosen one are not needed: a .nii.gz cut inside frame 2 still gives frame 1, and
+    // says what is missing for frame 2.
+    const std::string stream = gzip_stored(file);
+    const fs::path cut = write("cut.nii.gz", stream.substr(0, stream.size() - 70));
+    LoadOptions options;
+    options.time_frame = 1;
+    EXPECT_EQ(volren::load_volume(cut, options).value(4, 3, 2), pattern(ScalarType::int16, 4, 3, 2) + 1000);
+    options.time_frame = 2;
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(cut, options); }), "cut.nii.gz", "truncated");
+}
+
+TEST_F(VolumeIoTest, AThreeDimensionalFileHasOnlyFrameZero) {
+    const glm::ivec3 dims(2, 2, 2);
+    const fs::path path =
+        write("p.nii", nifti_header(nifti_fields(dims, 2, 8)) + pattern_bytes(dims, ScalarType::uint8));
+    LoadOptions options;
+    options.time_frame = 0;
+    expect_pattern(volren::load_volume(path, options), dims, ScalarType::uint8);
+    options.time_frame = 1;
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path, options); }), "p.nii", "volume.time = 1",
+                          "1 frame (0)");
+    const fs::path nrrd = dir_ / "p.nrrd";
+    volren::save_nrrd(make_pattern(dims, ScalarType::uint8), nrrd);
+    EXPECT_EQ(volren::time_frame_count(nrrd), 1);
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(nrrd, options); }), "p.nrrd", "volume.time = 1");
+}
+
+// A NIfTI-2 header (nifti2.h offsets: int64 dims, double pixdim/srow, int64 vox_offset 544), written big-endian
+// so that the byte swapping of every wide field is exercised too.
+std::string nifti2_big_endian(glm::ivec3 dims, std::int16_t datatype, std::int16_t bitpix, std::int64_t frames) {
+    std::string h(544, '\0');
+    const auto put = [&](std::size_t offset, auto value) {
+        char raw[sizeof value];
+        std::memcpy(raw, &value, sizeof value);
+        std::reverse(raw, raw + sizeof value);
+        std::memcpy(h.data() + offset, raw, sizeof value);
+    };
+    put(0, std::int32_t{540});
+    std::memcpy(h.data() + 4, "n+2\0\r\n\032\n", 8);
+    put(12, datatype);
+    put(14, bitpix);
+    const std::int64_t dim[8] = {frames > 1 ? 4 : 3, dims.x, dims.y, dims.z, frames, 1, 1, 1};
+    for (int n = 0; n < 8; ++n) put(16 + 8 * n, dim[n]);
+    const double pixdim[8] = {1, 0.5, 1.25, 2, 1, 1, 1, 1};
+    for (int n = 0; n < 8; ++n) put(104 + 8 * n, pixdim[n]);
+    put(168, std::int64_t{544});
+    put(176, 2.0);   // scl_slope
+    put(184, -1.0);  // scl_inter
+    put(348, std::int32_t{1});  // sform_code
+    const double srow[12] = {0.5, 0, 0, -3, 0, 1.25, 0, 4, 0, 0, 2, 5};
+    for (int n = 0; n < 12; ++n) put(400 + 8 * n, srow[n]);
+    return h;
+}
+
+TEST_F(VolumeIoTest, NiftiTwoLoadsBigEndianWithScalingAndFrames) {
+    const glm::ivec3 dims(5, 4, 3);
+    const std::string frame0 = pattern_bytes(dims, ScalarType::int16, Endian::big);
+    const std::string frame1 = pattern_bytes(dims, ScalarType::uint16, Endian::big);
+    const std::string file = nifti2_big_endian(dims, 4, 16, 2) + frame0 + frame1;
+    for (const fs::path& path : {write("n2.nii", file), write("n2.nii.gz", gzip_stored(file))}) {
+        SCOPED_TRACE(path.string());
+        LoadOptions options;
+        options.time_frame = 1;
+        const Volume volume = volren::load_volume(path, options);
+        ASSERT_EQ(volume.type(), ScalarType::float32);  // scaled
+        ASSERT_EQ(volume.dims(), dims);
+        // Frame 1 holds uint16 pattern bytes read as int16: values 300 v (below 32768 for these dims) unchanged.
+        for (int k = 0; k < dims.z; ++k)
+            for (int j = 0; j < dims.y; ++j)
+                for (int i = 0; i < dims.x; ++i)
+                    ASSERT_EQ(volume.value(i, j, k), 2.0 * pattern(ScalarType::uint16, i, j, k) - 1.0);
+        EXPECT_EQ(volume.spacing(), glm::dvec3(0.5, 1.25, 2));
+        EXPECT_EQ(volume.origin(), glm::dvec3(3, -4, 5));  // RAS (-3, 4, 5)
+        EXPECT_EQ(volume.world_position(1, 1, 1), glm::dvec3(2.5, -5.25, 7));  // RAS (-2.5, 5.25, 7)
+    }
+}
+
+TEST_F(VolumeIoTest, NiftiTwoRejectsAHeaderPair) {
+    std::string file = nifti2_big_endian({2, 2, 2}, 2, 8, 1) + std::string(8, 'a');
+    file[5] = 'i';  // "ni2": a .hdr/.img pair
+    const fs::path path = write("pair.nii", file);
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "pair.nii", "NIfTI-2", ".hdr/.img");
 }
 
 TEST_F(VolumeIoTest, NiftiRejectsZeroDimension) {

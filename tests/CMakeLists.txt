@@ -46,6 +46,8 @@ volren_add_unit_test(shadows_reference_test cpu/shadows_reference_test.cpp)
 target_link_libraries(shadows_reference_test PRIVATE volren::cpu)
 volren_add_unit_test(max_error_test cpu/max_error_test.cpp)
 target_link_libraries(max_error_test PRIVATE volren::cpu)
+# Files written by other libraries at test time (tests/interop/CMakeLists.txt).
+add_subdirectory(interop)
 
 find_package(CLI11 REQUIRED)
 add_subdirectory(image)

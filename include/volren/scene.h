@@ -105,6 +105,7 @@ struct ImageSettings {
 
 struct VolumeFromFile {
     std::filesystem::path path;
+    int time_frame = -1;  ///< "time": the frame of a time series (LoadOptions::time_frame); -1 when not given
 };
 struct VolumeFromGenerator {
     std::string name;

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -37,6 +38,7 @@ struct InfoArguments {
     std::string path;
     bool json = false;
     std::string max_memory;
+    int time = -1;  // --time: the frame of a time series to describe (-1: frame 0)
 };
 
 std::string vec3_text(glm::dvec3 v) {
@@ -49,9 +51,25 @@ int run_info(const InfoArguments& arguments) {
     LoadOptions options;
     if (!arguments.max_memory.empty()) options.max_memory_bytes = parse_memory_size(arguments.max_memory);
     const std::filesystem::path path(arguments.path);
-    // A scene file names its volume (the way to inspect a raw file, whose layout only a scene can give).
-    const Volume volume = path.extension() == ".json" ? Volume(*load_scene(path, {}, options).volume)
-                                                      : load_volume(path, options);
+    // A time series is described one frame at a time: --time's, else the first (the frame count is printed, so
+    // nothing is hidden). A scene file names its volume and its frame (volume.time), and is the way to inspect a
+    // raw file, whose layout only a scene can give.
+    int frames = 1, frame = 0;
+    const Volume volume = [&] {
+        if (path.extension() != ".json") {
+            frames = time_frame_count(path);
+            frame = std::max(arguments.time, 0);
+            if (frames > 1 || arguments.time >= 0) options.time_frame = frame;
+            return load_volume(path, options);
+        }
+        if (arguments.time >= 0) throw Error("--time: a scene picks its frame with volume.time");
+        const Scene scene = load_scene(path, {}, options);
+        if (const auto* file = std::get_if<VolumeFromFile>(&scene.volume_source)) {
+            frames = time_frame_count(file->path);
+            frame = std::max(file->time_frame, 0);
+        }
+        return Volume(*scene.volume);
+    }();
     const VolumeStatistics stats = volume.statistics();
     const glm::ivec3 dims = volume.dims();
     if (arguments.json) {
@@ -61,6 +79,8 @@ int run_info(const InfoArguments& arguments) {
             {"type", std::string(to_string(volume.type()))},
             {"spacing", {volume.spacing().x, volume.spacing().y, volume.spacing().z}},
             {"origin", {volume.origin().x, volume.origin().y, volume.origin().z}},
+            {"frames", frames},
+            {"time", frame},
             {"min", stats.min},
             {"max", stats.max},
             {"nan_count", stats.nan_count},
@@ -71,8 +91,10 @@ int run_info(const InfoArguments& arguments) {
     std::cout << "path:        " << arguments.path << "\n"
               << "dims:        " << dims.x << " x " << dims.y << " x " << dims.z << " (" << volume.voxel_count()
               << " voxels)\n"
-              << "type:        " << to_string(volume.type()) << "\n"
-              << "spacing:     " << vec3_text(volume.spacing()) << "\n"
+              << "type:        " << to_string(volume.type()) << "\n";
+    if (frames > 1)
+        std::cout << "frames:      " << frames << " (a time series; showing frame " << frame << ")\n";
+    std::cout << "spacing:     " << vec3_text(volume.spacing()) << "\n"
               << "origin:      " << vec3_text(volume.origin()) << "\n"
               << "bounds:      " << vec3_text(volume.bounds_min()) << " .. " << vec3_text(volume.bounds_max()) << "\n"
               << "value range: " << std::setprecision(9) << stats.min << " .. " << stats.max
@@ -90,6 +112,8 @@ Action add_info_command(CLI::App& app) {
         ->required();
     command->add_flag("--json", arguments->json, "Print one JSON line instead of text");
     command->add_option("--max-memory", arguments->max_memory, "Largest volume to load (bytes, or K/M/G)");
+    command->add_option("--time", arguments->time, "Frame of a time series (4D NIfTI or NRRD) to describe (default 0)")
+        ->check(CLI::NonNegativeNumber);
     return [arguments] { return run_info(*arguments); };
 }
 

@@ -1,6 +1,7 @@
 #include <volren/scene.h>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -99,10 +100,12 @@ VolumeSource read_volume(const Reader& reader, const json& object, const std::fi
     const int sources = int(object.contains("path")) + int(object.contains("raw")) + int(object.contains("generate"));
     if (sources != 1) reader.fail("", "needs exactly one of 'path', 'raw' or 'generate'");
     if (object.contains("path")) {
-        reader.check_keys(object, {"path"});
+        reader.check_keys(object, {"path", "time"});
         const std::string path = reader.string(object, "path", "");
         if (path.empty()) reader.fail("path", "must not be empty");
-        return VolumeFromFile{base / path};
+        // The frame count is known only once the file is read: the loader checks the upper bound.
+        const int time_frame = object.contains("time") ? reader.integer(object, "time", 0, 0, INT_MAX) : -1;
+        return VolumeFromFile{base / path, time_frame};
     }
     if (object.contains("raw")) {
         reader.check_keys(object, {"raw", "dims", "type", "spacing", "origin", "endian", "offset"});
@@ -522,7 +525,11 @@ Scene load_scene(const std::filesystem::path& scene_path, std::span<const std::s
 }
 
 Volume load_scene_volume(const VolumeSource& source, const LoadOptions& load_options) {
-    if (const auto* file = std::get_if<VolumeFromFile>(&source)) return load_volume(file->path, load_options);
+    if (const auto* file = std::get_if<VolumeFromFile>(&source)) {
+        LoadOptions options = load_options;
+        if (file->time_frame >= 0) options.time_frame = file->time_frame;
+        return load_volume(file->path, options);
+    }
     if (const auto* raw = std::get_if<RawVolumeDescription>(&source)) return load_raw(*raw, load_options);
     const auto& generated = std::get<VolumeFromGenerator>(source);
     const glm::ivec3 dims = generated.options.dims;

@@ -32,6 +32,18 @@ volren_cli_test(generate_then_info success "dims: +20 x 16 x 12.*value range: +0
                 COMMAND ${cli} info ${work}/ramp.nrrd)
 volren_cli_test(info_json success "\"dims\":\\[197,233,189\\].*\"type\":\"uint8\""
                 COMMAND ${cli} info --json ${PROJECT_SOURCE_DIR}/datasets/mni152_t1_1mm.nii.gz)
+# A time series (tests/cli/data/series.nrrd: 3 frames, frame t holding 10t .. 10t + 7): info names the frame count
+# and describes frame 0 unless --time picks another; a scene must pick one with volume.time.
+volren_cli_test(info_time_series success "frames: +3 \\(a time series; showing frame 0\\).*value range: +0 .. 7"
+                COMMAND ${cli} info ${data}/series.nrrd)
+volren_cli_test(info_time_series_frame success "\"frames\":3.*\"max\":27.*\"min\":20.*\"time\":2"
+                COMMAND ${cli} info --json --time 2 ${data}/series.nrrd)
+volren_cli_test(info_time_series_scene success "showing frame 2.*value range: +20 .. 27"
+                COMMAND ${cli} info ${data}/series_frame_2.json)
+volren_cli_test(time_series_without_frame error "series.nrrd: is a 4D time series of 3 frames: choose one with volume.time"
+                COMMAND ${cli} render ${data}/series_no_frame.json -o ${work}/series.png)
+volren_cli_test(info_time_out_of_range error "volume.time = 3 is out of range"
+                COMMAND ${cli} info --time 3 ${data}/series.nrrd)
 volren_cli_test(info_nan_inf success "NaN voxels: +3.*Inf voxels: +2" COMMAND ${cli} info ${data}/nan_inf.json)
 volren_cli_test(render_stats success
                 "\"load_seconds\":[0-9.e-]+.*\"rays\":[1-9][0-9]*.*\"renderer\":\"cpu\".*\"samples\":[1-9][0-9]*.*\"seconds\":.*\"setup_seconds\":.*\"width\":64"

@@ -134,6 +134,20 @@ TEST(Scene, ErrorsNameTheFileAndKey) {
     EXPECT_TRUE(contains(error_of("{\"volume\": "), "dir/scene.json: invalid JSON"));
 }
 
+// "time" picks a frame of a time series; only a file source takes it, and the loader (not the parser) knows the
+// frame count (tests/core/volume_io_test.cpp checks the range errors).
+TEST(Scene, VolumeTimeSelectsAFrame) {
+    const std::string tf = R"(, "transfer_function": {"points": [{"value": 0}]}})";
+    const Scene scene = parse_scene(R"({"volume": {"path": "fmri.nii.gz", "time": 7})" + tf, "dir/scene.json");
+    EXPECT_EQ(std::get<VolumeFromFile>(scene.volume_source).time_frame, 7);
+    EXPECT_EQ(std::get<VolumeFromFile>(parse_scene(R"({"volume": {"path": "a.nii"})" + tf, "d/s.json").volume_source)
+                  .time_frame,
+              -1);
+    EXPECT_TRUE(contains(error_of(R"({"volume": {"path": "a.nii", "time": -1})" + tf), "volume.time"));
+    EXPECT_TRUE(contains(error_of(R"({"volume": {"path": "a.nii", "time": 1.5})" + tf), "volume.time: must be an integer"));
+    EXPECT_TRUE(contains(error_of(R"({"volume": {"generate": "sphere", "time": 0})" + tf), "volume.time: unknown key"));
+}
+
 TEST(Scene, MissingFileIsAnError) {
     try {
         load_scene("/nonexistent/scene.json");

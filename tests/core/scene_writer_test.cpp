@@ -90,7 +90,7 @@ TEST(SceneWriter, EveryKindOfSettingRoundTrips) {
                               "materials": [{"value": 1, "alpha": 0.25}, {"value": 2, "rgb": [0, 1, 0]}]},
         "classification": "pre_grey", "shadows": {"quality": "low"}})",
                       dir / "regions.json"));
-    inputs.push_back(expect_round_trip(R"({"volume": {"path": "head.nii.gz"},
+    inputs.push_back(expect_round_trip(R"({"volume": {"path": "head.nii.gz", "time": 2},
         "transfer_function": {"type": "1d", "points": [{"value": 0, "alpha": 0}, {"value": 255, "alpha": 0.5}]},
         "sampling": {"max_error": 0.004, "early_termination": 0.995}})",
                       dir / "budget.json"));

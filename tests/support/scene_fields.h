@@ -72,8 +72,10 @@ private:
 
     void volume_source(const VolumeSource& e, const VolumeSource& a) {
         if (!same_alternative("volume", e, a)) return;
-        if (const auto* file = std::get_if<VolumeFromFile>(&e)) return path("volume.path", file->path,
-                                                                           std::get<VolumeFromFile>(a).path);
+        if (const auto* file = std::get_if<VolumeFromFile>(&e)) {
+            path("volume.path", file->path, std::get<VolumeFromFile>(a).path);
+            return field("volume.time", file->time_frame, std::get<VolumeFromFile>(a).time_frame);
+        }
         if (const auto* raw = std::get_if<RawVolumeDescription>(&e)) {
             const auto& back = std::get<RawVolumeDescription>(a);
             path("volume.raw", raw->path, back.path);

@@ -13,6 +13,8 @@
 #include <zlib.h>
 
 #include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
+#include <glm/trigonometric.hpp>
 
 #include <volren/error.h>
 
@@ -109,27 +111,39 @@ Volume make_volume(const std::filesystem::path& path, glm::ivec3 dims, ScalarTyp
     }
 }
 
+namespace {
+// The nearest orthonormal matrix (the orthogonal factor of the polar decomposition), by Higham's iteration
+// X <- (X + X^-T) / 2 (Higham 1986, "Computing the polar decomposition"), which converges quadratically from a
+// matrix this close to orthogonal: a few steps take 1e-4 to rounding. It keeps the determinant's sign (a
+// mirrored grid stays mirrored) and maps the identity to itself exactly.
+glm::dmat3 nearest_orthonormal(glm::dmat3 m) {
+    for (int step = 0; step < 6; ++step) m = 0.5 * (m + glm::transpose(glm::inverse(m)));
+    return m;
+}
+} // namespace
+
 glm::dmat3 checked_direction(const std::filesystem::path& path, std::string_view field, const glm::dmat3& columns) {
     constexpr double shear_cosine = 1e-4;  // see the header: between decimal rounding and any real tilt
+    static constexpr const char* axis_names[] = {"i", "j", "k"};
     glm::dmat3 unit;
     for (int axis = 0; axis < 3; ++axis) {
         const double length = glm::length(columns[axis]);
         if (!(length > 0.0) || !std::isfinite(length))
-            fail(path, std::string(field) + ": axis " + std::to_string(axis) + "'s direction is zero or not finite");
+            fail(path, std::string(field) + " gives index axis " + axis_names[axis] + " a zero or non-finite length");
         unit[axis] = columns[axis] / length;
     }
     for (int a = 0; a < 3; ++a)
-        for (int b = a + 1; b < 3; ++b)
-            if (std::abs(glm::dot(unit[a], unit[b])) > shear_cosine)
-                fail(path, std::string(field) + ": axes " + std::to_string(a) + " and " + std::to_string(b) +
-                               " are not orthogonal (cosine " + std::to_string(glm::dot(unit[a], unit[b])) +
-                               "): a sheared grid, e.g. a gantry tilt; resample it to an orthogonal grid first");
-    glm::dmat3 direction;
-    direction[0] = unit[0];
-    direction[1] = glm::normalize(unit[1] - glm::dot(unit[1], direction[0]) * direction[0]);
-    const glm::dvec3 normal = glm::cross(direction[0], direction[1]);
-    direction[2] = glm::dot(normal, unit[2]) < 0.0 ? -normal : normal;
-    return direction;
+        for (int b = a + 1; b < 3; ++b) {
+            const double cosine = glm::dot(unit[a], unit[b]);
+            if (std::abs(cosine) > shear_cosine) {
+                char angle[32];
+                std::snprintf(angle, sizeof angle, "%.3f", glm::degrees(std::acos(std::clamp(cosine, -1.0, 1.0))));
+                fail(path, std::string(field) + " is sheared (index axes " + axis_names[a] + " and " + axis_names[b] +
+                               " meet at " + angle + " degrees, not 90; not orthogonal, e.g. a gantry tilt): volren "
+                               "needs an orthogonal grid; resample the image onto one first");
+            }
+        }
+    return nearest_orthonormal(unit);
 }
 
 void split_axis_steps(const std::filesystem::path& path, std::string_view field, const glm::dmat3& steps,
@@ -149,6 +163,21 @@ Volume make_volume(const std::filesystem::path& path, glm::ivec3 dims, ScalarTyp
     return volume;
 }
 
+int select_time_frame(const std::filesystem::path& path, std::int64_t frame_count, const LoadOptions& options) {
+    const std::string range = "0 to " + std::to_string(frame_count - 1);
+    if (options.time_frame < 0) {
+        // A time series has no natural frame to show: picking one silently would hide the other frames.
+        if (frame_count > 1)
+            fail(path, "is a 4D time series of " + std::to_string(frame_count) +
+                           " frames: choose one with volume.time (" + range + ")");
+        return 0;
+    }
+    if (options.time_frame >= frame_count)
+        fail(path, "volume.time = " + std::to_string(options.time_frame) + " is out of range: the file has " +
+                       std::to_string(frame_count) + (frame_count == 1 ? " frame (0)" : " frames (" + range + ")"));
+    return options.time_frame;
+}
+
 void read_exact(const std::filesystem::path& path, std::uint64_t offset, std::span<std::byte> out) {
     std::ifstream file(path, std::ios::binary);
     if (!file) fail(path, "cannot open for reading");
@@ -161,7 +190,7 @@ void read_exact(const std::filesystem::path& path, std::uint64_t offset, std::sp
 }
 
 void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std::uint64_t compressed_bytes,
-                   std::uint64_t skip_bytes, std::span<std::byte> out) {
+                   std::uint64_t skip_bytes, std::span<std::byte> out, bool more_follows) {
     std::ifstream file(path, std::ios::binary);
     if (!file) fail(path, "cannot open for reading");
     file.seekg(static_cast<std::streamoff>(offset));
@@ -182,6 +211,7 @@ void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std:
     std::uint64_t input_left = compressed_bytes;
     bool stream_ended = false;
     for (;;) {
+        if (more_follows && produced == wanted) return;
         if (stream.avail_in == 0 && input_left > 0 && file) {
             const auto chunk = static_cast<std::streamsize>(std::min<std::uint64_t>(input.size(), input_left));
             file.read(reinterpret_cast<char*>(input.data()), chunk);

@@ -40,6 +40,8 @@ if(VOLREN_BUILD_BENCH)
   list(APPEND volren_vtk_components RenderingCore RenderingOpenGL2 RenderingVolume RenderingVolumeOpenGL2)
 endif()
 find_package(VTK 9.1 REQUIRED COMPONENTS ${volren_vtk_components})
+# DICOM through GDCM (Debian's libgdcm-dev): its codecs decode every common transfer syntax.
+find_package(GDCM 3.0 REQUIRED)
 
 add_subdirectory(src/core)
 add_subdirectory(src/cpu)

@@ -105,6 +105,8 @@ struct ImageSettings {
 
 struct VolumeFromFile {
     std::filesystem::path path;
+    /// "series": the SeriesInstanceUID to read from a DICOM directory holding several ("" : its only series).
+    std::string series;
 };
 struct VolumeFromGenerator {
     std::string name;

@@ -21,6 +21,10 @@ struct LoadOptions {
     /// Largest volume (in bytes of voxel data) a loader will allocate; see default_memory_budget().
     std::uint64_t max_memory_bytes = default_memory_budget();
 
+    /// The SeriesInstanceUID to read from a DICOM directory holding several series (the scene's
+    /// "volume": {"series": UID}); empty: the directory must hold one series. Only a directory may be given one.
+    std::string dicom_series;
+
     /// Half of the physical memory: a volume, its gradients and render buffers must fit together.
     static std::uint64_t default_memory_budget();
 };

@@ -37,6 +37,7 @@ struct InfoArguments {
     std::string path;
     bool json = false;
     std::string max_memory;
+    std::string series;
 };
 
 std::string vec3_text(glm::dvec3 v) {
@@ -45,9 +46,15 @@ std::string vec3_text(glm::dvec3 v) {
     return out.str();
 }
 
+// The direction matrix as its three columns, the world directions of the index axes i, j and k.
+std::string direction_text(const glm::dmat3& direction) {
+    return "(" + vec3_text(direction[0]) + ") (" + vec3_text(direction[1]) + ") (" + vec3_text(direction[2]) + ")";
+}
+
 int run_info(const InfoArguments& arguments) {
     LoadOptions options;
     if (!arguments.max_memory.empty()) options.max_memory_bytes = parse_memory_size(arguments.max_memory);
+    options.dicom_series = arguments.series;
     const std::filesystem::path path(arguments.path);
     // A scene file names its volume (the way to inspect a raw file, whose layout only a scene can give).
     const Volume volume = path.extension() == ".json" ? Volume(*load_scene(path, {}, options).volume)
@@ -55,12 +62,18 @@ int run_info(const InfoArguments& arguments) {
     const VolumeStatistics stats = volume.statistics();
     const glm::ivec3 dims = volume.dims();
     if (arguments.json) {
+        nlohmann::json direction = nlohmann::json::array();  // three columns, as in the text form
+        for (int column = 0; column < 3; ++column) {
+            const glm::dvec3 axis = volume.direction()[column];
+            direction.push_back({axis.x, axis.y, axis.z});
+        }
         const nlohmann::json line = {
             {"path", arguments.path},
             {"dims", {dims.x, dims.y, dims.z}},
             {"type", std::string(to_string(volume.type()))},
             {"spacing", {volume.spacing().x, volume.spacing().y, volume.spacing().z}},
             {"origin", {volume.origin().x, volume.origin().y, volume.origin().z}},
+            {"direction", direction},
             {"min", stats.min},
             {"max", stats.max},
             {"nan_count", stats.nan_count},
@@ -74,6 +87,7 @@ int run_info(const InfoArguments& arguments) {
               << "type:        " << to_string(volume.type()) << "\n"
               << "spacing:     " << vec3_text(volume.spacing()) << "\n"
               << "origin:      " << vec3_text(volume.origin()) << "\n"
+              << "direction:   " << direction_text(volume.direction()) << " (columns: world directions of i, j, k)\n"
               << "bounds:      " << vec3_text(volume.bounds_min()) << " .. " << vec3_text(volume.bounds_max()) << "\n"
               << "value range: " << std::setprecision(9) << stats.min << " .. " << stats.max
               << (stats.finite_count == 0 ? " (no finite voxel)" : "") << "\n"
@@ -90,6 +104,8 @@ Action add_info_command(CLI::App& app) {
         ->required();
     command->add_flag("--json", arguments->json, "Print one JSON line instead of text");
     command->add_option("--max-memory", arguments->max_memory, "Largest volume to load (bytes, or K/M/G)");
+    command->add_option("--series", arguments->series,
+                        "SeriesInstanceUID to read from a DICOM directory holding several series");
     return [arguments] { return run_info(*arguments); };
 }
 

@@ -6,6 +6,7 @@ add_library(volren_core SHARED
   io_nrrd.cpp
   io_metaimage.cpp
   io_vtk.cpp
+  io_dicom.cpp
   io_nifti.cpp
   generators.cpp
   gradient.cpp
@@ -34,7 +35,7 @@ target_include_directories(volren_core PUBLIC
 target_link_libraries(volren_core
   PUBLIC glm::glm
   PRIVATE volren_warnings nlohmann_json::nlohmann_json PkgConfig::OpenImageIO ZLIB::ZLIB TBB::tbb
-          VTK::IOImage VTK::IOXML VTK::CommonCore VTK::CommonDataModel)
+          VTK::IOImage VTK::IOXML VTK::CommonCore VTK::CommonDataModel gdcmMSFF)
 install(TARGETS volren_core volren_warnings EXPORT volrenTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,4 +1,4 @@
-// VTK glue: .vti (vtkXMLImageDataReader), NIfTI-1 (vtkNIFTIImageReader) and DICOM series (vtkDICOMImageReader).
+// VTK glue: .vti (vtkXMLImageDataReader) and NIfTI-1 (vtkNIFTIImageReader); DICOM is read through GDCM (io_dicom.cpp).
 // All VTK includes live in this file because they compile slowly. VTK's own logging is silenced and failures
 // are detected here (an error observer, then checks of the output's dims, components and type), so that every
 // problem reaches the caller as one "PATH: problem" line.
@@ -15,7 +15,6 @@
 #include <vector>
 
 #include <vtkCommand.h>
-#include <vtkDICOMImageReader.h>
 #include <vtkDataArray.h>
 #include <vtkExecutive.h>
 #include <vtkImageData.h>
@@ -26,8 +25,6 @@
 #include <vtkPointData.h>
 #include <vtkSmartPointer.h>
 #include <vtkXMLImageDataReader.h>
-
-#include <glm/vec2.hpp>
 
 #include <volren/error.h>
 
@@ -249,123 +246,6 @@ Volume load_nifti(const std::filesystem::path& path, const LoadOptions& options)
         copy_values(scalars, (reversed ? slices - 1 - k : k) * slice_voxels, slice_voxels, volume, k * slice_voxels,
                     header.slope, header.intercept);
     return volume;
-}
-
-namespace {
-
-struct DicomSlice {
-    std::filesystem::path file;
-    double position = 0.0;  // ImagePositionPatient projected on the slice normal (z for axial slices)
-    glm::dvec3 image_position{0.0};
-};
-
-// The slice normal (row x column direction cosines), oriented so that it points towards +z; for the usual
-// axial orientation (1\0\0\0\1\0) the sort key is the ImagePositionPatient z itself.
-glm::dvec3 slice_normal(const float* orientation) {
-    const glm::dvec3 row(orientation[0], orientation[1], orientation[2]);
-    const glm::dvec3 column(orientation[3], orientation[4], orientation[5]);
-    glm::dvec3 normal(row.y * column.z - row.z * column.y, row.z * column.x - row.x * column.z,
-                      row.x * column.y - row.y * column.x);
-    if (!(normal.x * normal.x + normal.y * normal.y + normal.z * normal.z > 1e-12)) normal = glm::dvec3(0, 0, 1);
-    if (normal.z < 0.0) normal = -normal;
-    return normal;
-}
-
-} // namespace
-
-Volume load_dicom_series(const std::filesystem::path& directory, const LoadOptions& options) {
-    silence_vtk();
-    std::error_code error;
-    std::vector<std::filesystem::path> files;
-    for (const auto& entry : std::filesystem::directory_iterator(directory, error))
-        if (entry.is_regular_file(error)) files.push_back(entry.path());
-    if (error) fail(directory, "cannot list directory: " + error.message());
-    std::sort(files.begin(), files.end());
-
-    // Pass 1: headers only. Each file is read on its own and the slices are ordered here, by position, rather
-    // than trusting vtkDICOMImageReader's directory mode, which returned the slices reversed (PLATFORM-NOTES.md).
-    std::vector<DicomSlice> slices;
-    glm::ivec2 slice_dims(0);
-    int vtk_type = -1;
-    double pixel_spacing[3] = {1.0, 1.0, 1.0};
-    float rescale_slope = 1.0f, rescale_offset = 0.0f;
-    for (const auto& file : files) {
-        vtkNew<vtkDICOMImageReader> reader;
-        if (!reader->CanReadFile(file.c_str())) continue;  // not DICOM: other files may share the directory
-        const auto observer = observe(reader);
-        reader->SetFileName(file.c_str());
-        reader->UpdateInformation();
-        if (!observer->error.empty()) fail(file, observer->error);
-        const int* extent = reader->GetDataExtent();
-        const glm::ivec2 dims(extent[1] - extent[0] + 1, extent[3] - extent[2] + 1);
-        if (dims.x <= 0 || dims.y <= 0) fail(file, "DICOM image has no pixels");
-        if (extent[5] != extent[4]) fail(file, "multi-frame DICOM files are not supported");
-        if (reader->GetNumberOfScalarComponents() != 1) fail(file, "multi-component (colour) DICOM is not supported");
-        if (slices.empty()) {
-            slice_dims = dims;
-            vtk_type = reader->GetDataScalarType();
-            std::copy_n(reader->GetPixelSpacing(), 3, pixel_spacing);
-            rescale_slope = reader->GetRescaleSlope();
-            rescale_offset = reader->GetRescaleOffset();
-        } else if (dims != slice_dims || reader->GetDataScalarType() != vtk_type) {
-            fail(file, "slice differs in size or pixel type from the series' first slice");
-        }
-        const float* position = reader->GetImagePositionPatient();
-        const glm::dvec3 image_position(position[0], position[1], position[2]);
-        const glm::dvec3 normal = slice_normal(reader->GetImageOrientationPatient());
-        slices.push_back({file, image_position.x * normal.x + image_position.y * normal.y +
-                                    image_position.z * normal.z, image_position});
-    }
-    if (slices.empty()) fail(directory, "no DICOM files in directory");
-
-    // volren's convention: k increases with ImagePositionPatient z.
-    std::stable_sort(slices.begin(), slices.end(),
-                     [](const DicomSlice& a, const DicomSlice& b) { return a.position < b.position; });
-    for (std::size_t k = 1; k < slices.size(); ++k)
-        if (std::fabs(slices[k].position - slices[k - 1].position) < 1e-4)
-            fail(directory, "two slices at the same position (" + slices[k - 1].file.filename().string() + ", " +
-                                slices[k].file.filename().string() + "): more than one series in the directory?");
-
-    const glm::ivec3 dims(slice_dims.x, slice_dims.y,
-                          static_cast<int>(std::min<std::size_t>(slices.size(), INT32_MAX)));
-    const bool scaled = rescale_slope != 1.0f || rescale_offset != 0.0f;
-    // VTK's buffer for a slice type (at most 2 bytes for the usual 8/16-bit DICOM).
-    const std::uint64_t source_size =
-        vtk_type == VTK_DOUBLE ? 8 : (vtk_type == VTK_INT || vtk_type == VTK_UNSIGNED_INT ? 4 : 2);
-    check_budget(directory, dims, std::max<std::uint64_t>(source_size, scaled ? 4 : 1), options);
-
-    // Spacing: DICOM PixelSpacing (0028,0030) is "row spacing \ column spacing", i.e. y first; VTK 9.1 returns
-    // the two values in file order, so x is the second one (the test series has different x and y spacing to
-    // pin this). Slices: the mean distance between slice positions (SliceThickness is not the spacing when
-    // slices overlap or have gaps); a single slice keeps VTK's third value (SliceThickness).
-    glm::dvec3 spacing(pixel_spacing[1], pixel_spacing[0], pixel_spacing[2] > 0.0 ? pixel_spacing[2] : 1.0);
-    if (slices.size() > 1)
-        spacing.z = (slices.back().position - slices.front().position) / static_cast<double>(slices.size() - 1);
-
-    std::optional<Volume> volume;
-    const auto nx = static_cast<std::size_t>(dims.x), ny = static_cast<std::size_t>(dims.y);
-    // Pass 2: pixels, slice by slice.
-    for (std::size_t k = 0; k < slices.size(); ++k) {
-        vtkNew<vtkDICOMImageReader> reader;
-        const auto observer = observe(reader);
-        reader->SetFileName(slices[k].file.c_str());
-        reader->Update();
-        if (!observer->error.empty()) fail(slices[k].file, observer->error);
-        vtkImageData* image = reader->GetOutput();
-        vtkDataArray* scalars = single_component_scalars(slices[k].file, image);
-        if (image_dims(image) != glm::ivec3(dims.x, dims.y, 1))
-            fail(slices[k].file, "reader returned " + format_dims(image_dims(image)) + " pixels, the header says " +
-                                     format_dims(glm::ivec3(dims.x, dims.y, 1)));
-        check_values(slices[k].file, scalars, glm::ivec3(dims.x, dims.y, 1));
-        if (!volume)
-            volume = make_volume(directory, dims, volume_type(slices[k].file, scalars, scaled), spacing,
-                                 slices[0].image_position);
-        // vtkDICOMImageReader flips rows to VTK's bottom-up order (its row 0 is the file's last row); volren keeps
-        // the file's order, row j = 0 at the top, so row r of VTK's output goes to j = ny - 1 - r.
-        for (std::size_t row = 0; row < ny; ++row)
-            copy_values(scalars, row * nx, nx, *volume, (k * ny + (ny - 1 - row)) * nx, rescale_slope, rescale_offset);
-    }
-    return std::move(*volume);
 }
 
 } // namespace volren::io

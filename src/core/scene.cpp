@@ -99,10 +99,12 @@ VolumeSource read_volume(const Reader& reader, const json& object, const std::fi
     const int sources = int(object.contains("path")) + int(object.contains("raw")) + int(object.contains("generate"));
     if (sources != 1) reader.fail("", "needs exactly one of 'path', 'raw' or 'generate'");
     if (object.contains("path")) {
-        reader.check_keys(object, {"path"});
+        reader.check_keys(object, {"path", "series"});
         const std::string path = reader.string(object, "path", "");
         if (path.empty()) reader.fail("path", "must not be empty");
-        return VolumeFromFile{base / path};
+        VolumeFromFile file{base / path, reader.string(object, "series", "")};
+        if (object.contains("series") && file.series.empty()) reader.fail("series", "must not be empty");
+        return file;
     }
     if (object.contains("raw")) {
         reader.check_keys(object, {"raw", "dims", "type", "spacing", "origin", "endian", "offset"});
@@ -522,7 +524,11 @@ Scene load_scene(const std::filesystem::path& scene_path, std::span<const std::s
 }
 
 Volume load_scene_volume(const VolumeSource& source, const LoadOptions& load_options) {
-    if (const auto* file = std::get_if<VolumeFromFile>(&source)) return load_volume(file->path, load_options);
+    if (const auto* file = std::get_if<VolumeFromFile>(&source)) {
+        LoadOptions options = load_options;
+        options.dicom_series = file->series;
+        return load_volume(file->path, options);
+    }
     if (const auto* raw = std::get_if<RawVolumeDescription>(&source)) return load_raw(*raw, load_options);
     const auto& generated = std::get<VolumeFromGenerator>(source);
     const glm::ivec3 dims = generated.options.dims;

@@ -26,7 +26,11 @@ std::string relative_path(const std::filesystem::path& path, const std::filesyst
 }
 
 json write_volume(const VolumeSource& source, const std::filesystem::path& destination) {
-    if (const auto* file = std::get_if<VolumeFromFile>(&source)) return {{"path", relative_path(file->path, destination)}};
+    if (const auto* file = std::get_if<VolumeFromFile>(&source)) {
+        json object = {{"path", relative_path(file->path, destination)}};
+        if (!file->series.empty()) object["series"] = file->series;
+        return object;
+    }
     if (const auto* raw = std::get_if<RawVolumeDescription>(&source))
         return {{"raw", relative_path(raw->path, destination)},
                 {"dims", ivec3(raw->dims)},

@@ -38,6 +38,9 @@ Volume dispatch(const std::filesystem::path& path, const LoadOptions& options) {
     std::error_code error;
     const auto status = std::filesystem::status(path, error);
     if (std::filesystem::is_directory(status)) return io::load_dicom_series(path, options);
+    if (!options.dicom_series.empty())
+        io::fail(path, "a DICOM series (\"series\": " + io::one_line(options.dicom_series) +
+                           ") is picked from a directory, and this is not one");
 
     const std::string name = io::lower(path.filename().string());
     const bool known = ends_with(name, ".nrrd") || ends_with(name, ".nhdr") || ends_with(name, ".mha") ||

@@ -94,6 +94,10 @@ TEST(SceneWriter, EveryKindOfSettingRoundTrips) {
         "transfer_function": {"type": "1d", "points": [{"value": 0, "alpha": 0}, {"value": 255, "alpha": 0.5}]},
         "sampling": {"max_error": 0.004, "early_termination": 0.995}})",
                       dir / "budget.json"));
+    // A DICOM directory with the series picked out of several.
+    inputs.push_back(expect_round_trip(R"({"volume": {"path": "ct", "series": "1.2.826.0.1.3680043.2.1125.7"},
+        "transfer_function": {"type": "1d", "points": [{"value": -1000, "alpha": 0}, {"value": 3000, "alpha": 1}]}})",
+                      dir / "series.json"));
     // Every field compared is set away from its default by some input. The shape of the scene (which variant
     // alternative, which optional set, how many list elements) is the default's too, by construction.
     std::set<std::string> compared, set_away_from_default;

@@ -768,7 +768,15 @@ TEST_F(VolumeIoTest, DicomRejectsDirectoryWithoutDicomFiles) {
     write("notes.txt", "hello\n");
     write("image.raw", std::string(300, 'x'));
     const std::string directory = dir_.string();
-    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(dir_); }), directory.c_str(), "no DICOM files");
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(dir_); }), directory.c_str(), "no DICOM image files");
+}
+
+TEST_F(VolumeIoTest, DicomSeriesOptionNeedsADirectory) {
+    LoadOptions options;
+    options.dicom_series = "1.2.3";
+    const fs::path path = write("volume.nrrd", "NRRD0004\n");
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path, options); }), "volume.nrrd", "\"series\": 1.2.3",
+                          "not one");
 }
 
 TEST_F(VolumeIoTest, DicomRejectsSeriesOverMemoryBudget) {

@@ -72,8 +72,12 @@ private:
 
     void volume_source(const VolumeSource& e, const VolumeSource& a) {
         if (!same_alternative("volume", e, a)) return;
-        if (const auto* file = std::get_if<VolumeFromFile>(&e)) return path("volume.path", file->path,
-                                                                           std::get<VolumeFromFile>(a).path);
+        if (const auto* file = std::get_if<VolumeFromFile>(&e)) {
+            const auto& back = std::get<VolumeFromFile>(a);
+            path("volume.path", file->path, back.path);
+            field("volume.series", file->series, back.series);
+            return;
+        }
         if (const auto* raw = std::get_if<RawVolumeDescription>(&e)) {
             const auto& back = std::get<RawVolumeDescription>(a);
             path("volume.raw", raw->path, back.path);

@@ -1,0 +1,611 @@
+// DICOM series through GDCM (Debian's libgdcm, the library ITK and 3D Slicer read DICOM with).
+//
+// Two passes, so that nothing the files ask for is allocated before it is validated:
+//   1. headers only (GDCM stops before Pixel Data): the files are grouped by series, one series is chosen, every
+//      frame becomes a slice with its position, orientation, pixel spacing and rescale, and the slices are sorted
+//      along the slice normal and checked for parallel, evenly spaced, unsheared placement;
+//   2. pixels: GDCM decodes each file (whatever its transfer syntax), the values are rescaled once, into the
+//      smallest volren type that holds them exactly.
+//
+// Every rule cites the part of the standard it follows: PS3.3 (information objects), PS3.5 (encoding).
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gdcmDataSet.h>
+#include <gdcmImage.h>
+#include <gdcmImageHelper.h>
+#include <gdcmImageReader.h>
+#include <gdcmPhotometricInterpretation.h>
+#include <gdcmPixelFormat.h>
+#include <gdcmReader.h>
+#include <gdcmSequenceOfItems.h>
+#include <gdcmTrace.h>
+#include <gdcmTransferSyntax.h>
+#include <gdcmUIDs.h>
+
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/vec2.hpp>
+
+#include <volren/error.h>
+
+#include "io_common.h"
+
+namespace volren::io {
+namespace {
+
+// Tags (PS3.6 data dictionary) of the attributes read here.
+const gdcm::Tag transfer_syntax_tag(0x0002, 0x0010);
+const gdcm::Tag series_uid_tag(0x0020, 0x000e), series_description_tag(0x0008, 0x103e);
+const gdcm::Tag position_tag(0x0020, 0x0032), orientation_tag(0x0020, 0x0037);
+const gdcm::Tag pixel_spacing_tag(0x0028, 0x0030), slice_thickness_tag(0x0018, 0x0050),
+    spacing_between_slices_tag(0x0018, 0x0088);
+const gdcm::Tag intercept_tag(0x0028, 0x1052), slope_tag(0x0028, 0x1053);
+const gdcm::Tag rows_tag(0x0028, 0x0010), pixel_data_tag(0x7fe0, 0x0010);
+// Enhanced (multi-frame functional group) objects, PS3.3 C.7.6.16.
+const gdcm::Tag shared_groups_tag(0x5200, 0x9229), per_frame_groups_tag(0x5200, 0x9230);
+const gdcm::Tag plane_position_tag(0x0020, 0x9113), plane_orientation_tag(0x0020, 0x9116),
+    pixel_measures_tag(0x0028, 0x9110), value_transformation_tag(0x0028, 0x9145);
+
+void silence_gdcm() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        // GDCM reports on std::cerr; every problem reaches the caller as one "PATH: problem" line instead.
+        gdcm::Trace::SetDebug(false);
+        gdcm::Trace::SetWarning(false);
+        gdcm::Trace::SetError(false);
+    });
+}
+
+// The value of a string-valued element (UI, LO, CS, DS) without its padding: PS3.5 6.2 pads values to an even
+// length with a space (a NUL for UI).
+std::optional<std::string> element_text(const gdcm::DataSet& data_set, const gdcm::Tag& tag) {
+    if (!data_set.FindDataElement(tag)) return std::nullopt;
+    const gdcm::ByteValue* value = data_set.GetDataElement(tag).GetByteValue();
+    if (!value) return std::nullopt;
+    std::string text(value->GetPointer(), value->GetLength());
+    while (!text.empty() && (text.back() == ' ' || text.back() == '\0'))
+        text.pop_back();
+    return std::string(trim(text));
+}
+
+// A Decimal String (PS3.5 6.2: up to 16 characters a value, values separated by '\') with `count` values;
+// std::nullopt when the element is absent or empty, an error naming the attribute when it is malformed.
+std::optional<std::vector<double>> decimals(const std::filesystem::path& file, const gdcm::DataSet& data_set,
+                                            const gdcm::Tag& tag, const char* name, std::size_t count) {
+    const auto text = element_text(data_set, tag);
+    if (!text || text->empty()) return std::nullopt;
+    std::vector<double> values;
+    std::size_t start = 0;
+    while (start <= text->size()) {
+        const std::size_t end = std::min(text->find('\\', start), text->size());
+        const std::string_view field = trim(std::string_view(*text).substr(start, end - start));
+        double value = 0.0;
+        // from_chars rejects a leading '+', which DS allows.
+        const char* first = field.data() + (!field.empty() && field.front() == '+' ? 1 : 0);
+        const auto [ptr, error] = std::from_chars(first, field.data() + field.size(), value);
+        if (field.empty() || error != std::errc() || ptr != field.data() + field.size() || !std::isfinite(value))
+            fail(file, std::string(name) + " '" + one_line(*text) + "' is not " + std::to_string(count) +
+                           " decimal number" + (count > 1 ? "s" : ""));
+        values.push_back(value);
+        start = end + 1;
+    }
+    if (values.size() != count)
+        fail(file, std::string(name) + " '" + one_line(*text) + "' has " + std::to_string(values.size()) +
+                       " values, not " + std::to_string(count));
+    return values;
+}
+
+// The first item of a sequence, kept alive by the SmartPointer it is held through.
+struct Item {
+    gdcm::SmartPointer<gdcm::SequenceOfItems> sequence;
+    const gdcm::DataSet* data_set = nullptr;
+};
+Item item(const gdcm::DataSet* data_set, const gdcm::Tag& sequence_tag, std::size_t index = 1) {
+    if (!data_set || !data_set->FindDataElement(sequence_tag)) return {};
+    Item result;
+    result.sequence = data_set->GetDataElement(sequence_tag).GetValueAsSQ();
+    if (!result.sequence || result.sequence->GetNumberOfItems() < index) return {};
+    result.data_set = &result.sequence->GetItem(index).GetNestedDataSet();
+    return result;
+}
+
+struct Geometry {
+    glm::dvec3 position{0.0};   // ImagePositionPatient: the centre of the first transmitted pixel (PS3.3 C.7.6.2.1.1)
+    glm::dvec3 row{1, 0, 0};    // direction of increasing column index i (the first three IOP values)
+    glm::dvec3 column{0, 1, 0}; // direction of increasing row index j (the last three)
+    glm::dvec2 pixel_spacing{1.0}; // (between columns, between rows) = (x, y)
+    double slope = 1.0, intercept = 0.0;
+};
+
+struct DicomFile {
+    std::filesystem::path path;
+    std::string series_uid, series_description, transfer_syntax;
+    unsigned columns = 0, rows = 0, frames = 1;
+    gdcm::PixelFormat pixel_format;
+    gdcm::PhotometricInterpretation photometric;
+    std::optional<double> spacing_between_slices, slice_thickness;
+};
+
+struct Slice {
+    std::size_t file = 0; // index into the series' files
+    unsigned frame = 0;   // frame within that file
+    Geometry geometry;
+    double along_normal = 0.0; // the sort key
+};
+
+std::string slice_name(const std::vector<DicomFile>& files, const Slice& slice) {
+    const DicomFile& file = files[slice.file];
+    std::string name = file.path.filename().string();
+    if (file.frames > 1) name += " frame " + std::to_string(slice.frame + 1);
+    return one_line(name);
+}
+
+// PS3.3 C.7.6.2 (Image Plane) and C.7.6.3 (Image Pixel), read from `source`: the top-level data set for a
+// single-frame object, a functional group item for an enhanced one. Attributes `source` lacks keep `geometry`'s.
+void read_plane(const std::filesystem::path& path, const gdcm::DataSet* position_source,
+                const gdcm::DataSet* orientation_source, const gdcm::DataSet* measures_source,
+                const gdcm::DataSet* rescale_source, Geometry& geometry, bool& has_position, bool& has_orientation) {
+    if (position_source)
+        if (const auto v = decimals(path, *position_source, position_tag, "ImagePositionPatient (0020,0032)", 3)) {
+            geometry.position = {(*v)[0], (*v)[1], (*v)[2]};
+            has_position = true;
+        }
+    if (orientation_source)
+        if (const auto v =
+                decimals(path, *orientation_source, orientation_tag, "ImageOrientationPatient (0020,0037)", 6)) {
+            geometry.row = {(*v)[0], (*v)[1], (*v)[2]};
+            geometry.column = {(*v)[3], (*v)[4], (*v)[5]};
+            has_orientation = true;
+        }
+    if (measures_source)
+        if (const auto v = decimals(path, *measures_source, pixel_spacing_tag, "PixelSpacing (0028,0030)", 2)) {
+            // PS3.3 10.7.1.3: "row spacing \ column spacing", i.e. the distance between rows (y) first.
+            if (!((*v)[0] > 0.0) || !((*v)[1] > 0.0)) fail(path, "PixelSpacing (0028,0030) is not positive");
+            geometry.pixel_spacing = {(*v)[1], (*v)[0]};
+        }
+    if (rescale_source) {
+        if (const auto v = decimals(path, *rescale_source, slope_tag, "RescaleSlope (0028,1053)", 1))
+            geometry.slope = (*v)[0];
+        if (const auto v = decimals(path, *rescale_source, intercept_tag, "RescaleIntercept (0028,1052)", 1))
+            geometry.intercept = (*v)[0];
+    }
+}
+
+// Reads one file's header; std::nullopt for a file that is not a DICOM image (not DICOM at all, or a DICOMDIR,
+// report or presentation state without pixels), which the directory may hold beside the series.
+std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vector<Slice>& slices) {
+    gdcm::Reader reader;
+    reader.SetFileName(path.c_str());
+    if (!reader.ReadUpToTag(pixel_data_tag)) return std::nullopt;
+    const gdcm::File& gdcm_file = reader.GetFile();
+    const gdcm::DataSet& data_set = gdcm_file.GetDataSet();
+    if (!data_set.FindDataElement(rows_tag)) return std::nullopt;
+
+    DicomFile file;
+    file.path = path;
+    file.series_uid = element_text(data_set, series_uid_tag).value_or("");
+    file.series_description = element_text(data_set, series_description_tag).value_or("");
+    file.transfer_syntax = element_text(gdcm_file.GetHeader(), transfer_syntax_tag).value_or("");
+    const std::vector<unsigned> dims = gdcm::ImageHelper::GetDimensionsValue(gdcm_file);
+    file.columns = dims.size() > 0 ? dims[0] : 0;
+    file.rows = dims.size() > 1 ? dims[1] : 0;
+    file.frames = dims.size() > 2 && dims[2] > 0 ? dims[2] : 1;
+    if (file.columns == 0 || file.rows == 0) fail(path, "DICOM image has no pixels (Rows or Columns is 0)");
+    file.pixel_format = gdcm::ImageHelper::GetPixelFormatValue(gdcm_file);
+    file.photometric = gdcm::ImageHelper::GetPhotometricInterpretationValue(gdcm_file);
+    if (const auto v = decimals(path, data_set, spacing_between_slices_tag, "SpacingBetweenSlices (0018,0088)", 1))
+        file.spacing_between_slices = (*v)[0];
+    if (const auto v = decimals(path, data_set, slice_thickness_tag, "SliceThickness (0018,0050)", 1))
+        file.slice_thickness = (*v)[0];
+
+    const Item shared = item(&data_set, shared_groups_tag);
+    const bool enhanced = data_set.FindDataElement(per_frame_groups_tag);
+    if (enhanced) {
+        // PS3.3 C.7.6.16: each frame's plane position (and possibly orientation, pixel measures, rescale) in its
+        // item of the Per-frame Functional Groups Sequence, the attributes common to all frames in the Shared one.
+        const auto per_frame = data_set.GetDataElement(per_frame_groups_tag).GetValueAsSQ();
+        if (!per_frame || per_frame->GetNumberOfItems() != file.frames)
+            fail(path, "Per-frame Functional Groups Sequence (5200,9230) has " +
+                           std::to_string(per_frame ? per_frame->GetNumberOfItems() : 0) + " items for " +
+                           std::to_string(file.frames) + " frames");
+        for (unsigned frame = 0; frame < file.frames; ++frame) {
+            const gdcm::DataSet* frame_groups = &per_frame->GetItem(frame + 1).GetNestedDataSet();
+            Slice slice;
+            slice.frame = frame;
+            bool has_position = false, has_orientation = false;
+            // A functional group's macro: the frame's own item if it has one, else the shared item.
+            const auto group = [&](const gdcm::Tag& macro) {
+                Item own = item(frame_groups, macro);
+                return own.data_set ? own : item(shared.data_set, macro);
+            };
+            const Item position = group(plane_position_tag), orientation = group(plane_orientation_tag),
+                       measures = group(pixel_measures_tag), rescale = group(value_transformation_tag);
+            // Top-level values first (some writers keep them there too), the functional groups override them.
+            read_plane(path, nullptr, nullptr, &data_set, &data_set, slice.geometry, has_position, has_orientation);
+            read_plane(path, position.data_set, orientation.data_set, measures.data_set, rescale.data_set,
+                       slice.geometry, has_position, has_orientation);
+            if (!has_position || !has_orientation)
+                fail(path, "frame " + std::to_string(frame + 1) +
+                               " has no Plane Position or Plane Orientation functional group (PS3.3 C.7.6.16.2.3-4): "
+                               "volren cannot place it");
+            if (measures.data_set)
+                if (const auto v = decimals(path, *measures.data_set, spacing_between_slices_tag,
+                                            "SpacingBetweenSlices (0018,0088)", 1))
+                    file.spacing_between_slices = (*v)[0];
+            slices.push_back(slice);
+        }
+        return file;
+    }
+
+    Slice first;
+    bool has_position = false, has_orientation = false;
+    read_plane(path, &data_set, &data_set, &data_set, &data_set, first.geometry, has_position, has_orientation);
+    if (file.frames == 1) {
+        if (!has_position || !has_orientation)
+            fail(path, std::string("no ") +
+                           (has_position ? "ImageOrientationPatient (0020,0037)" : "ImagePositionPatient (0020,0032)") +
+                           ": volren cannot place the slice");
+        slices.push_back(first);
+        return file;
+    }
+    // A classic multi-frame object (no functional groups, e.g. legacy NM or secondary capture volumes): GDCM's
+    // ImageHelper knows where each modality keeps the first frame's position, the orientation and the frame
+    // spacing; frame f lies at origin + f * spacing_z * normal.
+    const std::vector<double> origin = gdcm::ImageHelper::GetOriginValue(gdcm_file);
+    const std::vector<double> cosines = gdcm::ImageHelper::GetDirectionCosinesValue(gdcm_file);
+    const std::vector<double> spacing = gdcm::ImageHelper::GetSpacingValue(gdcm_file);
+    if (origin.size() < 3 || cosines.size() < 6 || spacing.size() < 3 || !(spacing[2] > 0.0))
+        fail(path, "multi-frame object without a frame position, orientation or frame spacing");
+    first.geometry.position = {origin[0], origin[1], origin[2]};
+    first.geometry.row = {cosines[0], cosines[1], cosines[2]};
+    first.geometry.column = {cosines[3], cosines[4], cosines[5]};
+    first.geometry.pixel_spacing = {spacing[0], spacing[1]};
+    const glm::dvec3 normal = glm::cross(first.geometry.row, first.geometry.column);
+    for (unsigned frame = 0; frame < file.frames; ++frame) {
+        Slice slice = first;
+        slice.frame = frame;
+        slice.geometry.position = first.geometry.position + double(frame) * spacing[2] * normal;
+        slices.push_back(slice);
+    }
+    return file;
+}
+
+struct Series {
+    std::string uid, description;
+    std::vector<DicomFile> files;
+    std::vector<Slice> slices;
+};
+
+std::string series_list(const std::map<std::string, Series>& all) {
+    std::string text;
+    for (const auto& [uid, series] : all) {
+        if (!text.empty()) text += "; ";
+        text += (uid.empty() ? std::string("(no SeriesInstanceUID)") : uid) + " \"" + one_line(series.description) +
+                "\" " + std::to_string(series.slices.size()) + " slice" + (series.slices.size() == 1 ? "" : "s");
+    }
+    return text;
+}
+
+std::string format_number(double value) {
+    std::ostringstream out;
+    out.precision(6);
+    out << value;
+    return out.str();
+}
+
+std::string transfer_syntax_text(const std::string& uid) {
+    gdcm::UIDs uids;
+    const char* name = uids.SetFromUID(uid.c_str()) ? uids.GetName() : nullptr;
+    return (uid.empty() ? std::string("(none given)") : one_line(uid)) + " (" +
+           (name && *name ? std::string(name) : std::string("a transfer syntax GDCM 3.0 does not know")) + ")";
+}
+
+// Checks what every slice of the series must share with the first (PS3.3 C.7.6.2: a volume is a stack of
+// parallel planes of one pixel grid) and refuses what volren cannot hold.
+void check_series(const Series& series) {
+    const DicomFile& first = series.files.front();
+    for (const DicomFile& file : series.files) {
+        // PS3.3 C.7.6.3.1.1-2: one sample per pixel for MONOCHROME1/2; PALETTE COLOR maps one sample to colour.
+        if (file.pixel_format.GetSamplesPerPixel() != 1 ||
+            file.photometric == gdcm::PhotometricInterpretation::PALETTE_COLOR)
+            fail(file.path,
+                 "colour image (SamplesPerPixel " + std::to_string(file.pixel_format.GetSamplesPerPixel()) +
+                     ", PhotometricInterpretation " +
+                     one_line(std::string(trim(gdcm::PhotometricInterpretation::GetPIString(file.photometric)))) +
+                     ") is not supported: volren reads scalar (MONOCHROME1/MONOCHROME2) data");
+        const unsigned bits = file.pixel_format.GetBitsAllocated();
+        if (bits != 8 && bits != 16 && bits != 32)
+            fail(file.path, "BitsAllocated " + std::to_string(bits) + " is not supported (8, 16 or 32)");
+        if (file.columns != first.columns || file.rows != first.rows || bits != first.pixel_format.GetBitsAllocated() ||
+            file.pixel_format.GetPixelRepresentation() != first.pixel_format.GetPixelRepresentation())
+            fail(file.path, std::to_string(file.columns) + "x" + std::to_string(file.rows) + " " +
+                                std::to_string(bits) + "-bit images differ from the series' first file " +
+                                one_line(first.path.filename().string()) + " (" + std::to_string(first.columns) + "x" +
+                                std::to_string(first.rows) + " " +
+                                std::to_string(first.pixel_format.GetBitsAllocated()) + "-bit)");
+    }
+}
+
+// The series' sorted slices and where they lie: spacing, origin and the direction matrix.
+struct Placement {
+    glm::dvec3 spacing{1.0};
+    glm::dvec3 origin{0.0};
+    glm::dmat3 direction{1.0};
+};
+
+Placement place(const std::filesystem::path& directory, const std::vector<DicomFile>& files,
+                std::vector<Slice>& slices) {
+    const Geometry& reference = slices.front().geometry;
+    // ImageOrientationPatient holds two unit vectors at right angles (PS3.3 C.7.6.2.1.1), written as decimal strings
+    // of at most 16 characters: 1e-3 admits writers that round to 4 decimals while still refusing a wrong header.
+    constexpr double orientation_tolerance = 1e-3;
+    const glm::dvec3 r = reference.row, c = reference.column;
+    if (std::abs(glm::length(r) - 1.0) > orientation_tolerance ||
+        std::abs(glm::length(c) - 1.0) > orientation_tolerance || std::abs(glm::dot(r, c)) > orientation_tolerance)
+        fail(files[slices.front().file].path,
+             "ImageOrientationPatient (0020,0037) is not two orthogonal unit vectors (PS3.3 C.7.6.2.1.1)");
+    // Made exactly orthonormal (Gram-Schmidt) so that Volume::set_direction accepts it.
+    const glm::dvec3 row = glm::normalize(r);
+    const glm::dvec3 column = glm::normalize(c - glm::dot(c, row) * row);
+    // The slice normal: PS3.3 C.7.6.2.1.1 defines the patient frame; row x column points from one slice to the
+    // next when the slices are sorted by increasing position along it.
+    const glm::dvec3 normal = glm::cross(row, column);
+
+    for (Slice& slice : slices) {
+        const Geometry& g = slice.geometry;
+        if (glm::length(g.row - reference.row) > orientation_tolerance ||
+            glm::length(g.column - reference.column) > orientation_tolerance)
+            fail(directory, slice_name(files, slice) + " and " + slice_name(files, slices.front()) +
+                                " have different ImageOrientationPatient: the slices are not parallel");
+        // Pixel spacing is a decimal string too; relative 1e-4 is far above its rounding.
+        if (glm::length(g.pixel_spacing - reference.pixel_spacing) > 1e-4 * glm::length(reference.pixel_spacing))
+            fail(directory, slice_name(files, slice) + " and " + slice_name(files, slices.front()) +
+                                " have different PixelSpacing");
+        slice.along_normal = glm::dot(g.position, normal);
+    }
+    std::stable_sort(slices.begin(), slices.end(),
+                     [](const Slice& a, const Slice& b) { return a.along_normal < b.along_normal; });
+
+    Placement placement;
+    placement.direction = glm::dmat3(row, column, normal); // columns: the world directions of i, j, k
+    placement.origin = slices.front().geometry.position;
+    placement.spacing = glm::dvec3(reference.pixel_spacing, 1.0);
+    if (slices.size() == 1) {
+        // One slice: its thickness stands for the spacing along k (PS3.3 C.7.6.2.1.1 SliceThickness; C.8.4.10.1
+        // SpacingBetweenSlices where a writer gives it).
+        const DicomFile& file = files[slices.front().file];
+        const double thickness = file.spacing_between_slices.value_or(file.slice_thickness.value_or(1.0));
+        placement.spacing.z = thickness > 0.0 ? thickness : 1.0;
+        return placement;
+    }
+
+    std::vector<double> gaps;
+    for (std::size_t k = 1; k < slices.size(); ++k)
+        gaps.push_back(slices[k].along_normal - slices[k - 1].along_normal);
+    std::vector<double> sorted_gaps = gaps;
+    std::nth_element(sorted_gaps.begin(), sorted_gaps.begin() + sorted_gaps.size() / 2, sorted_gaps.end());
+    const double nominal_gap = sorted_gaps[sorted_gaps.size() / 2]; // the median: robust to the one gap that is off
+    // A twentieth of the smallest voxel side: positions are decimal strings that writers give to 1e-3 mm or
+    // better, far below this, while any defect worth refusing is far above it (a missing slice is a whole gap, and
+    // a gantry tilt of 1 degree shifts slices by 1/57 of a gap each, past this within a few slices). An error this
+    // small is below what trilinear sampling shows.
+    const double tolerance =
+        0.05 * std::min({reference.pixel_spacing.x, reference.pixel_spacing.y, std::max(nominal_gap, 0.0)});
+    const std::string tolerance_text =
+        " (tolerance " + format_number(tolerance) + " mm, a twentieth of the smallest voxel side)";
+    for (std::size_t k = 1; k < slices.size(); ++k) {
+        if (gaps[k - 1] <= tolerance)
+            fail(directory, slice_name(files, slices[k - 1]) + " and " + slice_name(files, slices[k]) +
+                                " lie at the same position along the slice normal" + tolerance_text +
+                                ": two acquisitions in one series? (pick files of one acquisition into a directory)");
+        if (std::abs(gaps[k - 1] - nominal_gap) > tolerance)
+            fail(directory, slice_name(files, slices[k - 1]) + " and " + slice_name(files, slices[k]) + " are " +
+                                format_number(gaps[k - 1]) + " mm apart, the series' other slices " +
+                                format_number(nominal_gap) + " mm" + tolerance_text +
+                                ": a missing slice or uneven spacing, which volren does not resample");
+    }
+    for (std::size_t k = 1; k < slices.size(); ++k) {
+        // The slices must stack along the normal (PS3.3 C.7.6.2.1.1 gives no shear in a Volume's grid); a gantry
+        // tilt moves each slice's first pixel across the plane.
+        const glm::dvec3 offset = slices[k].geometry.position - placement.origin;
+        const double across = glm::length(offset - glm::dot(offset, normal) * normal);
+        if (across > tolerance)
+            fail(directory, slice_name(files, slices[k]) + " is displaced " + format_number(across) +
+                                " mm across the slice plane from the line through " + slice_name(files, slices[0]) +
+                                " along the slice normal" + tolerance_text +
+                                ": a gantry-tilted (sheared) series, which volren does not resample");
+    }
+    placement.spacing.z = (slices.back().along_normal - slices.front().along_normal) / double(slices.size() - 1);
+    return placement;
+}
+
+template <class Stored>
+void stored_range(const char* data, std::size_t count, double& low, double& high) {
+    for (std::size_t n = 0; n < count; ++n) {
+        Stored value;
+        std::memcpy(&value, data + n * sizeof(Stored), sizeof(Stored));
+        low = std::min(low, double(value));
+        high = std::max(high, double(value));
+    }
+}
+
+template <class Stored, class Target>
+void convert(const char* data, std::size_t count, double slope, double intercept, Target* target) {
+    for (std::size_t n = 0; n < count; ++n) {
+        Stored value;
+        std::memcpy(&value, data + n * sizeof(Stored), sizeof(Stored));
+        // PS3.3 C.11.1.1.2: output units = m * stored value + b, applied here and only here.
+        target[n] = static_cast<Target>(double(value) * slope + intercept);
+    }
+}
+
+// Calls f with a null pointer of the stored value type (PS3.3 C.7.6.3.1: BitsAllocated, PixelRepresentation).
+template <class F>
+void with_stored_type(const gdcm::PixelFormat& format, F&& f) {
+    const bool is_signed = format.GetPixelRepresentation() == 1;
+    switch (format.GetBitsAllocated()) {
+        case 8:
+            return is_signed ? f(static_cast<std::int8_t*>(nullptr)) : f(static_cast<std::uint8_t*>(nullptr));
+        case 16:
+            return is_signed ? f(static_cast<std::int16_t*>(nullptr)) : f(static_cast<std::uint16_t*>(nullptr));
+        default:
+            return is_signed ? f(static_cast<std::int32_t*>(nullptr)) : f(static_cast<std::uint32_t*>(nullptr));
+    }
+}
+
+// The smallest volren type that holds every rescaled value exactly: the stored type itself, int16 or uint16 when
+// slope and intercept are integers and the values fit, else float32.
+ScalarType output_type(const gdcm::PixelFormat& format, bool integer_rescale, bool identity, double low, double high) {
+    if (!integer_rescale) return ScalarType::float32;
+    const bool is_signed = format.GetPixelRepresentation() == 1;
+    if (identity && format.GetBitsAllocated() == 8 && !is_signed) return ScalarType::uint8;
+    if (identity && format.GetBitsAllocated() == 16) return is_signed ? ScalarType::int16 : ScalarType::uint16;
+    if (low >= -32768.0 && high <= 32767.0) return ScalarType::int16;
+    if (low >= 0.0 && high <= 65535.0) return ScalarType::uint16;
+    return ScalarType::float32;
+}
+
+} // namespace
+
+Volume load_dicom_series(const std::filesystem::path& directory, const LoadOptions& options) {
+    silence_gdcm();
+    std::error_code error;
+    std::vector<std::filesystem::path> paths;
+    for (const auto& entry : std::filesystem::directory_iterator(directory, error))
+        if (entry.is_regular_file(error)) paths.push_back(entry.path());
+    if (error) fail(directory, "cannot list directory: " + error.message());
+    std::sort(paths.begin(), paths.end());
+
+    // Pass 1: headers, grouped by SeriesInstanceUID (PS3.3 C.7.3.1: one series, one UID).
+    std::map<std::string, Series> all_series;
+    for (const auto& path : paths) {
+        std::vector<Slice> slices;
+        std::optional<DicomFile> file = read_header(path, slices);
+        if (!file) continue; // not a DICOM image: other files may share the directory
+        Series& series = all_series[file->series_uid];
+        series.uid = file->series_uid;
+        if (series.description.empty()) series.description = file->series_description;
+        for (Slice& slice : slices)
+            slice.file = series.files.size();
+        series.files.push_back(std::move(*file));
+        series.slices.insert(series.slices.end(), slices.begin(), slices.end());
+    }
+    if (all_series.empty()) fail(directory, "no DICOM image files in directory");
+    const std::string pick = "pick one with \"volume\": {\"path\": DIR, \"series\": UID}";
+    Series* chosen = nullptr;
+    if (!options.dicom_series.empty()) {
+        const auto found = all_series.find(options.dicom_series);
+        if (found == all_series.end())
+            fail(directory, "no DICOM series " + one_line(options.dicom_series) + " in directory; it holds " +
+                                series_list(all_series));
+        chosen = &found->second;
+    } else if (all_series.size() > 1) {
+        fail(directory, std::to_string(all_series.size()) + " DICOM series in directory, " + pick + ": " +
+                            series_list(all_series));
+    } else {
+        chosen = &all_series.begin()->second;
+    }
+    Series& series = *chosen;
+    check_series(series);
+    const Placement placement = place(directory, series.files, series.slices);
+
+    const DicomFile& first = series.files.front();
+    const glm::ivec3 dims(static_cast<int>(first.columns), static_cast<int>(first.rows),
+                          static_cast<int>(std::min<std::size_t>(series.slices.size(), INT32_MAX)));
+    // The decoded stored values (BitsAllocated/8 bytes a voxel) are held until the type is known, beside the
+    // volume (at most 4 bytes a voxel, float32).
+    const std::uint64_t stored_size = first.pixel_format.GetBitsAllocated() / 8;
+    check_budget(directory, dims, stored_size + 4, options);
+
+    // Pass 2: decode every file. GDCM picks the codec from the transfer syntax (PS3.5 8 and 10, Annex A).
+    const std::size_t slice_values = std::size_t(first.columns) * first.rows;
+    const std::size_t slice_bytes = slice_values * stored_size;
+    std::vector<std::vector<char>> decoded(series.files.size());
+    for (std::size_t f = 0; f < series.files.size(); ++f) {
+        const DicomFile& file = series.files[f];
+        const std::string syntax_text = "transfer syntax " + transfer_syntax_text(file.transfer_syntax);
+        gdcm::ImageReader reader;
+        reader.SetFileName(file.path.c_str());
+        if (!reader.Read()) fail(file.path, "GDCM cannot read the pixel data (" + syntax_text + ")");
+        const gdcm::Image& image = reader.GetImage();
+        const std::size_t expected = slice_bytes * file.frames;
+        if (image.GetBufferLength() != expected)
+            fail(file.path, "pixel data decodes to " + std::to_string(image.GetBufferLength()) +
+                                " bytes, the header's " + std::to_string(file.columns) + "x" +
+                                std::to_string(file.rows) + "x" + std::to_string(file.frames) + " frames need " +
+                                std::to_string(expected));
+        decoded[f].resize(expected);
+        if (!image.GetBuffer(decoded[f].data()))
+            fail(file.path, "cannot decode the pixel data: " + syntax_text + " is not one GDCM decodes");
+    }
+
+    // The rescale (PS3.3 C.11.1.1.2 for single frames, C.7.6.16.2.9 Pixel Value Transformation for enhanced ones)
+    // decides the type: the rescaled range over the values actually stored.
+    bool integer_rescale = true, identity = true;
+    double low = std::numeric_limits<double>::infinity(), high = -low;
+    for (const Slice& slice : series.slices) {
+        const double slope = slice.geometry.slope, intercept = slice.geometry.intercept;
+        if (slope == 0.0)
+            fail(series.files[slice.file].path, "RescaleSlope (0028,1053) is 0: every value would be the intercept");
+        integer_rescale = integer_rescale && slope == std::round(slope) && intercept == std::round(intercept);
+        identity = identity && slope == 1.0 && intercept == 0.0;
+        double stored_low = std::numeric_limits<double>::infinity(), stored_high = -stored_low;
+        const char* data = decoded[slice.file].data() + slice.frame * slice_bytes;
+        with_stored_type(first.pixel_format, [&](auto* type) {
+            stored_range<std::remove_pointer_t<decltype(type)>>(data, slice_values, stored_low, stored_high);
+        });
+        for (const double v : {stored_low * slope + intercept, stored_high * slope + intercept}) {
+            low = std::min(low, v);
+            high = std::max(high, v);
+        }
+    }
+    const ScalarType type = output_type(first.pixel_format, integer_rescale, identity, low, high);
+
+    Volume volume = make_volume(directory, dims, type, placement.spacing, placement.origin);
+    try {
+        volume.set_direction(placement.direction);
+    } catch (const Error& e) {
+        fail(directory, e.what());
+    }
+    for (std::size_t k = 0; k < series.slices.size(); ++k) {
+        const Slice& slice = series.slices[k];
+        const char* data = decoded[slice.file].data() + slice.frame * slice_bytes;
+        with_stored_type(first.pixel_format, [&](auto* stored) {
+            using Stored = std::remove_pointer_t<decltype(stored)>;
+            const double m = slice.geometry.slope, b = slice.geometry.intercept;
+            switch (type) {
+                case ScalarType::uint8:
+                    convert<Stored>(data, slice_values, m, b, volume.data<std::uint8_t>().data() + k * slice_values);
+                    break;
+                case ScalarType::uint16:
+                    convert<Stored>(data, slice_values, m, b, volume.data<std::uint16_t>().data() + k * slice_values);
+                    break;
+                case ScalarType::int16:
+                    convert<Stored>(data, slice_values, m, b, volume.data<std::int16_t>().data() + k * slice_values);
+                    break;
+                case ScalarType::float32:
+                    convert<Stored>(data, slice_values, m, b, volume.data<float>().data() + k * slice_values);
+                    break;
+            }
+        });
+    }
+    // Unlike the vtkDICOMImageReader path this replaces (which flipped rows to VTK's bottom-up order, then back,
+    // and kept the volume axis-aligned with k along +z whatever the orientation), the file's order is kept as it
+    // is: i along a row (IOP's row cosine), j down the columns (its column cosine), k along row x column, all three
+    // in the direction matrix, so an oblique, sagittal or coronal series lands where the scanner put it.
+    return volume;
+}
+
+} // namespace volren::io

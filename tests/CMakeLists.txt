@@ -175,3 +175,26 @@ if(VOLREN_BUILD_BENCH AND VOLREN_XVFB_RUN)
     set_tests_properties(bench.peer_vtk_${mapper}_${name} PROPERTIES LABELS gl TIMEOUT 300)
   endforeach()
 endif()
+
+# DICOM interoperability: series written at test time by pydicom and GDCM's Python binding (Debian's
+# python3-pydicom, python3-gdcm, python3-numpy, importable by the system interpreter), then read by volren. The
+# generator is the fixture; without its modules it exits 77 and every case skips (GTEST_SKIP), never passes.
+find_program(VOLREN_INTEROP_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT VOLREN_INTEROP_PYTHON)
+  find_program(VOLREN_INTEROP_PYTHON NAMES python3)
+endif()
+set(interop_dicom_dir ${CMAKE_CURRENT_BINARY_DIR}/interop/dicom)
+add_test(NAME interop.dicom_generate
+         COMMAND ${VOLREN_INTEROP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/interop/make_dicom_series.py ${interop_dicom_dir})
+set_tests_properties(interop.dicom_generate PROPERTIES LABELS interop TIMEOUT 120 SKIP_RETURN_CODE 77
+                                                       FIXTURES_SETUP interop_dicom)
+add_executable(dicom_interop_test interop/dicom_interop_test.cpp)
+target_link_libraries(dicom_interop_test PRIVATE volren::core volren_warnings nlohmann_json::nlohmann_json
+                                                 GTest::gtest GTest::gtest_main)
+target_compile_definitions(dicom_interop_test PRIVATE VOLREN_INTEROP_DICOM_DIR="${interop_dicom_dir}")
+# One ctest entry for the whole binary: its 27 cases run in under a second together, while starting the binary once per case
+# (the VTK, GDCM and TBB libraries it loads) cost 0.7 s each on a loaded 2-core CI machine. gtest's output names
+# each failing case. All cases skip together (the fixture's modules), so a skip line means the suite skipped.
+add_test(NAME interop.dicom COMMAND dicom_interop_test)
+set_tests_properties(interop.dicom PROPERTIES TIMEOUT 60 LABELS interop FIXTURES_REQUIRED interop_dicom
+                                              SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

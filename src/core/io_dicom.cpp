@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -57,6 +58,7 @@ const gdcm::Tag rows_tag(0x0028, 0x0010), pixel_data_tag(0x7fe0, 0x0010);
 const gdcm::Tag shared_groups_tag(0x5200, 0x9229), per_frame_groups_tag(0x5200, 0x9230);
 const gdcm::Tag plane_position_tag(0x0020, 0x9113), plane_orientation_tag(0x0020, 0x9116),
     pixel_measures_tag(0x0028, 0x9110), value_transformation_tag(0x0028, 0x9145);
+const gdcm::Tag detector_information_tag(0x0054, 0x0022); // NM, PS3.3 C.8.4.11
 
 void silence_gdcm() {
     static std::once_flag once;
@@ -183,12 +185,53 @@ void read_plane(const std::filesystem::path& path, const gdcm::DataSet* position
     }
 }
 
+enum class Preamble { none, complete, truncated };
+
+// Whether the file starts like DICOM (PS3.10 7.1: a 128-byte preamble, "DICM", then the File Meta Information,
+// group 0002 in explicit VR little endian) and, if so, whether that group is whole. Checked here because
+// Debian's GDCM keeps its assertions, and a file cut inside its meta group aborts the process in gdcm::Reader.
+Preamble read_preamble(const std::filesystem::path& path) {
+    std::ifstream file(path, std::ios::binary);
+    char magic[132] = {};
+    if (!file.read(magic, sizeof magic) || std::memcmp(magic + 128, "DICM", 4) != 0) return Preamble::none;
+    // Walk the group's elements (PS3.5 7.1.2): tag, VR, then a 2-byte length, or 2 reserved bytes and a 4-byte
+    // length for the VRs of PS3.5 Table 7.1-1; each value must lie inside the file.
+    for (;;) {
+        unsigned char head[8];
+        if (!file.read(reinterpret_cast<char*>(head), sizeof head)) return Preamble::truncated;
+        const unsigned group = head[0] | head[1] << 8u;
+        if (group != 0x0002) return Preamble::complete; // the data set begins
+        const std::string vr(reinterpret_cast<const char*>(head + 4), 2);
+        std::uint64_t length = head[6] | head[7] << 8u;
+        if (vr == "OB" || vr == "OD" || vr == "OF" || vr == "OL" || vr == "OV" || vr == "OW" || vr == "SQ" ||
+            vr == "UC" || vr == "UN" || vr == "UR" || vr == "UT") {
+            unsigned char length_bytes[4];
+            if (!file.read(reinterpret_cast<char*>(length_bytes), sizeof length_bytes)) return Preamble::truncated;
+            length = length_bytes[0] | length_bytes[1] << 8u | length_bytes[2] << 16u |
+                     std::uint64_t(length_bytes[3]) << 24u;
+        }
+        if (length == 0xffffffffu) return Preamble::complete; // undefined length: GDCM's own parser takes over
+        if (!file.seekg(static_cast<std::streamoff>(length), std::ios::cur) || file.peek() == EOF)
+            return Preamble::truncated;
+    }
+}
+
 // Reads one file's header; std::nullopt for a file that is not a DICOM image (not DICOM at all, or a DICOMDIR,
 // report or presentation state without pixels), which the directory may hold beside the series.
 std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vector<Slice>& slices) {
+    // A file with the DICOM magic is meant to be DICOM: say that it is broken rather than skip it (which would
+    // surface, if at all, as a missing slice).
+    const Preamble preamble = read_preamble(path);
+    if (preamble == Preamble::truncated)
+        fail(path, "a DICOM file (DICM at byte 128) cut inside its File Meta Information (PS3.10 7.1): truncated?");
     gdcm::Reader reader;
     reader.SetFileName(path.c_str());
-    if (!reader.ReadUpToTag(pixel_data_tag)) return std::nullopt;
+    // Pixel Data is skipped (GDCM seeks over its value): this pass reads headers only.
+    if (!reader.ReadUpToTag(pixel_data_tag, {pixel_data_tag})) {
+        if (preamble == Preamble::complete)
+            fail(path, "a DICOM file (DICM at byte 128) that GDCM cannot parse: truncated or corrupt?");
+        return std::nullopt;
+    }
     const gdcm::File& gdcm_file = reader.GetFile();
     const gdcm::DataSet& data_set = gdcm_file.GetDataSet();
     if (!data_set.FindDataElement(rows_tag)) return std::nullopt;
@@ -205,6 +248,22 @@ std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vec
     if (file.columns == 0 || file.rows == 0) fail(path, "DICOM image has no pixels (Rows or Columns is 0)");
     file.pixel_format = gdcm::ImageHelper::GetPixelFormatValue(gdcm_file);
     file.photometric = gdcm::ImageHelper::GetPhotometricInterpretationValue(gdcm_file);
+    // Native (uncompressed, not deflated) pixel data must lie whole in the file: GDCM reads a cut one without
+    // complaint, leaving the missing voxels zero. The reader stopped where Pixel Data's values start (after its
+    // tag and length, PS3.5 7.1.2-3); the values are Rows x Columns x frames x samples x BitsAllocated/8 bytes
+    // (PS3.5 8.1.1).
+    const gdcm::TransferSyntax syntax = gdcm_file.GetHeader().GetDataSetTransferSyntax();
+    if (!syntax.IsEncapsulated() && syntax != gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian) {
+        const std::uint64_t needed =
+            std::uint64_t(reader.GetStreamCurrentPosition()) + std::uint64_t(file.columns) * file.rows * file.frames *
+                                                                   (file.pixel_format.GetBitsAllocated() / 8) *
+                                                                   file.pixel_format.GetSamplesPerPixel();
+        const std::uint64_t size = checked_file_size(path);
+        if (size < needed)
+            fail(path, "pixel data cut short: the file has " + std::to_string(size) + " bytes, its " +
+                           std::to_string(file.columns) + "x" + std::to_string(file.rows) + "x" +
+                           std::to_string(file.frames) + " frames need at least " + std::to_string(needed));
+    }
     if (const auto v = decimals(path, data_set, spacing_between_slices_tag, "SpacingBetweenSlices (0018,0088)", 1))
         file.spacing_between_slices = (*v)[0];
     if (const auto v = decimals(path, data_set, slice_thickness_tag, "SliceThickness (0018,0050)", 1))
@@ -260,23 +319,28 @@ std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vec
         slices.push_back(first);
         return file;
     }
-    // A classic multi-frame object (no functional groups, e.g. legacy NM or secondary capture volumes): GDCM's
-    // ImageHelper knows where each modality keeps the first frame's position, the orientation and the frame
-    // spacing; frame f lies at origin + f * spacing_z * normal.
-    const std::vector<double> origin = gdcm::ImageHelper::GetOriginValue(gdcm_file);
-    const std::vector<double> cosines = gdcm::ImageHelper::GetDirectionCosinesValue(gdcm_file);
-    const std::vector<double> spacing = gdcm::ImageHelper::GetSpacingValue(gdcm_file);
-    if (origin.size() < 3 || cosines.size() < 6 || spacing.size() < 3 || !(spacing[2] > 0.0))
-        fail(path, "multi-frame object without a frame position, orientation or frame spacing");
-    first.geometry.position = {origin[0], origin[1], origin[2]};
-    first.geometry.row = {cosines[0], cosines[1], cosines[2]};
-    first.geometry.column = {cosines[3], cosines[4], cosines[5]};
-    first.geometry.pixel_spacing = {spacing[0], spacing[1]};
+    // A classic multi-frame object (no functional groups: legacy CT/MR multi-frame, NM, multi-frame secondary
+    // capture): the first frame's position and the orientation at the top level, or for NM in the Detector
+    // Information Sequence (PS3.3 C.8.4.11), and the frame spacing in SpacingBetweenSlices (C.8.4.15); frame f
+    // lies at position + f * spacing * normal. GDCM's ImageHelper is not asked: where it finds no position (a
+    // secondary capture) it returns (0, 0, 0) and spacing 1 without saying so.
+    if (!has_position || !has_orientation) {
+        const Item detector = item(&data_set, detector_information_tag);
+        read_plane(path, detector.data_set, detector.data_set, nullptr, nullptr, first.geometry, has_position,
+                   has_orientation);
+    }
+    if (!has_position || !has_orientation || !file.spacing_between_slices || !(*file.spacing_between_slices > 0.0))
+        fail(path, "multi-frame object without " +
+                       std::string(!has_position      ? "ImagePositionPatient (0020,0032)"
+                                   : !has_orientation ? "ImageOrientationPatient (0020,0037)"
+                                                      : "a positive SpacingBetweenSlices (0018,0088)") +
+                       ": volren cannot place its frames");
+    const double frame_spacing = *file.spacing_between_slices;
     const glm::dvec3 normal = glm::cross(first.geometry.row, first.geometry.column);
     for (unsigned frame = 0; frame < file.frames; ++frame) {
         Slice slice = first;
         slice.frame = frame;
-        slice.geometry.position = first.geometry.position + double(frame) * spacing[2] * normal;
+        slice.geometry.position = first.geometry.position + double(frame) * frame_spacing * normal;
         slices.push_back(slice);
     }
     return file;

@@ -771,6 +771,23 @@ TEST_F(VolumeIoTest, DicomRejectsDirectoryWithoutDicomFiles) {
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(dir_); }), directory.c_str(), "no DICOM image files");
 }
 
+TEST_F(VolumeIoTest, DicomRejectsATruncatedDicomFile) {
+    // The first 140 bytes of a slice: the preamble and "DICM", then the meta header cut short.
+    std::ifstream slice(fs::path(VOLREN_TEST_DATA_DIR) / "dicom_series" / "s0.dcm", std::ios::binary);
+    std::string start(140, '\0');
+    slice.read(start.data(), 140);
+    write("cut.dcm", start);
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(dir_); }), "cut.dcm", "File Meta Information");
+}
+
+TEST_F(VolumeIoTest, DicomRejectsPixelDataCutShort) {
+    // GDCM itself reads a cut native Pixel Data element with the missing voxels zero.
+    for (const auto& entry : fs::directory_iterator(fs::path(VOLREN_TEST_DATA_DIR) / "dicom_series"))
+        fs::copy_file(entry.path(), dir_ / entry.path().filename());
+    fs::resize_file(dir_ / "s2.dcm", fs::file_size(dir_ / "s2.dcm") - 2);
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(dir_); }), "s2.dcm", "pixel data cut short");
+}
+
 TEST_F(VolumeIoTest, DicomSeriesOptionNeedsADirectory) {
     LoadOptions options;
     options.dicom_series = "1.2.3";

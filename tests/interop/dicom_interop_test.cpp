@@ -153,7 +153,7 @@ INSTANTIATE_TEST_SUITE_P(Written, DicomInteropCase,
                          ::testing::Values("axial", "sagittal", "coronal", "oblique", "ct_intercept", "ct_slope2",
                                            "fractional_slope", "signed", "wide_slope", "ts_rle", "ts_jpeg_lossless",
                                            "ts_jpeg_ls", "ts_jpeg2000", "ts_deflate", "ts_big_endian", "missing_slice",
-                                           "gantry_tilt", "multi_a", "multi_b", "enhanced"),
+                                           "gantry_tilt", "multi_a", "multi_b", "enhanced", "classic_multiframe"),
                          [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
 
 TEST(DicomInterop, SeveralSeriesAreListedWithHowToPickOne) {

@@ -335,6 +335,32 @@ def write_enhanced():
 
 write_enhanced()
 
+
+# --- A classic multi-frame object (Multi-frame Grayscale Word Secondary Capture, PS3.3 A.8.4): frames in order,
+# placed by the top-level position, orientation and SpacingBetweenSlices.
+def write_classic_multiframe():
+    name = "classic_multiframe"
+    directory = os.path.join(OUT, name)
+    os.makedirs(directory)
+    orientation, pixel_spacing, gap, origin = (0, 1, 0, 0, 0, -1), (0.9, 0.7), 2.25, (60.0, -20.0, 15.0)
+    positions = geometry(orientation, pixel_spacing, gap, origin)
+    ds = base_dataset("1.2.840.10008.5.1.4.1.1.7.3", new_uid(), NY, NX)
+    ds.Modality = "OT"
+    ds.NumberOfFrames = NZ
+    ds.ImagePositionPatient = [ds_text(v) for v in origin]
+    ds.ImageOrientationPatient = [ds_text(v) for v in orientation]
+    ds.PixelSpacing = [ds_text(pixel_spacing[1]), ds_text(pixel_spacing[0])]
+    ds.SpacingBetweenSlices = ds_text(gap)
+    set_pixels(ds, np.stack([stored_slice(k) for k in range(NZ)]), False, 16)
+    ds.save_as(os.path.join(directory, "volume.dcm"), write_like_original=False)
+    manifest["cases"][name] = {"folder": name, "orientation": list(orientation),
+                               "pixel_spacing": list(pixel_spacing), "gap": gap, "positions": positions,
+                               "files": ["volume.dcm"] * NZ, "slope": 1, "intercept": 0, "offset": 0,
+                               "type": "uint16"}
+
+
+write_classic_multiframe()
+
 with open(os.path.join(OUT, "manifest.json"), "w") as f:
     json.dump(manifest, f, indent=1)
 print(f"wrote {len(manifest['cases'])} cases into {OUT}")

@@ -182,3 +182,4 @@ if(VOLREN_BUILD_BENCH AND VOLREN_XVFB_RUN)
     set_tests_properties(bench.peer_vtk_${mapper}_${name} PROPERTIES LABELS gl TIMEOUT 300)
   endforeach()
 endif()
+

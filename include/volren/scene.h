@@ -114,6 +114,8 @@ struct ImageSettings {
 struct VolumeFromFile {
     std::filesystem::path path;
     int time_frame = -1;  ///< "time": the frame of a time series (LoadOptions::time_frame); -1 when not given
+    /// "series": the SeriesInstanceUID to read from a DICOM directory holding several ("" : its only series).
+    std::string series;
 };
 struct VolumeFromGenerator {
     std::string name;

@@ -25,6 +25,9 @@ struct LoadOptions {
     /// frame is read. -1 (none chosen): a time series is refused, naming its frame count. A frame past the
     /// file's last (any frame but 0 for a 3D file) is refused.
     int time_frame = -1;
+    /// The SeriesInstanceUID to read from a DICOM directory holding several series (the scene's
+    /// "volume": {"series": UID}); empty: the directory must hold one series. Only a directory may be given one.
+    std::string dicom_series;
 
     /// Half of the physical memory: a volume, its gradients and render buffers must fit together.
     static std::uint64_t default_memory_budget();

@@ -39,6 +39,7 @@ struct InfoArguments {
     bool json = false;
     std::string max_memory;
     int time = -1;  // --time: the frame of a time series to describe (-1: frame 0)
+    std::string series;
 };
 
 std::string vec3_text(glm::dvec3 v) {
@@ -50,6 +51,7 @@ std::string vec3_text(glm::dvec3 v) {
 int run_info(const InfoArguments& arguments) {
     LoadOptions options;
     if (!arguments.max_memory.empty()) options.max_memory_bytes = parse_memory_size(arguments.max_memory);
+    options.dicom_series = arguments.series;
     const std::filesystem::path path(arguments.path);
     // A time series is described one frame at a time: --time's, else the first (the frame count is printed, so
     // nothing is hidden). A scene file names its volume and its frame (volume.time), and is the way to inspect a
@@ -123,6 +125,8 @@ Action add_info_command(CLI::App& app) {
     command->add_option("--max-memory", arguments->max_memory, "Largest volume to load (bytes, or K/M/G)");
     command->add_option("--time", arguments->time, "Frame of a time series (4D NIfTI or NRRD) to describe (default 0)")
         ->check(CLI::NonNegativeNumber);
+    command->add_option("--series", arguments->series,
+                        "SeriesInstanceUID to read from a DICOM directory holding several series");
     return [arguments] { return run_info(*arguments); };
 }
 

@@ -100,12 +100,14 @@ VolumeSource read_volume(const Reader& reader, const json& object, const std::fi
     const int sources = int(object.contains("path")) + int(object.contains("raw")) + int(object.contains("generate"));
     if (sources != 1) reader.fail("", "needs exactly one of 'path', 'raw' or 'generate'");
     if (object.contains("path")) {
-        reader.check_keys(object, {"path", "time"});
+        reader.check_keys(object, {"path", "time", "series"});
         const std::string path = reader.string(object, "path", "");
         if (path.empty()) reader.fail("path", "must not be empty");
         // The frame count is known only once the file is read: the loader checks the upper bound.
         const int time_frame = object.contains("time") ? reader.integer(object, "time", 0, 0, INT_MAX) : -1;
-        return VolumeFromFile{base / path, time_frame};
+        VolumeFromFile file{base / path, time_frame, reader.string(object, "series", "")};
+        if (object.contains("series") && file.series.empty()) reader.fail("series", "must not be empty");
+        return file;
     }
     if (object.contains("raw")) {
         reader.check_keys(object, {"raw", "dims", "type", "spacing", "origin", "endian", "offset"});
@@ -528,6 +530,7 @@ Volume load_scene_volume(const VolumeSource& source, const LoadOptions& load_opt
     if (const auto* file = std::get_if<VolumeFromFile>(&source)) {
         LoadOptions options = load_options;
         if (file->time_frame >= 0) options.time_frame = file->time_frame;
+        options.dicom_series = file->series;
         return load_volume(file->path, options);
     }
     if (const auto* raw = std::get_if<RawVolumeDescription>(&source)) return load_raw(*raw, load_options);

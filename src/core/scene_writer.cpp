@@ -29,6 +29,7 @@ json write_volume(const VolumeSource& source, const std::filesystem::path& desti
     if (const auto* file = std::get_if<VolumeFromFile>(&source)) {
         json object = {{"path", relative_path(file->path, destination)}};
         if (file->time_frame >= 0) object["time"] = file->time_frame;  // -1: not given
+        if (!file->series.empty()) object["series"] = file->series;
         return object;
     }
     if (const auto* raw = std::get_if<RawVolumeDescription>(&source))

@@ -61,6 +61,9 @@ Format format_of(const std::filesystem::path& path) {
 
 Volume dispatch(const std::filesystem::path& path, const LoadOptions& options) {
     const Format format = format_of(path);
+    if (format != Format::dicom_series && !options.dicom_series.empty())
+        io::fail(path, "a DICOM series (\"series\": " + io::one_line(options.dicom_series) +
+                           ") is picked from a directory, and this is not one");
     // NIfTI and NRRD may hold a time series and pick the frame themselves; every other format is 3D: frame 0.
     if (format != Format::nifti && format != Format::nrrd) io::select_time_frame(path, 1, options);
     switch (format) {

@@ -75,8 +75,10 @@ put("nrrd", "broken_huge_sizes.nrrd", nrrd(["type: float", "dimension: 3", "size
     "endian: little"], ramp(8)))
 put("nrrd", "broken_gzip_too_long.nrrd", nrrd(["type: uint8", "dimension: 3", "sizes: 2 2 2",
     "encoding: gzip"], gzip.compress(b"\0" * 4096, mtime=0)))
-put("nrrd", "broken_rotated.nrrd", nrrd(["type: uint8", "dimension: 3", "sizes: 2 2 2",
+put("nrrd", "valid_rotated.nrrd", nrrd(["type: uint8", "dimension: 3", "sizes: 2 2 2",
     "space directions: (0,1,0) (1,0,0) (0,0,1)"], ramp(8)))
+put("nrrd", "broken_sheared.nrrd", nrrd(["type: uint8", "dimension: 3", "sizes: 2 2 2",
+    "space directions: (1,0,0) (0.5,1,0) (0,0,1)"], ramp(8)))
 put("nrrd", "broken_missing_endian.nrrd", nrrd(["type: int16", "dimension: 3", "sizes: 2 2 2"], ramp(8, fmt="h")))
 put("nrrd", "broken_no_blank_line.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 1 1 1\n")
 put("nrrd", "broken_bzip2.nrrd", nrrd(["type: uint8", "dimension: 3", "sizes: 1 1 1", "encoding: bzip2"], b"x"))
@@ -110,8 +112,10 @@ put("metaimage", "broken_met_double.mha", mha(["NDims = 3", "DimSize = 1 1 1", "
     "ElementDataFile = LOCAL"], b"\0" * 8))
 put("metaimage", "broken_compressed_truncated.mha", mha(["NDims = 3", "DimSize = 2 2 3", "ElementType = MET_SHORT",
     "CompressedData = True", "ElementDataFile = LOCAL"], compressed[:-6]))
-put("metaimage", "broken_rotated.mha", mha(["NDims = 3", "DimSize = 1 1 1", "ElementType = MET_UCHAR",
+put("metaimage", "valid_rotated.mha", mha(["NDims = 3", "DimSize = 1 1 1", "ElementType = MET_UCHAR",
     "TransformMatrix = 0 1 0 1 0 0 0 0 1", "ElementDataFile = LOCAL"], b"\1"))
+put("metaimage", "broken_sheared.mha", mha(["NDims = 3", "DimSize = 1 1 1", "ElementType = MET_UCHAR",
+    "TransformMatrix = 1 0 0 0.5 1 0 0 0 1", "ElementDataFile = LOCAL"], b"\1"))
 put("metaimage", "broken_ascii.mha", mha(["NDims = 3", "DimSize = 1 1 1", "ElementType = MET_UCHAR",
     "BinaryData = False", "ElementDataFile = LOCAL"], b"1"))
 put("metaimage", "broken_no_datafile.mha", mha(["NDims = 3", "DimSize = 1 1 1"]))

@@ -53,7 +53,7 @@ def main():
             measure(scene, "shading", "off", ["classification=post", "shading=none"])
             measure(scene, "shading", "phong", ["classification=post"])
             # Shadows from a directional light (built once) and from the headlight (rebuilt every frame).
-            light = "shading.light=[-0.6,-0.5,0.6]"
+            light = "shading.light=[0.6,0.5,0.6]"
             measure(scene, "shadows", "off", ["classification=post", light, "shadows=false"])
             measure(scene, "shadows", "on", ["classification=post", light, "shadows=true"])
             for quality in ("medium", "low"):

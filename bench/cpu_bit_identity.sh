@@ -38,7 +38,7 @@ cases+=("$scenes/marschner_lobb.json --set gradient=sobel --set camera.projectio
         "$scenes/engine_like.json --set sampling.empty_space_skipping=false"
         "$scenes/engine_like.json --set sampling.step=2" "$scenes/mni_head.json --set sampling.step=2"
         "$scenes/engine_paraview_preset.json" "$scenes/default.json"
-        "$scenes/mni_head.json --set shading.light=[0,-0.5,1] --set shadows=true")
+        "$scenes/mni_head.json --set shading.light=[0,0.5,1] --set shadows=true")
 differing=0
 n=0
 render() { # BUILD OUTPUT SCENE ARGS...

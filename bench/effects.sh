@@ -16,7 +16,7 @@ mkdir -p "$out/images"
 csv=$out/effects.csv
 echo "case,seconds_median,setup_seconds,samples,stages" > "$csv"
 size=(--set image.width=384 --set image.height=384)
-light=(--set 'shading.light=[-0.6,-0.5,0.6]')
+light=(--set 'shading.light=[0.6,0.5,0.6]')
 # The models side by side with the head made translucent (opacity_unit_distance 400: about one optical depth through the head),
 # or absorption and emission only show a silhouette of the opaque cortex. Absorption shows background * T: a white
 # background, as for an x-ray. name|overrides

@@ -10,8 +10,8 @@ set -euo pipefail
 source "$(dirname "$0")/common.sh" "$@"
 scene=$root/datasets/scenes/default.json
 size=(--set image.width=384 --set image.height=384)
-front='[-0.6,-0.5,0.6]'  # the light of docs/effects.md section 2: towards the viewer's side
-back='[0.9,-0.2,0.4]'    # from behind the head (the half-angle slices go back to front for the eye)
+front='[0.6,0.5,0.6]'  # the light of docs/effects.md section 2: towards the viewer's side
+back='[-0.9,0.2,0.4]'    # from behind the head (the half-angle slices go back to front for the eye)
 csv=$out/effects_gl3d.csv
 echo "case,renderer,seconds_median,seconds_min,setup_seconds,slices,light_buffer,rmse_vs_cpu" > "$csv"
 # name|renderer|the CPU case it is compared with|overrides

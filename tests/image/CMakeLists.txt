@@ -128,10 +128,10 @@ if(VOLREN_WITH_GL)
   # Shadows: gl3d's half-angle slicing with the light on the viewer's side (front to back) and from behind (back to
   # front), and glray's GPU-swept light volume (tests/gl/gl_shadows_gl_test.cpp checks them against a closed form and
   # the CPU; these pin their images).
-  set(front_light "--set shadows=true --set shading.light=[-0.6,-0.5,0.6]")
+  set(front_light "--set shadows=true --set shading.light=[0.6,0.5,0.6]")
   volren_image_test(default_gl3d_shadows_front ${scenes}/default.json GL ARGS "${small} --renderer gl3d ${front_light}")
   volren_image_test(default_gl3d_shadows_behind ${scenes}/default.json GL
-                    ARGS "${small} --renderer gl3d --set shadows=true --set shading.light=[0.9,-0.2,0.4]")
+                    ARGS "${small} --renderer gl3d --set shadows=true --set shading.light=[-0.9,0.2,0.4]")
   volren_image_test(default_glray_shadows ${scenes}/default.json GL ARGS "${small} --renderer glray ${front_light}")
 endif()
 

@@ -33,7 +33,7 @@ add_test(NAME interop.dicom_generate
 set_tests_properties(interop.dicom_generate PROPERTIES LABELS interop TIMEOUT 120 SKIP_RETURN_CODE 77
                                                        FIXTURES_SETUP interop_dicom)
 add_executable(dicom_interop_test dicom_interop_test.cpp)
-target_link_libraries(dicom_interop_test PRIVATE volren::core volren_warnings nlohmann_json::nlohmann_json
+target_link_libraries(dicom_interop_test PRIVATE volren::core volren::cpu volren_warnings nlohmann_json::nlohmann_json
                                                  GTest::gtest GTest::gtest_main)
 target_compile_definitions(dicom_interop_test PRIVATE VOLREN_INTEROP_DICOM_DIR="${interop_dicom_dir}")
 # One ctest entry for the whole binary: its 27 cases run in under a second together, while starting the binary once per case
@@ -42,3 +42,19 @@ target_compile_definitions(dicom_interop_test PRIVATE VOLREN_INTEROP_DICOM_DIR="
 add_test(NAME interop.dicom COMMAND dicom_interop_test)
 set_tests_properties(interop.dicom PROPERTIES TIMEOUT 60 LABELS interop FIXTURES_REQUIRED interop_dicom
                                               SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+
+# VTI interoperability: files written at test time by VTK's own Python writer (python3-vtk9), a Direction and
+# a gradient array before the active Scalars. The generator is the fixture; without vtk it exits 77 and the case
+# skips.
+set(interop_vtk_dir ${CMAKE_CURRENT_BINARY_DIR}/vtk)
+add_test(NAME interop.vtk_files
+         COMMAND ${VOLREN_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/make_vtk_files.py ${interop_vtk_dir})
+set_tests_properties(interop.vtk_files PROPERTIES LABELS interop TIMEOUT 120 SKIP_RETURN_CODE 77
+                                                  FIXTURES_SETUP interop_vtk)
+add_executable(vtk_interop_test vtk_interop_test.cpp)
+target_link_libraries(vtk_interop_test PRIVATE volren::core volren_warnings nlohmann_json::nlohmann_json
+                                               GTest::gtest GTest::gtest_main)
+target_compile_definitions(vtk_interop_test PRIVATE VOLREN_INTEROP_VTK_DIR="${interop_vtk_dir}")
+add_test(NAME interop.vtk COMMAND vtk_interop_test)
+set_tests_properties(interop.vtk PROPERTIES TIMEOUT 60 LABELS interop FIXTURES_REQUIRED interop_vtk
+                                            SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

@@ -3,7 +3,10 @@
 // expected values come from the script's own inputs (its manifest.json: the formula's terms, the positions it
 // wrote), never from volren. Without the script's Python modules every case is skipped, not passed.
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <memory>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -11,9 +14,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
 #include <volren/error.h>
+#include <volren/raycaster.h>
 #include <volren/scene.h>
 #include <volren/volume.h>
 #include <volren/volume_io.h>
@@ -196,6 +201,61 @@ TEST(DicomInterop, MemoryBudgetIsCheckedBeforeDecoding) {
     options.max_memory_bytes = 1000; // the 7x6x5 series needs 210 voxels x (2 stored + 4 output) bytes
     const std::string message = error_of(cases_dir / "ts_jpeg2000", options);
     EXPECT_NE(message.find("memory budget"), std::string::npos) << message;
+}
+
+// The same anatomy read from the DICOM series and from the NIfTI files nibabel wrote from it (in the series' voxel
+// order with ITK's RAS affine, and reoriented to RAS+, which flips i and j): every DICOM voxel's world position
+// holds the same value in each NIfTI, and the three render the same image from one world camera (issue 20,
+// item 3's "renders identically").
+TEST(DicomInterop, TheSameAnatomyFromDicomAndNiftiRendersIdentically) {
+    REQUIRE_MANIFEST();
+    if (!manifest().data.contains("same_anatomy")) GTEST_SKIP() << "nibabel is missing (python3-nibabel)";
+    const json& same = manifest().data["same_anatomy"];
+    const auto dicom = std::make_shared<const Volume>(
+        volren::load_volume(cases_dir / same["series"].get<std::string>()));
+    volren::Scene scene;
+    scene.transfer_function.points = {{100.0, {0.2, 0.3, 0.9}, 0.0}, {130.0, {0.9, 0.6, 0.3}, 0.3},
+                                      {171.0, {1.0, 0.9, 0.8}, 0.9}};
+    scene.shading = volren::PhongShading{};
+    scene.shading->headlight = false;
+    scene.shading->light_direction = glm::normalize(glm::dvec3(0.3, -0.8, 0.5));
+    scene.sampling.step = 0.25;
+    scene.sampling.early_termination = 1.0;
+    scene.image = {64, 64, {0.0, 0.0, 0.0}};
+    scene.volume = dicom;
+    scene.camera = volren::resolve_camera(scene);  // one world camera, fitted to the DICOM volume, for all three
+    const volren::Image expected = volren::render_cpu(scene);
+    const auto covered = std::count_if(expected.pixels().begin(), expected.pixels().end(),
+                                       [](const glm::vec4& p) { return p.a > 0.1f; });
+    EXPECT_GT(covered, 64 * 64 / 20) << "the view must see the volume, or any placement would compare equal";
+    for (const json& name : same["nifti"]) {
+        SCOPED_TRACE(name.get<std::string>());
+        const auto nifti = std::make_shared<const Volume>(volren::load_volume(cases_dir / name.get<std::string>()));
+        const glm::ivec3 d = dicom->dims();
+        for (int k = 0; k < d.z; ++k)
+            for (int j = 0; j < d.y; ++j)
+                for (int i = 0; i < d.x; ++i) {
+                    // The NIfTI voxel at this DICOM voxel's world point: its index from the NIfTI's own placement.
+                    const glm::dvec3 index = (nifti->to_frame(dicom->world_position(i, j, k)) - nifti->origin()) /
+                                             nifti->spacing();
+                    const glm::ivec3 n(glm::round(index));
+                    // NIfTI-1 stores its affine in float32: 1e-4 voxel covers that rounding, a wrong axis is whole
+                    // voxels off.
+                    ASSERT_LT(glm::length(index - glm::dvec3(n)), 1e-4) << i << "," << j << "," << k;
+                    ASSERT_EQ(nifti->value(n.x, n.y, n.z), dicom->value(i, j, k)) << i << "," << j << "," << k;
+                }
+        volren::Scene other = scene;
+        other.volume = nifti;
+        const volren::Image image = volren::render_cpu(other);
+        double worst = 0.0;
+        for (std::size_t p = 0; p < image.pixels().size(); ++p)
+            for (int c = 0; c < 4; ++c)
+                worst = std::max(worst, double(std::abs(image.pixels()[p][c] - expected.pixels()[p][c])));
+        std::printf("%s: max difference %.2e\n", name.get<std::string>().c_str(), worst);
+        // The float32 affine moves the box by about 1e-6 mm (bounds agree to 2e-6): far below 1e-3 per channel,
+        // which a mirrored or unturned volume exceeds by hundreds of times.
+        EXPECT_LT(worst, 1e-3);
+    }
 }
 
 } // namespace

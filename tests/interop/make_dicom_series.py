@@ -361,6 +361,35 @@ def write_classic_multiframe():
 
 write_classic_multiframe()
 
+
+def write_same_anatomy_nifti():
+    """The oblique series' anatomy as NIfTI, written by nibabel (an independent writer) twice: in the series' own
+    voxel order with the RAS affine ITK writes from it (x_RAS = diag(-1,-1,1) x_LPS), and reoriented by nibabel
+    to its closest canonical (RAS+) order, which permutes and flips the voxels. All three must render alike."""
+    try:
+        import nibabel as nib
+    except ImportError:
+        return  # the C++ case skips, naming the module
+    case = manifest["cases"]["oblique"]
+    row, column = np.asarray(case["orientation"][:3]), np.asarray(case["orientation"][3:])
+    direction = np.column_stack([row, column, np.cross(row, column)])
+    spacing = np.array([case["pixel_spacing"][0], case["pixel_spacing"][1], case["gap"]])
+    affine = np.eye(4)
+    affine[:3, :3] = np.diag([-1.0, -1.0, 1.0]) @ direction @ np.diag(spacing)
+    affine[:3, 3] = np.diag([-1.0, -1.0, 1.0]) @ np.asarray(case["positions"][0])
+    k, j, i = np.mgrid[0:NZ, 0:NY, 0:NX]
+    values = (3 * i + 5 * j + 7 * k + BASE).astype(np.uint16).transpose(2, 1, 0)  # nibabel indexes [i, j, k]
+    image = nib.Nifti1Image(values, affine)
+    image.set_sform(affine, code=1)
+    image.set_qform(affine, code=1)
+    nib.save(image, os.path.join(OUT, "same_anatomy_itk_order.nii.gz"))
+    nib.save(nib.as_closest_canonical(image), os.path.join(OUT, "same_anatomy_canonical.nii.gz"))
+    manifest["same_anatomy"] = {"series": "oblique", "nifti": ["same_anatomy_itk_order.nii.gz",
+                                                               "same_anatomy_canonical.nii.gz"]}
+
+
+write_same_anatomy_nifti()
+
 with open(os.path.join(OUT, "manifest.json"), "w") as f:
     json.dump(manifest, f, indent=1)
 print(f"wrote {len(manifest['cases'])} cases into {OUT}")

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <variant>
 
 #include <volren/error.h>
 #include <volren/paraview_preset.h>
 #include <volren/scene_writer.h>
+#include <volren/volume_io.h>
 
 namespace volren::viewer {
 
@@ -24,13 +26,11 @@ void ViewerApp::install_scene(Scene scene, bool initial) {
             return show_error(label + ": " + e.what());
         }
     }
-    Histograms histograms = compute_histograms(*scene.volume, scene.gradient);
     auto camera = std::make_unique<CameraController>(scene);
     if (!change_scene(std::move(scene), label)) {
         if (initial) throw Error(error_.value_or(label));
         return;  // the error is shown and the previous scene stays
     }
-    histograms_ = std::move(histograms);
     camera_ = std::move(camera);
     good_scene_ = scene_;
 }
@@ -65,6 +65,21 @@ Scene ViewerApp::scene_with_override(const std::string& key, const std::string& 
     if (key.rfind("volume", 0) == 0) candidate.volume = std::make_shared<const Volume>(load_scene_volume(candidate.volume_source));
     else candidate.volume = scene_.volume;
     return candidate;
+}
+
+void ViewerApp::refresh_volume_facts() {
+    if (facts_volume_ == scene_.volume && facts_gradient_ == scene_.gradient) return;
+    histograms_ = compute_histograms(*scene_.volume, scene_.gradient);
+    time_frames_ = 1;
+    if (const auto* file = std::get_if<VolumeFromFile>(&scene_.volume_source)) {
+        try {
+            time_frames_ = time_frame_count(file->path);
+        } catch (const Error& e) {
+            show_error(e.what());  // the file was read a moment ago: changed since, or gone
+        }
+    }
+    facts_volume_ = scene_.volume;
+    facts_gradient_ = scene_.gradient;
 }
 
 Scene ViewerApp::saved_scene() const {
@@ -113,6 +128,14 @@ void ViewerApp::set_shading(bool on) {
         candidate.shading.reset();
     }
     change_scene(std::move(candidate), on ? "shading on" : "shading off");
+}
+
+void ViewerApp::set_scene_key(const std::string& key, const std::string& json_value) {
+    try {
+        change_scene(scene_with_override(key, json_value), "set " + key);
+    } catch (const Error& e) {
+        show_error(e.what());
+    }
 }
 
 void ViewerApp::save_scene(const std::filesystem::path& path) {

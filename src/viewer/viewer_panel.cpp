@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <variant>
 
 #include <imgui_stdlib.h>
 
@@ -46,6 +47,16 @@ void ViewerApp::draw_panel() {
                 render_seconds_ * 1e3, shown_divisor_);
     ImGui::Text("image %dx%d | set-up %.0f ms%s", shown_.width(), shown_.height(), setup_seconds_ * 1e3,
                 scene_.renderer == "cpu" && !progressive_.finished() ? " | refining" : "");
+    // A time series: the frame shown (only that frame is read; everything else stays as it is).
+    refresh_volume_facts();
+    if (time_frames_ > 1) {
+        const auto* file = std::get_if<VolumeFromFile>(&scene_.volume_source);
+        int frame = file ? std::max(0, file->time_frame) : 0;
+        const std::string format = "frame %d (0 to " + std::to_string(time_frames_ - 1) + ")";
+        if (ImGui::SliderInt("time", &frame, 0, time_frames_ - 1, format.c_str(), ImGuiSliderFlags_AlwaysClamp) &&
+            file && frame != file->time_frame)
+            set_scene_key("volume.time", std::to_string(frame));
+    }
     if (error_) {
         ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
         ImGui::TextWrapped("%s", error_->c_str());

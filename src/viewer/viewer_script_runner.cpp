@@ -108,13 +108,8 @@ void ViewerApp::run_action(const ScriptAction& a, const Viewport&) {
     else if (name == "classification") set_classification(a.text);
     else if (name == "shading") set_shading(a.on);
     else if (name == "help") show_help_ = a.on;
-    else if (name == "set") {
-        try {
-            change_scene(scene_with_override(a.text, a.json_value), "set " + a.text);
-        } catch (const Error& e) {
-            show_error(e.what());
-        }
-    } else if (name == "load_scene") load_scene_file(a.text);
+    else if (name == "set") set_scene_key(a.text, a.json_value);
+    else if (name == "load_scene") load_scene_file(a.text);
     else if (name == "import_preset") import_preset(a.text, a.name);
     else if (name == "export_preset") export_preset(a.text, a.name);
     else if (name == "resize") glfwSetWindowSize(window_.window(), a.width, a.height);

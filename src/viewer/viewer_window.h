@@ -88,6 +88,9 @@ private:
     void install_scene(Scene scene, bool initial);
     bool change_scene(Scene candidate, const std::string& what);
     Scene scene_with_override(const std::string& key, const std::string& json_value) const;
+    /// Rebuilds what the panel shows of the volume (its histograms, its time frame count) when scene_'s volume or
+    /// gradient operator is not the one they were made from.
+    void refresh_volume_facts();
     Scene saved_scene() const;
     void show_error(const std::string& message) {
         error_ = message;
@@ -111,6 +114,9 @@ private:
     void set_renderer(const std::string& name);
     void set_classification(const std::string& name);
     void set_shading(bool on);
+    /// A scene key set as `volren render --set` does (the script's `set`; the panel's time slider sets volume.time):
+    /// a key under "volume" loads the volume again; an error is shown and the scene stays.
+    void set_scene_key(const std::string& key, const std::string& json_value);
     void cycle_classification();
     void save_scene(const std::filesystem::path& path);
     void import_preset(const std::filesystem::path& path, const std::string& name);
@@ -130,6 +136,9 @@ private:
     Scene good_scene_;   ///< the last scene a renderer accepted: a failing change goes back to it
     std::unique_ptr<CameraController> camera_;
     Histograms histograms_;
+    int time_frames_ = 1;  ///< the volume file's time frames (time_frame_count); 1: no time slider
+    std::shared_ptr<const Volume> facts_volume_;  ///< the volume histograms_ and time_frames_ were made from
+    GradientOperator facts_gradient_ = GradientOperator::central;
     TransferFunctionEditor editor_;
 
     // Display state.

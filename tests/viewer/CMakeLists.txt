@@ -20,9 +20,13 @@ set(viewer_bless_commands)
 # at once (both take the same free number, and one fails while cleaning up).
 set(viewer_display 140)
 
-# volren_viewer_test(NAME SCRIPT SHOTS a b ... [SAME x=y ...] [SAME_TEXT file=file ...] [WIDTH w] [HEIGHT h])
+# volren_viewer_test(NAME SCRIPT SHOTS a b ... [SAME x=y ...] [SAME_TEXT file=file ...] [WIDTH w] [HEIGHT h]
+#                    [SCENE file in data/, default engine_small.json])
 function(volren_viewer_test name script)
-  cmake_parse_arguments(PARSE_ARGV 2 case "" "WIDTH;HEIGHT" "SHOTS;SAME;SAME_TEXT")
+  cmake_parse_arguments(PARSE_ARGV 2 case "" "WIDTH;HEIGHT;SCENE" "SHOTS;SAME;SAME_TEXT")
+  if(NOT case_SCENE)
+    set(case_SCENE engine_small.json)
+  endif()
   if(NOT case_WIDTH)
     set(case_WIDTH 720)
   endif()
@@ -34,7 +38,7 @@ function(volren_viewer_test name script)
   string(REPLACE ";" "," same "${case_SAME}")
   string(REPLACE ";" "," same_text "${case_SAME_TEXT}")
   set(common -DVOLREN=$<TARGET_FILE:volren> -DCOMPARE=$<TARGET_FILE:volren_image_compare> -DXVFB_RUN=${VOLREN_XVFB_RUN}
-             -DNAME=${name} -DSCENE=engine_small.json -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/scripts/${script}
+             -DNAME=${name} -DSCENE=${case_SCENE} -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/scripts/${script}
              -DDATA_DIR=${CMAKE_CURRENT_SOURCE_DIR}/data -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
              -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${name} -DREFERENCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/references
              "-DSHOTS=${shots}" "-DSAME=${same}" "-DSAME_TEXT=${same_text}" -DWIDTH=${case_WIDTH} -DHEIGHT=${case_HEIGHT}
@@ -60,6 +64,8 @@ volren_viewer_test(preset_resize preset_resize.json SHOTS preset reimported last
 volren_viewer_test(mouse mouse.json SHOTS orbit before_tf tf_mouse last SAME before_tf=last)
 volren_viewer_test(keys keys.json SHOTS unshaded gl2d preintegrated last SAME initial=reset
                    SAME_TEXT saved.json=engine_small.viewer.json)
+volren_viewer_test(time_slider time_slider.json SCENE series.json SHOTS frame0 frame1 gl3d_frame2 last
+                   SAME frame1=last frame1=known_frame1)
 add_custom_target(bless_viewer_references ${viewer_bless_commands} DEPENDS volren volren_image_compare
                   COMMENT "Re-recording the viewer test references into tests/viewer/references/")
 

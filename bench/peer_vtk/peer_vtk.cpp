@@ -29,6 +29,8 @@
 #include <vtkFloatArray.h>
 #include <vtkGPUVolumeRayCastMapper.h>
 #include <vtkImageData.h>
+
+#include <glm/matrix.hpp>
 #include <vtkLight.h>
 #include <vtkNew.h>
 #include <vtkOpenGLRenderWindow.h>
@@ -107,7 +109,16 @@ vtkSmartPointer<vtkVolumeProperty> to_vtk_property(const Scene& scene) {
 }
 
 void set_camera(vtkRenderer& renderer, const Scene& scene) {
-    const Camera camera = resolve_camera(scene);
+    // VTK 9.1's volume mappers ignore vtkImageData's direction matrix, so the image is handed over in the
+    // volume's own frame (to_vtk_image) and the camera and light are turned into it, as volren's renderers do.
+    // A turn is a rotation of the camera; a reflection (determinant -1) has no vtkCamera and is refused.
+    const Volume& volume = *scene.volume;
+    if (glm::determinant(volume.direction()) < 0.0)
+        throw Error("peer_vtk: a volume whose direction mirrors the world (determinant -1) has no VTK camera");
+    Camera camera = resolve_camera(scene);
+    camera.position = volume.to_frame(camera.position);
+    camera.look_at = volume.to_frame(camera.look_at);
+    camera.up = volume.to_frame_direction(camera.up);
     vtkCamera* vtk_camera = renderer.GetActiveCamera();
     vtk_camera->SetPosition(camera.position.x, camera.position.y, camera.position.z);
     vtk_camera->SetFocalPoint(camera.look_at.x, camera.look_at.y, camera.look_at.z);
@@ -121,7 +132,7 @@ void set_camera(vtkRenderer& renderer, const Scene& scene) {
     }
     if (scene.shading && !scene.shading->headlight) {
         const glm::dvec3 centre = (scene.volume->bounds_min() + scene.volume->bounds_max()) * 0.5;
-        const glm::dvec3 towards = centre + scene.shading->light_direction;
+        const glm::dvec3 towards = centre + volume.to_frame_direction(scene.shading->light_direction);
         vtkNew<vtkLight> light;
         light->SetLightTypeToSceneLight();
         light->SetPositional(false);

@@ -6,6 +6,21 @@ option(VOLREN_BUILD_TESTS "Build the test suite" ON)
 option(VOLREN_WITH_GL "Build the OpenGL backend (OSMesa and EGL headless contexts)" ON)
 option(VOLREN_BUILD_BENCH "Build the benchmark programs in bench/ (the VTK peer)" ON)
 option(VOLREN_STD_THREADS "Spread work with std::thread instead of oneTBB (for ThreadSanitizer builds)" OFF)
+# The libFuzzer build (tests/fuzz/build_and_run.sh, clang): the core library, instrumented, and the fuzz targets
+# linked against it, from the same source list as every other build; nothing else.
+option(VOLREN_FUZZ "Build only the core library (instrumented) and the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(VOLREN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "VOLREN_FUZZ needs clang (libFuzzer): CC=clang-14 CXX=clang++-14 cmake -DVOLREN_FUZZ=ON ...")
+  endif()
+  set(VOLREN_BUILD_TESTS OFF)
+  set(VOLREN_WITH_GL OFF)
+  set(VOLREN_BUILD_BENCH OFF)
+  # Coverage and both sanitizers everywhere the library's code runs; every report is fatal (UBSan would
+  # otherwise print and carry on), so libFuzzer stops and keeps the input.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -44,6 +59,10 @@ find_package(VTK 9.1 REQUIRED COMPONENTS ${volren_vtk_components})
 find_package(GDCM 3.0 REQUIRED)
 
 add_subdirectory(src/core)
+if(VOLREN_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(src/cpu)
 if(VOLREN_WITH_GL)
   add_subdirectory(src/gl)

@@ -1,15 +1,23 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang-14, ASan + UBSan) into build-fuzz/ and runs each for SECONDS.
 #   tests/fuzz/build_and_run.sh [SECONDS [TARGET...]]     (default: 60 seconds, every target)
+#   tests/fuzz/build_and_run.sh --replay [TARGET...]       (CI: build, then run each target once over its seed
+#                                                           corpus and regressions, -runs=0; exits 1 on a crash)
 # Targets: raw nrrd metaimage nifti scene. Each starts from a copy of tests/fuzz/corpus/TARGET (the repository's
 # corpus is never written to) and runs with -max_total_time=SECONDS; up to $(nproc) targets run at a time
 # (VOLREN_FUZZ_JOBS overrides). Crashing inputs are kept in build-fuzz/findings/TARGET/; replay one with
-#   build-fuzz/fuzz_TARGET FILE
+#   build-fuzz/bin/fuzz_TARGET FILE
 # and, once fixed, commit it to tests/fuzz/regressions/TARGET/ (tests/core/fuzz_regression_test.cpp replays it).
 # Prints a markdown table of executions and crashes per target; exits 1 when any target crashed.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
+replay=0
+if [[ ${1:-} == --replay ]]; then
+    replay=1
+    shift
+    set -- 1 "$@"
+fi
 seconds=${1:-60}
 [[ $# -gt 0 ]] && shift
 all_targets=(raw nrrd metaimage nifti scene)
@@ -22,9 +30,31 @@ done
 
 build=${VOLREN_FUZZ_BUILD_DIR:-$root/build-fuzz}
 if [[ ! -f $build/build.ninja ]]; then
-    CC=clang-14 CXX=clang++-14 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >&2
+    CC=clang-14 CXX=clang++-14 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DVOLREN_FUZZ=ON >&2
 fi
 cmake --build "$build" --parallel "$(nproc)" >&2
+
+if ((replay)); then
+    # Each input once, no mutation: what keeps the targets building and the known inputs passing in CI. Leak
+    # checking is off here (LeakSanitizer needs ptrace, which CI containers may forbid); fuzzing runs keep it.
+    export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=0}
+    export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+    status=0
+    for target in "${targets[@]}"; do
+        inputs=("$here/corpus/$target")
+        [[ -d $here/regressions/$target ]] && inputs+=("$here/regressions/$target")
+        if "$build/bin/fuzz_$target" -runs=0 -timeout=20 -rss_limit_mb=2048 "${inputs[@]}" >"$build/replay_$target.log" 2>&1
+        then
+            echo "build_and_run: $target: $(grep -oE 'INITED.*' "$build/replay_$target.log" | tail -1)" >&2
+        else
+            echo "build_and_run: $target: FAILED (see $build/replay_$target.log)" >&2
+            tail -20 "$build/replay_$target.log" >&2
+            status=1
+        fi
+    done
+    exit $status
+fi
 
 scratch=$(mktemp -d "${TMPDIR:-/tmp}/volren-fuzz.XXXXXX")
 trap 'rm -rf "$scratch"' EXIT
@@ -40,7 +70,7 @@ fuzz_one() {
     local options=(-max_total_time="$seconds" -print_final_stats=1 -artifact_prefix="$artifacts/" -timeout=20
                    -rss_limit_mb=2048 -max_len=8192)
     [[ -f $here/dict/$target.dict ]] && options+=(-dict="$here/dict/$target.dict")
-    "$build/fuzz_$target" "${options[@]}" "$corpus" >"$scratch/$target.log" 2>&1 || true
+    "$build/bin/fuzz_$target" "${options[@]}" "$corpus" >"$scratch/$target.log" 2>&1 || true
     cp "$scratch/$target.log" "$build/findings/$target.log"
 }
 

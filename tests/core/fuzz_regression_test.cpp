@@ -86,7 +86,8 @@ TEST_P(FuzzInputs, SeedsLoadOrAreRefusedCleanly) {
     EXPECT_GT(replay(GetParam(), fuzz_dir / "corpus" / GetParam(), true), 0u) << "no seed corpus";
 }
 
-INSTANTIATE_TEST_SUITE_P(Targets, FuzzInputs, testing::Values("raw", "nrrd", "metaimage", "nifti", "scene"),
+INSTANTIATE_TEST_SUITE_P(Targets, FuzzInputs,
+                         testing::Values("raw", "nrrd", "metaimage", "nifti", "scene", "vti", "dicom"),
                          [](const testing::TestParamInfo<std::string>& info) { return info.param; });
 
 // The regressions found so far, each pinned to the one-line error it must now give.

@@ -3,7 +3,7 @@
 #   tests/fuzz/build_and_run.sh [SECONDS [TARGET...]]     (default: 60 seconds, every target)
 #   tests/fuzz/build_and_run.sh --replay [TARGET...]       (CI: build, then run each target once over its seed
 #                                                           corpus and regressions, -runs=0; exits 1 on a crash)
-# Targets: raw nrrd metaimage nifti scene. Each starts from a copy of tests/fuzz/corpus/TARGET (the repository's
+# Targets: raw nrrd metaimage nifti scene vti dicom. Each starts from a copy of tests/fuzz/corpus/TARGET (the repository's
 # corpus is never written to) and runs with -max_total_time=SECONDS; up to $(nproc) targets run at a time
 # (VOLREN_FUZZ_JOBS overrides). Crashing inputs are kept in build-fuzz/findings/TARGET/; replay one with
 #   build-fuzz/bin/fuzz_TARGET FILE
@@ -20,7 +20,7 @@ if [[ ${1:-} == --replay ]]; then
 fi
 seconds=${1:-60}
 [[ $# -gt 0 ]] && shift
-all_targets=(raw nrrd metaimage nifti scene)
+all_targets=(raw nrrd metaimage nifti scene vti dicom)
 targets=("$@")
 ((${#targets[@]})) || targets=("${all_targets[@]}")
 for target in "${targets[@]}"; do

@@ -11,6 +11,7 @@
 // exists) with the extension that selects the loader. The memory budget is small (64 MiB) so that a header
 // asking for a huge volume is refused by the budget check instead of allocating.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -37,7 +38,7 @@
 
 namespace volren_fuzz {
 
-enum class Target { raw, nrrd, metaimage, nifti, scene };
+enum class Target { raw, nrrd, metaimage, nifti, scene, vti, dicom };
 
 inline constexpr std::uint64_t memory_budget = std::uint64_t{64} << 20;
 
@@ -149,6 +150,42 @@ inline void run_nifti(std::span<const std::uint8_t> bytes) {
     use(volren::load_volume(write_file(gzip ? "input.nii.gz" : "input.nii", bytes), load_options()));
 }
 
+// VTI: the input is the .vti file (the pre-read check, then VTK's XML reader behind it).
+inline void run_vti(std::span<const std::uint8_t> bytes) {
+    use(volren::load_volume(write_file("input.vti", bytes), load_options()));
+}
+
+/// DICOM: a folder of one to three files cut from the input, read as a series (GDCM behind it).
+///   0       the file count, 1 + value % 3
+///   then    for each file but the last, its length as a little-endian uint32 (cut to what is left), then its
+///           bytes; the last file is the rest
+/// A fixed folder, emptied before each input, so no file of an earlier input stays in the series.
+inline constexpr std::size_t dicom_max_files = 3;
+
+inline void run_dicom(std::span<const std::uint8_t> bytes) {
+    if (bytes.empty()) return;
+    const std::size_t count = 1 + bytes[0] % dicom_max_files;
+    const std::filesystem::path folder = scratch() / "series";
+    std::error_code error;
+    std::filesystem::remove_all(folder, error);
+    std::filesystem::create_directories(folder, error);
+    std::span<const std::uint8_t> rest = bytes.subspan(1);
+    for (std::size_t n = 0; n < count; ++n) {
+        std::size_t length = rest.size();
+        if (n + 1 < count) {
+            if (rest.size() < 4) break;
+            length = std::min<std::size_t>(rest.size() - 4, static_cast<std::size_t>(rest[0]) |
+                                                                 (static_cast<std::size_t>(rest[1]) << 8) |
+                                                                 (static_cast<std::size_t>(rest[2]) << 16) |
+                                                                 (static_cast<std::size_t>(rest[3]) << 24));
+            rest = rest.subspan(4);
+        }
+        write_file("series/IM" + std::to_string(n), rest.first(length));
+        rest = rest.subspan(length);
+    }
+    use(volren::load_volume(folder, load_options()));
+}
+
 /// Scene: leading lines "--set key.path=value" are overrides (as `volren render --set` passes them), the rest
 /// is the scene JSON, parsed as if read from a fixed path. A generated volume of at most 4096 voxels is then
 /// generated and the camera resolved and turned into rays (files are never loaded: the paths are the fuzzer's).
@@ -191,6 +228,8 @@ inline void run_target(Target target, std::span<const std::uint8_t> bytes) {
     case Target::metaimage: run_metaimage(bytes); break;
     case Target::nifti: run_nifti(bytes); break;
     case Target::scene: run_scene(bytes); break;
+    case Target::vti: run_vti(bytes); break;
+    case Target::dicom: run_dicom(bytes); break;
     }
 }
 
@@ -217,6 +256,8 @@ inline std::optional<Target> target_from_name(std::string_view name) {
     if (name == "metaimage") return Target::metaimage;
     if (name == "nifti") return Target::nifti;
     if (name == "scene") return Target::scene;
+    if (name == "vti") return Target::vti;
+    if (name == "dicom") return Target::dicom;
     return std::nullopt;
 }
 

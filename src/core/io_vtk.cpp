@@ -5,6 +5,7 @@
 // problem reaches the caller as one "PATH: problem" line.
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -13,6 +14,7 @@
 #include <optional>
 #include <regex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <vtkCommand.h>
@@ -155,6 +157,95 @@ std::uint64_t vtk_xml_type_size(const std::string& name) {
     return 8;
 }
 
+// The first bytes of base64 text (whitespace skipped), decoded: enough for a compressed header's first word.
+std::string base64_prefix(std::string_view text, std::size_t bytes) {
+    static constexpr std::string_view alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    std::uint32_t bits = 0;
+    int count = 0;
+    for (char c : text) {
+        if (out.size() >= bytes) break;
+        if (std::isspace(static_cast<unsigned char>(c))) continue;
+        const std::size_t value = alphabet.find(c);
+        if (value == std::string_view::npos) break;  // '=' padding or anything else ends the data
+        bits = (bits << 6) | static_cast<std::uint32_t>(value);
+        if (++count == 4) {
+            for (int shift = 16; shift >= 0; shift -= 8) out.push_back(static_cast<char>((bits >> shift) & 0xff));
+            bits = 0;
+            count = 0;
+        }
+    }
+    return out;
+}
+
+// A compressed array starts with VTK's compression header (vtkXMLDataParser::ReadCompressionHeader): the block
+// count, the block size, the last block's size, then one compressed size per block, each a header_type word. VTK
+// allocates the per-block list from the count before it reads it, so a few corrupt bytes could ask for gigabytes
+// (a fuzzed 1.4 KiB file made it take 12 GB). The list is part of the file, so a count whose list the file cannot
+// hold is refused here, before VTK reads anything: for every array of the piece whose data this check can see
+// (inline binary, or appended raw or base64 data).
+void check_compression_headers(const std::filesystem::path& path, const std::string& prefix) {
+    static const std::regex file_pattern(R"re(<VTKFile([^>]*)>)re"), compressor_pattern(R"re(\bcompressor\s*=)re"),
+        header_type_pattern(R"re(\bheader_type\s*=\s*"UInt64")re"), big_pattern(R"re(\bbyte_order\s*=\s*"BigEndian")re"),
+        array_pattern(R"re(<DataArray([^>]*)>)re"), format_pattern(R"re(\bformat\s*=\s*"(\w+)")re"),
+        offset_pattern(R"re(\boffset\s*=\s*"(\d+)")re"), appended_pattern(R"re(<AppendedData([^>]*)>\s*_)re"),
+        encoding_pattern(R"re(\bencoding\s*=\s*"raw")re");
+    std::smatch match;
+    if (!std::regex_search(prefix, match, file_pattern)) return;
+    const std::string file_attributes = match[1];
+    if (!std::regex_search(file_attributes, compressor_pattern)) return;  // uncompressed: sizes come from dims
+    const std::size_t word = std::regex_search(file_attributes, header_type_pattern) ? 8 : 4;
+    const bool big_endian = std::regex_search(file_attributes, big_pattern);
+    const std::uint64_t file_bytes = checked_file_size(path);
+    // The appended section's start ('_' marker), looked for in the first MiB (VTK writes it after the XML).
+    std::optional<std::uint64_t> appended_start;
+    bool appended_raw = false;
+    const std::string head = prefix.size() < (1u << 20) ? file_prefix(path, 1u << 20) : prefix;
+    if (std::regex_search(head, match, appended_pattern)) {
+        appended_start = static_cast<std::uint64_t>(match.position(0) + match.length(0));
+        appended_raw = std::regex_search(std::string(match[1]), encoding_pattern);
+    }
+    for (auto it = std::sregex_iterator(prefix.begin(), prefix.end(), array_pattern); it != std::sregex_iterator();
+         ++it) {
+        const std::string attributes = (*it)[1];
+        std::smatch attribute;
+        const std::string format = std::regex_search(attributes, attribute, format_pattern) ? attribute[1].str() : std::string();
+        std::string first;  // the header's first bytes
+        std::uint64_t list_bytes_per_block = word;  // what one block's entry takes in the file
+        if (format == "binary") {
+            const auto content = static_cast<std::size_t>(it->position(0) + it->length(0));
+            first = base64_prefix(std::string_view(prefix).substr(content), word);
+            list_bytes_per_block = word * 4 / 3;
+        } else if (format == "appended" && appended_start && std::regex_search(attributes, attribute, offset_pattern)) {
+            std::uint64_t offset = 0;
+            try {
+                offset = std::stoull(attribute[1]);
+            } catch (const std::exception&) {
+                fail(path, "bad DataArray offset '" + std::string(attribute[1]) + "'");
+            }
+            if (offset > file_bytes - std::min(file_bytes, *appended_start)) continue;  // VTK reports it
+            std::ifstream file(path, std::ios::binary);
+            file.seekg(static_cast<std::streamoff>(*appended_start + offset));
+            std::string text(appended_raw ? word : 4 * ((word + 2) / 3) + 16, '\0');
+            file.read(text.data(), static_cast<std::streamsize>(text.size()));
+            text.resize(static_cast<std::size_t>(std::max<std::streamsize>(file.gcount(), 0)));
+            first = appended_raw ? text : base64_prefix(text, word);
+            if (!appended_raw) list_bytes_per_block = word * 4 / 3;
+        } else {
+            continue;  // ascii has no header; an appended array without a section: VTK reports it
+        }
+        if (first.size() < word) continue;  // too short to hold a header: VTK reports it
+        std::uint64_t count = 0;
+        for (std::size_t n = 0; n < word; ++n) {
+            const auto byte = static_cast<std::uint8_t>(first[big_endian ? n : word - 1 - n]);
+            count = (count << 8) | byte;
+        }
+        if (count > file_bytes / list_bytes_per_block)
+            fail(path, "a compressed DataArray's header claims " + std::to_string(count) +
+                           " blocks, more than the file's " + std::to_string(file_bytes) + " bytes can list");
+    }
+}
+
 } // namespace
 
 Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
@@ -215,6 +306,7 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
                            " components per voxel) is not supported");
     }
     check_budget(path, dims, bytes_per_voxel, options);
+    check_compression_headers(path, prefix);
 
     vtkNew<vtkXMLImageDataReader> reader;
     const auto observer = observe(reader);

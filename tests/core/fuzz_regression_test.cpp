@@ -107,6 +107,14 @@ TEST(FuzzRegressions, NiftiHugeVoxOffsetIsRefused) {
               std::string::npos);
 }
 
+TEST(FuzzRegressions, VtiCompressionHeaderBlockCountIsRefusedBeforeVtkAllocates) {
+    // A 1.3 KiB file whose compressed array header claims 3.1e9 blocks made vtkXMLDataParser allocate 12 GB
+    // (found by fuzz_vti); the block list must fit in the file, checked before VTK reads.
+    EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/compression_header_block_count_oom.vti")
+                  .find("header claims 3149630315 blocks"),
+              std::string::npos);
+}
+
 TEST(FuzzRegressions, NiftiZeroExtraDimIsRefused) {
     // dim[0] = 7 with dim[5..7] = 0 crashed vtkNIFTIImageReader (SEGV in RequestData).
     EXPECT_NE(error_of("nifti", fuzz_dir / "regressions/nifti/dim5_zero_vtk_segv.nii").find("dim[5] = 0"),

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -15,6 +17,7 @@
 #include <regex>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <vector>
 
 #include <vtkCommand.h>
@@ -262,7 +265,16 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
     if (!std::regex_search(prefix, match, extent_pattern)) fail(path, "no readable WholeExtent in <ImageData>");
     glm::ivec3 dims;
     for (int axis = 0; axis < 3; ++axis) {
-        const long long low = std::stoll(match[1 + 2 * axis]), high = std::stoll(match[2 + 2 * axis]);
+        // VTK's extents are ints: a value outside int's range (std::stoll would throw std::out_of_range past
+        // long long's, found by fuzz_vti) is refused here, which also keeps high - low from overflowing.
+        long long bounds[2] = {0, 0};
+        for (int side = 0; side < 2; ++side) {
+            const std::string text = match[1 + 2 * axis + side];
+            const auto result = std::from_chars(text.data(), text.data() + text.size(), bounds[side]);
+            if (result.ec != std::errc() || bounds[side] < INT32_MIN || bounds[side] > INT32_MAX)
+                fail(path, "WholeExtent value " + text.substr(0, 40) + " is outside the range of an int");
+        }
+        const long long low = bounds[0], high = bounds[1];
         if (high < low || high - low + 1 > INT32_MAX)
             fail(path, "WholeExtent " + std::to_string(low) + " " + std::to_string(high) +
                            " gives a non-positive size");

@@ -115,6 +115,14 @@ TEST(FuzzRegressions, VtiCompressionHeaderBlockCountIsRefusedBeforeVtkAllocates)
               std::string::npos);
 }
 
+TEST(FuzzRegressions, VtiWholeExtentBeyondAnIntIsRefused) {
+    // A WholeExtent of 31 digits made std::stoll throw std::out_of_range, which escaped the reader as something
+    // other than volren::Error (found by fuzz_vti; the CLI printed "volren: error: stoll", naming no file).
+    EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/whole_extent_beyond_long_long.vti")
+                  .find("outside the range of an int"),
+              std::string::npos);
+}
+
 TEST(FuzzRegressions, NiftiZeroExtraDimIsRefused) {
     // dim[0] = 7 with dim[5..7] = 0 crashed vtkNIFTIImageReader (SEGV in RequestData).
     EXPECT_NE(error_of("nifti", fuzz_dir / "regressions/nifti/dim5_zero_vtk_segv.nii").find("dim[5] = 0"),

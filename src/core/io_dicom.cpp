@@ -10,9 +10,11 @@
 // Every rule cites the part of the standard it follows: PS3.3 (information objects), PS3.5 (encoding).
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -21,9 +23,13 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include <gdcmDataSet.h>
+#include <gdcmDictEntry.h>
+#include <gdcmDicts.h>
+#include <gdcmGlobal.h>
 #include <gdcmImage.h>
 #include <gdcmImageHelper.h>
 #include <gdcmImageReader.h>
@@ -216,6 +222,160 @@ Preamble read_preamble(const std::filesystem::path& path) {
     }
 }
 
+// Every data element's declared length, checked against the bytes the file has left, before GDCM reads it: GDCM
+// allocates a value's declared length before reading it, so a few corrupt bytes could ask for gigabytes (a
+// fuzzed ~1 KiB file made it allocate 2.4 GB). Walks the data set as PS3.5 7.1 encodes it (explicit or implicit
+// VR, little or big endian), into sequences and items of defined or undefined length (7.5) and encapsulated
+// pixel data (A.4). A deflated data set (A.5) cannot be walked without inflating it and is left to GDCM.
+class LengthWalk {
+public:
+    LengthWalk(const std::filesystem::path& path) : path_(path), file_(path, std::ios::binary) {
+        std::error_code error;
+        size_ = std::filesystem::file_size(path, error);
+        if (error) fail(path, "cannot read its size");
+    }
+
+    void run() {
+        // The meta group (explicit VR little endian) is walked by read_preamble; here it is passed over to
+        // learn the transfer syntax.
+        file_.seekg(132);
+        std::string syntax;
+        for (;;) {
+            const std::uint64_t at = position();
+            unsigned char head[6];
+            if (!read(head, sizeof head)) return;
+            if ((head[0] | head[1] << 8u) != 0x0002) {
+                file_.clear();
+                file_.seekg(static_cast<std::streamoff>(at));
+                break;
+            }
+            const std::uint16_t element = static_cast<std::uint16_t>(head[2] | head[3] << 8u);
+            const std::string vr(reinterpret_cast<const char*>(head + 4), 2);
+            const std::uint64_t length = read_length(vr, false);
+            if (length == undefined) return;  // not valid in the meta group: GDCM reports it
+            check(at, length, 0x0002, element);
+            if (element == 0x0010) {
+                syntax.resize(static_cast<std::size_t>(std::min<std::uint64_t>(length, 64)));
+                read(syntax.data(), syntax.size());
+                file_.seekg(static_cast<std::streamoff>(at_value_ + length));
+            } else {
+                file_.seekg(static_cast<std::streamoff>(length), std::ios::cur);
+            }
+        }
+        while (!syntax.empty() && (syntax.back() == '\0' || syntax.back() == ' ')) syntax.pop_back();
+        if (syntax == "1.2.840.10008.1.2.1.99") return;  // deflated
+        // The byte order GDCM reads with comes from the transfer syntax (explicit VR big endian swaps); the VR
+        // form as the first element shows it, as GDCM and pydicom fall back to (files in the wild do not always
+        // match their syntax, e.g. GE's private 1.2.840.113619.5.2 written implicit little endian).
+        const std::uint64_t start = position();
+        unsigned char first[6];
+        if (!read(first, sizeof first)) return;
+        big_ = syntax == "1.2.840.10008.1.2.2";
+        explicit_ = std::isupper(first[4]) && std::isupper(first[5]);
+        file_.seekg(static_cast<std::streamoff>(start));
+        walk(size_, 0);
+    }
+
+private:
+    static constexpr std::uint64_t undefined = 0xffffffffu;
+
+    std::uint64_t position() { return static_cast<std::uint64_t>(file_.tellg()); }
+    bool read(void* out, std::size_t bytes) {
+        return static_cast<bool>(file_.read(static_cast<char*>(out), static_cast<std::streamsize>(bytes)));
+    }
+    std::uint32_t word(const unsigned char* b, int bytes) const {
+        std::uint32_t value = 0;
+        for (int n = 0; n < bytes; ++n) value |= std::uint32_t(b[big_ ? bytes - 1 - n : n]) << (8 * n);
+        return value;
+    }
+    // The length after a tag (and VR): PS3.5 7.1.2's long form for the VRs of Table 7.1-1, else 2 bytes.
+    std::uint64_t read_length(const std::string& vr, bool big) {
+        const bool saved = big_;
+        big_ = big;
+        unsigned char b[6];
+        std::uint64_t length = undefined;
+        if (vr == "OB" || vr == "OD" || vr == "OF" || vr == "OL" || vr == "OV" || vr == "OW" || vr == "SQ" ||
+            vr == "UC" || vr == "UN" || vr == "UR" || vr == "UT") {
+            if (read(b, 6)) length = word(b + 2, 4);
+        } else if (read(b, 2)) {
+            length = word(b, 2);
+        }
+        big_ = saved;
+        at_value_ = position();
+        return length;
+    }
+    void check(std::uint64_t at, std::uint64_t length, std::uint16_t group, std::uint16_t element) {
+        if (length != undefined && length > size_ - std::min(size_, at_value_)) {
+            char tag[16];
+            std::snprintf(tag, sizeof tag, "(%04X,%04X)", group, element);
+            fail(path_, std::string("data element ") + tag + " at byte " + std::to_string(at) + " declares " +
+                            std::to_string(length) + " bytes, more than the " +
+                            std::to_string(size_ - std::min(size_, at_value_)) + " left in the file: truncated or corrupt");
+        }
+    }
+    // Elements up to `end` (a defined length) or up to the delimiter (undefined: end == 0 means "until one").
+    // fragments: the items of encapsulated pixel data, whose values are compressed bytes, not elements.
+    void walk(std::uint64_t end, int depth, bool fragments = false) {
+        if (depth > 32) fail(path_, "DICOM sequences nested more than 32 deep");
+        const bool delimited = end == 0;
+        while (delimited || position() < end) {
+            const std::uint64_t at = position();
+            unsigned char head[4];
+            if (!read(head, sizeof head)) return;  // the end of the file: GDCM reports what is missing
+            const auto group = static_cast<std::uint16_t>(word(head, 2));
+            const auto element = static_cast<std::uint16_t>(word(head + 2, 2));
+            if (group == 0xfffe) {
+                unsigned char b[4];
+                if (!read(b, 4)) return;
+                const std::uint64_t length = word(b, 4);
+                at_value_ = position();
+                if (element == 0xe00d || element == 0xe0dd) return;  // item or sequence delimiter
+                check(at, length, group, element);
+                if (fragments && length != undefined) file_.seekg(static_cast<std::streamoff>(at_value_ + length));
+                else if (length == undefined) walk(0, depth + 1);
+                else walk(at_value_ + length, depth + 1);  // an item's elements
+                if (!file_) return;
+                continue;
+            }
+            std::string vr;
+            std::uint64_t length = undefined;
+            if (explicit_) {
+                char v[2];
+                if (!read(v, 2)) return;
+                vr.assign(v, 2);
+                length = read_length(vr, big_);
+            } else {
+                unsigned char b[4];
+                if (!read(b, 4)) return;
+                length = word(b, 4);
+                at_value_ = position();
+            }
+            check(at, length, group, element);
+            if (length == undefined) {
+                // A sequence, or encapsulated pixel data (OB/OW, PS3.5 A.4): items up to a delimiter.
+                const bool encapsulated = vr == "OB" || vr == "OW" || (group == 0x7fe0 && element == 0x0010);
+                walk(0, depth + 1, encapsulated);
+            } else if (vr == "SQ" || (!explicit_ && is_sequence(group, element))) {
+                walk(at_value_ + length, depth + 1);
+            } else {
+                file_.seekg(static_cast<std::streamoff>(at_value_ + length));
+            }
+            if (!file_) return;
+        }
+    }
+    static bool is_sequence(std::uint16_t group, std::uint16_t element) {
+        const gdcm::DictEntry& entry = gdcm::Global::GetInstance().GetDicts().GetDictEntry(gdcm::Tag(group, element));
+        return entry.GetVR() == gdcm::VR::SQ;
+    }
+
+    std::filesystem::path path_;
+    std::ifstream file_;
+    std::uint64_t size_ = 0;
+    std::uint64_t at_value_ = 0;
+    bool explicit_ = true;
+    bool big_ = false;
+};
+
 // Reads one file's header; std::nullopt for a file that is not a DICOM image (not DICOM at all, or a DICOMDIR,
 // report or presentation state without pixels), which the directory may hold beside the series.
 std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vector<Slice>& slices) {
@@ -224,6 +384,7 @@ std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vec
     const Preamble preamble = read_preamble(path);
     if (preamble == Preamble::truncated)
         fail(path, "a DICOM file (DICM at byte 128) cut inside its File Meta Information (PS3.10 7.1): truncated?");
+    if (preamble == Preamble::complete) LengthWalk(path).run();
     gdcm::Reader reader;
     reader.SetFileName(path.c_str());
     // Pixel Data is skipped (GDCM seeks over its value): this pass reads headers only.

@@ -123,6 +123,14 @@ TEST(FuzzRegressions, VtiWholeExtentBeyondAnIntIsRefused) {
               std::string::npos);
 }
 
+TEST(FuzzRegressions, DicomElementLengthBeyondTheFileIsRefusedBeforeGdcmAllocates) {
+    // Two ~1 KiB files whose elements declare more bytes than the file holds made GDCM allocate 2.4 GB (found by
+    // fuzz_dicom); every declared length is now checked against the bytes left before GDCM reads.
+    EXPECT_NE(error_of("dicom", fuzz_dir / "regressions/dicom/element_length_beyond_file_oom.bin")
+                  .find("more than the 136 left in the file"),
+              std::string::npos);
+}
+
 TEST(FuzzRegressions, NiftiZeroExtraDimIsRefused) {
     // dim[0] = 7 with dim[5..7] = 0 crashed vtkNIFTIImageReader (SEGV in RequestData).
     EXPECT_NE(error_of("nifti", fuzz_dir / "regressions/nifti/dim5_zero_vtk_segv.nii").find("dim[5] = 0"),

@@ -1051,11 +1051,13 @@ TEST_F(VolumeIoTest, DicomRejectsATruncatedDicomFile) {
 }
 
 TEST_F(VolumeIoTest, DicomRejectsPixelDataCutShort) {
-    // GDCM itself reads a cut native Pixel Data element with the missing voxels zero.
+    // GDCM itself reads a cut native Pixel Data element with the missing voxels zero; the reader's length walk
+    // (every element's declared length against the bytes left, before GDCM reads) refuses it first.
     for (const auto& entry : fs::directory_iterator(fs::path(VOLREN_TEST_DATA_DIR) / "dicom_series"))
         fs::copy_file(entry.path(), dir_ / entry.path().filename());
     fs::resize_file(dir_ / "s2.dcm", fs::file_size(dir_ / "s2.dcm") - 2);
-    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(dir_); }), "s2.dcm", "pixel data cut short");
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(dir_); }), "s2.dcm", "(7FE0,0010)",
+                          "declares 60 bytes, more than the 58 left", "truncated");
 }
 
 TEST_F(VolumeIoTest, DicomSeriesOptionNeedsADirectory) {

@@ -193,32 +193,58 @@ void read_plane(const std::filesystem::path& path, const gdcm::DataSet* position
 
 enum class Preamble { none, complete, truncated };
 
+// What read_preamble learns of the File Meta Information.
+struct MetaGroup {
+    Preamble state = Preamble::none;
+    std::string transfer_syntax;      ///< (0002,0010), trailing NUL and spaces removed
+    std::uint64_t data_set_start = 0; ///< the byte where the data set begins; 0 when not known
+};
+
 // Whether the file starts like DICOM (PS3.10 7.1: a 128-byte preamble, "DICM", then the File Meta Information,
-// group 0002 in explicit VR little endian) and, if so, whether that group is whole. Checked here because
-// Debian's GDCM keeps its assertions, and a file cut inside its meta group aborts the process in gdcm::Reader.
-Preamble read_preamble(const std::filesystem::path& path) {
+// group 0002 in explicit VR little endian) and, if so, whether that group is whole, its transfer syntax and where
+// the data set begins. Checked here because Debian's GDCM keeps its assertions, and a file cut inside its meta
+// group aborts the process in gdcm::Reader.
+MetaGroup read_preamble(const std::filesystem::path& path) {
     std::ifstream file(path, std::ios::binary);
     char magic[132] = {};
-    if (!file.read(magic, sizeof magic) || std::memcmp(magic + 128, "DICM", 4) != 0) return Preamble::none;
+    MetaGroup meta;
+    if (!file.read(magic, sizeof magic) || std::memcmp(magic + 128, "DICM", 4) != 0) return meta;
+    meta.state = Preamble::truncated;
     // Walk the group's elements (PS3.5 7.1.2): tag, VR, then a 2-byte length, or 2 reserved bytes and a 4-byte
     // length for the VRs of PS3.5 Table 7.1-1; each value must lie inside the file.
     for (;;) {
+        const auto at = static_cast<std::uint64_t>(file.tellg());
         unsigned char head[8];
-        if (!file.read(reinterpret_cast<char*>(head), sizeof head)) return Preamble::truncated;
-        const unsigned group = head[0] | head[1] << 8u;
-        if (group != 0x0002) return Preamble::complete; // the data set begins
+        if (!file.read(reinterpret_cast<char*>(head), sizeof head)) return meta;
+        const unsigned group = head[0] | head[1] << 8u, element = head[2] | head[3] << 8u;
+        if (group != 0x0002) {  // the data set begins
+            meta.state = Preamble::complete;
+            meta.data_set_start = at;
+            return meta;
+        }
         const std::string vr(reinterpret_cast<const char*>(head + 4), 2);
         std::uint64_t length = head[6] | head[7] << 8u;
         if (vr == "OB" || vr == "OD" || vr == "OF" || vr == "OL" || vr == "OV" || vr == "OW" || vr == "SQ" ||
             vr == "UC" || vr == "UN" || vr == "UR" || vr == "UT") {
             unsigned char length_bytes[4];
-            if (!file.read(reinterpret_cast<char*>(length_bytes), sizeof length_bytes)) return Preamble::truncated;
+            if (!file.read(reinterpret_cast<char*>(length_bytes), sizeof length_bytes)) return meta;
             length = length_bytes[0] | length_bytes[1] << 8u | length_bytes[2] << 16u |
                      std::uint64_t(length_bytes[3]) << 24u;
         }
-        if (length == 0xffffffffu) return Preamble::complete; // undefined length: GDCM's own parser takes over
-        if (!file.seekg(static_cast<std::streamoff>(length), std::ios::cur) || file.peek() == EOF)
-            return Preamble::truncated;
+        if (length == 0xffffffffu) {  // undefined length: GDCM's own parser takes over
+            meta.state = Preamble::complete;
+            return meta;
+        }
+        if (element == 0x0010 && length <= 64) {
+            meta.transfer_syntax.resize(static_cast<std::size_t>(length));
+            if (!file.read(meta.transfer_syntax.data(), static_cast<std::streamsize>(length))) return meta;
+            while (!meta.transfer_syntax.empty() &&
+                   (meta.transfer_syntax.back() == '\0' || meta.transfer_syntax.back() == ' '))
+                meta.transfer_syntax.pop_back();
+            if (file.peek() == EOF) return meta;
+        } else if (!file.seekg(static_cast<std::streamoff>(length), std::ios::cur) || file.peek() == EOF) {
+            return meta;
+        }
     }
 }
 
@@ -235,34 +261,11 @@ public:
         if (error) fail(path, "cannot read its size");
     }
 
-    void run() {
-        // The meta group (explicit VR little endian) is walked by read_preamble; here it is passed over to
-        // learn the transfer syntax.
-        file_.seekg(132);
-        std::string syntax;
-        for (;;) {
-            const std::uint64_t at = position();
-            unsigned char head[6];
-            if (!read(head, sizeof head)) return;
-            if ((head[0] | head[1] << 8u) != 0x0002) {
-                file_.clear();
-                file_.seekg(static_cast<std::streamoff>(at));
-                break;
-            }
-            const std::uint16_t element = static_cast<std::uint16_t>(head[2] | head[3] << 8u);
-            const std::string vr(reinterpret_cast<const char*>(head + 4), 2);
-            const std::uint64_t length = read_length(vr, false);
-            if (length == undefined) return;  // not valid in the meta group: GDCM reports it
-            check(at, length, 0x0002, element);
-            if (element == 0x0010) {
-                syntax.resize(static_cast<std::size_t>(std::min<std::uint64_t>(length, 64)));
-                read(syntax.data(), syntax.size());
-                file_.seekg(static_cast<std::streamoff>(at_value_ + length));
-            } else {
-                file_.seekg(static_cast<std::streamoff>(length), std::ios::cur);
-            }
-        }
-        while (!syntax.empty() && (syntax.back() == '\0' || syntax.back() == ' ')) syntax.pop_back();
+    // Walks the data set that read_preamble found (its meta group already checked there).
+    void run(const MetaGroup& meta) {
+        if (meta.data_set_start == 0) return;
+        const std::string& syntax = meta.transfer_syntax;
+        file_.seekg(static_cast<std::streamoff>(meta.data_set_start));
         if (syntax == "1.2.840.10008.1.2.1.99") return;  // deflated
         // The byte order GDCM reads with comes from the transfer syntax (explicit VR big endian swaps); the VR
         // form as the first element shows it, as GDCM and pydicom fall back to (files in the wild do not always
@@ -381,10 +384,11 @@ private:
 std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vector<Slice>& slices) {
     // A file with the DICOM magic is meant to be DICOM: say that it is broken rather than skip it (which would
     // surface, if at all, as a missing slice).
-    const Preamble preamble = read_preamble(path);
+    const MetaGroup meta = read_preamble(path);
+    const Preamble preamble = meta.state;
     if (preamble == Preamble::truncated)
         fail(path, "a DICOM file (DICM at byte 128) cut inside its File Meta Information (PS3.10 7.1): truncated?");
-    if (preamble == Preamble::complete) LengthWalk(path).run();
+    if (preamble == Preamble::complete) LengthWalk(path).run(meta);
     gdcm::Reader reader;
     reader.SetFileName(path.c_str());
     // Pixel Data is skipped (GDCM seeks over its value): this pass reads headers only.

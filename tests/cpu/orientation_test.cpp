@@ -171,24 +171,8 @@ TEST(TurnedVolume, ConstantMediumMeetsTheChordClosedForm) {
 }
 
 TEST(TurnedVolume, ABallAtAKnownVoxelLandsWhereItsWorldPositionProjects) {
-    const test::TurnedBall turned = test::turned_ball();
-    Volume volume = turned.volume;
-    const glm::dvec3 ball_world = turned.ball_world;
-    Scene scene;
-    scene.volume = std::make_shared<const Volume>(std::move(volume));
-    scene.transfer_function.points = {{0.0, {1, 1, 1}, 0.0}, {255.0, {1, 1, 1}, 0.5}};
-    scene.image = {80, 64, {0.0, 0.0, 0.0}};
-    for (const double azimuth : {0.0, 70.0, 200.0}) {
-        scene.camera = OrbitView{azimuth, 30.0, 1.0};
-        const Camera camera = resolve_camera(scene);
-        const Image image = render_cpu(scene);
-        const glm::dvec2 expected = test::projected_pixel(camera, 80, 64, ball_world);
-        const glm::dvec2 found = test::alpha_centroid(image);
-        // A ball projects symmetrically about its centre (orthographic): the centroid is its projection, up to
-        // the image's pixel sampling of the blob (a tenth of a pixel); a misplaced ball is whole pixels off.
-        EXPECT_NEAR(found.x, expected.x, 0.25) << "azimuth " << azimuth;
-        EXPECT_NEAR(found.y, expected.y, 0.25) << "azimuth " << azimuth;
-    }
+    test::expect_ball_lands_where_it_projects(test::turned_ball_scene(),
+                                              [](const Scene& scene) { return render_cpu(scene); });
 }
 
 } // namespace

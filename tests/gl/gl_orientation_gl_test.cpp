@@ -138,24 +138,10 @@ TEST_P(GlOrientation, ConstantMediumInATurnedBoxMeetsTheChordClosedForm) {
 
 TEST_P(GlOrientation, ABallAtAKnownVoxelLandsWhereItsWorldPositionProjects) {
     const RendererCase& c = GetParam();
-    const test::TurnedBall turned = test::turned_ball();
-    Volume volume = turned.volume;
-    const glm::dvec3 ball_world = turned.ball_world;
-    Scene scene;
+    Scene scene = test::turned_ball_scene();
     scene.renderer = c.renderer;
     scene.classification = c.classification;
-    scene.volume = std::make_shared<const Volume>(std::move(volume));
-    scene.transfer_function.points = {{0.0, {1, 1, 1}, 0.0}, {255.0, {1, 1, 1}, 0.5}};
-    scene.image = {80, 64, {0.0, 0.0, 0.0}};
-    for (const double azimuth : {0.0, 70.0, 200.0}) {
-        scene.camera = OrbitView{azimuth, 30.0, 1.0};
-        const Camera camera = resolve_camera(scene);
-        const glm::dvec2 expected = test::projected_pixel(camera, 80, 64, ball_world);
-        const glm::dvec2 found = test::alpha_centroid(render_gl(scene, *context_));
-        // As on the CPU: a tenth of a pixel of blob sampling; a misplaced ball is whole pixels off.
-        EXPECT_NEAR(found.x, expected.x, 0.25) << "azimuth " << azimuth;
-        EXPECT_NEAR(found.y, expected.y, 0.25) << "azimuth " << azimuth;
-    }
+    test::expect_ball_lands_where_it_projects(scene, [&](const Scene& s) { return render_gl(s, *context_); });
 }
 
 // Twin tolerance: the twins sample the same world points (gl3d's slices are anchored in the world, gl2d's stack

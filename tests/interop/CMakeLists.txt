@@ -24,37 +24,29 @@ if(VOLREN_SYSTEM_PYTHON3)
                                                       LABELS interop TIMEOUT 120)
 endif()
 
-# DICOM interoperability: series written at test time by pydicom and GDCM's Python binding (Debian's
-# python3-pydicom, python3-gdcm, python3-numpy, importable by the system interpreter), then read by volren. The
-# generator is the fixture; without its modules it exits 77 and every case skips (GTEST_SKIP), never passes.
-set(interop_dicom_dir ${CMAKE_CURRENT_BINARY_DIR}/dicom)
-add_test(NAME interop.dicom_generate
-         COMMAND ${VOLREN_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/make_dicom_series.py ${interop_dicom_dir})
-set_tests_properties(interop.dicom_generate PROPERTIES LABELS interop TIMEOUT 120 SKIP_RETURN_CODE 77
-                                                       FIXTURES_SETUP interop_dicom)
-add_executable(dicom_interop_test dicom_interop_test.cpp)
-target_link_libraries(dicom_interop_test PRIVATE volren::core volren::cpu volren_warnings nlohmann_json::nlohmann_json
-                                                 GTest::gtest GTest::gtest_main)
-target_compile_definitions(dicom_interop_test PRIVATE VOLREN_INTEROP_DICOM_DIR="${interop_dicom_dir}")
-# One ctest entry for the whole binary: its 27 cases run in under a second together, while starting the binary once per case
-# (the VTK, GDCM and TBB libraries it loads) cost 0.7 s each on a loaded 2-core CI machine. gtest's output names
-# each failing case. All cases skip together (the fixture's modules), so a skip line means the suite skipped.
-add_test(NAME interop.dicom COMMAND dicom_interop_test)
-set_tests_properties(interop.dicom PROPERTIES TIMEOUT 60 LABELS interop FIXTURES_REQUIRED interop_dicom
-                                              SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+# A suite whose generator (a Python script writing files with another library) is its ctest fixture, and whose
+# gtest binary runs as one ctest entry: its cases run in under a second together, while starting the binary once
+# per case (the VTK, GDCM and TBB libraries it loads) cost 0.7 s each on a loaded 2-core CI machine; gtest's output
+# names each failing case. Without the generator's modules it exits 77 and every case skips (GTEST_SKIP), never
+# passes. The binary gets the files' folder as VOLREN_INTEROP_<NAME>_DIR.
+function(volren_interop_suite name setup_name generator)
+  string(TOUPPER ${name} upper)
+  set(files ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  add_test(NAME interop.${setup_name} COMMAND ${VOLREN_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/${generator} ${files})
+  set_tests_properties(interop.${setup_name} PROPERTIES LABELS interop TIMEOUT 120 SKIP_RETURN_CODE 77
+                                                       FIXTURES_SETUP interop_${name})
+  add_executable(${name}_interop_test ${name}_interop_test.cpp)
+  target_link_libraries(${name}_interop_test PRIVATE volren::core volren::cpu volren_warnings
+                                                     nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name}_interop_test PRIVATE VOLREN_INTEROP_${upper}_DIR="${files}")
+  add_test(NAME interop.${name} COMMAND ${name}_interop_test)
+  set_tests_properties(interop.${name} PROPERTIES TIMEOUT 60 LABELS interop FIXTURES_REQUIRED interop_${name}
+                                                  SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endfunction()
 
-# VTI interoperability: files written at test time by VTK's own Python writer (python3-vtk9), a Direction and
-# a gradient array before the active Scalars. The generator is the fixture; without vtk it exits 77 and the case
-# skips.
-set(interop_vtk_dir ${CMAKE_CURRENT_BINARY_DIR}/vtk)
-add_test(NAME interop.vtk_files
-         COMMAND ${VOLREN_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/make_vtk_files.py ${interop_vtk_dir})
-set_tests_properties(interop.vtk_files PROPERTIES LABELS interop TIMEOUT 120 SKIP_RETURN_CODE 77
-                                                  FIXTURES_SETUP interop_vtk)
-add_executable(vtk_interop_test vtk_interop_test.cpp)
-target_link_libraries(vtk_interop_test PRIVATE volren::core volren_warnings nlohmann_json::nlohmann_json
-                                               GTest::gtest GTest::gtest_main)
-target_compile_definitions(vtk_interop_test PRIVATE VOLREN_INTEROP_VTK_DIR="${interop_vtk_dir}")
-add_test(NAME interop.vtk COMMAND vtk_interop_test)
-set_tests_properties(interop.vtk PROPERTIES TIMEOUT 60 LABELS interop FIXTURES_REQUIRED interop_vtk
-                                            SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+# DICOM: series written by pydicom and GDCM's Python binding (python3-pydicom, python3-gdcm, python3-numpy), and
+# the same anatomy as NIfTI by nibabel.
+volren_interop_suite(dicom dicom_generate make_dicom_series.py)
+# VTI: files written by VTK's own Python writer (python3-vtk9), a Direction and a gradient array before the
+# active Scalars.
+volren_interop_suite(vtk vtk_files make_vtk_files.py)

@@ -14,8 +14,11 @@
 #include <glm/trigonometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <gtest/gtest.h>
+
 #include <volren/camera.h>
 #include <volren/image.h>
+#include <volren/scene.h>
 #include <volren/volume.h>
 
 #include "support/chord_length.h"
@@ -124,6 +127,34 @@ inline TurnedBall turned_ball() {
             }
     volume.set_direction(r);
     return {std::move(volume), origin + r * (glm::dvec3(ball_voxel) * spacing)};
+}
+
+/// The ball's scene: opacity rising with the value, black background, 80 x 64.
+inline Scene turned_ball_scene() {
+    TurnedBall turned = turned_ball();
+    Scene scene;
+    scene.volume = std::make_shared<const Volume>(std::move(turned.volume));
+    scene.transfer_function.points = {{0.0, {1, 1, 1}, 0.0}, {255.0, {1, 1, 1}, 0.5}};
+    scene.image = {80, 64, {0.0, 0.0, 0.0}};
+    return scene;
+}
+
+inline glm::dvec2 alpha_centroid(const Image& image);
+
+/// From three orbit views, the ball's alpha-weighted centroid in the image of render(scene) against its world
+/// position projected by the test's own camera convention. A ball projects symmetrically about its centre
+/// (orthographic), so the centroid is its projection up to the pixel sampling of the blob (a tenth of a pixel);
+/// a misplaced ball is whole pixels off: 0.25 px.
+template <class Render> void expect_ball_lands_where_it_projects(Scene scene, Render&& render) {
+    const glm::dvec3 ball_world = turned_ball().ball_world;
+    for (const double azimuth : {0.0, 70.0, 200.0}) {
+        scene.camera = OrbitView{azimuth, 30.0, 1.0};
+        const glm::dvec2 expected =
+            projected_pixel(resolve_camera(scene), scene.image.width, scene.image.height, ball_world);
+        const glm::dvec2 found = alpha_centroid(render(scene));
+        EXPECT_NEAR(found.x, expected.x, 0.25) << "azimuth " << azimuth;
+        EXPECT_NEAR(found.y, expected.y, 0.25) << "azimuth " << azimuth;
+    }
 }
 
 /// The alpha-weighted centroid of an image's pixels, in the same pixel coordinates.

@@ -79,7 +79,7 @@ if(VOLREN_BUILD_TESTS)
 endif()
 
 include(CMakePackageConfigHelpers)
-install(DIRECTORY include/volren DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# Each layer installs its own public headers (src/*/CMakeLists.txt): the GL ones only when GL is built.
 install(EXPORT volrenTargets NAMESPACE volren:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/volren)
 configure_package_config_file(src/volrenConfig.cmake.in ${PROJECT_BINARY_DIR}/volrenConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/volren)

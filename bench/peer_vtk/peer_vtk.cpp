@@ -43,9 +43,9 @@
 #include <vtkVolume.h>
 #include <vtkVolumeProperty.h>
 
-#include <volren/error.h>
-#include <volren/image.h>
-#include <volren/scene.h>
+#include <volren/core/error.h>
+#include <volren/core/image.h>
+#include <volren/core/scene.h>
 
 namespace {
 

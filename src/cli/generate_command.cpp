@@ -2,9 +2,9 @@
 #include <string>
 #include <vector>
 
-#include <volren/error.h>
-#include <volren/generators.h>
-#include <volren/volume_io.h>
+#include <volren/core/error.h>
+#include <volren/core/generators.h>
+#include <volren/core/volume_io.h>
 
 #include "commands.h"
 

@@ -6,9 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <volren/error.h>
-#include <volren/scene.h>
-#include <volren/volume_io.h>
+#include <volren/core/error.h>
+#include <volren/core/scene.h>
+#include <volren/core/volume_io.h>
 
 #include "commands.h"
 #include "memory_option.h"

@@ -8,7 +8,7 @@
 #include <iostream>
 #include <new>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "commands.h"
 

@@ -6,9 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <volren/raycaster.h>
-#include <volren/render_plan.h>
-#include <volren/scene.h>
+#include <volren/cpu/raycaster.h>
+#include <volren/core/render_plan.h>
+#include <volren/core/scene.h>
 
 #include "commands.h"
 #include "memory_option.h"

@@ -9,13 +9,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include <volren/error.h>
-#include <volren/image.h>
-#include <volren/raycaster.h>
-#include <volren/scene.h>
+#include <volren/core/error.h>
+#include <volren/core/image.h>
+#include <volren/cpu/raycaster.h>
+#include <volren/core/scene.h>
 #if VOLREN_WITH_GL
-#include <volren/gl_context.h>
-#include <volren/gl_renderer.h>
+#include <volren/gl/context.h>
+#include <volren/gl/renderer.h>
 #endif
 
 #include "commands.h"

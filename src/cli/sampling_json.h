@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <volren/sampling_budget.h>
+#include <volren/core/sampling_budget.h>
 
 namespace volren::cli {
 

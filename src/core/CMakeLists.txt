@@ -39,3 +39,4 @@ target_link_libraries(volren_core
 install(TARGETS volren_core volren_warnings EXPORT volrenTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/volren/core DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/volren)

@@ -1,4 +1,4 @@
-#include <volren/camera.h>
+#include <volren/core/camera.h>
 
 #include <cmath>
 #include <string>
@@ -6,7 +6,7 @@
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren {
 

@@ -1,4 +1,4 @@
-#include <volren/classification_table.h>
+#include <volren/core/classification_table.h>
 
 #include <cassert>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include <volren/generators.h>
+#include <volren/core/generators.h>
 
 #include <array>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <string>
 
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "parallel.h"
 

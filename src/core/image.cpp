@@ -1,4 +1,4 @@
-#include <volren/image.h>
+#include <volren/core/image.h>
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren {
 

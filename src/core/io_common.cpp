@@ -16,7 +16,7 @@
 #include <glm/matrix.hpp>
 #include <glm/trigonometric.hpp>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren::io {
 

@@ -12,8 +12,8 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
-#include <volren/volume.h>
-#include <volren/volume_io.h>
+#include <volren/core/volume.h>
+#include <volren/core/volume_io.h>
 
 namespace volren::io {
 

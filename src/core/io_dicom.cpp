@@ -45,7 +45,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "io_common.h"
 

@@ -21,7 +21,7 @@
 
 #include <zlib.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "io_common.h"
 

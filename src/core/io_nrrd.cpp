@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "io_common.h"
 

@@ -1,6 +1,6 @@
 // Headerless raw volumes: the caller describes the layout, the file must match it byte for byte.
 
-#include <volren/volume_io.h>
+#include <volren/core/volume_io.h>
 
 #include "io_common.h"
 

@@ -32,7 +32,7 @@
 #include <vtkSmartPointer.h>
 #include <vtkXMLImageDataReader.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "io_common.h"
 

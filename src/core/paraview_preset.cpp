@@ -1,4 +1,4 @@
-#include <volren/paraview_preset.h>
+#include <volren/core/paraview_preset.h>
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "io_common.h"
 #include "scene_paraview_preset.h"

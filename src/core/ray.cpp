@@ -1,4 +1,4 @@
-#include <volren/ray.h>
+#include <volren/core/ray.h>
 
 #include <algorithm>
 #include <limits>

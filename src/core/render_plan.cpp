@@ -1,12 +1,12 @@
-#include <volren/render_plan.h>
+#include <volren/core/render_plan.h>
 
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
 
-#include <volren/classification_table.h>
-#include <volren/error.h>
+#include <volren/core/classification_table.h>
+#include <volren/core/error.h>
 
 namespace volren {
 

@@ -1,4 +1,4 @@
-#include <volren/sampling_budget.h>
+#include <volren/core/sampling_budget.h>
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <sstream>
 #include <vector>
 
-#include <volren/classification_table.h>
-#include <volren/error.h>
+#include <volren/core/classification_table.h>
+#include <volren/core/error.h>
 
 namespace volren {
 

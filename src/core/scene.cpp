@@ -1,4 +1,4 @@
-#include <volren/scene.h>
+#include <volren/core/scene.h>
 
 #include <algorithm>
 #include <climits>
@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include <volren/error.h>
-#include <volren/volume_io.h>
+#include <volren/core/error.h>
+#include <volren/core/volume_io.h>
 
 #include "scene_json.h"
 #include "scene_paraview_preset.h"

@@ -5,7 +5,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "io_common.h"
 

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <volren/transfer_function.h>
+#include <volren/core/transfer_function.h>
 
 #include "scene_json.h"
 

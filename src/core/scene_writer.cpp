@@ -1,10 +1,10 @@
-#include <volren/scene_writer.h>
+#include <volren/core/scene_writer.h>
 
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren {
 

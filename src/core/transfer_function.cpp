@@ -1,4 +1,4 @@
-#include <volren/transfer_function.h>
+#include <volren/core/transfer_function.h>
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include <volren/volume.h>
+#include <volren/core/volume.h>
 
 #include <algorithm>
 #include <array>
@@ -11,7 +11,7 @@
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren {
 

@@ -1,6 +1,6 @@
 // load_volume's dispatch by file name, the memory budget, and the two writers.
 
-#include <volren/volume_io.h>
+#include <volren/core/volume_io.h>
 
 #include <bit>
 #include <charconv>
@@ -11,7 +11,7 @@
 
 #include <unistd.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "io_common.h"
 

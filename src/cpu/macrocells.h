@@ -18,7 +18,7 @@
 
 #include "parallel.h"
 
-#include <volren/ray.h>
+#include <volren/core/ray.h>
 
 #include "reconstruction.h"
 

@@ -1,4 +1,4 @@
-#include <volren/raycaster.h>
+#include <volren/cpu/raycaster.h>
 
 #include <algorithm>
 #include <atomic>
@@ -10,11 +10,11 @@
 
 #include <glm/geometric.hpp>
 
-#include <volren/classification_table.h>
-#include <volren/error.h>
-#include <volren/gradient.h>
-#include <volren/preintegration_table.h>
-#include <volren/transfer_function_2d.h>
+#include <volren/core/classification_table.h>
+#include <volren/core/error.h>
+#include <volren/core/gradient.h>
+#include <volren/core/preintegration_table.h>
+#include <volren/core/transfer_function_2d.h>
 
 #include "light_volume.h"
 #include "macrocells.h"

@@ -9,8 +9,8 @@
 
 #include <glm/geometric.hpp>
 
-#include <volren/error.h>
-#include <volren/gradient.h>
+#include <volren/core/error.h>
+#include <volren/core/gradient.h>
 
 #include "preclassification.h"
 

@@ -9,11 +9,11 @@
 
 #include <glm/vec3.hpp>
 
-#include <volren/classification_table.h>
-#include <volren/preintegration_table.h>
-#include <volren/raycaster.h>
-#include <volren/scene.h>
-#include <volren/transfer_function_2d.h>
+#include <volren/core/classification_table.h>
+#include <volren/core/preintegration_table.h>
+#include <volren/cpu/raycaster.h>
+#include <volren/core/scene.h>
+#include <volren/core/transfer_function_2d.h>
 
 #include "light_volume.h"
 #include "macrocells.h"

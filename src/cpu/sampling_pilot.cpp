@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
-#include <volren/error.h>
-#include <volren/sampling_budget.h>
+#include <volren/core/error.h>
+#include <volren/core/sampling_budget.h>
 
 #include "raycaster_data.h"
 

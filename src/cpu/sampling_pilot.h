@@ -2,7 +2,7 @@
 // Internal: the sampling pilot behind `"sampling": {"max_error": ...}` on the CPU raycaster (docs/effects.md
 // section 5).
 //
-// The error model (include/volren/sampling_budget.h) is an a-priori upper bound from the volume's and the transfer
+// The error model (include/volren/core/sampling_budget.h) is an a-priori upper bound from the volume's and the transfer
 // function's frequency content; it cannot see occlusion or shading, and over-estimates the error of some scenes by
 // a factor of 2 to 4. The pilot measures instead. It renders the scene through its own camera on a lattice of about
 // 1024 rays (the error is a property of each ray, so a coarse lattice of the same view estimates the image's RMSE)
@@ -14,8 +14,8 @@
 // extrapolation, no reference) were tried first and under-estimated the error of the high-frequency ramp by 20%:
 // its order of convergence is not constant.
 
-#include <volren/raycaster.h>
-#include <volren/scene.h>
+#include <volren/cpu/raycaster.h>
+#include <volren/core/scene.h>
 
 namespace volren {
 class CpuRaycasterData;

@@ -8,7 +8,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
-#include <volren/scene.h>
+#include <volren/core/scene.h>
 
 namespace volren::cpu {
 

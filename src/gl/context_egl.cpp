@@ -6,7 +6,7 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "contexts.h"
 

@@ -4,7 +4,7 @@
 
 #include <GL/osmesa.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "contexts.h"
 

@@ -3,7 +3,7 @@
 
 #include <memory>
 
-#include <volren/gl_context.h>
+#include <volren/gl/context.h>
 
 namespace volren::gl {
 

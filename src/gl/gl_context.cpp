@@ -1,8 +1,8 @@
-#include <volren/gl_context.h>
+#include <volren/gl/context.h>
 
 #include <string>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "contexts.h"
 

@@ -1,10 +1,10 @@
-#include <volren/gl_presenter.h>
+#include <volren/gl/presenter.h>
 
 #include <vector>
 
 #include <glad/gl.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren {
 

@@ -1,6 +1,6 @@
 #include "gl_program.h"
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren::gl {
 

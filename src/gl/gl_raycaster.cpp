@@ -19,11 +19,11 @@
 #include <glad/gl.h>
 #include <glm/geometric.hpp>
 
-#include <volren/classification_table.h>
-#include <volren/error.h>
-#include <volren/gradient.h>
-#include <volren/preintegration_table.h>
-#include <volren/transfer_function_2d.h>
+#include <volren/core/classification_table.h>
+#include <volren/core/error.h>
+#include <volren/core/gradient.h>
+#include <volren/core/preintegration_table.h>
+#include <volren/core/transfer_function_2d.h>
 
 #include "gl_program.h"
 #include "gl_resources.h"

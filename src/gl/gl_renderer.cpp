@@ -1,4 +1,4 @@
-#include <volren/gl_renderer.h>
+#include <volren/gl/renderer.h>
 
 #include <algorithm>
 #include <chrono>
@@ -13,12 +13,12 @@
 #include <glm/geometric.hpp>
 #include <glm/mat4x4.hpp>
 
-#include <volren/classification_table.h>
-#include <volren/error.h>
-#include <volren/gradient.h>
-#include <volren/preintegration_table.h>
-#include <volren/render_plan.h>
-#include <volren/transfer_function_2d.h>
+#include <volren/core/classification_table.h>
+#include <volren/core/error.h>
+#include <volren/core/gradient.h>
+#include <volren/core/preintegration_table.h>
+#include <volren/core/render_plan.h>
+#include <volren/core/transfer_function_2d.h>
 
 #include "gl_program.h"
 #include "gl_resources.h"

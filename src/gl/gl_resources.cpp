@@ -6,7 +6,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec4.hpp>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 #include "gl_program.h"
 

@@ -10,14 +10,14 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
-#include <volren/classification_table.h>
-#include <volren/preintegration_table.h>
-#include <volren/transfer_function_2d.h>
+#include <volren/core/classification_table.h>
+#include <volren/core/preintegration_table.h>
+#include <volren/core/transfer_function_2d.h>
 
-#include <volren/gl_context.h>
-#include <volren/image.h>
-#include <volren/scene.h>
-#include <volren/volume.h>
+#include <volren/gl/context.h>
+#include <volren/core/image.h>
+#include <volren/core/scene.h>
+#include <volren/core/volume.h>
 
 namespace volren::gl {
 

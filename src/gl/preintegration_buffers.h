@@ -6,7 +6,7 @@
 
 #include <glad/gl.h>
 
-#include <volren/preintegration_table.h>
+#include <volren/core/preintegration_table.h>
 
 #include "gl_program.h"
 #include "gl_resources.h"

@@ -1,11 +1,11 @@
 #pragma once
-// Internal: what GlRenderer (include/volren/gl_renderer.h) holds: one renderer of a scene in one context, the
+// Internal: what GlRenderer (include/volren/gl/renderer.h) holds: one renderer of a scene in one context, the
 // slicing renderers (gl_renderer.cpp) or the raycaster (gl_raycaster.cpp). One virtual call per frame.
 
 #include <memory>
 #include <optional>
 
-#include <volren/gl_renderer.h>
+#include <volren/gl/renderer.h>
 
 namespace volren {
 

@@ -5,8 +5,8 @@
 
 #include <glm/vec3.hpp>
 
-#include <volren/camera.h>
-#include <volren/scene.h>
+#include <volren/core/camera.h>
+#include <volren/core/scene.h>
 
 namespace volren::viewer {
 

@@ -5,7 +5,7 @@
 
 #include <GLFW/glfw3.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren::viewer {
 

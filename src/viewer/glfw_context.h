@@ -5,7 +5,7 @@
 #include <memory>
 #include <string>
 
-#include <volren/gl_context.h>
+#include <volren/gl/context.h>
 
 struct GLFWwindow;
 

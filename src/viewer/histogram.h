@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <vector>
 
-#include <volren/gradient.h>
-#include <volren/volume.h>
+#include <volren/core/gradient.h>
+#include <volren/core/volume.h>
 
 namespace volren::viewer {
 

@@ -3,7 +3,7 @@
 #include <chrono>
 #include <vector>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren::viewer {
 

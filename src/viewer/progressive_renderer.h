@@ -13,10 +13,10 @@
 #include <string>
 #include <thread>
 
-#include <volren/camera.h>
-#include <volren/image.h>
-#include <volren/raycaster.h>
-#include <volren/scene.h>
+#include <volren/core/camera.h>
+#include <volren/core/image.h>
+#include <volren/cpu/raycaster.h>
+#include <volren/core/scene.h>
 
 namespace volren::viewer {
 

@@ -2,8 +2,8 @@
 // The transfer-function editor (Dear ImGui): control points over the log-scaled value histogram for 1D
 // functions; widgets (or surfaces, materials) over the value x gradient-magnitude histogram for 2D ones.
 
-#include <volren/transfer_function.h>
-#include <volren/transfer_function_2d.h>
+#include <volren/core/transfer_function.h>
+#include <volren/core/transfer_function_2d.h>
 
 #include "histogram.h"
 

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <variant>
 
-#include <volren/error.h>
-#include <volren/paraview_preset.h>
-#include <volren/scene_writer.h>
-#include <volren/volume_io.h>
+#include <volren/core/error.h>
+#include <volren/core/paraview_preset.h>
+#include <volren/core/scene_writer.h>
+#include <volren/core/volume_io.h>
 
 namespace volren::viewer {
 

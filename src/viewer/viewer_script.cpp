@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren::viewer {
 

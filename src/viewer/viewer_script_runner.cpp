@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren::viewer {
 

@@ -15,9 +15,9 @@
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 
-#include <volren/gl_presenter.h>
-#include <volren/gl_renderer.h>
-#include <volren/scene.h>
+#include <volren/gl/presenter.h>
+#include <volren/gl/renderer.h>
+#include <volren/core/scene.h>
 
 #include "camera_controller.h"
 #include "glfw_context.h"

@@ -1,11 +1,11 @@
-#include <volren/camera.h>
+#include <volren/core/camera.h>
 
 #include <cmath>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren {
 namespace {

@@ -1,4 +1,4 @@
-#include <volren/gradient.h>
+#include <volren/core/gradient.h>
 
 #include <algorithm>
 #include <cmath>

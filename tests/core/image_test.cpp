@@ -1,12 +1,12 @@
 // rgb_rmse, the metric of every image test and of sampling.max_error, against values computed by hand.
 
-#include <volren/image.h>
+#include <volren/core/image.h>
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren {
 namespace {

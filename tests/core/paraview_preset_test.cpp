@@ -1,12 +1,12 @@
-#include <volren/paraview_preset.h>
+#include <volren/core/paraview_preset.h>
 
 #include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
 
-#include <volren/error.h>
-#include <volren/scene.h>
+#include <volren/core/error.h>
+#include <volren/core/scene.h>
 
 namespace volren {
 namespace {

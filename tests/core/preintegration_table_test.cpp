@@ -1,4 +1,4 @@
-#include <volren/preintegration_table.h>
+#include <volren/core/preintegration_table.h>
 
 #include <algorithm>
 #include <chrono>

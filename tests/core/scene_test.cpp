@@ -1,11 +1,11 @@
-#include <volren/scene.h>
+#include <volren/core/scene.h>
 
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren {
 namespace {

@@ -1,4 +1,4 @@
-#include <volren/scene_writer.h>
+#include <volren/core/scene_writer.h>
 
 #include <filesystem>
 #include <fstream>
@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include <volren/raycaster.h>
-#include <volren/scene.h>
+#include <volren/cpu/raycaster.h>
+#include <volren/core/scene.h>
 
 #include "support/image_checks.h"
 #include "support/scene_fields.h"

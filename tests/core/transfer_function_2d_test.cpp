@@ -1,6 +1,6 @@
-#include <volren/transfer_function_2d.h>
+#include <volren/core/transfer_function_2d.h>
 
-#include <volren/transfer_function.h>
+#include <volren/core/transfer_function.h>
 
 #include <cmath>
 #include <limits>

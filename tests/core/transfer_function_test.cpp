@@ -1,5 +1,5 @@
-#include <volren/classification_table.h>
-#include <volren/transfer_function.h>
+#include <volren/core/classification_table.h>
+#include <volren/core/transfer_function.h>
 
 #include <cmath>
 

@@ -2,7 +2,7 @@
 // fails), round trips through save_nrrd, and one test per kind of bad input, each checking that the message
 // names the file and the problem. Files are written at run time under a fresh temporary directory.
 
-#include <volren/volume_io.h>
+#include <volren/core/volume_io.h>
 
 #include <algorithm>
 #include <array>
@@ -18,7 +18,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace fs = std::filesystem;
 using volren::Endian;

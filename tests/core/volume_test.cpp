@@ -1,11 +1,11 @@
-#include <volren/volume.h>
+#include <volren/core/volume.h>
 
 #include <cmath>
 #include <limits>
 
 #include <gtest/gtest.h>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace volren {
 namespace {

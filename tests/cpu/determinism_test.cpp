@@ -2,7 +2,7 @@
 // classification, repeated renders with 1, 2 and 7 threads, each from a freshly constructed CpuRaycaster, give
 // bit-identical pixels and identical sample counts.
 
-#include <volren/raycaster.h>
+#include <volren/cpu/raycaster.h>
 
 #include <cstring>
 #include <filesystem>
@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include <volren/scene.h>
+#include <volren/core/scene.h>
 
 namespace volren {
 namespace {

@@ -1,8 +1,8 @@
 // Optical models' rules, shadows (thesis eq. 3.7) against closed forms, and the render plan: a stage the scene does
 // not need does not run and holds no memory, and forcing it on changes no pixel.
 
-#include <volren/raycaster.h>
-#include <volren/render_plan.h>
+#include <volren/cpu/raycaster.h>
+#include <volren/core/render_plan.h>
 
 #include <cmath>
 #include <cstring>
@@ -10,8 +10,8 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
-#include <volren/error.h>
-#include <volren/generators.h>
+#include <volren/core/error.h>
+#include <volren/core/generators.h>
 
 #include "support/engine_scene.h"
 

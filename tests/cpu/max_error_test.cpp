@@ -19,11 +19,11 @@
 
 #include <gtest/gtest.h>
 
-#include <volren/error.h>
-#include <volren/raycaster.h>
-#include <volren/render_plan.h>
-#include <volren/sampling_budget.h>
-#include <volren/scene.h>
+#include <volren/core/error.h>
+#include <volren/cpu/raycaster.h>
+#include <volren/core/render_plan.h>
+#include <volren/core/sampling_budget.h>
+#include <volren/core/scene.h>
 
 #include "support/image_checks.h"
 
@@ -48,7 +48,7 @@ std::vector<std::string> with(std::vector<std::string> overrides, std::vector<st
 
 const std::vector<std::string> small_engine = with(small_image, {"volume.dims=[64,64,28]"});
 
-// The four scenes the error model's constants were fitted on (ErrorModel, include/volren/sampling_budget.h; the
+// The four scenes the error model's constants were fitted on (ErrorModel, include/volren/core/sampling_budget.h; the
 // smallest round values above every point these scenes measure, docs/effects.md section 5): on them the model
 // bounds its own data.
 std::vector<BundledScene> bundled_scenes() {
@@ -160,7 +160,7 @@ TEST_P(MaxErrorScenes, ChosenConfigurationMeetsTheBudget) {
               << " compared budgets\n";
 }
 
-// The calibration (the figures behind ErrorModel, include/volren/sampling_budget.h): RMSE against the converged
+// The calibration (the figures behind ErrorModel, include/volren/core/sampling_budget.h): RMSE against the converged
 // reference, early termination off, at steps 2 ... 1/8 voxel for post and (1D functions) pre-integration, and the
 // early-termination share at 0.99; printed, and held below the model so that it never under-estimates a point.
 TEST_P(MaxErrorScenes, ErrorModelBoundsTheMeasuredErrors) {

@@ -6,7 +6,7 @@
 //    clipped in the box's own axes from a hand-written rotation (support/turned_volume.h);
 //  - a ball at a known voxel of an obliquely turned volume lands where the test projects its world position.
 
-#include <volren/raycaster.h>
+#include <volren/cpu/raycaster.h>
 
 #include <cmath>
 #include <memory>
@@ -17,8 +17,8 @@
 #include "support/image_checks.h"
 #include "support/turned_volume.h"
 
-#include <volren/generators.h>
-#include <volren/scene.h>
+#include <volren/core/generators.h>
+#include <volren/core/scene.h>
 
 namespace volren {
 namespace {

@@ -1,7 +1,7 @@
 // The classification pipelines, transfer function types, filters and sampling options of the CPU raycaster:
 // known answers first, then properties that must hold between configurations.
 
-#include <volren/raycaster.h>
+#include <volren/cpu/raycaster.h>
 
 #include <cmath>
 #include <cstring>
@@ -12,8 +12,8 @@
 
 #include "support/image_checks.h"
 
-#include <volren/error.h>
-#include <volren/generators.h>
+#include <volren/core/error.h>
+#include <volren/core/generators.h>
 
 namespace volren {
 namespace {

@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include <volren/raycaster.h>
-#include <volren/scene.h>
+#include <volren/cpu/raycaster.h>
+#include <volren/core/scene.h>
 
 namespace volren {
 namespace {

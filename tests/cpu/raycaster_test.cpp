@@ -1,4 +1,4 @@
-#include <volren/raycaster.h>
+#include <volren/cpu/raycaster.h>
 
 #include <cmath>
 #include <cstring>
@@ -11,8 +11,8 @@
 #include "support/chord_length.h"
 #include "support/engine_scene.h"
 
-#include <volren/error.h>
-#include <volren/generators.h>
+#include <volren/core/error.h>
+#include <volren/core/generators.h>
 
 namespace volren {
 namespace {

@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include <volren/generators.h>
-#include <volren/raycaster.h>
+#include <volren/core/generators.h>
+#include <volren/cpu/raycaster.h>
 
 #include "support/image_checks.h"
 #include "support/shadow_reference.h"

@@ -3,7 +3,7 @@
 // by build_and_run.sh) and by tests/core/fuzz_regression_test.cpp (built with the main build), so a crashing
 // input found by the fuzzer replays through exactly the same code in the ordinary test suite.
 //
-// The contract under test (include/volren/error.h, docs/formats.md): bad input throws volren::Error and
+// The contract under test (include/volren/core/error.h, docs/formats.md): bad input throws volren::Error and
 // nothing else. run() lets volren::Error through as the expected outcome (it returns false); anything else
 // (another exception, a crash, a sanitizer report) escapes and is a bug.
 //
@@ -29,12 +29,12 @@
 
 #include <unistd.h>
 
-#include <volren/camera.h>
-#include <volren/error.h>
-#include <volren/generators.h>
-#include <volren/scene.h>
-#include <volren/volume.h>
-#include <volren/volume_io.h>
+#include <volren/core/camera.h>
+#include <volren/core/error.h>
+#include <volren/core/generators.h>
+#include <volren/core/scene.h>
+#include <volren/core/volume.h>
+#include <volren/core/volume_io.h>
 
 namespace volren_fuzz {
 

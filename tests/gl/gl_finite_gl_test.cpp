@@ -5,7 +5,7 @@
 // read-back turns NaN into 0) must be finite, and each pixel must meet its closed form. Needs a GL 4.5 context;
 // skipped without one.
 
-#include <volren/gl_renderer.h>
+#include <volren/gl/renderer.h>
 
 #include <cstdio>
 #include <string>
@@ -17,8 +17,8 @@
 #include "support/gl_context_test.h"
 #include "support/pixel_ray.h"
 
-#include <volren/generators.h>
-#include <volren/transfer_function_2d.h>
+#include <volren/core/generators.h>
+#include <volren/core/transfer_function_2d.h>
 
 namespace volren {
 namespace {

@@ -6,7 +6,7 @@
 //  - a ball at a known voxel of an obliquely turned volume lands where its world position projects.
 // Needs a GL 4.5 context; skipped (not passed) without one.
 
-#include <volren/gl_renderer.h>
+#include <volren/gl/renderer.h>
 
 #include <cmath>
 #include <cstdio>
@@ -19,8 +19,8 @@
 #include "support/image_checks.h"
 #include "support/turned_volume.h"
 
-#include <volren/generators.h>
-#include <volren/scene.h>
+#include <volren/core/generators.h>
+#include <volren/core/scene.h>
 
 namespace volren {
 namespace {

@@ -1,7 +1,7 @@
 // The GL renderers' precision limits (issue 14, item 6): MIP's maximum kept in the render target, measured against the
 // CPU's MIP of the same table. Needs a GL 4.5 context; skipped without one.
 
-#include <volren/gl_renderer.h>
+#include <volren/gl/renderer.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@
 #include "support/gl_context_test.h"
 #include "support/pixel_ray.h"
 
-#include <volren/generators.h>
+#include <volren/core/generators.h>
 
 namespace volren {
 namespace {

@@ -3,7 +3,7 @@
 // NanVoxelsNeverReachPixels). Needs a GL 4.5 context (EGL or OSMesa): without one every test is skipped, which ctest
 // reports as skipped, not passed.
 
-#include <volren/gl_renderer.h>
+#include <volren/gl/renderer.h>
 
 #include <cmath>
 #include <string>
@@ -15,9 +15,9 @@
 #include "support/gl_context_test.h"
 #include "support/image_checks.h"
 
-#include <volren/error.h>
-#include <volren/generators.h>
-#include <volren/raycaster.h>
+#include <volren/core/error.h>
+#include <volren/core/generators.h>
+#include <volren/cpu/raycaster.h>
 
 namespace volren {
 namespace {

@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include <volren/gl_renderer.h>
-#include <volren/raycaster.h>
+#include <volren/gl/renderer.h>
+#include <volren/cpu/raycaster.h>
 
 #include "support/gl_context_test.h"
 #include "support/image_checks.h"

@@ -3,7 +3,7 @@
 // against the closed form c * (1 - exp(-sigma * chord)) over black, the chord computed here from the pixel's ray and
 // the volume's box (support/chord_length.h), not by the renderer. Needs a GL 4.5 context; skipped without one.
 
-#include <volren/gl_renderer.h>
+#include <volren/gl/renderer.h>
 
 #include <algorithm>
 #include <cmath>
@@ -19,8 +19,8 @@
 #include "support/gl_context_test.h"
 #include "support/image_checks.h"
 
-#include <volren/generators.h>
-#include <volren/raycaster.h>
+#include <volren/core/generators.h>
+#include <volren/cpu/raycaster.h>
 
 namespace volren {
 namespace {

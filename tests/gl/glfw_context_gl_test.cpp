@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include <volren/error.h>
-#include <volren/generators.h>
-#include <volren/gl_renderer.h>
+#include <volren/core/error.h>
+#include <volren/core/generators.h>
+#include <volren/gl/renderer.h>
 
 #include "glfw_context.h"
 #include "support/image_checks.h"

@@ -17,11 +17,11 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-#include <volren/error.h>
-#include <volren/raycaster.h>
-#include <volren/scene.h>
-#include <volren/volume.h>
-#include <volren/volume_io.h>
+#include <volren/core/error.h>
+#include <volren/cpu/raycaster.h>
+#include <volren/core/scene.h>
+#include <volren/core/volume.h>
+#include <volren/core/volume_io.h>
 
 namespace {
 

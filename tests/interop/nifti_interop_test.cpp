@@ -3,7 +3,7 @@
 // spacing, and the world position of several voxels (nibabel's affine applied by nibabel, then taken from NIfTI's
 // RAS world to volren's LPS one here). Without the files (nibabel or numpy missing) every case is SKIPPED.
 
-#include <volren/volume_io.h>
+#include <volren/core/volume_io.h>
 
 #include <cmath>
 #include <cstdint>
@@ -16,7 +16,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <volren/error.h>
+#include <volren/core/error.h>
 
 namespace fs = std::filesystem;
 using nlohmann::json;

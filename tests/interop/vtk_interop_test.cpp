@@ -3,7 +3,7 @@
 // value 3i + 5j + 7k + 100, the spacing, and the world point of several voxels as VTK's
 // TransformIndexToPhysicalPoint computed it (Direction honoured). Without the files every case is SKIPPED.
 
-#include <volren/volume_io.h>
+#include <volren/core/volume_io.h>
 
 #include <filesystem>
 #include <fstream>

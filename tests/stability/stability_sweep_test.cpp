@@ -23,12 +23,12 @@
 
 #include "support/chord_length.h"
 
-#include <volren/error.h>
-#include <volren/generators.h>
-#include <volren/raycaster.h>
+#include <volren/core/error.h>
+#include <volren/core/generators.h>
+#include <volren/cpu/raycaster.h>
 #if VOLREN_WITH_GL
-#include <volren/gl_context.h>
-#include <volren/gl_renderer.h>
+#include <volren/gl/context.h>
+#include <volren/gl/renderer.h>
 #endif
 
 namespace volren {

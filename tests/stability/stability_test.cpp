@@ -30,9 +30,9 @@
 #include "support/pixel_ray.h"
 #include "support/image_checks.h"
 
-#include <volren/error.h>
-#include <volren/generators.h>
-#include <volren/raycaster.h>
+#include <volren/core/error.h>
+#include <volren/core/generators.h>
+#include <volren/cpu/raycaster.h>
 #if VOLREN_WITH_GL
 #include "support/gl_context_test.h"
 #endif

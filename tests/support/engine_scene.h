@@ -3,8 +3,8 @@
 
 #include <memory>
 
-#include <volren/generators.h>
-#include <volren/scene.h>
+#include <volren/core/generators.h>
+#include <volren/core/scene.h>
 
 namespace volren::test {
 

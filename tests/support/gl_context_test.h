@@ -8,10 +8,10 @@
 
 #include <gtest/gtest.h>
 
-#include <volren/error.h>
-#include <volren/gl_context.h>
-#include <volren/gl_renderer.h>
-#include <volren/raycaster.h>
+#include <volren/core/error.h>
+#include <volren/gl/context.h>
+#include <volren/gl/renderer.h>
+#include <volren/cpu/raycaster.h>
 
 namespace volren::test {
 

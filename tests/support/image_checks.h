@@ -8,7 +8,7 @@
 #include <glm/common.hpp>
 #include <gtest/gtest.h>
 
-#include <volren/image.h>
+#include <volren/core/image.h>
 
 namespace volren::test {
 

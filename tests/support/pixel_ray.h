@@ -1,5 +1,5 @@
 #pragma once
-// Test support: cameras, and pixel (x, y)'s ray written out from the camera convention of include/volren/camera.h, independent of
+// Test support: cameras, and pixel (x, y)'s ray written out from the camera convention of include/volren/core/camera.h, independent of
 // the renderers' CameraRays, for the closed-form checks.
 
 #include <cmath>
@@ -8,11 +8,11 @@
 #include <glm/trigonometric.hpp>
 #include <glm/vec3.hpp>
 
-#include <volren/camera.h>
+#include <volren/core/camera.h>
 
 namespace volren::test {
 
-/// Pixel (x, y)'s ray (y from the top), as the camera convention of include/volren/camera.h states it: pixel
+/// Pixel (x, y)'s ray (y from the top), as the camera convention of include/volren/core/camera.h states it: pixel
 /// centres on a view plane at unit distance (perspective) or of camera.height (orthographic).
 struct PixelRay {
     glm::dvec3 origin, direction;

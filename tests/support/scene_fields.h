@@ -11,7 +11,7 @@
 #include <variant>
 #include <vector>
 
-#include <volren/scene.h>
+#include <volren/core/scene.h>
 
 namespace volren::test {
 

@@ -21,11 +21,11 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
-#include <volren/camera.h>
-#include <volren/generators.h>
-#include <volren/gradient.h>
-#include <volren/image.h>
-#include <volren/scene.h>
+#include <volren/core/camera.h>
+#include <volren/core/generators.h>
+#include <volren/core/gradient.h>
+#include <volren/core/image.h>
+#include <volren/core/scene.h>
 
 namespace volren::test {
 

@@ -3,7 +3,7 @@
 // stored axis-aligned and turned, a constant medium in a turned box with its closed form, and the pixel a world
 // point projects to. Everything here is written out independently of Volume::to_frame and CameraRays: rotations
 // from Rodrigues' formula, the box's chord by clipping the ray in the box's own axes (support/chord_length.h),
-// and projection from the camera convention of include/volren/camera.h.
+// and projection from the camera convention of include/volren/core/camera.h.
 
 #include <cmath>
 #include <memory>
@@ -16,10 +16,10 @@
 
 #include <gtest/gtest.h>
 
-#include <volren/camera.h>
-#include <volren/image.h>
-#include <volren/scene.h>
-#include <volren/volume.h>
+#include <volren/core/camera.h>
+#include <volren/core/image.h>
+#include <volren/core/scene.h>
+#include <volren/core/volume.h>
 
 #include "support/chord_length.h"
 #include "support/pixel_ray.h"

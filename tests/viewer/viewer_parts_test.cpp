@@ -8,9 +8,9 @@
 
 #include <glm/geometric.hpp>
 
-#include <volren/error.h>
-#include <volren/raycaster.h>
-#include <volren/scene.h>
+#include <volren/core/error.h>
+#include <volren/cpu/raycaster.h>
+#include <volren/core/scene.h>
 
 #include "camera_controller.h"
 #include "histogram.h"

@@ -2,8 +2,8 @@
 #include <cstdio>
 #include <memory>
 
-#include <volren/generators.h>
-#include <volren/raycaster.h>
+#include <volren/core/generators.h>
+#include <volren/cpu/raycaster.h>
 
 int main(int argc, char** argv) {
     volren::Scene scene;

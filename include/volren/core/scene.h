@@ -11,13 +11,13 @@
 
 #include <glm/vec3.hpp>
 
-#include <volren/camera.h>
-#include <volren/generators.h>
-#include <volren/gradient.h>
-#include <volren/transfer_function.h>
-#include <volren/transfer_function_2d.h>
-#include <volren/volume.h>
-#include <volren/volume_io.h>
+#include <volren/core/camera.h>
+#include <volren/core/generators.h>
+#include <volren/core/gradient.h>
+#include <volren/core/transfer_function.h>
+#include <volren/core/transfer_function_2d.h>
+#include <volren/core/volume.h>
+#include <volren/core/volume_io.h>
 
 namespace volren {
 
@@ -141,7 +141,7 @@ struct Scene {
     Sampling sampling;
     /// "sampling": {"max_error": ...}, an error budget instead of a step: the render plan chooses the step (and post
     /// or pre-integration) that the calibrated model expects to keep the image's RMSE within it
-    /// (include/volren/sampling_budget.h). When set, `sampling.step` was not given and the plan's step replaces it.
+    /// (include/volren/core/sampling_budget.h). When set, `sampling.step` was not given and the plan's step replaces it.
     std::optional<double> sampling_max_error;
     Preintegration preintegration;
     GlOptions gl;

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include <volren/transfer_function.h>
+#include <volren/core/transfer_function.h>
 
 namespace volren {
 

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include <volren/camera.h>
-#include <volren/image.h>
-#include <volren/render_plan.h>
-#include <volren/scene.h>
+#include <volren/core/camera.h>
+#include <volren/core/image.h>
+#include <volren/core/render_plan.h>
+#include <volren/core/scene.h>
 
 namespace volren {
 

@@ -7,7 +7,7 @@
 
 #include <glm/vec3.hpp>
 
-#include <volren/volume.h>
+#include <volren/core/volume.h>
 
 namespace volren {
 

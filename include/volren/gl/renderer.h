@@ -18,10 +18,10 @@
 #include <optional>
 #include <string>
 
-#include <volren/gl_context.h>
-#include <volren/image.h>
-#include <volren/raycaster.h>
-#include <volren/scene.h>
+#include <volren/gl/context.h>
+#include <volren/core/image.h>
+#include <volren/cpu/raycaster.h>
+#include <volren/core/scene.h>
 
 namespace volren {
 

@@ -8,8 +8,8 @@
 
 #include <glm/vec3.hpp>
 
-#include <volren/gl_context.h>
-#include <volren/image.h>
+#include <volren/gl/context.h>
+#include <volren/core/image.h>
 
 namespace volren {
 

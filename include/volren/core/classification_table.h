@@ -8,7 +8,7 @@
 
 #include <glm/vec4.hpp>
 
-#include <volren/transfer_function.h>
+#include <volren/core/transfer_function.h>
 
 namespace volren {
 

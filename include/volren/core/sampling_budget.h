@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include <volren/scene.h>
+#include <volren/core/scene.h>
 
 namespace volren {
 

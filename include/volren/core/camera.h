@@ -3,8 +3,8 @@
 
 #include <glm/vec3.hpp>
 
-#include <volren/ray.h>
-#include <volren/volume.h>
+#include <volren/core/ray.h>
+#include <volren/core/volume.h>
 
 namespace volren {
 

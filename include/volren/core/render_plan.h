@@ -8,8 +8,8 @@
 #include <string_view>
 #include <vector>
 
-#include <volren/sampling_budget.h>
-#include <volren/scene.h>
+#include <volren/core/sampling_budget.h>
+#include <volren/core/scene.h>
 
 namespace volren {
 

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <string>
 
-#include <volren/scene.h>
+#include <volren/core/scene.h>
 
 namespace volren {
 

@@ -12,7 +12,7 @@ layout(local_size_x = 8, local_size_y = 8) in;
 uniform sampler3D value_texture;
 uniform sampler3D gradient_texture;
 uniform samplerBuffer base_table;  // the transfer function's entries for one opacity unit distance
-uniform vec3 value_index;          // minimum, scale, last entry (as raycast.frag.glsl's table_entry)
+uniform vec3 value_index;          // minimum, scale, last entry (table_index.glsl)
 uniform vec3 gradient_index;
 uniform int value_entries;
 uniform float inverse_unit;        // 1 / opacity_unit_distance
@@ -23,7 +23,6 @@ uniform vec2 offset;               // (du, dv): one slice towards the light, in 
 uniform float step_world;          // the world length of that step
 layout(r32f, binding = 0) uniform image3D light;
 
-int table_entry(float value, vec3 index) { return int(clamp((value - index.x) * index.y + 0.5, 0.0, index.z)); }
 
 // -log1p(-a) (the CPU's), by its series below 0.01 where 1 - a rounds in float.
 float optical_depth(float a) { return a < 0.01 ? a * (1.0 + a * (0.5 + a * (1.0 / 3.0))) : -log(1.0 - a); }

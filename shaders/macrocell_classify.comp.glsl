@@ -14,7 +14,6 @@ uniform vec3 value_index;     // minimum, scale, last entry
 uniform vec3 gradient_index;  // 0, scale, last entry
 uniform int value_entries;
 
-int table_entry(float value, vec3 index) { return int(clamp((value - index.x) * index.y + 0.5, 0.0, index.z)); }
 
 void main() {
     ivec3 cell = ivec3(gl_GlobalInvocationID);

@@ -17,3 +17,8 @@ vec2 lighting(vec3 gradient) {
     float specular = phong.z > 0.0 && specular_base > 0.0 ? phong.z * pow(specular_base, phong.w) : 0.0;
     return vec2(phong.x + phong.y * diffuse, specular);
 }
+
+// Eq. 3.7 with Phong (src/cpu/shading.h, in_shadow): ambient stands for light from everywhere and is not shadowed.
+vec2 in_shadow(vec2 light, float transmittance) {
+    return vec2(phong.x + transmittance * (light.x - phong.x), transmittance * light.y);
+}

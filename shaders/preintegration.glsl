@@ -86,7 +86,6 @@ vec4 preintegration_correction_at(vec2 position, float front, float back) {
 
 // The segment from scalar front to back, length_fraction (>= 0) of the table's step long: associated colour and
 // opacity. Zero length is exactly transparent; a segment through an opaque value range is opaque.
-const int preintegration_pieces = 4;  // the CPU's segment_pieces
 vec4 preintegrated_segment(float front, float back, float length_fraction) {
     if (!(length_fraction > 0.0)) return vec4(0.0);
     float intervals = float(preintegration_sizes.x);
@@ -111,8 +110,8 @@ vec4 preintegrated_segment(float front, float back, float length_fraction) {
     // opacity accumulates as a += (1 - a) o, never as 1 - transmittance, which would lose a faint segment's digits
     // in float. Written out rather than looped: llvmpipe caps a shader's loop iterations at 65535 in all
     // (gallivm's loop limiter), and an inner loop here would leave a long ray's march a fifth of that.
-    float depth = preintegration_mapping.w * length_fraction / float(preintegration_pieces);
-    float step = (node_back - node_front) / float(preintegration_pieces);
+    float depth = preintegration_mapping.w * length_fraction / float(PREINTEGRATION_PIECES);
+    float step = (node_back - node_front) / float(PREINTEGRATION_PIECES);
     PreintegrationPosition p1 = preintegration_position(node_front + step);
     PreintegrationPosition p2 = preintegration_position(node_front + 2.0 * step);
     PreintegrationPosition p3 = preintegration_position(node_front + 3.0 * step);

@@ -96,16 +96,11 @@ vec3 sample_gradient(vec3 p) { return texture(gradient_texture, (p + 0.5) * inve
 #endif
 
 // ---- Classification and shading (lighting() from phong.glsl) ----
-int table_entry(float value, vec3 index) { return int(clamp((value - index.x) * index.y + 0.5, 0.0, index.z)); }
 
 #if SHADOWS
 // The light volume at index-space p, trilinear with its cells clamped (the CPU's LightVolume::transmittance).
 float light_transmittance(vec3 p) {
     return texture(light_volume, (p * inverse_cell_spacing + 0.5) / vec3(textureSize(light_volume, 0))).r;
-}
-// Eq. 3.7 with Phong (src/cpu/shading.h, in_shadow): ambient stands for light from everywhere and is not shadowed.
-vec2 in_shadow(vec2 light, float transmittance) {
-    return vec2(phong.x + transmittance * (light.x - phong.x), transmittance * light.y);
 }
 #endif
 
@@ -346,7 +341,7 @@ void main() {
         }
 #endif
     }
-    uint row = uint(j) * 6u;
+    uint row = uint(j) * uint(COUNTERS_PER_ROW);
     if (entered) {
         add_wide(row, samples);
         add_wide(row + 2u, skipped);

@@ -23,10 +23,6 @@ uniform sampler2D light_buffer;  // transmittance towards the light through the 
 float light_transmittance(float slab_alpha) {
     return texture(light_buffer, light_coordinate).r * sqrt(max(1.0 - slab_alpha, 0.0));
 }
-// Eq. 3.7 with Phong (src/cpu/shading.h, in_shadow): ambient stands for light from everywhere and is not shadowed.
-vec2 in_shadow(vec2 light, float transmittance) {
-    return vec2(phong.x + transmittance * (light.x - phong.x), transmittance * light.y);
-}
 #endif
 
 #if STACK_2D

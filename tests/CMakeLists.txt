@@ -32,11 +32,17 @@ volren_add_unit_test(preintegration_table_test core/preintegration_table_test.cp
 volren_add_unit_test(ray_test core/ray_test.cpp)
 volren_add_unit_test(camera_test core/camera_test.cpp)
 volren_add_unit_test(scene_test core/scene_test.cpp)
+volren_add_unit_test(vtk_glue_test core/vtk_glue_test.cpp)
+target_link_libraries(vtk_glue_test PRIVATE VTK::CommonCore)
+volren_add_unit_test(renderer_capabilities_test core/renderer_capabilities_test.cpp)
+volren_add_unit_test(classification_tables_test core/classification_tables_test.cpp)
 volren_add_unit_test(paraview_preset_test core/paraview_preset_test.cpp)
 volren_add_unit_test(scene_writer_test core/scene_writer_test.cpp)
 target_link_libraries(scene_writer_test PRIVATE volren::cpu)
 volren_add_unit_test(raycaster_cancel_test cpu/raycaster_cancel_test.cpp)
 target_link_libraries(raycaster_cancel_test PRIVATE volren::cpu)
+volren_add_unit_test(renderer_interface_test cpu/renderer_interface_test.cpp)
+target_link_libraries(renderer_interface_test PRIVATE volren::cpu volren::renderers)
 volren_add_unit_test(raycaster_test cpu/raycaster_test.cpp)
 target_link_libraries(raycaster_test PRIVATE volren::cpu)
 volren_add_unit_test(effects_test cpu/effects_test.cpp)
@@ -109,6 +115,9 @@ if(VOLREN_WITH_GL)
   volren_add_gl_test(gl_precision_gl_test)
   # gl3d and glray shadows against a brute-force eq. 3.7 (tests/support/shadow_reference.h).
   volren_add_gl_test(gl_shadows_reference_gl_test)
+  # Every combination the capability table allows renders on gl2d, gl3d and glray; the rest is refused with its message.
+  volren_add_gl_test(gl_capabilities_gl_test)
+  target_link_libraries(gl_capabilities_gl_test PRIVATE volren::renderers)
 endif()
 
 if(VOLREN_WITH_GL)
@@ -183,3 +192,10 @@ if(VOLREN_BUILD_BENCH AND VOLREN_XVFB_RUN)
   endforeach()
 endif()
 
+
+# The tree stays formatted with its own .clang-format (tests/format_check.cmake); skipped without clang-format-14.
+find_program(VOLREN_CLANG_FORMAT clang-format-14)
+add_test(NAME format.clang_format
+         COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${VOLREN_CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/format_check.cmake)
+set_tests_properties(format.clang_format PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:")

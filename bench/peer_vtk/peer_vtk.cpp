@@ -46,6 +46,7 @@
 #include <volren/core/error.h>
 #include <volren/core/image.h>
 #include <volren/core/scene.h>
+#include <volren/core/scene_file.h>
 
 namespace {
 
@@ -208,7 +209,8 @@ int run(const Arguments& arguments) {
     };
     const double first_frame_seconds = frame();
     std::vector<double> frame_seconds;
-    for (int n = 0; n < arguments.repeat; ++n) frame_seconds.push_back(frame());
+    for (int n = 0; n < arguments.repeat; ++n)
+        frame_seconds.push_back(frame());
     std::vector<double> sorted = frame_seconds;
     std::sort(sorted.begin(), sorted.end());
 
@@ -249,14 +251,15 @@ int run(const Arguments& arguments) {
     return 0;
 }
 
-} // namespace
+}  // namespace
 
 int main(int argc, char** argv) {
     CLI::App app("volren_peer_vtk: render a volren scene with VTK's volume mappers (the benchmark's peer)");
     Arguments arguments;
     app.add_option("scene", arguments.scene, "Scene JSON file")->required();
     app.add_option("-o,--output", arguments.output, "Write the last frame here (.png or .exr)");
-    app.add_option("--mapper", arguments.mapper, "fixed (vtkFixedPointVolumeRayCastMapper) or gpu (vtkGPUVolumeRayCastMapper)");
+    app.add_option("--mapper", arguments.mapper,
+                   "fixed (vtkFixedPointVolumeRayCastMapper) or gpu (vtkGPUVolumeRayCastMapper)");
     app.add_option("--set", arguments.overrides, "Override one scene value, key.path=value; repeatable")->take_all();
     app.add_option("--repeat", arguments.repeat, "Timed frames after one warm-up frame")->check(CLI::Range(1, 1000));
     app.add_option("--threads", arguments.threads, "vtkFixedPointVolumeRayCastMapper threads (default: all cores)")

@@ -17,4 +17,4 @@ Action add_plan_command(CLI::App& app);
 Action add_view_command(CLI::App& app);  ///< view_command.cpp, built with the viewer
 #endif
 
-} // namespace volren::cli
+}  // namespace volren::cli

@@ -28,7 +28,8 @@ int run_generate(const GenerateArguments& arguments) {
     const auto type = parse_scalar_type(arguments.type);
     if (!type) throw Error("--type: unknown scalar type '" + arguments.type + "' (use uint8, uint16, int16, float32)");
     options.type = *type;
-    if (!arguments.spacing.empty()) options.spacing = {arguments.spacing[0], arguments.spacing[1], arguments.spacing[2]};
+    if (!arguments.spacing.empty())
+        options.spacing = {arguments.spacing[0], arguments.spacing[1], arguments.spacing[2]};
     if (!arguments.origin.empty()) options.origin = {arguments.origin[0], arguments.origin[1], arguments.origin[2]};
     options.value = arguments.value;
     options.axis = arguments.axis;
@@ -41,18 +42,20 @@ int run_generate(const GenerateArguments& arguments) {
               << volume.dims().z << " " << to_string(volume.type()) << ")\n";
     return 0;
 }
-} // namespace
+}  // namespace
 
 Action add_generate_command(CLI::App& app) {
     auto arguments = std::make_shared<GenerateArguments>();
     std::string names;
-    for (auto name : generator_names()) names += (names.empty() ? "" : ", ") + std::string(name);
+    for (auto name : generator_names())
+        names += (names.empty() ? "" : ", ") + std::string(name);
     CLI::App* command = app.add_subcommand("generate", "Write a synthetic volume (" + names + ")");
     command->add_option("name", arguments->name, "Generator: " + names)->required();
     command->add_option("-o,--output", arguments->output, "Output file, .nrrd (or .raw)")->required();
     command->add_option("--dims", arguments->dims, "Grid size NX NY NZ")->expected(3)->check(CLI::Range(1, 1 << 20));
     command->add_option("--type", arguments->type, "uint8 (default), uint16, int16 or float32");
-    command->add_option("--spacing", arguments->spacing, "Voxel spacing SX SY SZ")->expected(3)
+    command->add_option("--spacing", arguments->spacing, "Voxel spacing SX SY SZ")
+        ->expected(3)
         ->check(CLI::PositiveNumber);
     command->add_option("--origin", arguments->origin, "World position of voxel (0,0,0)")->expected(3);
     command->add_option("--value", arguments->value, "The value of 'constant' (default 100)");
@@ -60,4 +63,4 @@ Action add_generate_command(CLI::App& app) {
     return [arguments] { return run_generate(*arguments); };
 }
 
-} // namespace volren::cli
+}  // namespace volren::cli

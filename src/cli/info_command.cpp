@@ -8,6 +8,7 @@
 
 #include <volren/core/error.h>
 #include <volren/core/scene.h>
+#include <volren/core/scene_file.h>
 #include <volren/core/volume_io.h>
 
 #include "commands.h"
@@ -84,9 +85,10 @@ int run_info(const InfoArguments& arguments) {
             {"spacing", {volume.spacing().x, volume.spacing().y, volume.spacing().z}},
             {"origin", {volume.origin().x, volume.origin().y, volume.origin().z}},
             // Column a: the world (LPS) direction of index axis a, as in ITK's and NRRD's "space directions".
-            {"direction", {{direction[0].x, direction[0].y, direction[0].z},
-                           {direction[1].x, direction[1].y, direction[1].z},
-                           {direction[2].x, direction[2].y, direction[2].z}}},
+            {"direction",
+             {{direction[0].x, direction[0].y, direction[0].z},
+              {direction[1].x, direction[1].y, direction[1].z},
+              {direction[2].x, direction[2].y, direction[2].z}}},
             {"world_bounds", {{world_min.x, world_min.y, world_min.z}, {world_max.x, world_max.y, world_max.z}}},
             {"frames", frames},
             {"time", frame},
@@ -101,8 +103,7 @@ int run_info(const InfoArguments& arguments) {
               << "dims:        " << dims.x << " x " << dims.y << " x " << dims.z << " (" << volume.voxel_count()
               << " voxels)\n"
               << "type:        " << to_string(volume.type()) << "\n";
-    if (frames > 1)
-        std::cout << "frames:      " << frames << " (a time series; showing frame " << frame << ")\n";
+    if (frames > 1) std::cout << "frames:      " << frames << " (a time series; showing frame " << frame << ")\n";
     std::cout << "spacing:     " << vec3_text(volume.spacing()) << "\n"
               << "origin:      " << vec3_text(volume.origin()) << "\n"
               << "direction:   i " << vec3_text(direction[0]) << ", j " << vec3_text(direction[1]) << ", k "
@@ -114,11 +115,12 @@ int run_info(const InfoArguments& arguments) {
               << "Inf voxels:  " << stats.inf_count << "\n";
     return 0;
 }
-} // namespace
+}  // namespace
 
 Action add_info_command(CLI::App& app) {
     auto arguments = std::make_shared<InfoArguments>();
-    CLI::App* command = app.add_subcommand("info", "Print a volume's dims, type, spacing, value range and NaN/Inf count");
+    CLI::App* command =
+        app.add_subcommand("info", "Print a volume's dims, type, spacing, value range and NaN/Inf count");
     command->add_option("file", arguments->path, "Volume file or DICOM directory, or a scene JSON (its volume)")
         ->required();
     command->add_flag("--json", arguments->json, "Print one JSON line instead of text");
@@ -130,4 +132,4 @@ Action add_info_command(CLI::App& app) {
     return [arguments] { return run_info(*arguments); };
 }
 
-} // namespace volren::cli
+}  // namespace volren::cli

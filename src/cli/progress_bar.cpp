@@ -23,11 +23,12 @@ void ProgressBar::update(double fraction_done) {
     constexpr int width = 40;
     const int filled = static_cast<int>(fraction_done * width + 0.5);
     char bar[width + 1];
-    for (int n = 0; n < width; ++n) bar[n] = n < filled ? '#' : '.';
+    for (int n = 0; n < width; ++n)
+        bar[n] = n < filled ? '#' : '.';
     bar[width] = '\0';
     std::fprintf(stderr, "\rrendering [%s] %3d%%", bar, static_cast<int>(fraction_done * 100.0 + 0.5));
     std::fflush(stderr);
     drawn_ = true;
 }
 
-} // namespace volren::cli
+}  // namespace volren::cli

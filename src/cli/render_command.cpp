@@ -11,11 +11,12 @@
 
 #include <volren/core/error.h>
 #include <volren/core/image.h>
-#include <volren/cpu/raycaster.h>
-#include <volren/core/scene.h>
+#include <volren/core/renderer.h>
+#include <volren/core/scene_file.h>
+#include <volren/core/stopwatch.h>
+#include <volren/renderers/make_renderer.h>
 #if VOLREN_WITH_GL
 #include <volren/gl/context.h>
-#include <volren/gl/renderer.h>
 #endif
 
 #include "commands.h"
@@ -39,10 +40,6 @@ struct RenderArguments {
     std::string gl_context;
 };
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 /// Renders `repeat` frames with one prepared renderer and keeps the median frame's statistics: one frame's time
 /// is noisy on a shared machine, and the set-up is paid once, as in an interactive session.
 template <typename RenderFrame>
@@ -56,20 +53,30 @@ Image render_repeated(int repeat, RenderStats& stats, std::vector<double>& frame
         frame_seconds.push_back(run_stats.seconds);
     }
     std::vector<RenderStats> sorted = runs;
-    std::sort(sorted.begin(), sorted.end(), [](const RenderStats& a, const RenderStats& b) { return a.seconds < b.seconds; });
+    std::sort(sorted.begin(), sorted.end(),
+              [](const RenderStats& a, const RenderStats& b) { return a.seconds < b.seconds; });
     stats = sorted[sorted.size() / 2];
     return image;
 }
 
 int run_render(const RenderArguments& arguments) {
-    const auto load_start = std::chrono::steady_clock::now();
+    const auto load_start = Clock::now();
     std::vector<std::string> overrides = arguments.overrides;
     if (!arguments.renderer.empty()) overrides.push_back("renderer=" + arguments.renderer);
     LoadOptions load_options;
     if (!arguments.max_memory.empty()) load_options.max_memory_bytes = parse_memory_size(arguments.max_memory);
-    // Checked before any work: a typo in the output name or an option should not cost a load and a render.
-    if (!arguments.gl_context.empty() && arguments.gl_context != "egl" && arguments.gl_context != "osmesa")
-        throw Error("--gl-context: unknown context '" + arguments.gl_context + "' (use egl or osmesa)");
+        // Checked before any work: a typo in the output name or an option should not cost a load and a render.
+#if VOLREN_WITH_GL
+    std::optional<GlContextKind> context_kind;
+    if (!arguments.gl_context.empty()) {
+        context_kind = parse_gl_context_kind(arguments.gl_context);
+        if (!context_kind)
+            throw Error("--gl-context: unknown context '" + arguments.gl_context + "' (use egl or osmesa)");
+    }
+#else
+    if (!arguments.gl_context.empty())
+        throw Error("--gl-context: this build has no OpenGL backend (VOLREN_WITH_GL=OFF)");
+#endif
     std::string extension = std::filesystem::path(arguments.output).extension().string();
     std::transform(extension.begin(), extension.end(), extension.begin(), ::tolower);
     if (extension != ".png" && extension != ".exr")
@@ -87,39 +94,30 @@ int run_render(const RenderArguments& arguments) {
     nlohmann::json gl_fields;
     nlohmann::json sampling_fields;
     try {
-        if (scene.renderer == "cpu") {
-            const CpuRaycaster raycaster(scene);
-            const RenderPlan& plan = raycaster.plan();
-            sampling_fields = plan.sampling_choice
-                                  ? sampling_choice_json(*plan.sampling_choice)
-                                  : nlohmann::json{{"step", plan.step},
-                                                   {"classification", std::string(to_string(plan.classification))},
-                                                   {"reason", plan.step_reason}};
-            const Camera camera = resolve_camera(scene);
-            image = render_repeated(arguments.repeat, stats, frame_seconds, [&](RenderStats& run_stats) {
-                return raycaster.render(camera, scene.image, options, &run_stats);
-            });
-        } else {
 #if VOLREN_WITH_GL
-            std::optional<GlContextKind> kind;
-            if (!arguments.gl_context.empty()) {
-                kind = parse_gl_context_kind(arguments.gl_context);
-                if (!kind) throw Error("--gl-context: unknown context '" + arguments.gl_context + "' (use egl or osmesa)");
-            }
-            const auto context = create_gl_context(kind);
-            GlRenderer renderer(scene, *context);
-            GlRenderStats gl_stats;
-            const Camera camera = resolve_camera(scene);
-            image = render_repeated(arguments.repeat, stats, frame_seconds, [&](RenderStats& run_stats) {
-                return renderer.render(camera, scene.image, &run_stats, &gl_stats);
-            });
-            gl_fields = {{"slices", gl_stats.slices_drawn},           {"framebuffer", gl_stats.framebuffer},
-                         {"context", gl_stats.context},              {"gl_renderer", gl_stats.gl_renderer},
-                         {"gl_version", gl_stats.gl_version},        {"upload_seconds", gl_stats.upload_seconds},
-                         {"variant", gl_stats.variant},              {"light_buffer", gl_stats.light_buffer_size}};
+        // The GL renderers draw into a headless context (EGL, else OSMesa), made before the renderer and outliving it.
+        std::unique_ptr<GlContext> context;
+        if (needs_gl_context(scene.renderer)) context = create_gl_context(context_kind);
+        const std::unique_ptr<Renderer> renderer = make_renderer(scene, context.get());
 #else
-            throw Error("renderer " + scene.renderer + ": this build has no OpenGL backend (VOLREN_WITH_GL=OFF)");
+        const std::unique_ptr<Renderer> renderer = make_renderer(scene);
 #endif
+        const RenderPlan& plan = renderer->plan();
+        sampling_fields = plan.sampling_choice
+                              ? sampling_choice_json(*plan.sampling_choice)
+                              : nlohmann::json{{"step", plan.step},
+                                               {"classification", std::string(to_string(plan.classification))},
+                                               {"reason", plan.step_reason}};
+        const Camera camera = resolve_camera(scene);
+        image = render_repeated(arguments.repeat, stats, frame_seconds, [&](RenderStats& run_stats) {
+            return renderer->render(camera, scene.image, options, &run_stats);
+        });
+        if (stats.gl) {
+            const GlFrameStats& gl = *stats.gl;
+            gl_fields = {{"slices", gl.slices_drawn},   {"framebuffer", gl.framebuffer},
+                         {"context", gl.context},       {"gl_renderer", gl.gl_renderer},
+                         {"gl_version", gl.gl_version}, {"upload_seconds", gl.upload_seconds},
+                         {"variant", gl.variant},       {"light_buffer", gl.light_buffer_size}};
         }
     } catch (const Error& e) {
         // Settings that only fail when rendering (a degenerate camera, an impossible step) belong to the scene.
@@ -128,7 +126,7 @@ int run_render(const RenderArguments& arguments) {
     write_image(image, arguments.output);
 
     if (arguments.stats) {
-        const nlohmann::json line = {{"renderer", scene.renderer},
+        const nlohmann::json line = {{"renderer", std::string(to_string(scene.renderer))},
                                      {"seconds", stats.seconds},
                                      {"frame_seconds", frame_seconds},
                                      {"load_seconds", load_seconds},
@@ -138,10 +136,11 @@ int run_render(const RenderArguments& arguments) {
                                      {"samples_skipped", stats.samples_skipped},
                                      {"rays_terminated_early", stats.rays_terminated_early},
                                      {"classify_seconds", stats.classify_seconds},
-                                     {"setup", {{"gradients_seconds", stats.setup.gradients},
-                                                {"tables_seconds", stats.setup.tables},
-                                                {"preclassification_seconds", stats.setup.preclassification},
-                                                {"macrocells_seconds", stats.setup.macrocells}}},
+                                     {"setup",
+                                      {{"gradients_seconds", stats.setup.gradients},
+                                       {"tables_seconds", stats.setup.tables},
+                                       {"preclassification_seconds", stats.setup.preclassification},
+                                       {"macrocells_seconds", stats.setup.macrocells}}},
                                      {"classification", std::string(to_string(scene.classification))},
                                      {"width", image.width()},
                                      {"height", image.height()},
@@ -162,7 +161,7 @@ int run_render(const RenderArguments& arguments) {
     }
     return 0;
 }
-} // namespace
+}  // namespace
 
 Action add_render_command(CLI::App& app) {
     auto arguments = std::make_shared<RenderArguments>();
@@ -172,20 +171,24 @@ Action add_render_command(CLI::App& app) {
     command->add_option("--renderer", arguments->renderer, "Override the scene's renderer: cpu, gl2d, gl3d or glray");
     command->add_option("--gl-context", arguments->gl_context,
                         "GL renderers: egl or osmesa (default: EGL when it gives a context, else OSMesa)");
-    command->add_option("--set", arguments->overrides,
-                        "Override one scene value, key.path=value (value as JSON or a bare word); repeatable")
+    command
+        ->add_option("--set", arguments->overrides,
+                     "Override one scene value, key.path=value (value as JSON or a bare word); repeatable")
         ->take_all();
-    command->add_flag("--stats", arguments->stats,
-                      "Print one JSON line: renderer, classification, seconds, frame_seconds, load_seconds, setup_seconds, classify_seconds, "
-                      "setup (split), rays, samples, samples_skipped, rays_terminated_early, width, height, threads, output, "
-                      "optics, stages (each plan stage that ran: name, seconds, bytes, per_frame), "
-                      "and for GL renderers gl (slices, framebuffer, context, gl_renderer, gl_version, upload_seconds, variant, "
-                      "light_buffer)");
+    command->add_flag(
+        "--stats", arguments->stats,
+        "Print one JSON line: renderer, classification, seconds, frame_seconds, load_seconds, setup_seconds, "
+        "classify_seconds, "
+        "setup (split), rays, samples, samples_skipped, rays_terminated_early, width, height, threads, output, "
+        "optics, stages (each plan stage that ran: name, seconds, bytes, per_frame), "
+        "and for GL renderers gl (slices, framebuffer, context, gl_renderer, gl_version, upload_seconds, variant, "
+        "light_buffer)");
     command->add_option("--threads", arguments->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(0, 1024));
-    command->add_option("--repeat", arguments->repeat,
-                        "Render the frame this many times with one prepared renderer; --stats reports the median frame "
-                        "(seconds) and every frame's time (frame_seconds)")
+    command
+        ->add_option("--repeat", arguments->repeat,
+                     "Render the frame this many times with one prepared renderer; --stats reports the median frame "
+                     "(seconds) and every frame's time (frame_seconds)")
         ->check(CLI::Range(1, 1000));
     command->add_flag("-q,--quiet", arguments->quiet, "No progress bar");
     command->add_option("--max-memory", arguments->max_memory,
@@ -193,4 +196,4 @@ Action add_render_command(CLI::App& app) {
     return [arguments] { return run_render(*arguments); };
 }
 
-} // namespace volren::cli
+}  // namespace volren::cli

@@ -30,4 +30,4 @@ inline nlohmann::json sampling_choice_json(const SamplingChoice& choice) {
     return fields;
 }
 
-} // namespace volren::cli
+}  // namespace volren::cli

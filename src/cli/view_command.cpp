@@ -18,8 +18,9 @@ Action add_view_command(CLI::App& app) {
     command->add_option("--script", *script,
                         "Run a JSON list of timed actions (orbit, zoom, set_tf_point, renderer, screenshot, "
                         "save_scene, quit, ...; docs/viewer.md)");
-    command->add_option("--set", options->overrides,
-                        "Override one scene value, key.path=value (as for render); repeatable")
+    command
+        ->add_option("--set", options->overrides,
+                     "Override one scene value, key.path=value (as for render); repeatable")
         ->take_all();
     command->add_option("--save", options->save_path,
                         "Where \"Save scene\" and Ctrl+S write (default: SCENE's name + .viewer.json beside it)");
@@ -37,4 +38,4 @@ Action add_view_command(CLI::App& app) {
     };
 }
 
-} // namespace volren::cli
+}  // namespace volren::cli

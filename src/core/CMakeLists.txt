@@ -1,3 +1,9 @@
+# The VTK-backed reader (.vti) in its own target, behind io_common.h's load_vti: the only code that includes VTK.
+add_library(volren_vtk_io STATIC io_vtk.cpp)
+set_target_properties(volren_vtk_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(volren_vtk_io PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(volren_vtk_io PRIVATE volren_warnings glm::glm VTK::IOXML VTK::CommonCore VTK::CommonDataModel)
+
 add_library(volren_core SHARED
   volume.cpp
   volume_io.cpp
@@ -5,7 +11,6 @@ add_library(volren_core SHARED
   io_raw.cpp
   io_nrrd.cpp
   io_metaimage.cpp
-  io_vtk.cpp
   io_dicom.cpp
   io_nifti.cpp
   generators.cpp
@@ -19,7 +24,14 @@ add_library(volren_core SHARED
   ray.cpp
   camera.cpp
   image.cpp
+  render_settings.cpp
+  renderer_kind.cpp
+  renderer_capabilities.cpp
+  renderer.cpp
+  ray_sampling.cpp
+  classification_tables.cpp
   scene.cpp
+  scene_file.cpp
   scene_json.cpp
   paraview_preset.cpp
   scene_writer.cpp
@@ -35,7 +47,7 @@ target_include_directories(volren_core PUBLIC
 target_link_libraries(volren_core
   PUBLIC glm::glm
   PRIVATE volren_warnings nlohmann_json::nlohmann_json PkgConfig::OpenImageIO ZLIB::ZLIB TBB::tbb
-          VTK::IOImage VTK::IOXML VTK::CommonCore VTK::CommonDataModel gdcmMSFF)
+          volren_vtk_io gdcmMSFF)
 install(TARGETS volren_core volren_warnings EXPORT volrenTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -93,4 +93,4 @@ Ray CameraRays::ray(double pixel_x, double pixel_y) const {
     return Ray{position_, glm::normalize(forward_ + offset)};
 }
 
-} // namespace volren
+}  // namespace volren

@@ -21,7 +21,8 @@ ClassificationTable::ClassificationTable(const TransferFunction1D& function, dou
         entries_[n] = glm::vec4(glm::clamp(glm::dvec3(rgba), 0.0, 1.0), alpha);
     }
     opaque_prefix_.resize(entries + 1, 0);
-    for (std::size_t n = 0; n < entries; ++n) opaque_prefix_[n + 1] = opaque_prefix_[n] + (entries_[n].a > 0.0f ? 1 : 0);
+    for (std::size_t n = 0; n < entries; ++n)
+        opaque_prefix_[n + 1] = opaque_prefix_[n] + (entries_[n].a > 0.0f ? 1 : 0);
 }
 
 bool ClassificationTable::transparent_over(float value_lo, float value_hi) const {
@@ -49,4 +50,4 @@ std::size_t ClassificationTable::recommended_entries(double value_min, double va
     return std::max(minimum, static_cast<std::size_t>(wanted));
 }
 
-} // namespace volren
+}  // namespace volren

@@ -5,7 +5,6 @@
 #include <numbers>
 #include <string>
 
-
 #include <volren/core/error.h>
 
 #include "parallel.h"
@@ -17,7 +16,9 @@ namespace {
 constexpr std::array<std::string_view, 5> names = {"marschner_lobb", "sphere", "constant", "ramp", "engine_like"};
 
 // Coordinates in [-1, 1] across the grid (the centre of a 1-voxel axis is 0).
-double normalised(int n, int size) { return size > 1 ? -1.0 + 2.0 * n / (size - 1) : 0.0; }
+double normalised(int n, int size) {
+    return size > 1 ? -1.0 + 2.0 * n / (size - 1) : 0.0;
+}
 
 // Marschner & Lobb 1994, "An evaluation of reconstruction filters for volume rendering", eq. 1-2: fM = 6,
 // alpha = 0.25, scaled from [0,1] to [0,255].
@@ -42,7 +43,9 @@ std::uint64_t mix(std::uint64_t z) {
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
     return z ^ (z >> 31);
 }
-double unit_uniform(std::uint64_t bits) { return (static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53; }
+double unit_uniform(std::uint64_t bits) {
+    return (static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53;
+}
 double gaussian_noise(std::uint64_t voxel) {
     // Box-Muller from two hashed uniforms.
     const double u1 = unit_uniform(mix(2 * voxel)), u2 = unit_uniform(mix(2 * voxel + 1));
@@ -50,14 +53,17 @@ double gaussian_noise(std::uint64_t voxel) {
 }
 
 // Occupancy in [0,1] from a signed distance (negative inside), with a soft edge of width w.
-double soft(double distance, double w = 0.015) { return 1.0 / (1.0 + std::exp(distance / w)); }
+double soft(double distance, double w = 0.015) {
+    return 1.0 / (1.0 + std::exp(distance / w));
+}
 
 // A cast block with three cylinder bores holding denser liners, and a shaft: two materials (housing ~110,
 // liners/shaft ~220), smooth edges and mild noise, like the CT engine of the literature's benchmarks.
 double engine_like(double x, double y, double z, std::uint64_t voxel) {
     const double block = std::max({std::abs(x) - 0.8, std::abs(y) - 0.55, std::abs(z) - 0.7});
     double bores = 1e9;
-    for (double c : {-0.45, 0.0, 0.45}) bores = std::min(bores, std::hypot(x - c, y) - 0.18);
+    for (double c : {-0.45, 0.0, 0.45})
+        bores = std::min(bores, std::hypot(x - c, y) - 0.18);
     const double liner_cylinder = std::max(bores - 0.05, std::abs(z) - 0.9);
     const double housing = soft(std::max(block, -bores));
     const double liner = soft(std::max(liner_cylinder, -(bores + 0.05)));
@@ -73,14 +79,17 @@ glm::ivec3 default_dims(std::string_view name) {
     return {64, 64, 64};
 }
 
-} // namespace
+}  // namespace
 
-std::span<const std::string_view> generator_names() { return names; }
+std::span<const std::string_view> generator_names() {
+    return names;
+}
 
 Volume generate(std::string_view name, const GeneratorOptions& options) {
     if (std::find(names.begin(), names.end(), name) == names.end()) {
         std::string known;
-        for (auto n : names) known += (known.empty() ? "" : ", ") + std::string(n);
+        for (auto n : names)
+            known += (known.empty() ? "" : ", ") + std::string(n);
         throw Error("unknown generator '" + std::string(name) + "' (known: " + known + ")");
     }
     if (options.axis < 0 || options.axis > 2) throw Error("generator axis must be 0, 1 or 2");
@@ -95,8 +104,8 @@ Volume generate(std::string_view name, const GeneratorOptions& options) {
                     if (name == "marschner_lobb") v = marschner_lobb(x, y, z);
                     else if (name == "sphere") v = sphere(x, y, z);
                     else if (name == "constant") v = options.value;
-                    else if (name == "ramp") v = 255.0 * 0.5 * (normalised(glm::ivec3(i, j, k)[options.axis],
-                                                                           dims[options.axis]) + 1.0);
+                    else if (name == "ramp")
+                        v = 255.0 * 0.5 * (normalised(glm::ivec3(i, j, k)[options.axis], dims[options.axis]) + 1.0);
                     else v = engine_like(x, y, z, volume.index(i, j, k));
                     volume.set_value(i, j, k, v);
                 }
@@ -104,4 +113,4 @@ Volume generate(std::string_view name, const GeneratorOptions& options) {
     return volume;
 }
 
-} // namespace volren
+}  // namespace volren

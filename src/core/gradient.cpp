@@ -45,8 +45,8 @@ struct Grid {
     glm::ivec3 dims;
     float at(int i, int j, int k) const {
         return values[static_cast<std::size_t>(i) +
-                      static_cast<std::size_t>(dims.x) * (static_cast<std::size_t>(j) +
-                                                          static_cast<std::size_t>(dims.y) * k)];
+                      static_cast<std::size_t>(dims.x) *
+                          (static_cast<std::size_t>(j) + static_cast<std::size_t>(dims.y) * k)];
     }
 };
 
@@ -74,11 +74,13 @@ void weighted_difference_row(const Grid& grid, int j, int k, const glm::dvec3& s
     const glm::ivec3 dims = grid.dims;
     double total_weight = 0.0;
     for (const auto& row : weight)
-        for (double w : row) total_weight += w;
+        for (double w : row)
+            total_weight += w;
     auto row_at = [&](int y, int z) {
         return &grid.values[static_cast<std::size_t>(dims.x) *
                             (static_cast<std::size_t>(std::clamp(y, 0, dims.y - 1)) +
-                             static_cast<std::size_t>(dims.y) * static_cast<std::size_t>(std::clamp(z, 0, dims.z - 1)))];
+                             static_cast<std::size_t>(dims.y) *
+                                 static_cast<std::size_t>(std::clamp(z, 0, dims.z - 1)))];
     };
     const AxisStencil sy = stencil(j, dims.y), sz = stencil(k, dims.z);
     // rows[dy + 1][dz + 1]: the row at (j + dy, k + dz) for the x difference; y_plus/y_minus[dz + 1] and
@@ -86,7 +88,8 @@ void weighted_difference_row(const Grid& grid, int j, int k, const glm::dvec3& s
     const float* rows[3][3];
     const float *y_plus[3], *y_minus[3], *z_plus[3], *z_minus[3];
     for (int d = -1; d <= 1; ++d) {
-        for (int e = -1; e <= 1; ++e) rows[d + 1][e + 1] = row_at(j + d, k + e);
+        for (int e = -1; e <= 1; ++e)
+            rows[d + 1][e + 1] = row_at(j + d, k + e);
         y_plus[d + 1] = row_at(sy.plus, k + d);
         y_minus[d + 1] = row_at(sy.minus, k + d);
         z_plus[d + 1] = row_at(j + d, sz.plus);
@@ -128,9 +131,10 @@ const CrossWeights zucker_hummel_weights{{{corner_weight, edge_weight, corner_we
 void central_difference_row(const Grid& grid, int j, int k, const glm::dvec3& spacing, glm::vec3* out) {
     const glm::ivec3 dims = grid.dims;
     const AxisStencil sy = stencil(j, dims.y), sz = stencil(k, dims.z);
-    auto row_at = [&](int y, int z) { return &grid.values[static_cast<std::size_t>(dims.x) *
-                                                          (static_cast<std::size_t>(y) +
-                                                           static_cast<std::size_t>(dims.y) * z)]; };
+    auto row_at = [&](int y, int z) {
+        return &grid.values[static_cast<std::size_t>(dims.x) *
+                            (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims.y) * z)];
+    };
     const float* row = row_at(j, k);
     const float* y_plus = row_at(sy.plus, k);
     const float* y_minus = row_at(sy.minus, k);
@@ -142,14 +146,13 @@ void central_difference_row(const Grid& grid, int j, int k, const glm::dvec3& sp
     for (int i = 0; i < dims.x; ++i) {
         const int minus = std::max(i - 1, 0), plus = std::min(i + 1, dims.x - 1);
         const double x_scale = plus - minus == 2 ? x_inner : (plus > minus ? x_border : 0.0);
-        out[i] = glm::vec3(glm::dvec3((row[plus] - double(row[minus])) * x_scale,
-                                      (y_plus[i] - double(y_minus[i])) * y_scale,
-                                      (z_plus[i] - double(z_minus[i])) * z_scale));
+        out[i] =
+            glm::vec3(glm::dvec3((row[plus] - double(row[minus])) * x_scale, (y_plus[i] - double(y_minus[i])) * y_scale,
+                                 (z_plus[i] - double(z_minus[i])) * z_scale));
     }
 }
 
-
-} // namespace
+}  // namespace
 
 std::vector<glm::vec3> compute_gradients(const Volume& volume, GradientOperator op) {
     const std::vector<float> values = values_as_float(volume);
@@ -178,4 +181,4 @@ std::vector<glm::vec3> compute_gradients(const Volume& volume, GradientOperator 
     return gradients;
 }
 
-} // namespace volren
+}  // namespace volren

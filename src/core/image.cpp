@@ -42,8 +42,7 @@ void write_image(const Image& image, const std::filesystem::path& path) {
     if (extension == ".exr") {
         OIIO::ImageSpec spec(image.width(), image.height(), 4, OIIO::TypeDesc::FLOAT);
         spec.attribute("oiio:ColorSpace", "Linear");
-        ok = output->open(path.string(), spec) &&
-             output->write_image(OIIO::TypeDesc::FLOAT, image.pixels().data());
+        ok = output->open(path.string(), spec) && output->write_image(OIIO::TypeDesc::FLOAT, image.pixels().data());
     } else {
         // 8-bit RGB, linear values: the renderer's colours are defined linear, no gamma is applied.
         std::vector<unsigned char> bytes(static_cast<std::size_t>(image.width()) * image.height() * 3);
@@ -70,10 +69,11 @@ Image read_image(const std::filesystem::path& path) {
     Image image(spec.width, spec.height, glm::vec4(0, 0, 0, 1));
     for (std::size_t n = 0; n < image.pixels().size(); ++n) {
         glm::vec4& pixel = image.pixels()[n];
-        for (int c = 0; c < std::min(spec.nchannels, 4); ++c) pixel[c] = values[n * spec.nchannels + c];
+        for (int c = 0; c < std::min(spec.nchannels, 4); ++c)
+            pixel[c] = values[n * spec.nchannels + c];
         if (spec.nchannels == 1) pixel = glm::vec4(glm::vec3(pixel.r), 1.0f);
     }
     return image;
 }
 
-} // namespace volren
+}  // namespace volren

@@ -45,7 +45,9 @@ std::string message(const std::filesystem::path& path, std::string_view problem)
     return one_line(path.string() + ": " + std::string(problem));
 }
 
-void fail(const std::filesystem::path& path, std::string_view problem) { throw Error(message(path, problem)); }
+void fail(const std::filesystem::path& path, std::string_view problem) {
+    throw Error(message(path, problem));
+}
 
 std::string format_dims(glm::ivec3 dims) {
     return std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" + std::to_string(dims.z);
@@ -106,8 +108,7 @@ Volume make_volume(const std::filesystem::path& path, glm::ivec3 dims, ScalarTyp
     } catch (const Error& error) {
         fail(path, error.what());
     } catch (const std::bad_alloc&) {
-        fail(path, "out of memory allocating a " + format_dims(dims) + " " + std::string(to_string(type)) +
-                       " volume");
+        fail(path, "out of memory allocating a " + format_dims(dims) + " " + std::string(to_string(type)) + " volume");
     }
 }
 
@@ -117,10 +118,11 @@ namespace {
 // matrix this close to orthogonal: a few steps take 1e-4 to rounding. It keeps the determinant's sign (a
 // mirrored grid stays mirrored) and maps the identity to itself exactly.
 glm::dmat3 nearest_orthonormal(glm::dmat3 m) {
-    for (int step = 0; step < 6; ++step) m = 0.5 * (m + glm::transpose(glm::inverse(m)));
+    for (int step = 0; step < 6; ++step)
+        m = 0.5 * (m + glm::transpose(glm::inverse(m)));
     return m;
 }
-} // namespace
+}  // namespace
 
 glm::dmat3 checked_direction(const std::filesystem::path& path, std::string_view field, const glm::dmat3& columns) {
     constexpr double shear_cosine = 1e-4;  // see the header: between decimal rounding and any real tilt
@@ -139,7 +141,8 @@ glm::dmat3 checked_direction(const std::filesystem::path& path, std::string_view
                 char angle[32];
                 std::snprintf(angle, sizeof angle, "%.3f", glm::degrees(std::acos(std::clamp(cosine, -1.0, 1.0))));
                 fail(path, std::string(field) + " is sheared (index axes " + axis_names[a] + " and " + axis_names[b] +
-                               " meet at " + angle + " degrees, not 90; not orthogonal, e.g. a gantry tilt): volren "
+                               " meet at " + angle +
+                               " degrees, not 90; not orthogonal, e.g. a gantry tilt): volren "
                                "needs an orthogonal grid; resample the image onto one first");
             }
         }
@@ -148,7 +151,8 @@ glm::dmat3 checked_direction(const std::filesystem::path& path, std::string_view
 
 void split_axis_steps(const std::filesystem::path& path, std::string_view field, const glm::dmat3& steps,
                       GridPlacement& placement) {
-    for (int axis = 0; axis < 3; ++axis) placement.spacing[axis] = glm::length(steps[axis]);
+    for (int axis = 0; axis < 3; ++axis)
+        placement.spacing[axis] = glm::length(steps[axis]);
     placement.direction = checked_direction(path, field, steps);
 }
 
@@ -243,8 +247,7 @@ void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std:
         const int status = inflate(&stream, Z_NO_FLUSH);
         produced += before - stream.avail_out;
         if (produced > wanted)
-            fail(path, "compressed data holds more than the " + std::to_string(wanted) +
-                           " bytes the header describes");
+            fail(path, "compressed data holds more than the " + std::to_string(wanted) + " bytes the header describes");
         if (status == Z_STREAM_END) {
             stream_ended = true;
         } else if (status == Z_BUF_ERROR) {
@@ -272,15 +275,18 @@ void to_native(std::span<std::byte> data, std::size_t element_size, Endian data_
 
 std::string_view trim(std::string_view text) {
     const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
-    while (!text.empty() && blank(text.front())) text.remove_prefix(1);
-    while (!text.empty() && blank(text.back())) text.remove_suffix(1);
+    while (!text.empty() && blank(text.front()))
+        text.remove_prefix(1);
+    while (!text.empty() && blank(text.back()))
+        text.remove_suffix(1);
     return text;
 }
 
 std::string lower(std::string_view text) {
     std::string result(trim(text));
-    for (char& c : result) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    for (char& c : result)
+        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     return result;
 }
 
-} // namespace volren::io
+}  // namespace volren::io

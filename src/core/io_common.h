@@ -63,8 +63,7 @@ glm::dmat3 checked_direction(const std::filesystem::path& path, std::string_view
 void split_axis_steps(const std::filesystem::path& path, std::string_view field, const glm::dmat3& steps,
                       GridPlacement& placement);
 /// make_volume, then the placement's direction.
-Volume make_volume(const std::filesystem::path& path, glm::ivec3 dims, ScalarType type,
-                   const GridPlacement& placement);
+Volume make_volume(const std::filesystem::path& path, glm::ivec3 dims, ScalarType type, const GridPlacement& placement);
 
 /// Reads exactly out.size() bytes starting at offset; fails naming how many bytes were missing.
 void read_exact(const std::filesystem::path& path, std::uint64_t offset, std::span<std::byte> out);
@@ -101,4 +100,4 @@ int nrrd_time_frames(const std::filesystem::path& path);
 /// volume.time when a time series has no frame chosen or the choice is out of range.
 int select_time_frame(const std::filesystem::path& path, std::int64_t frame_count, const LoadOptions& options);
 
-} // namespace volren::io
+}  // namespace volren::io

@@ -64,7 +64,7 @@ const gdcm::Tag rows_tag(0x0028, 0x0010), pixel_data_tag(0x7fe0, 0x0010);
 const gdcm::Tag shared_groups_tag(0x5200, 0x9229), per_frame_groups_tag(0x5200, 0x9230);
 const gdcm::Tag plane_position_tag(0x0020, 0x9113), plane_orientation_tag(0x0020, 0x9116),
     pixel_measures_tag(0x0028, 0x9110), value_transformation_tag(0x0028, 0x9145);
-const gdcm::Tag detector_information_tag(0x0054, 0x0022); // NM, PS3.3 C.8.4.11
+const gdcm::Tag detector_information_tag(0x0054, 0x0022);  // NM, PS3.3 C.8.4.11
 
 void silence_gdcm() {
     static std::once_flag once;
@@ -130,10 +130,10 @@ Item item(const gdcm::DataSet* data_set, const gdcm::Tag& sequence_tag, std::siz
 }
 
 struct Geometry {
-    glm::dvec3 position{0.0};   // ImagePositionPatient: the centre of the first transmitted pixel (PS3.3 C.7.6.2.1.1)
-    glm::dvec3 row{1, 0, 0};    // direction of increasing column index i (the first three IOP values)
-    glm::dvec3 column{0, 1, 0}; // direction of increasing row index j (the last three)
-    glm::dvec2 pixel_spacing{1.0}; // (between columns, between rows) = (x, y)
+    glm::dvec3 position{0.0};    // ImagePositionPatient: the centre of the first transmitted pixel (PS3.3 C.7.6.2.1.1)
+    glm::dvec3 row{1, 0, 0};     // direction of increasing column index i (the first three IOP values)
+    glm::dvec3 column{0, 1, 0};  // direction of increasing row index j (the last three)
+    glm::dvec2 pixel_spacing{1.0};  // (between columns, between rows) = (x, y)
     double slope = 1.0, intercept = 0.0;
 };
 
@@ -147,10 +147,10 @@ struct DicomFile {
 };
 
 struct Slice {
-    std::size_t file = 0; // index into the series' files
-    unsigned frame = 0;   // frame within that file
+    std::size_t file = 0;  // index into the series' files
+    unsigned frame = 0;    // frame within that file
     Geometry geometry;
-    double along_normal = 0.0; // the sort key
+    double along_normal = 0.0;  // the sort key
 };
 
 std::string slice_name(const std::vector<DicomFile>& files, const Slice& slice) {
@@ -196,8 +196,8 @@ enum class Preamble { none, complete, truncated };
 // What read_preamble learns of the File Meta Information.
 struct MetaGroup {
     Preamble state = Preamble::none;
-    std::string transfer_syntax;      ///< (0002,0010), trailing NUL and spaces removed
-    std::uint64_t data_set_start = 0; ///< the byte where the data set begins; 0 when not known
+    std::string transfer_syntax;       ///< (0002,0010), trailing NUL and spaces removed
+    std::uint64_t data_set_start = 0;  ///< the byte where the data set begins; 0 when not known
 };
 
 // Whether the file starts like DICOM (PS3.10 7.1: a 128-byte preamble, "DICM", then the File Meta Information,
@@ -288,7 +288,8 @@ private:
     }
     std::uint32_t word(const unsigned char* b, int bytes) const {
         std::uint32_t value = 0;
-        for (int n = 0; n < bytes; ++n) value |= std::uint32_t(b[big_ ? bytes - 1 - n : n]) << (8 * n);
+        for (int n = 0; n < bytes; ++n)
+            value |= std::uint32_t(b[big_ ? bytes - 1 - n : n]) << (8 * n);
         return value;
     }
     // The length after a tag (and VR): PS3.5 7.1.2's long form for the VRs of Table 7.1-1, else 2 bytes.
@@ -313,7 +314,8 @@ private:
             std::snprintf(tag, sizeof tag, "(%04X,%04X)", group, element);
             fail(path_, std::string("data element ") + tag + " at byte " + std::to_string(at) + " declares " +
                             std::to_string(length) + " bytes, more than the " +
-                            std::to_string(size_ - std::min(size_, at_value_)) + " left in the file: truncated or corrupt");
+                            std::to_string(size_ - std::min(size_, at_value_)) +
+                            " left in the file: truncated or corrupt");
         }
     }
     // Elements up to `end` (a defined length) or up to the delimiter (undefined: end == 0 means "until one").
@@ -608,7 +610,7 @@ Placement place(const std::filesystem::path& directory, const std::vector<DicomF
                      [](const Slice& a, const Slice& b) { return a.along_normal < b.along_normal; });
 
     Placement placement;
-    placement.direction = glm::dmat3(row, column, normal); // columns: the world directions of i, j, k
+    placement.direction = glm::dmat3(row, column, normal);  // columns: the world directions of i, j, k
     placement.origin = slices.front().geometry.position;
     placement.spacing = glm::dvec3(reference.pixel_spacing, 1.0);
     if (slices.size() == 1) {
@@ -625,7 +627,7 @@ Placement place(const std::filesystem::path& directory, const std::vector<DicomF
         gaps.push_back(slices[k].along_normal - slices[k - 1].along_normal);
     std::vector<double> sorted_gaps = gaps;
     std::nth_element(sorted_gaps.begin(), sorted_gaps.begin() + sorted_gaps.size() / 2, sorted_gaps.end());
-    const double nominal_gap = sorted_gaps[sorted_gaps.size() / 2]; // the median: robust to the one gap that is off
+    const double nominal_gap = sorted_gaps[sorted_gaps.size() / 2];  // the median: robust to the one gap that is off
     // A twentieth of the smallest voxel side: positions are decimal strings that writers give to 1e-3 mm or
     // better, far below this, while any defect worth refusing is far above it (a missing slice is a whole gap, and
     // a gantry tilt of 1 degree shifts slices by 1/57 of a gap each, past this within a few slices). An error this
@@ -685,12 +687,9 @@ template <class F>
 void with_stored_type(const gdcm::PixelFormat& format, F&& f) {
     const bool is_signed = format.GetPixelRepresentation() == 1;
     switch (format.GetBitsAllocated()) {
-        case 8:
-            return is_signed ? f(static_cast<std::int8_t*>(nullptr)) : f(static_cast<std::uint8_t*>(nullptr));
-        case 16:
-            return is_signed ? f(static_cast<std::int16_t*>(nullptr)) : f(static_cast<std::uint16_t*>(nullptr));
-        default:
-            return is_signed ? f(static_cast<std::int32_t*>(nullptr)) : f(static_cast<std::uint32_t*>(nullptr));
+    case 8: return is_signed ? f(static_cast<std::int8_t*>(nullptr)) : f(static_cast<std::uint8_t*>(nullptr));
+    case 16: return is_signed ? f(static_cast<std::int16_t*>(nullptr)) : f(static_cast<std::uint16_t*>(nullptr));
+    default: return is_signed ? f(static_cast<std::int32_t*>(nullptr)) : f(static_cast<std::uint32_t*>(nullptr));
     }
 }
 
@@ -706,7 +705,7 @@ ScalarType output_type(const gdcm::PixelFormat& format, bool integer_rescale, bo
     return ScalarType::float32;
 }
 
-} // namespace
+}  // namespace
 
 Volume load_dicom_series(const std::filesystem::path& directory, const LoadOptions& options) {
     silence_gdcm();
@@ -722,7 +721,7 @@ Volume load_dicom_series(const std::filesystem::path& directory, const LoadOptio
     for (const auto& path : paths) {
         std::vector<Slice> slices;
         std::optional<DicomFile> file = read_header(path, slices);
-        if (!file) continue; // not a DICOM image: other files may share the directory
+        if (!file) continue;  // not a DICOM image: other files may share the directory
         Series& series = all_series[file->series_uid];
         series.uid = file->series_uid;
         if (series.description.empty()) series.description = file->series_description;
@@ -815,18 +814,18 @@ Volume load_dicom_series(const std::filesystem::path& directory, const LoadOptio
             using Stored = std::remove_pointer_t<decltype(stored)>;
             const double m = slice.geometry.slope, b = slice.geometry.intercept;
             switch (type) {
-                case ScalarType::uint8:
-                    convert<Stored>(data, slice_values, m, b, volume.data<std::uint8_t>().data() + k * slice_values);
-                    break;
-                case ScalarType::uint16:
-                    convert<Stored>(data, slice_values, m, b, volume.data<std::uint16_t>().data() + k * slice_values);
-                    break;
-                case ScalarType::int16:
-                    convert<Stored>(data, slice_values, m, b, volume.data<std::int16_t>().data() + k * slice_values);
-                    break;
-                case ScalarType::float32:
-                    convert<Stored>(data, slice_values, m, b, volume.data<float>().data() + k * slice_values);
-                    break;
+            case ScalarType::uint8:
+                convert<Stored>(data, slice_values, m, b, volume.data<std::uint8_t>().data() + k * slice_values);
+                break;
+            case ScalarType::uint16:
+                convert<Stored>(data, slice_values, m, b, volume.data<std::uint16_t>().data() + k * slice_values);
+                break;
+            case ScalarType::int16:
+                convert<Stored>(data, slice_values, m, b, volume.data<std::int16_t>().data() + k * slice_values);
+                break;
+            case ScalarType::float32:
+                convert<Stored>(data, slice_values, m, b, volume.data<float>().data() + k * slice_values);
+                break;
             }
         });
     }
@@ -837,4 +836,4 @@ Volume load_dicom_series(const std::filesystem::path& directory, const LoadOptio
     return volume;
 }
 
-} // namespace volren::io
+}  // namespace volren::io

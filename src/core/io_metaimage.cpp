@@ -41,7 +41,8 @@ std::vector<double> parse_numbers(const std::filesystem::path& path, const std::
     std::istringstream stream(value);
     std::vector<double> numbers;
     double number = 0.0;
-    while (stream >> number) numbers.push_back(number);
+    while (stream >> number)
+        numbers.push_back(number);
     if (!stream.eof() || numbers.size() != count)
         fail(path, key + " needs " + std::to_string(count) + " numbers, got '" + value + "'");
     for (double n : numbers)
@@ -101,7 +102,8 @@ void parse_field(const std::filesystem::path& path, MetaHeader& header, const st
         // MetaImageIO::ReadImageInformation sets direction column a from them), in ITK's LPS world.
         const auto n = parse_numbers(path, key, value, 9);
         glm::dmat3 columns;
-        for (int axis = 0; axis < 3; ++axis) columns[axis] = glm::dvec3(n[3 * axis], n[3 * axis + 1], n[3 * axis + 2]);
+        for (int axis = 0; axis < 3; ++axis)
+            columns[axis] = glm::dvec3(n[3 * axis], n[3 * axis + 1], n[3 * axis + 2]);
         header.direction = checked_direction(path, key, columns);
     } else if (name == "binarydatabyteordermsb" || name == "elementbyteordermsb") {
         header.endian = parse_bool(path, key, value) ? Endian::big : Endian::little;
@@ -153,7 +155,7 @@ MetaHeader parse_header(const std::filesystem::path& path) {
     return header;
 }
 
-} // namespace
+}  // namespace
 
 Volume load_metaimage(const std::filesystem::path& path, const LoadOptions& options) {
     checked_file_size(path);
@@ -183,8 +185,9 @@ Volume load_metaimage(const std::filesystem::path& path, const LoadOptions& opti
     if (header.header_size == -1) {
         // MetaIO: HeaderSize = -1 means the data is the last bytes of the file.
         if (header.compressed) fail(path, "HeaderSize = -1 needs uncompressed data");
-        if (data_file_bytes < data_bytes) fail(data_path, "truncated: file holds " + std::to_string(data_file_bytes) +
-                                                              " bytes, the header needs " + std::to_string(data_bytes));
+        if (data_file_bytes < data_bytes)
+            fail(data_path, "truncated: file holds " + std::to_string(data_file_bytes) + " bytes, the header needs " +
+                                std::to_string(data_bytes));
         offset = data_file_bytes - data_bytes;
     }
     if (offset > data_file_bytes)
@@ -200,17 +203,16 @@ Volume load_metaimage(const std::filesystem::path& path, const LoadOptions& opti
             fail(data_path, "holds " + std::to_string(available - data_bytes) + " bytes more than the header's " +
                                 format_dims(dims) + " " + std::string(to_string(*header.type)) + " data");
     } else if (header.compressed_size && *header.compressed_size > available) {
-        fail(data_path, "truncated: CompressedDataSize is " + std::to_string(*header.compressed_size) +
-                            " but only " + std::to_string(available) + " bytes follow the header");
+        fail(data_path, "truncated: CompressedDataSize is " + std::to_string(*header.compressed_size) + " but only " +
+                            std::to_string(available) + " bytes follow the header");
     }
 
     Volume volume = make_volume(path, dims, *header.type, GridPlacement{spacing, header.origin, header.direction});
     if (header.compressed)  // MetaIO compresses with zlib's deflate (zlib stream format)
         inflate_exact(data_path, offset, header.compressed_size.value_or(available), 0, volume.bytes());
-    else
-        read_exact(data_path, offset, volume.bytes());
+    else read_exact(data_path, offset, volume.bytes());
     to_native(volume.bytes(), scalar_size(*header.type), header.endian);
     return volume;
 }
 
-} // namespace volren::io
+}  // namespace volren::io

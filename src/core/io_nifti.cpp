@@ -32,8 +32,8 @@ namespace {
 // widens dim to int64, every float to double and the form codes to int32; the field order is otherwise NIfTI-1's.
 struct Layout {
     int version;
-    std::size_t header_bytes, dim, datatype, bitpix, pixdim, vox_offset, scl_slope, scl_inter, qform_code,
-        sform_code, quatern_b, srow_x;
+    std::size_t header_bytes, dim, datatype, bitpix, pixdim, vox_offset, scl_slope, scl_inter, qform_code, sform_code,
+        quatern_b, srow_x;
 };
 constexpr Layout nifti1_layout{1, 348, 40, 70, 72, 76, 108, 112, 116, 252, 254, 256, 280};
 constexpr Layout nifti2_layout{2, 540, 16, 12, 14, 104, 168, 176, 184, 344, 348, 352, 400};
@@ -52,7 +52,8 @@ struct NiftiHeader {
     std::array<std::array<double, 4>, 3> srow{};
 };
 
-template <class T> T get(const unsigned char* bytes, std::size_t offset, bool swapped) {
+template <class T>
+T get(const unsigned char* bytes, std::size_t offset, bool swapped) {
     std::array<unsigned char, sizeof(T)> raw;
     std::memcpy(raw.data(), bytes + offset, sizeof(T));
     if (swapped) std::reverse(raw.begin(), raw.end());
@@ -143,7 +144,8 @@ NiftiHeader read_header(const std::filesystem::path& path, gzFile file) {
     }
     header.scl_slope = real(layout->scl_slope);
     header.scl_inter = real(layout->scl_inter);
-    for (std::size_t n = 0; n < 6; ++n) header.quatern[n] = real(layout->quatern_b + real_bytes * n);
+    for (std::size_t n = 0; n < 6; ++n)
+        header.quatern[n] = real(layout->quatern_b + real_bytes * n);
     for (std::size_t row = 0; row < 3; ++row)
         for (std::size_t column = 0; column < 4; ++column)
             header.srow[row][column] = real(layout->srow_x + real_bytes * (4 * row + column));
@@ -182,8 +184,8 @@ Grid read_grid(const std::filesystem::path& path, const NiftiHeader& header) {
     for (int axis = 0; axis < 3; ++axis) {
         const std::int64_t size = header.dim[static_cast<std::size_t>(axis) + 1];
         if (size <= 0)
-            fail(path, "dimensions must be positive, got dim[" + std::to_string(axis + 1) + "] = " +
-                           std::to_string(size));
+            fail(path,
+                 "dimensions must be positive, got dim[" + std::to_string(axis + 1) + "] = " + std::to_string(size));
         if (size > INT_MAX)
             fail(path, "dim[" + std::to_string(axis + 1) + "] = " + std::to_string(size) + " is above 2^31 - 1");
         grid.dims[axis] = static_cast<int>(size);
@@ -246,7 +248,8 @@ GridPlacement read_placement(const std::filesystem::path& path, const NiftiHeade
     const char* source = "sform";
     if (header.sform_code > 0) {
         for (int column = 0; column < 3; ++column)
-            for (int row = 0; row < 3; ++row) matrix[column][row] = header.srow[row][column];
+            for (int row = 0; row < 3; ++row)
+                matrix[column][row] = header.srow[row][column];
         translation = {header.srow[0][3], header.srow[1][3], header.srow[2][3]};
     } else if (header.qform_code > 0) {
         source = "qform";
@@ -282,8 +285,8 @@ bool scaled(const NiftiHeader& header) {
     return std::isfinite(slope) && std::isfinite(intercept) && slope != 0.0 && (slope != 1.0 || intercept != 0.0);
 }
 
-template <class Source> void convert(const std::byte* source, float* target, std::size_t count, double slope,
-                                     double intercept) {
+template <class Source>
+void convert(const std::byte* source, float* target, std::size_t count, double slope, double intercept) {
     for (std::size_t n = 0; n < count; ++n) {
         Source value;
         std::memcpy(&value, source + n * sizeof(Source), sizeof(Source));
@@ -318,7 +321,7 @@ const Datatype& read_datatype(const std::filesystem::path& path, const NiftiHead
     return *datatype;
 }
 
-} // namespace
+}  // namespace
 
 int nifti_time_frames(const std::filesystem::path& path) {
     checked_file_size(path);
@@ -361,8 +364,8 @@ Volume load_nifti(const std::filesystem::path& path, const LoadOptions& options)
         fail(path, "the data size (" + std::to_string(frames) + " frames of " + std::to_string(frame_bytes) +
                        " bytes) overflows a 64-bit size");
     const std::uint64_t data_end = data_start + frames * frame_bytes;
-    const std::string layout_text = format_dims(grid.dims) + " " + datatype.name +
-                                    (frames > 1 ? " x " + std::to_string(frames) + " frames" : "");
+    const std::string layout_text =
+        format_dims(grid.dims) + " " + datatype.name + (frames > 1 ? " x " + std::to_string(frames) + " frames" : "");
     const bool compressed = gzdirect(file.file) == 0;
     // An uncompressed file must hold all the data its header describes. A compressed one is checked only as far
     // as the chosen frame: knowing its full size would mean inflating every later frame.
@@ -412,4 +415,4 @@ Volume load_nifti(const std::filesystem::path& path, const LoadOptions& options)
     return volume;
 }
 
-} // namespace volren::io
+}  // namespace volren::io

@@ -24,7 +24,7 @@ struct NrrdHeader {
     std::vector<long long> sizes;
     std::optional<glm::dvec3> spacings;
     std::optional<glm::dmat3> space_directions;  // column a: index axis a's step, in the header's space
-    std::string space;                            // the `space` field, lower case ("" when absent)
+    std::string space;                           // the `space` field, lower case ("" when absent)
     glm::dvec3 origin{0.0};
     std::optional<Endian> endian;
     std::string encoding = "raw";
@@ -55,15 +55,18 @@ std::vector<std::string_view> split_words(std::string_view text) {
     std::vector<std::string_view> words;
     std::size_t n = 0;
     while (n < text.size()) {
-        while (n < text.size() && (text[n] == ' ' || text[n] == '\t')) ++n;
+        while (n < text.size() && (text[n] == ' ' || text[n] == '\t'))
+            ++n;
         const std::size_t start = n;
-        while (n < text.size() && text[n] != ' ' && text[n] != '\t') ++n;
+        while (n < text.size() && text[n] != ' ' && text[n] != '\t')
+            ++n;
         if (n > start) words.push_back(text.substr(start, n - start));
     }
     return words;
 }
 
-template <class T> std::optional<T> parse_number(std::string_view text) {
+template <class T>
+std::optional<T> parse_number(std::string_view text) {
     text = trim(text);
     T value{};
     const auto result = std::from_chars(text.data(), text.data() + text.size(), value);
@@ -94,8 +97,8 @@ void parse_field(const std::filesystem::path& path, NrrdHeader& header, const st
     const auto words = split_words(value);
     if (key == "type") {
         header.type = parse_type(text);
-        if (!header.type) fail(path, "unsupported type '" + std::string(trim(value)) +
-                                         "' (supported: uint8, uint16, int16, float)");
+        if (!header.type)
+            fail(path, "unsupported type '" + std::string(trim(value)) + "' (supported: uint8, uint16, int16, float)");
     } else if (key == "dimension") {
         const auto d = parse_number<int>(value);
         if (!d) fail(path, "bad dimension '" + std::string(trim(value)) + "'");
@@ -160,7 +163,8 @@ void parse_field(const std::filesystem::path& path, NrrdHeader& header, const st
         header.data_file = std::string(trim(value));
     } else if (key == "kinds") {
         header.kinds.clear();
-        for (auto word : words) header.kinds.push_back(lower(word));
+        for (auto word : words)
+            header.kinds.push_back(lower(word));
     } else if (key == "space") {
         // Which world the directions and origin are in; converted to volren's LPS once the header is read.
         header.space = lower(value);
@@ -207,8 +211,7 @@ NrrdHeader parse_header(const std::filesystem::path& path) {
     if (!file) fail(path, "cannot open for reading");
     NrrdHeader header;
     std::string line;
-    if (!std::getline(file, line) || !line.starts_with("NRRD000") || line.size() < 8 || line[7] < '1' ||
-        line[7] > '5')
+    if (!std::getline(file, line) || !line.starts_with("NRRD000") || line.size() < 8 || line[7] < '1' || line[7] > '5')
         fail(path, "not a NRRD file (missing the NRRD000X magic line)");
     std::uint64_t consumed = line.size() + 1;
     bool saw_blank_line = false;
@@ -272,8 +275,9 @@ void read_ascii(const std::filesystem::path& path, std::uint64_t offset, Volume&
         const auto k = static_cast<int>(n / (static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y)));
         volume.set_value(i, j, k, value);
     }
-    if (n < count) fail(path, "ascii data holds " + std::to_string(skip_values + n) + " values, the header needs " +
-                                  std::to_string(total_values));
+    if (n < count)
+        fail(path, "ascii data holds " + std::to_string(skip_values + n) + " values, the header needs " +
+                       std::to_string(total_values));
     for (std::uint64_t later = skip_values + count; later < total_values; ++later)
         if (!(file >> value))
             fail(path, "ascii data holds " + std::to_string(later) + " values, the header needs " +
@@ -308,7 +312,7 @@ Grid read_grid(const std::filesystem::path& path, const NrrdHeader& header) {
     return grid;
 }
 
-} // namespace
+}  // namespace
 
 int nrrd_time_frames(const std::filesystem::path& path) {
     checked_file_size(path);
@@ -347,7 +351,8 @@ Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) 
         fail(path, "space '" + header.space + "' (a time series) is not supported");
     if (to_lps != glm::dvec3(1.0)) {
         placement.origin *= to_lps;
-        for (int axis = 0; axis < 3; ++axis) placement.direction[axis] *= to_lps;
+        for (int axis = 0; axis < 3; ++axis)
+            placement.direction[axis] *= to_lps;
     }
 
     const std::uint64_t frame_bytes = check_volume_size(path, dims, *header.type, options);
@@ -360,8 +365,7 @@ Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) 
                        ") overflows a 64-bit size");
     const std::uint64_t data_bytes = frames * frame_bytes;
     const std::uint64_t frame_offset = frame * frame_bytes;
-    const std::filesystem::path data_path =
-        header.data_file ? path.parent_path() / *header.data_file : path;
+    const std::filesystem::path data_path = header.data_file ? path.parent_path() / *header.data_file : path;
     try {
         const std::uint64_t data_file_bytes = checked_file_size(data_path);
         std::uint64_t start = header.data_file ? 0 : header.header_bytes;
@@ -372,15 +376,17 @@ Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) 
             std::uint64_t offset = start + static_cast<std::uint64_t>(std::max(header.byte_skip, 0LL));
             if (header.byte_skip == -1) {
                 if (data_file_bytes < start + data_bytes)
-                    fail(data_path, "truncated: " + std::to_string(data_file_bytes - start) + " data bytes, the "
-                                    "header needs " + std::to_string(data_bytes));
+                    fail(data_path, "truncated: " + std::to_string(data_file_bytes - start) +
+                                        " data bytes, the "
+                                        "header needs " +
+                                        std::to_string(data_bytes));
                 offset = data_file_bytes - data_bytes;  // spec: byte skip -1 means the data ends the file
             }
             if (data_file_bytes < offset + data_bytes)
-                fail(data_path, "truncated: " +
-                                    std::to_string(data_file_bytes > offset ? data_file_bytes - offset : 0) +
-                                    " data bytes, the header needs " + std::to_string(data_bytes) + " (" +
-                                    format_dims(dims) + " " + std::string(to_string(*header.type)) + ")");
+                fail(data_path,
+                     "truncated: " + std::to_string(data_file_bytes > offset ? data_file_bytes - offset : 0) +
+                         " data bytes, the header needs " + std::to_string(data_bytes) + " (" + format_dims(dims) +
+                         " " + std::string(to_string(*header.type)) + ")");
             if (data_file_bytes > offset + data_bytes)
                 fail(data_path, "holds " + std::to_string(data_file_bytes - offset - data_bytes) +
                                     " bytes more than the header's " + format_dims(dims) + " " +
@@ -388,9 +394,8 @@ Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) 
         }
         Volume volume = make_volume(path, dims, *header.type, placement);
         if (header.encoding == "raw") {
-            const std::uint64_t offset = header.byte_skip == -1
-                                             ? data_file_bytes - data_bytes
-                                             : start + static_cast<std::uint64_t>(header.byte_skip);
+            const std::uint64_t offset = header.byte_skip == -1 ? data_file_bytes - data_bytes
+                                                                : start + static_cast<std::uint64_t>(header.byte_skip);
             read_exact(data_path, offset + frame_offset, volume.bytes());
         } else if (header.encoding == "gzip") {
             // Spec: for compressed encodings the byte skip counts decompressed bytes. Frames after the chosen one
@@ -411,4 +416,4 @@ Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) 
     }
 }
 
-} // namespace volren::io
+}  // namespace volren::io

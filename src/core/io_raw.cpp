@@ -17,11 +17,10 @@ Volume load_raw(const RawVolumeDescription& description, const LoadOptions& opti
                            std::to_string(description.offset) + " + " + io::format_dims(description.dims) + " " +
                            std::string(to_string(description.type)) + " needs " +
                            std::to_string(description.offset + data_bytes));
-    Volume volume = io::make_volume(path, description.dims, description.type, description.spacing,
-                                    description.origin);
+    Volume volume = io::make_volume(path, description.dims, description.type, description.spacing, description.origin);
     io::read_exact(path, description.offset, volume.bytes());
     io::to_native(volume.bytes(), scalar_size(description.type), description.endian);
     return volume;
 }
 
-} // namespace volren
+}  // namespace volren

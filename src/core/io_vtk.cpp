@@ -1,8 +1,10 @@
 // VTK glue: .vti (vtkXMLImageDataReader). NIfTI (io_nifti.cpp) and DICOM (io_dicom.cpp, through GDCM) have
 // their own readers.
-// All VTK includes live in this file because they compile slowly. VTK's own logging is silenced and failures
-// are detected here (an error observer, then checks of the output's dims, components and type), so that every
-// problem reaches the caller as one "PATH: problem" line.
+// All VTK includes live in this file, the volren_vtk_io target (src/core/CMakeLists.txt), behind io_common.h's
+// load_vti: they compile slowly, and no other code should depend on VTK. VTK's own printing is held off while a file
+// is read (QuietVtk, which restores the process's settings afterwards) and failures are detected here (an error
+// observer, then checks of the output's dims, components and type), so that every problem reaches the caller as
+// one "PATH: problem" line.
 
 #include <algorithm>
 #include <cctype>
@@ -39,13 +41,35 @@
 namespace volren::io {
 namespace {
 
-void silence_vtk() {
-    static std::once_flag once;
-    std::call_once(once, [] {
-        vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+// VTK prints its objects' errors and warnings, and its logger's messages, on stderr: process-wide settings. They are
+// switched off only while a file is read, and put back as they were after it, so that an application using volren
+// and VTK keeps its own VTK settings. Reads are serialised, the settings being the whole process's.
+class QuietVtk {
+public:
+    QuietVtk()
+        : lock_(mutex()),
+          warnings_(vtkObject::GetGlobalWarningDisplay()),
+          verbosity_(vtkLogger::GetCurrentVerbosityCutoff()) {
         vtkObject::GlobalWarningDisplayOff();
-    });
-}
+        vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+    }
+    ~QuietVtk() {
+        vtkObject::SetGlobalWarningDisplay(warnings_);
+        // The cutoff is stderr's verbosity unless a log file or callback asked for more (volren adds none).
+        vtkLogger::SetStderrVerbosity(verbosity_);
+    }
+    QuietVtk(const QuietVtk&) = delete;
+    QuietVtk& operator=(const QuietVtk&) = delete;
+
+private:
+    static std::mutex& mutex() {
+        static std::mutex reads;
+        return reads;
+    }
+    std::lock_guard<std::mutex> lock_;
+    int warnings_;
+    vtkLogger::Verbosity verbosity_;
+};
 
 // Collects the first error a VTK algorithm reports (vtkErrorMacro invokes ErrorEvent with the message text).
 class ErrorObserver : public vtkCommand {
@@ -82,8 +106,8 @@ std::optional<ScalarType> direct_type(int vtk_type) {
     }
 }
 bool convertible_type(int vtk_type) {
-    return vtk_type == VTK_CHAR || vtk_type == VTK_SIGNED_CHAR || vtk_type == VTK_INT ||
-           vtk_type == VTK_UNSIGNED_INT || vtk_type == VTK_DOUBLE;
+    return vtk_type == VTK_CHAR || vtk_type == VTK_SIGNED_CHAR || vtk_type == VTK_INT || vtk_type == VTK_UNSIGNED_INT ||
+           vtk_type == VTK_DOUBLE;
 }
 
 ScalarType volume_type(const std::filesystem::path& path, vtkDataArray* array, bool scaled) {
@@ -114,8 +138,8 @@ void copy_values(vtkDataArray* array, std::size_t first, std::size_t count, Volu
     }
     float* target = volume.data<float>().data() + target_first;
     switch (vtk_type) {
-        vtkTemplateMacro(convert_to_float(static_cast<const VTK_TT*>(array->GetVoidPointer(0)) + first, target,
-                                          count, slope, intercept));
+        vtkTemplateMacro(convert_to_float(static_cast<const VTK_TT*>(array->GetVoidPointer(0)) + first, target, count,
+                                          slope, intercept));
     }
 }
 
@@ -173,7 +197,8 @@ std::string base64_prefix(std::string_view text, std::size_t bytes) {
         if (value == std::string_view::npos) break;  // '=' padding or anything else ends the data
         bits = (bits << 6) | static_cast<std::uint32_t>(value);
         if (++count == 4) {
-            for (int shift = 16; shift >= 0; shift -= 8) out.push_back(static_cast<char>((bits >> shift) & 0xff));
+            for (int shift = 16; shift >= 0; shift -= 8)
+                out.push_back(static_cast<char>((bits >> shift) & 0xff));
             bits = 0;
             count = 0;
         }
@@ -189,10 +214,10 @@ std::string base64_prefix(std::string_view text, std::size_t bytes) {
 // (inline binary, or appended raw or base64 data).
 void check_compression_headers(const std::filesystem::path& path, const std::string& prefix) {
     static const std::regex file_pattern(R"re(<VTKFile([^>]*)>)re"), compressor_pattern(R"re(\bcompressor\s*=)re"),
-        header_type_pattern(R"re(\bheader_type\s*=\s*"UInt64")re"), big_pattern(R"re(\bbyte_order\s*=\s*"BigEndian")re"),
-        array_pattern(R"re(<DataArray([^>]*)>)re"), format_pattern(R"re(\bformat\s*=\s*"(\w+)")re"),
-        offset_pattern(R"re(\boffset\s*=\s*"(\d+)")re"), appended_pattern(R"re(<AppendedData([^>]*)>\s*_)re"),
-        encoding_pattern(R"re(\bencoding\s*=\s*"raw")re");
+        header_type_pattern(R"re(\bheader_type\s*=\s*"UInt64")re"),
+        big_pattern(R"re(\bbyte_order\s*=\s*"BigEndian")re"), array_pattern(R"re(<DataArray([^>]*)>)re"),
+        format_pattern(R"re(\bformat\s*=\s*"(\w+)")re"), offset_pattern(R"re(\boffset\s*=\s*"(\d+)")re"),
+        appended_pattern(R"re(<AppendedData([^>]*)>\s*_)re"), encoding_pattern(R"re(\bencoding\s*=\s*"raw")re");
     std::smatch match;
     if (!std::regex_search(prefix, match, file_pattern)) return;
     const std::string file_attributes = match[1];
@@ -212,8 +237,9 @@ void check_compression_headers(const std::filesystem::path& path, const std::str
          ++it) {
         const std::string attributes = (*it)[1];
         std::smatch attribute;
-        const std::string format = std::regex_search(attributes, attribute, format_pattern) ? attribute[1].str() : std::string();
-        std::string first;  // the header's first bytes
+        const std::string format =
+            std::regex_search(attributes, attribute, format_pattern) ? attribute[1].str() : std::string();
+        std::string first;                          // the header's first bytes
         std::uint64_t list_bytes_per_block = word;  // what one block's entry takes in the file
         if (format == "binary") {
             const auto content = static_cast<std::size_t>(it->position(0) + it->length(0));
@@ -249,11 +275,10 @@ void check_compression_headers(const std::filesystem::path& path, const std::str
     }
 }
 
-} // namespace
+}  // namespace
 
 Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
     checked_file_size(path);
-    silence_vtk();
     // Before VTK allocates: the WholeExtent (and the first array's type and components) from the file's start,
     // per VTK's XML file formats (<ImageData WholeExtent="x0 x1 y0 y1 z0 z1" ...>).
     const std::string prefix = file_prefix(path, 64 * 1024);
@@ -276,16 +301,16 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
         }
         const long long low = bounds[0], high = bounds[1];
         if (high < low || high - low + 1 > INT32_MAX)
-            fail(path, "WholeExtent " + std::to_string(low) + " " + std::to_string(high) +
-                           " gives a non-positive size");
+            fail(path,
+                 "WholeExtent " + std::to_string(low) + " " + std::to_string(high) + " gives a non-positive size");
         dims[axis] = static_cast<int>(high - low + 1);
     }
     // The array volren reads: the point data's active Scalars (<PointData Scalars="NAME">, as ParaView writes
     // it, often after a gradient or normals array), else the first array, as VTK's reader makes it active.
     std::uint64_t bytes_per_voxel = 4;
     std::string scalars_name;
-    static const std::regex point_data_pattern(R"re(<PointData([^>]*)>)re"), scalars_pattern(
-        R"re(\bScalars\s*=\s*"([^"]*)")re");
+    static const std::regex point_data_pattern(R"re(<PointData([^>]*)>)re"),
+        scalars_pattern(R"re(\bScalars\s*=\s*"([^"]*)")re");
     if (std::regex_search(prefix, match, point_data_pattern)) {
         const std::string attributes = match[1];
         std::smatch name;
@@ -309,17 +334,18 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
     }
     if (!array_attributes.empty()) {
         const std::string attributes = array_attributes;
-        static const std::regex type_pattern(R"re(type\s*=\s*"(\w+)")re"), components_pattern(
-            R"re(NumberOfComponents\s*=\s*"(\d+)")re");
+        static const std::regex type_pattern(R"re(type\s*=\s*"(\w+)")re"),
+            components_pattern(R"re(NumberOfComponents\s*=\s*"(\d+)")re");
         std::smatch attribute;
         if (std::regex_search(attributes, attribute, type_pattern)) bytes_per_voxel = vtk_xml_type_size(attribute[1]);
         if (std::regex_search(attributes, attribute, components_pattern) && attribute[1] != "1")
-            fail(path, "multi-component data (" + std::string(attribute[1]) +
-                           " components per voxel) is not supported");
+            fail(path,
+                 "multi-component data (" + std::string(attribute[1]) + " components per voxel) is not supported");
     }
     check_budget(path, dims, bytes_per_voxel, options);
     check_compression_headers(path, prefix);
 
+    const QuietVtk quiet;
     vtkNew<vtkXMLImageDataReader> reader;
     const auto observer = observe(reader);
     reader->SetFileName(path.c_str());
@@ -338,8 +364,8 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
     vtkImageData* image = reader->GetOutput();
     vtkDataArray* scalars = single_component_scalars(path, image);
     if (image_dims(image) != dims)
-        fail(path, "reader returned " + format_dims(image_dims(image)) + " voxels, WholeExtent says " +
-                       format_dims(dims));
+        fail(path,
+             "reader returned " + format_dims(image_dims(image)) + " voxels, WholeExtent says " + format_dims(dims));
     check_values(path, scalars, dims);
 
     double spacing[3], origin[3];
@@ -356,7 +382,8 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
     glm::dmat3 columns(1.0);
     if (vtkMatrix3x3* direction = image->GetDirectionMatrix())
         for (int row = 0; row < 3; ++row)
-            for (int column = 0; column < 3; ++column) columns[column][row] = direction->GetElement(row, column);
+            for (int column = 0; column < 3; ++column)
+                columns[column][row] = direction->GetElement(row, column);
     placement.direction = checked_direction(path, "Direction", columns);
     placement.origin = glm::dvec3(origin[0], origin[1], origin[2]) +
                        placement.direction * (glm::dvec3(extent[0], extent[2], extent[4]) * placement.spacing);
@@ -365,5 +392,4 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
     return volume;
 }
 
-
-} // namespace volren::io
+}  // namespace volren::io

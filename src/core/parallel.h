@@ -36,7 +36,8 @@ inline int max_concurrency() {
 }
 
 /// Runs work with at most `threads` workers for the parallel_for calls inside it.
-template <class Work> void run_with_threads(int threads, const Work& work) {
+template <class Work>
+void run_with_threads(int threads, const Work& work) {
 #if VOLREN_STD_THREADS
     const int previous = thread_limit();
     thread_limit() = threads;
@@ -49,7 +50,8 @@ template <class Work> void run_with_threads(int threads, const Work& work) {
 }
 
 /// body(chunk_begin, chunk_end) over [begin, end) in chunks of about grain, in parallel.
-template <class Index, class Body> void parallel_for(Index begin, Index end, Index grain, const Body& body) {
+template <class Index, class Body>
+void parallel_for(Index begin, Index end, Index grain, const Body& body) {
     if (!(begin < end)) return;
 #if VOLREN_STD_THREADS
     const Index chunks = (end - begin + grain - 1) / grain;
@@ -62,13 +64,15 @@ template <class Index, class Body> void parallel_for(Index begin, Index end, Ind
     };
     const int workers = static_cast<int>(std::min<Index>(chunks, static_cast<Index>(max_concurrency())));
     std::vector<std::thread> threads;
-    for (int n = 1; n < workers; ++n) threads.emplace_back(worker);
+    for (int n = 1; n < workers; ++n)
+        threads.emplace_back(worker);
     worker();
-    for (std::thread& thread : threads) thread.join();
+    for (std::thread& thread : threads)
+        thread.join();
 #else
     tbb::parallel_for(tbb::blocked_range<Index>(begin, end, grain),
                       [&](const tbb::blocked_range<Index>& range) { body(range.begin(), range.end()); });
 #endif
 }
 
-} // namespace volren::detail
+}  // namespace volren::detail

@@ -89,7 +89,7 @@ Curve make_curve(const std::vector<double>& numbers, std::size_t stride, std::si
     return curve;
 }
 
-} // namespace
+}  // namespace
 
 std::vector<ParaviewPreset> parse_paraview_presets(const std::string& json_text, const std::string& label) {
     json document;
@@ -113,7 +113,8 @@ std::vector<ParaviewPreset> parse_paraview_presets(const std::string& json_text,
             if (!object["ColorSpace"].is_string()) fail(where + ".ColorSpace", "must be a string");
             const std::string space = object["ColorSpace"].get<std::string>();
             if (space != "RGB")
-                fail(where + ".ColorSpace", "'" + space + "' is not supported (volren interpolates in RGB: use \"RGB\")");
+                fail(where + ".ColorSpace",
+                     "'" + space + "' is not supported (volren interpolates in RGB: use \"RGB\")");
         }
         if (!object.contains("RGBPoints")) fail(where + ".RGBPoints", "is required");
         preset.rgb_points = read_points(object, "RGBPoints", 4, where);
@@ -150,7 +151,8 @@ const ParaviewPreset& find_paraview_preset(const std::vector<ParaviewPreset>& pr
     for (const ParaviewPreset& preset : presets)
         if (preset.name == name) return preset;
     std::string names;
-    for (const ParaviewPreset& preset : presets) names += (names.empty() ? "" : ", ") + preset.name;
+    for (const ParaviewPreset& preset : presets)
+        names += (names.empty() ? "" : ", ") + preset.name;
     fail(label, "no preset named '" + name + "' (the file holds: " + names + ")");
 }
 
@@ -173,7 +175,8 @@ TransferFunction1D to_transfer_function(const ParaviewPreset& preset, const std:
         const auto rgb_left = colour.limit(x, true), rgb_right = colour.limit(x, false);
         const auto alpha_left = opacity.limit(x, true), alpha_right = opacity.limit(x, false);
         function.points.push_back(point(x, rgb_left, alpha_left));
-        if (rgb_left != rgb_right || alpha_left != alpha_right) function.points.push_back(point(x, rgb_right, alpha_right));
+        if (rgb_left != rgb_right || alpha_left != alpha_right)
+            function.points.push_back(point(x, rgb_right, alpha_right));
     }
     return function;
 }
@@ -191,8 +194,8 @@ ParaviewPreset to_paraview_preset(const TransferFunction1D& function, const std:
 std::string paraview_presets_to_json(const std::vector<ParaviewPreset>& presets) {
     json document = json::array();
     for (const ParaviewPreset& preset : presets) {
-        json object = {{"Name", preset.name}, {"ColorSpace", "RGB"}, {"Creator", "volren"},
-                       {"RGBPoints", preset.rgb_points}};
+        json object = {
+            {"Name", preset.name}, {"ColorSpace", "RGB"}, {"Creator", "volren"}, {"RGBPoints", preset.rgb_points}};
         if (!preset.opacity_points.empty()) object["Points"] = preset.opacity_points;
         document.push_back(object);
     }
@@ -227,15 +230,17 @@ TransferFunction1D read_paraview_preset_function(const Reader& reader, const nlo
         if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number())
             reader.fail("range", "must be [low, high]");
         const double low = range[0].get<double>(), high = range[1].get<double>();
-        if (!std::isfinite(low) || !std::isfinite(high) || !(low < high)) reader.fail("range", "must be finite with low < high");
+        if (!std::isfinite(low) || !std::isfinite(high) || !(low < high))
+            reader.fail("range", "must be finite with low < high");
         const double first = function.points.front().value, last = function.points.back().value;
         if (!(last > first)) reader.fail("range", "the preset spans a single position: nothing to rescale");
-        for (TransferFunctionPoint& p : function.points) p.value = low + (p.value - first) / (last - first) * (high - low);
+        for (TransferFunctionPoint& p : function.points)
+            p.value = low + (p.value - first) / (last - first) * (high - low);
     }
     function.opacity_unit_distance = reader.number(object, "opacity_unit_distance", 1.0, 0.0, 1e30, false);
     return function;
 }
 
-} // namespace scene_json
+}  // namespace scene_json
 
-} // namespace volren
+}  // namespace volren

@@ -45,21 +45,21 @@ constexpr double negligible_transmittance = 1e-10;
 /// alpha reaches 1 so that the shape stays finite.
 constexpr double max_shape_extinction = 64.0;
 
-/// The parts a segment's colour is composited from (PreintegrationTable::pieces). Measured on a one-value spike at
-/// step 1 voxel, rays changing the scalar by ~1 value per step (tests/cpu/pipelines_test.cpp), the largest pixel
-/// error against the brute-force integral is 0.0056 with 2 parts, 0.0022 with 4 and 1.6e-4 with 16 (this constant
-/// changed, `pipelines_test --gtest_filter='*Anywhere*'` rerun); each part costs one more antiderivative look-up.
-constexpr int segment_pieces = 4;
+constexpr int segment_pieces = PreintegrationTable::segment_pieces;
 /// Below this opacity a segment is composited whole (see PreintegrationTable::pieces).
 constexpr double single_part_opacity = 0.03;
 
 /// An entry fainter than this keeps no colour correction: its colour cannot show (and rgb / a would be noise).
 constexpr float faint_opacity = 1e-6f;
 
-double unit_clamp(double x) { return x > 0.0 ? std::min(x, 1.0) : 0.0; }  // NaN -> 0
+double unit_clamp(double x) {
+    return x > 0.0 ? std::min(x, 1.0) : 0.0;
+}  // NaN -> 0
 
 /// -ln(1 - alpha), with the cap for alpha == 1.
-double optical_thickness(double alpha) { return alpha < 1.0 ? -std::log1p(-alpha) : opaque_optical_thickness; }
+double optical_thickness(double alpha) {
+    return alpha < 1.0 ? -std::log1p(-alpha) : opaque_optical_thickness;
+}
 
 /// The mean of -ln(1 - alpha) for alpha linear from a0 to a1 (both in [0,1]), exactly: with u = 1 - alpha,
 /// the mean of -ln u over [u0, u1] is 1 - (u1 ln u1 - u0 ln u0) / (u1 - u0). For a narrow interval around its
@@ -104,8 +104,8 @@ double back_colour_weight(double depth, double transmittance) {
 /// Series d/12 - d^2/24 + d^3/80 - d^4/360 + d^5/2016 for small d, 1/(2d) - 1/d^2 where e^-d underflows.
 double slope_weight(double depth, double transmittance) {
     if (depth < 5e-2) {
-        return depth * (1.0 / 12.0 -
-                        depth * (1.0 / 24.0 - depth * (1.0 / 80.0 - depth * (1.0 / 360.0 - depth / 2016.0))));
+        return depth *
+               (1.0 / 12.0 - depth * (1.0 / 24.0 - depth * (1.0 / 80.0 - depth * (1.0 / 360.0 - depth / 2016.0))));
     }
     if (depth > 700.0) return 0.5 / depth - 1.0 / (depth * depth);
     return (depth - 2.0 + (depth + 2.0) * transmittance) / (2.0 * depth * depth);
@@ -120,7 +120,9 @@ struct Piece {
     double width;
 };
 
-double max_abs(const glm::dvec3& v) { return std::max(std::abs(v.x), std::max(std::abs(v.y), std::abs(v.z))); }
+double max_abs(const glm::dvec3& v) {
+    return std::max(std::abs(v.x), std::max(std::abs(v.y), std::abs(v.z)));
+}
 
 /// Front-to-back compositing of the pieces along one segment.
 class SegmentIntegrator {
@@ -171,8 +173,8 @@ public:
                 level + 1);
             return;
         }
-        const double back_weight = back_colour_weight(depth, piece_transmittance) +
-                                   beta * slope_weight(depth, piece_transmittance);
+        const double back_weight =
+            back_colour_weight(depth, piece_transmittance) + beta * slope_weight(depth, piece_transmittance);
         const glm::dvec3 piece_rgb = piece.rgb_front * piece_opacity + rgb_change * back_weight;
         rgb_ += transmittance_ * glm::clamp(piece_rgb, 0.0, piece_opacity);
         transmittance_ *= piece_transmittance;
@@ -245,7 +247,7 @@ bool alpha_zero_over(const std::vector<TransferFunctionPoint>& points, double a,
     return alpha_zero_at(points, a) && alpha_zero_at(points, b);
 }
 
-} // namespace
+}  // namespace
 
 PreintegrationTable::PreintegrationTable(const TransferFunction1D& function, double value_min, double value_max,
                                          double step_world, std::size_t resolution)
@@ -320,15 +322,15 @@ PreintegrationTable::PreintegrationTable(const TransferFunction1D& function, dou
                         for (std::size_t c = cut_front; c < cut_back && !integrator.done(); ++c) {
                             const Cell& cell = cells[c];
                             integrator.add({cell.ends.alpha_lo, cell.ends.alpha_hi, cell.thickness_lo,
-                                            cell.thickness_hi, cell.thickness_mean, cell.ends.rgb_lo,
-                                            cell.ends.rgb_hi, cell.width});
+                                            cell.thickness_hi, cell.thickness_mean, cell.ends.rgb_lo, cell.ends.rgb_hi,
+                                            cell.width});
                         }
                     } else {
                         for (std::size_t c = cut_front; c > cut_back && !integrator.done(); --c) {
                             const Cell& cell = cells[c - 1];
                             integrator.add({cell.ends.alpha_hi, cell.ends.alpha_lo, cell.thickness_hi,
-                                            cell.thickness_lo, cell.thickness_mean, cell.ends.rgb_hi,
-                                            cell.ends.rgb_lo, cell.width});
+                                            cell.thickness_lo, cell.thickness_mean, cell.ends.rgb_hi, cell.ends.rgb_lo,
+                                            cell.width});
                         }
                     }
                     rgba = integrator.result();
@@ -351,8 +353,8 @@ PreintegrationTable::PreintegrationTable(const TransferFunction1D& function, dou
             for (std::size_t front = 0; front < resolution; ++front) {
                 const glm::vec4& exact = entries_[back * resolution + front];
                 if (front == back || !(exact.a > faint_opacity)) continue;
-                const glm::dvec4 estimate = pieces(front * nodes_per_entry, back * nodes_per_entry,
-                                                   depth_per_extinction_);
+                const glm::dvec4 estimate =
+                    pieces(front * nodes_per_entry, back * nodes_per_entry, depth_per_extinction_);
                 const glm::dvec3 estimate_colour =
                     estimate.a > 0.0 ? glm::dvec3(estimate) / estimate.a : glm::dvec3(0.0);
                 const double entries_spanned = static_cast<double>(back) - static_cast<double>(front);
@@ -527,7 +529,8 @@ glm::dvec4 PreintegrationTable::pieces(double node_front, double node_back, doub
         if (opacity < single_part_opacity) return glm::dvec4(whole.colour * opacity, opacity);
     }
     const double step = (node_back - node_front) / segment_pieces;
-    for (int piece = 1; piece < segment_pieces; ++piece) boundary[piece] = position(node_front + step * piece);
+    for (int piece = 1; piece < segment_pieces; ++piece)
+        boundary[piece] = position(node_front + step * piece);
     // The opacity accumulates as a += (1 - a) o (not 1 - transmittance, which would lose a faint segment's digits).
     glm::dvec3 rgb(0.0);
     double opacity = 0.0;
@@ -569,4 +572,4 @@ bool PreintegrationTable::transparent_over(float value_lo, float value_hi) const
     return transparent_prefix_[last] - transparent_prefix_[first] == last - first;
 }
 
-} // namespace volren
+}  // namespace volren

@@ -28,4 +28,4 @@ std::optional<RayInterval> intersect_box(const Ray& ray, const glm::dvec3& box_m
     return RayInterval{t_enter, t_exit};
 }
 
-} // namespace volren
+}  // namespace volren

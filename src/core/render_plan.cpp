@@ -7,15 +7,17 @@
 
 #include <volren/core/classification_table.h>
 #include <volren/core/error.h>
+#include <volren/core/ray_sampling.h>
 
 namespace volren {
 
 namespace {
 
-constexpr int macrocell_size = 8;        // src/cpu/macrocells.h
 constexpr std::uint64_t macrocell_bytes = 13;  // its value/gradient range (3 floats) and empty radius (1 byte)
 
-bool emissive(Optics optics) { return optics == Optics::emission_absorption || optics == Optics::emission; }
+bool emissive(Optics optics) {
+    return optics == Optics::emission_absorption || optics == Optics::emission;
+}
 
 // Why an optical model is not lit.
 std::string unlit_reason(Optics optics) {
@@ -23,7 +25,9 @@ std::string unlit_reason(Optics optics) {
                                                : std::string(to_string(optics)) + " has no emission to shade";
 }
 
-std::uint64_t voxel_count(const Volume& volume) { return volume.voxel_count(); }
+std::uint64_t voxel_count(const Volume& volume) {
+    return volume.voxel_count();
+}
 
 /// True when some data value in the volume's range maps to zero opacity (so a macrocell can be empty).
 bool has_transparent_range(const Scene& scene, const VolumeStatistics& statistics) {
@@ -58,7 +62,7 @@ std::string bytes_text(std::uint64_t bytes) {
     return out.str();
 }
 
-} // namespace
+}  // namespace
 
 const PlannedStage* RenderPlan::stage(std::string_view name) const {
     for (const PlannedStage& s : stages)
@@ -110,7 +114,8 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
 
     // The classification table for the step (post), for a unit step (pre, MIP), or the pre-integration table.
     const bool integer_data = volume.type() != ScalarType::float32;
-    const std::uint64_t entries = ClassificationTable::recommended_entries(statistics.min, statistics.max, integer_data);
+    const std::uint64_t entries =
+        ClassificationTable::recommended_entries(statistics.min, statistics.max, integer_data);
     if (plan.classification == Classification::preintegrated) {
         add("classification_table", false, "the pre-integration table replaces it", 0);
         const std::uint64_t r = scene.preintegration.resolution;
@@ -178,8 +183,10 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
     const PilotImageSize pilot_image = sampling_pilot_image(scene.image.width, scene.image.height);
     std::string pilot_why;
     if (pilot)
-        pilot_why = "sampling.max_error: renders at candidate steps (4 to 1/2 times the model's) and a fine reference on " + std::to_string(pilot_image.width) +
-                    "x" + std::to_string(pilot_image.height) + " rays measure the error (renderer cpu)";
+        pilot_why =
+            "sampling.max_error: renders at candidate steps (4 to 1/2 times the model's) and a fine reference on " +
+            std::to_string(pilot_image.width) + "x" + std::to_string(pilot_image.height) +
+            " rays measure the error (renderer cpu)";
     else if (plan.sampling_choice) pilot_why = "not used: preintegrated keeps the model's step";
     else pilot_why = "not needed: the scene gives sampling.step";
     add("sampling_pilot", pilot, pilot_why,
@@ -207,13 +214,12 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
         break;
     case Optics::emission:
     case Optics::emission_absorption:
-        plan.colour_channels =
-            grey_colours(scene, plan.classification) && (!forcing.colour_channels || plan.classification == Classification::pre_grey)
-                ? 1
-                : 3;
+        plan.colour_channels = grey_colours(scene, plan.classification) &&
+                                       (!forcing.colour_channels || plan.classification == Classification::pre_grey)
+                                   ? 1
+                                   : 3;
         composite_why = std::string(to_string(scene.optics)) + ": " +
-                        (plan.colour_channels == 1 ? "1 colour channel (every colour is grey)"
-                                                   : "3 colour channels");
+                        (plan.colour_channels == 1 ? "1 colour channel (every colour is grey)" : "3 colour channels");
         if (scene.optics == Optics::emission_absorption) composite_why += " and opacity";
         break;
     }
@@ -240,4 +246,4 @@ std::string describe(const RenderPlan& plan) {
     return out.str();
 }
 
-} // namespace volren
+}  // namespace volren

@@ -30,7 +30,8 @@ double largest_channel_change(const glm::dvec4& a, const glm::dvec4& b) {
     const glm::dvec4 associated_a(a.r * a.a, a.g * a.a, a.b * a.a, a.a);
     const glm::dvec4 associated_b(b.r * b.a, b.g * b.a, b.b * b.a, b.a);
     double change = 0.0;
-    for (int c = 0; c < 4; ++c) change = std::max(change, std::abs(associated_a[c] - associated_b[c]));
+    for (int c = 0; c < 4; ++c)
+        change = std::max(change, std::abs(associated_a[c] - associated_b[c]));
     return change;
 }
 
@@ -44,8 +45,8 @@ public:
                  ClassificationTable::recommended_entries(value_min, value_max, integer_data)) {
         prefix_.assign(table_.size(), 0.0);
         for (std::size_t n = 1; n < table_.size(); ++n)
-            prefix_[n] = prefix_[n - 1] + largest_channel_change(glm::dvec4(table_.entry(n - 1)),
-                                                                 glm::dvec4(table_.entry(n)));
+            prefix_[n] =
+                prefix_[n - 1] + largest_channel_change(glm::dvec4(table_.entry(n - 1)), glm::dvec4(table_.entry(n)));
         entry_width_ = (table_.value_max() - table_.value_min()) / static_cast<double>(table_.size() - 1);
     }
     double over(double lo, double hi) const { return prefix_[index(hi)] - prefix_[index(lo)]; }
@@ -62,7 +63,7 @@ private:
     double entry_width_ = 1.0;
 };
 
-} // namespace
+}  // namespace
 
 SignalRates estimate_signal_rates(const Scene& scene) {
     if (!scene.volume) throw Error("sampling.max_error: the scene's volume is not loaded");
@@ -100,8 +101,8 @@ SignalRates estimate_signal_rates(const Scene& scene) {
                 const double curvature = std::max({std::abs(xp - 2 * centre + xm) / (spacing.x * spacing.x),
                                                    std::abs(yp - 2 * centre + ym) / (spacing.y * spacing.y),
                                                    std::abs(zp - 2 * centre + zm) / (spacing.z * spacing.z)});
-                const double magnitude = std::sqrt(gradient.x * gradient.x + gradient.y * gradient.y +
-                                                   gradient.z * gradient.z);
+                const double magnitude =
+                    std::sqrt(gradient.x * gradient.x + gradient.y * gradient.y + gradient.z * gradient.z);
                 if (!std::isfinite(centre) || !std::isfinite(magnitude) || !std::isfinite(curvature)) continue;
                 probes.push_back({centre, magnitude, magnitude * voxel_world, curvature * voxel_world * voxel_world});
                 gradient_max_world = std::max(gradient_max_world, magnitude);
@@ -143,8 +144,9 @@ SignalRates estimate_signal_rates(const Scene& scene) {
         // The pre-integration table's bins: (max - min) / (resolution - 1) apart (docs/scene-format.md 8.1).
         const double bin = (statistics.max - statistics.min) / double(scene.preintegration.resolution - 1);
         for (std::size_t n = 0; n + 1 < scene.preintegration.resolution; ++n)
-            rates.table_bin_variation = std::max(
-                rates.table_bin_variation, variation_1d->over(statistics.min + n * bin, statistics.min + (n + 1) * bin));
+            rates.table_bin_variation =
+                std::max(rates.table_bin_variation,
+                         variation_1d->over(statistics.min + n * bin, statistics.min + (n + 1) * bin));
     }
     if (varying > 0) {
         rates.post_per_voxel = post_sum / varying;
@@ -164,7 +166,8 @@ std::vector<double> sampling_pilot_steps(double model_step) {
     const double coarsest = std::min(4.0 * model_step, largest_chosen_step);
     const double finest = std::max(model_step / 2.0, smallest_chosen_step);
     std::vector<double> steps;
-    for (double step = coarsest; step >= finest * (1.0 - 1e-9); step /= std::sqrt(2.0)) steps.push_back(step);
+    for (double step = coarsest; step >= finest * (1.0 - 1e-9); step /= std::sqrt(2.0))
+        steps.push_back(step);
     return steps;
 }
 
@@ -179,10 +182,10 @@ SamplingChoice choose_sampling(const Scene& scene) {
 
     // Early termination leaves out at most 1 - t of what lies behind: a quarter of the budget, unless the scene's
     // own threshold is stricter (or off).
-    choice.early_termination = scene.sampling.early_termination >= 1.0
-                                   ? 1.0
-                                   : std::max(scene.sampling.early_termination,
-                                              1.0 - budget / (4.0 * model.termination_constant));
+    choice.early_termination =
+        scene.sampling.early_termination >= 1.0
+            ? 1.0
+            : std::max(scene.sampling.early_termination, 1.0 - budget / (4.0 * model.termination_constant));
     const double termination_error =
         choice.early_termination >= 1.0 ? 0.0 : model.termination_constant * (1.0 - choice.early_termination);
     const double sampling_budget = budget - termination_error;
@@ -200,11 +203,10 @@ SamplingChoice choose_sampling(const Scene& scene) {
     };
     // Pre-integration: exact for a linear s between samples (Engel et al. 2001), so only the volume's curvature and
     // the table's resolution remain.
-    const bool preintegration_available = !scene.transfer_function_2d &&
-                                          (scene.optics == Optics::emission_absorption ||
-                                           scene.optics == Optics::absorption) &&
-                                          (scene.classification == Classification::post ||
-                                           scene.classification == Classification::preintegrated);
+    const bool preintegration_available =
+        !scene.transfer_function_2d &&
+        (scene.optics == Optics::emission_absorption || scene.optics == Optics::absorption) &&
+        (scene.classification == Classification::post || scene.classification == Classification::preintegrated);
     const double table_error = model.preintegrated_floor_per_bin_variation * rates.table_bin_variation;
     auto preintegrated_error = [&](double step) {
         return table_error + model.preintegrated_constant * std::pow(step, 1.5) * rates.preintegrated_per_voxel_squared;
@@ -229,13 +231,13 @@ SamplingChoice choose_sampling(const Scene& scene) {
         choice.classification = Classification::preintegrated;
         choice.step = choice.preintegrated_step;
         choice.estimated_error = preintegrated_error(choice.step) + termination_error;
-        choice.reason = "max_error " + format(budget) + ": " + signal + "; " +
-                        (keep_preintegrated ? std::string("the scene's preintegrated classification")
-                                            : "the transfer function dominates (post would need " +
-                                                  format(choice.post_step) + " voxels)") +
-                        ", pre-integration leaves the volume's curvature (" +
-                        format(rates.preintegrated_per_voxel_squared) + " per voxel^2) and its table (" +
-                        format(table_error) + ")";
+        choice.reason =
+            "max_error " + format(budget) + ": " + signal + "; " +
+            (keep_preintegrated
+                 ? std::string("the scene's preintegrated classification")
+                 : "the transfer function dominates (post would need " + format(choice.post_step) + " voxels)") +
+            ", pre-integration leaves the volume's curvature (" + format(rates.preintegrated_per_voxel_squared) +
+            " per voxel^2) and its table (" + format(table_error) + ")";
     } else {
         choice.classification = scene.classification;
         choice.step = choice.post_step;
@@ -243,10 +245,8 @@ SamplingChoice choose_sampling(const Scene& scene) {
         choice.reason = "max_error " + format(budget) + ": " + signal;
         if (preintegration_available && choice.preintegrated_step > 0.0)
             choice.reason += "; pre-integration would need " + format(choice.preintegrated_step) + " voxels";
-        else if (preintegration_available)
-            choice.reason += "; pre-integration's table alone would exceed the budget";
-        else if (scene.transfer_function_2d)
-            choice.reason += "; pre-integration needs a 1d transfer function";
+        else if (preintegration_available) choice.reason += "; pre-integration's table alone would exceed the budget";
+        else if (scene.transfer_function_2d) choice.reason += "; pre-integration needs a 1d transfer function";
     }
     if (choice.step == largest_chosen_step) choice.reason += " (step capped at " + format(largest_chosen_step) + ")";
     if (choice.step == smallest_chosen_step)
@@ -255,4 +255,4 @@ SamplingChoice choose_sampling(const Scene& scene) {
     return choice;
 }
 
-} // namespace volren
+}  // namespace volren

@@ -23,7 +23,7 @@ std::string describe(double v) {
     out << std::setprecision(12) << v;
     return out.str();
 }
-} // namespace
+}  // namespace
 
 std::string Reader::join(std::string_view key) const {
     if (prefix_.empty()) return std::string(key);
@@ -43,10 +43,12 @@ void Reader::require_object(const json& value) const {
 void Reader::check_keys(const json& object, std::initializer_list<std::string_view> allowed) const {
     for (const auto& [key, value] : object.items()) {
         bool known = false;
-        for (std::string_view name : allowed) known = known || key == name;
+        for (std::string_view name : allowed)
+            known = known || key == name;
         if (!known) {
             std::string list;
-            for (std::string_view name : allowed) list += (list.empty() ? "" : ", ") + std::string(name);
+            for (std::string_view name : allowed)
+                list += (list.empty() ? "" : ", ") + std::string(name);
             fail(key, "unknown key (expected one of: " + list + ")");
         }
     }
@@ -153,19 +155,17 @@ void apply_override(json& document, const std::string& assignment, const std::st
         if (node->is_array()) {
             std::size_t index = 0;
             if (part.empty() || part.find_first_not_of("0123456789") != std::string::npos)
-                throw Error(
-                    one_line(file + ": --set '" + assignment + "': '" + part + "' is not an array index"));
+                throw Error(one_line(file + ": --set '" + assignment + "': '" + part + "' is not an array index"));
             try {
                 std::size_t used = 0;
                 index = std::stoul(part, &used);
                 if (used != part.size()) throw std::invalid_argument(part);
             } catch (const std::exception&) {
-                throw Error(
-                    one_line(file + ": --set '" + assignment + "': '" + part + "' is not an array index"));
+                throw Error(one_line(file + ": --set '" + assignment + "': '" + part + "' is not an array index"));
             }
             if (index >= node->size())
-                throw Error(one_line(file + ": --set '" + assignment + "': index " + part +
-                                     " is past the end of the array"));
+                throw Error(
+                    one_line(file + ": --set '" + assignment + "': index " + part + " is past the end of the array"));
             node = &(*node)[index];
         } else {
             // A key that holds a non-object (e.g. "shading": "none") becomes an object when a sub-key is set.
@@ -178,4 +178,4 @@ void apply_override(json& document, const std::string& assignment, const std::st
     *node = value;
 }
 
-} // namespace volren::scene_json
+}  // namespace volren::scene_json

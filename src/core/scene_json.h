@@ -45,4 +45,4 @@ private:
 /// Numeric path parts index arrays. Throws volren::Error naming the assignment when the path cannot be set.
 void apply_override(nlohmann::json& document, const std::string& assignment, const std::string& file);
 
-} // namespace volren::scene_json
+}  // namespace volren::scene_json

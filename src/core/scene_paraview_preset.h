@@ -16,4 +16,4 @@ namespace volren::scene_json {
 TransferFunction1D read_paraview_preset_function(const Reader& reader, const nlohmann::json& object,
                                                  const std::filesystem::path& base);
 
-} // namespace volren::scene_json
+}  // namespace volren::scene_json

@@ -1,4 +1,5 @@
 #include <volren/core/scene_writer.h>
+#include <volren/core/scene_file.h>
 
 #include <fstream>
 
@@ -15,8 +16,12 @@ using json = nlohmann::ordered_json;  // keys in the order written: the file rea
 // One function per scene section, mirroring parse_scene (src/core/scene.cpp); each key is one line, so a key added
 // to the parser is added here as one line beside its neighbours.
 
-json vec3(const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); }
-json ivec3(const glm::ivec3& v) { return json::array({v.x, v.y, v.z}); }
+json vec3(const glm::dvec3& v) {
+    return json::array({v.x, v.y, v.z});
+}
+json ivec3(const glm::ivec3& v) {
+    return json::array({v.x, v.y, v.z});
+}
 
 std::string relative_path(const std::filesystem::path& path, const std::filesystem::path& destination) {
     const std::filesystem::path absolute = std::filesystem::absolute(path).lexically_normal();
@@ -143,7 +148,8 @@ void format(const json& value, int indent, std::string& out) {
     const auto holds_objects = [](const json& v) { return v.is_array() && !v.empty() && v.front().is_object(); };
     bool nested = holds_objects(value) || (indent == 0 && value.is_object());
     if (value.is_object())
-        for (const auto& item : value.items()) nested = nested || holds_objects(item.value());
+        for (const auto& item : value.items())
+            nested = nested || holds_objects(item.value());
     if (!nested) return compact(value, out);
     const std::string pad(indent + 2, ' ');
     const bool object = value.is_object();
@@ -161,7 +167,7 @@ void format(const json& value, int indent, std::string& out) {
     out += object ? '}' : ']';
 }
 
-} // namespace
+}  // namespace
 
 std::string scene_to_json(const Scene& scene, const std::filesystem::path& destination) {
     json document;
@@ -172,7 +178,8 @@ std::string scene_to_json(const Scene& scene, const std::filesystem::path& desti
     document["gradient"] = std::string(to_string(scene.gradient));
     document["filter"] = std::string(to_string(scene.filter));
     document["optics"] = std::string(to_string(scene.optics));
-    document["shadows"] = scene.shadows ? json{{"quality", std::string(to_string(scene.shadows->quality))}} : json(false);
+    document["shadows"] =
+        scene.shadows ? json{{"quality", std::string(to_string(scene.shadows->quality))}} : json(false);
     document["sampling"] = {{"early_termination", scene.sampling.early_termination},
                             {"empty_space_skipping", scene.sampling.empty_space_skipping},
                             {"jitter", scene.sampling.jitter}};
@@ -183,10 +190,9 @@ std::string scene_to_json(const Scene& scene, const std::filesystem::path& desti
     document["gl"] = {{"framebuffer", std::string(to_string(scene.gl.framebuffer))},
                       {"interpolate_slices", scene.gl.interpolate_slices}};
     document["camera"] = write_camera(scene.camera);
-    document["image"] = {{"width", scene.image.width},
-                         {"height", scene.image.height},
-                         {"background", vec3(scene.image.background)}};
-    document["renderer"] = scene.renderer;
+    document["image"] = {
+        {"width", scene.image.width}, {"height", scene.image.height}, {"background", vec3(scene.image.background)}};
+    document["renderer"] = std::string(to_string(scene.renderer));
     std::string text;
     format(document, 0, text);
     return text + "\n";
@@ -199,4 +205,4 @@ void write_scene(const Scene& scene, const std::filesystem::path& path) {
     if (!file) throw Error(path.string() + ": cannot write the scene file");
 }
 
-} // namespace volren
+}  // namespace volren

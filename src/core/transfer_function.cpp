@@ -35,4 +35,4 @@ double corrected_opacity(double alpha, double step_world, double opacity_unit_di
     return std::clamp(corrected, 0.0, 1.0);
 }
 
-} // namespace volren
+}  // namespace volren

@@ -11,7 +11,9 @@ namespace volren {
 namespace {
 
 // Clamps to [0,1], NaN to 0, so that nothing non-finite leaves evaluate().
-double unit_clamp(double x) { return x > 0.0 ? std::min(x, 1.0) : 0.0; }
+double unit_clamp(double x) {
+    return x > 0.0 ? std::min(x, 1.0) : 0.0;
+}
 
 // (x - lo) / (hi - lo) for hi > lo without overflow: differences of huge finite values are taken at half scale.
 double fraction(double x, double lo, double hi) {
@@ -70,8 +72,7 @@ glm::dvec4 evaluate_contours(const IsovalueContours& contours, double value, dou
 glm::dvec4 evaluate_regions(const RegionBoundaries& regions, double value, double gradient_magnitude,
                             double max_gradient_magnitude) {
     const std::vector<RegionMaterial>& materials = regions.materials;
-    if (materials.empty() || value < materials.front().value || value > materials.back().value)
-        return glm::dvec4(0.0);
+    if (materials.empty() || value < materials.front().value || value > materials.back().value) return glm::dvec4(0.0);
     const double normalised_gradient =
         max_gradient_magnitude > 0.0 ? unit_clamp(gradient_magnitude / max_gradient_magnitude) : 0.0;
     // The first material above the value; at a material's value the next interval starts (both give the same).
@@ -107,7 +108,7 @@ glm::dvec4 evaluate_widgets(const Widgets2D& widgets, double value, double gradi
     return result.result();
 }
 
-} // namespace
+}  // namespace
 
 glm::dvec4 evaluate(const TransferFunction2D& function, double value, double gradient_magnitude,
                     double max_gradient_magnitude) {
@@ -129,7 +130,9 @@ glm::dvec4 evaluate(const TransferFunction2D& function, double value, double gra
 ClassificationTable2D::ClassificationTable2D(const TransferFunction2D& function, double value_min, double value_max,
                                              double gradient_max, double step_world, double opacity_unit_distance,
                                              std::size_t value_entries, std::size_t gradient_entries)
-    : value_entries_(value_entries), gradient_entries_(gradient_entries), value_max_(value_max),
+    : value_entries_(value_entries),
+      gradient_entries_(gradient_entries),
+      value_max_(value_max),
       gradient_max_(gradient_max) {
     assert(value_entries >= 2 && gradient_entries >= 2);
     if (!(value_max > value_min)) value_max_ = value_min + 1.0;
@@ -200,10 +203,20 @@ bool ClassificationTable2D::transparent_over(float value_lo, float value_hi, flo
     return count == 0;
 }
 
-std::size_t ClassificationTable2D::value_entries() const { return value_entries_; }
-std::size_t ClassificationTable2D::gradient_entries() const { return gradient_entries_; }
-double ClassificationTable2D::value_min() const { return value_min_; }
-double ClassificationTable2D::value_max() const { return value_max_; }
-double ClassificationTable2D::gradient_max() const { return gradient_max_; }
+std::size_t ClassificationTable2D::value_entries() const {
+    return value_entries_;
+}
+std::size_t ClassificationTable2D::gradient_entries() const {
+    return gradient_entries_;
+}
+double ClassificationTable2D::value_min() const {
+    return value_min_;
+}
+double ClassificationTable2D::value_max() const {
+    return value_max_;
+}
+double ClassificationTable2D::gradient_max() const {
+    return gradient_max_;
+}
 
-} // namespace volren
+}  // namespace volren

@@ -68,17 +68,19 @@ void check_origin(glm::dvec3 origin) {
         if (!std::isfinite(origin[axis])) throw Error("volume origin must be finite");
 }
 
-template <class T> double typed_value(const std::byte* storage, std::size_t n) {
+template <class T>
+double typed_value(const std::byte* storage, std::size_t n) {
     return static_cast<double>(reinterpret_cast<const T*>(storage)[n]);
 }
 
-template <class T> void store_integer(std::byte* storage, std::size_t n, double v) {
+template <class T>
+void store_integer(std::byte* storage, std::size_t n, double v) {
     constexpr double lo = std::numeric_limits<T>::lowest();
     constexpr double hi = std::numeric_limits<T>::max();
     const double clamped = std::isnan(v) ? 0.0 : std::clamp(std::round(v), lo, hi);
     reinterpret_cast<T*>(storage)[n] = static_cast<T>(clamped);
 }
-} // namespace
+}  // namespace
 
 Volume::Volume(glm::ivec3 dims, ScalarType type, glm::dvec3 spacing, glm::dvec3 origin)
     : dims_(dims), type_(type), spacing_(spacing), origin_(origin) {
@@ -138,11 +140,13 @@ glm::dvec3 Volume::world_bounds_max() const {
     return hi;
 }
 
-template <class T> std::span<T> Volume::data() {
+template <class T>
+std::span<T> Volume::data() {
     assert(sizeof(T) == scalar_size(type_));
     return {reinterpret_cast<T*>(storage_.data()), voxel_count_};
 }
-template <class T> std::span<const T> Volume::data() const {
+template <class T>
+std::span<const T> Volume::data() const {
     assert(sizeof(T) == scalar_size(type_));
     return {reinterpret_cast<const T*>(storage_.data()), voxel_count_};
 }
@@ -213,4 +217,4 @@ VolumeStatistics Volume::statistics() const {
     return stats;
 }
 
-} // namespace volren
+}  // namespace volren

@@ -46,8 +46,7 @@ Format format_of(const std::filesystem::path& path) {
     const bool known = ends_with(name, ".nrrd") || ends_with(name, ".nhdr") || ends_with(name, ".mha") ||
                        ends_with(name, ".mhd") || ends_with(name, ".vti") || ends_with(name, ".nii") ||
                        ends_with(name, ".nii.gz");
-    if (!std::filesystem::exists(status))
-        io::fail(path, known ? "no such file" : "no such file or directory");
+    if (!std::filesystem::exists(status)) io::fail(path, known ? "no such file" : "no such file or directory");
     if (!known) {
         const std::string extension = path.extension().string();
         io::fail(path, (extension.empty() ? std::string("unknown format") : "unknown format '" + extension + "'") +
@@ -112,7 +111,7 @@ void write_little_endian(const Volume& volume, const std::filesystem::path& path
     }
 }
 
-} // namespace
+}  // namespace
 
 Volume load_volume(const std::filesystem::path& path, const LoadOptions& options) {
     try {
@@ -158,6 +157,8 @@ void save_nrrd(const Volume& volume, const std::filesystem::path& path) {
     write_little_endian(volume, path, header);
 }
 
-void save_raw(const Volume& volume, const std::filesystem::path& path) { write_little_endian(volume, path, {}); }
+void save_raw(const Volume& volume, const std::filesystem::path& path) {
+    write_little_endian(volume, path, {});
+}
 
-} // namespace volren
+}  // namespace volren

@@ -6,12 +6,12 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
-
 namespace volren::cpu {
 
 glm::ivec3 light_volume_dims(glm::ivec3 grid_dims, int stride) {
     glm::ivec3 dims;
-    for (int axis = 0; axis < 3; ++axis) dims[axis] = (grid_dims[axis] - 1 + stride - 1) / stride + 1;
+    for (int axis = 0; axis < 3; ++axis)
+        dims[axis] = (grid_dims[axis] - 1 + stride - 1) / stride + 1;
     return dims;
 }
 
@@ -98,4 +98,4 @@ void LightVolume::propagate(const Sweep& sweep, int s, int s_previous, const std
     });
 }
 
-} // namespace volren::cpu
+}  // namespace volren::cpu

@@ -81,7 +81,7 @@ private:
     glm::ivec3 max_base_{0};
     glm::vec3 max_position_{0.0f};
     glm::vec3 inverse_cell_spacing_{1.0f};  ///< light cells per voxel along each axis
-    glm::ivec3 step_{0};  ///< offsets to the +x, +y, +z neighbours (0 on a one-cell axis)
+    glm::ivec3 step_{0};                    ///< offsets to the +x, +y, +z neighbours (0 on a one-cell axis)
     std::size_t row_ = 0, slice_ = 0;
     std::size_t build_bytes_ = 0;
 };
@@ -122,8 +122,7 @@ LightVolume::LightVolume(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 
                 cell[sweep.v_axis] = v;
                 for (int u = 0; u < nu; ++u) {
                     cell[sweep.u_axis] = u;
-                    glm::ivec3 voxel =
-                        glm::min(glm::ivec3(glm::round(glm::dvec3(cell) * cell_spacing)), grid.dims - 1);
+                    glm::ivec3 voxel = glm::min(glm::ivec3(glm::round(glm::dvec3(cell) * cell_spacing)), grid.dims - 1);
                     float sum = 0.0f, weights = 0.0f;
                     for (int n = first; n <= last; ++n) {
                         voxel[sweep.axis] = n;
@@ -148,4 +147,4 @@ LightVolume::LightVolume(const SampleGrid& grid, glm::dvec3 spacing, glm::dvec3 
     }
 }
 
-} // namespace volren::cpu
+}  // namespace volren::cpu

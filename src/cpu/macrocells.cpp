@@ -14,7 +14,8 @@ void MacrocellGrid::classify(const std::function<bool(const CellRange&)>& is_emp
     // Chebyshev distance map over the empty cells: r = 1 + the smallest radius among the 26 neighbours, iterated
     // to its fixed point (cells beyond the grid count as arbitrarily empty: rays end at the volume's bounds).
     constexpr int max_radius = 255;
-    for (std::size_t n = 0; n < ranges_.size(); ++n) cells_[n] = is_empty(ranges_[n]) ? max_radius : 0;
+    for (std::size_t n = 0; n < ranges_.size(); ++n)
+        cells_[n] = is_empty(ranges_[n]) ? max_radius : 0;
     bool changed = true;
     while (changed) {
         changed = false;
@@ -31,7 +32,8 @@ void MacrocellGrid::classify(const std::function<bool(const CellRange&)>& is_emp
                                 if (glm::any(glm::lessThan(neighbour, glm::ivec3(0))) ||
                                     glm::any(glm::greaterThanEqual(neighbour, cell_dims_)))
                                     continue;
-                                smallest = std::min(smallest, int(cells_[index(neighbour.x, neighbour.y, neighbour.z)]));
+                                smallest =
+                                    std::min(smallest, int(cells_[index(neighbour.x, neighbour.y, neighbour.z)]));
                             }
                     const auto updated = static_cast<std::uint8_t>(smallest + 1);
                     if (updated < radius) {
@@ -42,4 +44,4 @@ void MacrocellGrid::classify(const std::function<bool(const CellRange&)>& is_emp
     }
 }
 
-} // namespace volren::cpu
+}  // namespace volren::cpu

@@ -19,6 +19,7 @@
 #include "parallel.h"
 
 #include <volren/core/ray.h>
+#include <volren/core/ray_sampling.h>
 
 #include "reconstruction.h"
 
@@ -32,7 +33,7 @@ struct CellRange {
 
 class MacrocellGrid {
 public:
-    static constexpr int cell_size = 8;
+    static constexpr int cell_size = macrocell_size;  // ray_sampling.h: the same on every renderer
 
     MacrocellGrid() = default;
     /// value(n) gives voxel n's scalar, gradient_magnitude(n) its gradient magnitude. filter_reach is how many
@@ -63,7 +64,8 @@ public:
     /// The parameter t at which a ray leaves the empty block of `radius` around the cell: the box
     /// [8(a - radius + 1), 8(a + radius)) x ... in index space. origin and inverse_direction are the index-space
     /// ray's (inverse_direction components are +-inf for zero direction components).
-    double exit_t(const glm::ivec3& cell, int radius, const glm::dvec3& origin, const glm::dvec3& inverse_direction) const {
+    double exit_t(const glm::ivec3& cell, int radius, const glm::dvec3& origin,
+                  const glm::dvec3& inverse_direction) const {
         double t_exit = std::numeric_limits<double>::infinity();
         for (int axis = 0; axis < 3; ++axis) {
             const double inverse = inverse_direction[axis];
@@ -77,8 +79,8 @@ public:
 private:
     std::size_t index(int a, int b, int c) const {
         return static_cast<std::size_t>(a) +
-               static_cast<std::size_t>(cell_dims_.x) * (static_cast<std::size_t>(b) +
-                                                         static_cast<std::size_t>(cell_dims_.y) * c);
+               static_cast<std::size_t>(cell_dims_.x) *
+                   (static_cast<std::size_t>(b) + static_cast<std::size_t>(cell_dims_.y) * c);
     }
     glm::ivec3 cell_dims_{0};
     glm::vec3 max_position_{0.0f};
@@ -115,8 +117,8 @@ MacrocellGrid::MacrocellGrid(const SampleGrid& grid, const Value& value, const G
                                     value_max = std::max(value_max, v);
                                 }
                                 if (track_gradient)
-                                    gradient_max = std::max(gradient_max,
-                                                            gradient_magnitude(row + static_cast<std::size_t>(i)));
+                                    gradient_max =
+                                        std::max(gradient_max, gradient_magnitude(row + static_cast<std::size_t>(i)));
                             }
                         }
                     if (!(value_min <= value_max)) value_min = value_max = 0.0f;
@@ -125,4 +127,4 @@ MacrocellGrid::MacrocellGrid(const SampleGrid& grid, const Value& value, const G
     });
 }
 
-} // namespace volren::cpu
+}  // namespace volren::cpu

@@ -12,4 +12,4 @@ namespace volren::cpu {
 /// transmittance towards the light at each voxel attenuates its emission; nullptr: no shadows.
 PreclassifiedVolume preclassify(const CpuRaycasterData& data, const ShadingTerms* terms, const LightVolume* light);
 
-} // namespace volren::cpu
+}  // namespace volren::cpu

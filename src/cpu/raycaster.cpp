@@ -14,6 +14,7 @@
 #include <volren/core/error.h>
 #include <volren/core/gradient.h>
 #include <volren/core/preintegration_table.h>
+#include <volren/core/stopwatch.h>
 #include <volren/core/transfer_function_2d.h>
 
 #include "light_volume.h"
@@ -31,14 +32,12 @@ using namespace cpu;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
 constexpr int tile_size = 32;
 
 /// A classified sample: associated (opacity-weighted) colour and the opacity for one full step. The colour is
 /// RGB, or one float where every colour is grey (the render plan's one composited channel).
-template <class Colour> struct BasicSample {
+template <class Colour>
+struct BasicSample {
     Colour colour;
     float alpha;
 };
@@ -46,11 +45,13 @@ using Sample = BasicSample<glm::vec3>;
 
 /// Accumulates samples along a ray by the scene's optical model, a template parameter so that the inner loops
 /// carry no choice. Each gives the ray's (colour, opacity): the pixel is colour + (1 - opacity) * background.
-template <Optics model, class Colour> struct Accumulator;
+template <Optics model, class Colour>
+struct Accumulator;
 
 /// Emission-absorption front to back (thesis eq. 3.6 discretised, eq. 3.10-3.11; Porter & Duff 1984 "over"):
 /// C += (1 - A) * c_assoc, A += (1 - A) * alpha.
-template <class Colour> struct Accumulator<Optics::emission_absorption, Colour> {
+template <class Colour>
+struct Accumulator<Optics::emission_absorption, Colour> {
     Colour colour{0.0f};
     float opacity = 0.0f;
     void add(const Colour& associated_colour, float alpha) {
@@ -63,7 +64,8 @@ template <class Colour> struct Accumulator<Optics::emission_absorption, Colour> 
 
 /// Absorption only (thesis eq. 3.2): the transmittance is the product of the samples' (1 - alpha), i.e.
 /// exp(-integral of extinction); colour plays no part, the pixel is background * transmittance.
-template <class Colour> struct Accumulator<Optics::absorption, Colour> {
+template <class Colour>
+struct Accumulator<Optics::absorption, Colour> {
     float opacity = 0.0f;
     void add(const Colour&, float alpha) { opacity += (1.0f - opacity) * alpha; }
     glm::vec4 rgba() const { return glm::vec4(0.0f, 0.0f, 0.0f, opacity); }
@@ -73,7 +75,8 @@ template <class Colour> struct Accumulator<Optics::absorption, Colour> {
 /// alpha over its segment has optical depth -ln(1 - alpha) (the extinction integral), so it adds
 /// colour * depth; alpha is kept below 1 so that the depth of an opaque sample stays finite (at most 16.6).
 /// Opacity stays 0: the background shows through unattenuated.
-template <class Colour> struct Accumulator<Optics::emission, Colour> {
+template <class Colour>
+struct Accumulator<Optics::emission, Colour> {
     static constexpr float max_alpha = 1.0f - 1.0f / 16777216.0f;
     Colour colour{0.0f};
     float opacity = 0.0f;  ///< stays 0: nothing is attenuated, so early termination never fires
@@ -88,7 +91,8 @@ template <class Colour> struct Accumulator<Optics::emission, Colour> {
 /// A segment shorter than the step: its opacity is 1 - (1 - alpha_step)^fraction (exact for a homogeneous
 /// segment) and its associated colour scales with the opacity. A segment of length 0 contributes nothing, whatever
 /// its opacity: for alpha_step = 1 the product log1p(-1) * 0 would be -inf * 0 = NaN, so it is decided first.
-template <class Colour> BasicSample<Colour> shorten(const BasicSample<Colour>& full, float fraction) {
+template <class Colour>
+BasicSample<Colour> shorten(const BasicSample<Colour>& full, float fraction) {
     if (!(fraction > 0.0f) || !(full.alpha > 0.0f)) return {Colour(0.0f), 0.0f};
     if (full.alpha >= 1.0f) return full;  // opaque over any positive length
     const float alpha = -std::expm1(std::log1p(-full.alpha) * fraction);
@@ -106,14 +110,14 @@ struct RayOutcome {
 /// The lattice of one ray: samples at t_first + n*step (n < count), plus a leading sample at t_enter for the part
 /// of the chord before t_first when the lattice is jittered. Segment lengths add up to the chord exactly.
 struct RayLattice {
-    Ray index_ray;        ///< index space; t measures world distance
+    Ray index_ray;  ///< index space; t measures world distance
     double t_enter = 0.0;
     double t_first = 0.0;
     double lead_length = 0.0;  ///< world length before t_first (0 without jitter)
     int count = 0;
-    float last_fraction = 1.0f;  ///< length of the last lattice segment over the step
-    glm::vec3 start{0.0f};       ///< index-space position of t_first
-    glm::vec3 delta{0.0f};       ///< index-space step
+    float last_fraction = 1.0f;         ///< length of the last lattice segment over the step
+    glm::vec3 start{0.0f};              ///< index-space position of t_first
+    glm::vec3 delta{0.0f};              ///< index-space step
     glm::dvec3 inverse_direction{0.0};  ///< 1 / index_ray.direction (inf where a component is 0)
 };
 
@@ -194,8 +198,7 @@ private:
 // Marches one ray with a point-sampling classifier (pre, pre_grey, post): classify(p, sample) returns false for a
 // transparent sample. Sample n stands for the segment up to sample n+1; the last for what is left of the chord.
 template <Optics model, class Classifier>
-RayOutcome march_points(const CpuRaycasterData& data, const Classifier& classify, const Ray& world_ray,
-                        float jitter) {
+RayOutcome march_points(const CpuRaycasterData& data, const Classifier& classify, const Ray& world_ray, float jitter) {
     RayOutcome outcome;
     const auto lattice_or_miss = make_lattice(data, world_ray, jitter);
     if (!lattice_or_miss) return outcome;
@@ -254,7 +257,8 @@ RayOutcome march_maximum(const CpuRaycasterData& data, const Voxel* voxels, cons
     };
     if (lattice.lead_length > 0.0)
         visit(glm::vec3(lattice.index_ray.origin + lattice.index_ray.direction * lattice.t_enter));
-    for (int n = 0; n < lattice.count; ++n) visit(lattice.start + lattice.delta * static_cast<float>(n));
+    for (int n = 0; n < lattice.count; ++n)
+        visit(lattice.start + lattice.delta * static_cast<float>(n));
     if (maximum > -std::numeric_limits<float>::infinity()) {
         const glm::vec4& entry = data.table_1d->lookup(maximum);
         outcome.rgba = glm::vec4(glm::vec3(entry) * entry.a, entry.a);
@@ -306,7 +310,8 @@ struct PostClassifier {
 
 // Pre-classification (Levoy 1988 with Wittenbrink et al. 1998): interpolate associated colour and opacity, then
 // correct the opacity for the step; the associated colour scales by the same factor.
-template <FilterKind filter, bool grey> struct PreClassifier {
+template <FilterKind filter, bool grey>
+struct PreClassifier {
     using Colour = std::conditional_t<grey, float, glm::vec3>;  ///< pre_grey composites its one channel
     const CpuRaycasterData& data;
     const PreclassifiedVolume& volume;
@@ -357,7 +362,8 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
     auto read = [&](const glm::vec3& p) {
         const auto footprint = locate<filter>(data.grid, p, data.cubic);
         End end{reconstruct<float, filter>(voxels, data.grid, footprint), glm::vec3(0.0f), 1.0f};
-        if constexpr (shaded) end.gradient = reconstruct<glm::vec3, filter>(data.gradients.data(), data.grid, footprint);
+        if constexpr (shaded)
+            end.gradient = reconstruct<glm::vec3, filter>(data.gradients.data(), data.grid, footprint);
         if constexpr (shadowed) end.light_transmittance = light->transmittance(p);
         return end;
     };
@@ -372,7 +378,8 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
         if (!(entry.a > 0.0f)) return;
         Sample sample{glm::vec3(entry), entry.a};
         // The segment's light transmittance: the mean of both ends (like its gradient).
-        [[maybe_unused]] const float light_transmittance = 0.5f * (front.light_transmittance + back.light_transmittance);
+        [[maybe_unused]] const float light_transmittance =
+            0.5f * (front.light_transmittance + back.light_transmittance);
         if constexpr (shaded) {
             Lighting lighting = volren::cpu::light(0.5f * (front.gradient + back.gradient), terms);
             if constexpr (shadowed) lighting = in_shadow(lighting, terms, light_transmittance);
@@ -470,7 +477,8 @@ void render_tiles(const CameraRays& rays, const ImageSettings& settings, const R
 }
 
 /// Calls f with std::true_type or std::false_type: a runtime choice made once, a constant in the kernel.
-template <class F> void with_constant(bool value, const F& f) {
+template <class F>
+void with_constant(bool value, const F& f) {
     if (value) f(std::true_type{});
     else f(std::false_type{});
 }
@@ -488,11 +496,13 @@ struct Frame {
     Image& image;
     FrameCounters& counters;
 
-    template <class MarchRay> void tiles(const MarchRay& march_ray) const {
+    template <class MarchRay>
+    void tiles(const MarchRay& march_ray) const {
         render_tiles(rays, settings, options, data.jitter, march_ray, image, counters);
     }
 
-    template <Optics model, class Classifier> void points(const Classifier& classifier) const {
+    template <Optics model, class Classifier>
+    void points(const Classifier& classifier) const {
         tiles([&](const Ray& ray, float jitter) { return march_points<model>(data, classifier, ray, jitter); });
     }
 
@@ -503,7 +513,7 @@ struct Frame {
             if constexpr (model != Optics::emission)
                 tiles([&](const Ray& ray, float jitter) {
                     return march_segments<model, Voxel, filter, shaded, shadowed>(data, voxels, terms, light, ray,
-                                                                                   jitter);
+                                                                                  jitter);
                 });
             return;
         }
@@ -513,11 +523,12 @@ struct Frame {
         }
         with_constant(data.plan.colour_channels == 1, [&](auto grey) {
             points<model>(PostClassifier<Voxel, filter, shaded, false, shadowed, decltype(grey)::value>{data, voxels,
-                                                                                                       terms, light});
+                                                                                                        terms, light});
         });
     }
 
-    template <Optics model, class Voxel, FilterKind filter> void with_model(const Voxel* voxels) const {
+    template <Optics model, class Voxel, FilterKind filter>
+    void with_model(const Voxel* voxels) const {
         if (data.classification == Classification::pre)
             return points<model>(PreClassifier<filter, false>{data, *preclassified});
         if (data.classification == Classification::pre_grey)
@@ -533,18 +544,21 @@ struct Frame {
         }
     }
 
-    template <class Voxel, FilterKind filter> void with_filter(const Voxel* voxels) const {
+    template <class Voxel, FilterKind filter>
+    void with_filter(const Voxel* voxels) const {
         switch (data.optics) {
         case Optics::emission_absorption: with_model<Optics::emission_absorption, Voxel, filter>(voxels); break;
         case Optics::absorption: with_model<Optics::absorption, Voxel, filter>(voxels); break;
         case Optics::emission: with_model<Optics::emission, Voxel, filter>(voxels); break;
         case Optics::maximum_intensity:
-            tiles([&](const Ray& ray, float jitter) { return march_maximum<Voxel, filter>(data, voxels, ray, jitter); });
+            tiles(
+                [&](const Ray& ray, float jitter) { return march_maximum<Voxel, filter>(data, voxels, ray, jitter); });
             break;
         }
     }
 
-    template <class Voxel> void with_voxels(const Voxel* voxels) const {
+    template <class Voxel>
+    void with_voxels(const Voxel* voxels) const {
         switch (data.filter_kind) {
         case FilterKind::nearest: with_filter<Voxel, FilterKind::nearest>(voxels); break;
         case FilterKind::trilinear: with_filter<Voxel, FilterKind::trilinear>(voxels); break;
@@ -558,7 +572,7 @@ struct Frame {
     }
 };
 
-} // namespace
+}  // namespace
 
 CpuRaycaster::CpuRaycaster(const Scene& scene, const StageForcing& forcing)
     : data_(std::make_unique<CpuRaycasterData>(scene, forcing)) {
@@ -566,11 +580,29 @@ CpuRaycaster::CpuRaycaster(const Scene& scene, const StageForcing& forcing)
     cpu::refine_sampling_by_pilot(*this, *data_, scene);
 }
 CpuRaycaster::~CpuRaycaster() = default;
-CpuRaycaster::CpuRaycaster(CpuRaycaster&&) noexcept = default;
-CpuRaycaster& CpuRaycaster::operator=(CpuRaycaster&&) noexcept = default;
 
-double CpuRaycaster::setup_seconds() const { return data_->setup_seconds; }
-const RenderPlan& CpuRaycaster::plan() const { return data_->plan; }
+void CpuRaycaster::set_transfer_functions(const TransferFunction1D& function,
+                                          const std::optional<TransferFunction2D>& function_2d) {
+    require_same_transfer_function_kind(data_->function_2d.has_value(), function_2d, RendererKind::cpu);
+    if (data_->scene.sampling_max_error) {
+        // The error budget's step and pilot depend on the transfer function: planned again from the start.
+        Scene edited = data_->scene;
+        edited.transfer_function = function;
+        edited.transfer_function_2d = function_2d;
+        data_ = std::make_unique<CpuRaycasterData>(edited, data_->forcing);  // throws before replacing anything
+        cpu::refine_sampling_by_pilot(*this, *data_, edited);
+        return;
+    }
+    // Checks the edit before it changes anything: a refusal leaves this renderer as it was.
+    data_->set_transfer_functions(function, function_2d);
+}
+
+double CpuRaycaster::setup_seconds() const {
+    return data_->setup_seconds;
+}
+const RenderPlan& CpuRaycaster::plan() const {
+    return data_->plan;
+}
 
 Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, const RenderOptions& options,
                            RenderStats* stats) const {
@@ -603,13 +635,13 @@ Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, 
             per_frame = preclassify(*data_, data_->shading ? &terms : nullptr, light);
             preclassified = &*per_frame;
             classify_seconds = seconds_since(classify_start);
-            frame_stages.push_back({"preclassification", classify_seconds,
-                                    per_frame->rgba.size() * sizeof(glm::vec4) + per_frame->grey.size() * sizeof(glm::vec2),
-                                    true});
+            frame_stages.push_back(
+                {"preclassification", classify_seconds,
+                 per_frame->rgba.size() * sizeof(glm::vec4) + per_frame->grey.size() * sizeof(glm::vec2), true});
         }
         // Pre-classified voxels carry their shadows already.
-        Frame{*data_, rays, settings, options, terms, preclassified, data_->pre_classified() ? nullptr : light, image,
-              counters}
+        Frame{*data_, rays,    settings, options, terms, preclassified, data_->pre_classified() ? nullptr : light,
+              image,  counters}
             .run();
     });
     if (stats) {
@@ -633,4 +665,4 @@ Image render_cpu(const Scene& scene, const RenderOptions& options, RenderStats* 
     return raycaster.render(resolve_camera(scene), scene.image, options, stats);
 }
 
-} // namespace volren
+}  // namespace volren

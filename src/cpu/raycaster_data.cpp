@@ -3,26 +3,21 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <iomanip>
-#include <sstream>
 #include <string>
 
 #include <glm/geometric.hpp>
 
 #include <volren/core/error.h>
 #include <volren/core/gradient.h>
+#include <volren/core/ray_sampling.h>
+#include <volren/core/renderer_capabilities.h>
+#include <volren/core/stopwatch.h>
 
 #include "preclassification.h"
 
 namespace volren {
 
 namespace {
-
-std::string format_number(double value) {
-    std::ostringstream out;
-    out << std::setprecision(6) << value;
-    return out.str();
-}
 
 // Catmull-Rom's weights sum to 1 but reach an absolute sum of 1.25 per axis: a reconstruction can leave the
 // voxel range by up to 1.25^3 times its half-width around the midpoint.
@@ -34,7 +29,7 @@ cpu::CellRange widen_for_overshoot(cpu::CellRange range) {
     return {mid - half, mid + half, range.gradient_max * catmull_rom_overshoot};
 }
 
-} // namespace
+}  // namespace
 
 glm::vec4 CpuRaycasterData::base_classification(std::size_t n) const {
     const double value = volume->value(n);
@@ -67,58 +62,27 @@ cpu::LightVolume CpuRaycasterData::build_light_volume(const glm::dvec3& to_light
                             [&](std::size_t n) { return extinction_of(base_classification(n).a); });
 }
 
-double CpuRaycasterData::checked_step_world(double step_voxels) const {
-    const double smallest_spacing = std::min({spacing.x, spacing.y, spacing.z});
-    const double world = step_voxels * smallest_spacing;
-    if (!(world > 0.0) || !std::isfinite(world))
-        throw Error("sampling.step: gives a world step that is not a positive number");
-    // A bound on the work per ray, so that an absurdly small step is an error rather than a render that never ends.
-    const glm::dvec3 extent = volume->bounds_max() - volume->bounds_min();
-    constexpr double max_samples_per_ray = 1e8;  // also keeps the per-ray sample count within an int
-    if (glm::length(extent) / world > max_samples_per_ray)
-        throw Error("sampling.step: " + format_number(step_voxels) +
-                    " voxels would take more than 1e8 samples per ray through this volume");
-    return world;
-}
-
-float CpuRaycasterData::termination_threshold(double threshold) {
-    // A threshold of 1 switches termination off: every sample is taken even once a ray is opaque (what the
-    // thesis's "ERT off" sample counts measure). Opacity never exceeds 1, so 2 is never reached.
-    return threshold >= 1.0 ? 2.0f : static_cast<float>(threshold);
-}
-
 void CpuRaycasterData::set_sampling(double step_voxels, double early_termination_threshold) {
     if (classification != Classification::post || optics == Optics::maximum_intensity)
         throw Error("sampling: only a post-classified emissive or absorbing scene can be re-sampled");
-    step_world = checked_step_world(step_voxels);
+    step_world = checked_step_world(*volume, step_voxels);
     early_termination = termination_threshold(early_termination_threshold);
-    const double unit = function_1d.opacity_unit_distance;
-    if (function_2d) {
-        table_2d.emplace(*function_2d, statistics.min, statistics.max, max_gradient_magnitude, step_world, unit);
-    } else {
-        const bool integer_data = volume->type() != ScalarType::float32;
-        table_1d.emplace(function_1d, statistics.min, statistics.max, step_world,
-                         ClassificationTable::recommended_entries(statistics.min, statistics.max, integer_data));
-    }
+    tables->set_step(step_world);
+    point_at_tables();
     plan.step = step_voxels;
     plan.early_termination = early_termination_threshold;
 }
 
-CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forcing) {
-    const auto start = std::chrono::steady_clock::now();
+CpuRaycasterData::CpuRaycasterData(const Scene& scene_to_render, const StageForcing& stage_forcing)
+    : scene(scene_to_render), forcing(stage_forcing) {
+    const auto start = Clock::now();
     if (!scene.volume) throw Error("cpu renderer: the scene's volume is not loaded");
+    // Scenes built in code skip the parser, which refuses what the kernels cannot render.
+    require_supported(scene, RendererKind::cpu);
     plan = make_render_plan(scene, forcing);
     optics = scene.optics;
     shadows = scene.shadows.has_value();
     light_stride = scene.shadows ? scene.shadows->stride() : 1;
-    if (scene.classification == Classification::preintegrated && scene.transfer_function_2d)
-        throw Error("classification: preintegrated needs a 1d transfer function");
-    // Scenes built in code skip the parser's checks (scene.cpp, check_optics): the kernels rely on these.
-    if (scene.optics == Optics::maximum_intensity &&
-        (scene.classification != Classification::post || scene.transfer_function_2d))
-        throw Error("optics: maximum_intensity needs classification post and a 1d transfer function");
-    if (scene.optics == Optics::emission && scene.classification == Classification::preintegrated)
-        throw Error("optics: emission with classification preintegrated is not available");
     volume = scene.volume;
     grid = cpu::SampleGrid(volume->dims());
     spacing = volume->spacing();
@@ -141,18 +105,19 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forci
         cubic = &cpu::catmull_rom_kernel;
         break;
     }
+    step_world = checked_step_world(*volume, plan.step);
+    prepare_volume();
+    prepare_classification();
+    setup_seconds = seconds_since(start);
+}
 
-    step_world = checked_step_world(plan.step);
-
-    using Clock = std::chrono::steady_clock;
-    auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+void CpuRaycasterData::prepare_volume() {
     auto stage = Clock::now();
     auto record = [&](std::string name, std::uint64_t bytes) {
-        stages.push_back({std::move(name), since(stage), bytes, false});
+        volume_stages.push_back({std::move(name), seconds_since(stage), bytes, false});
         stage = Clock::now();
     };
     statistics = volume->statistics();
-    const double value_min = statistics.min, value_max = statistics.max;
     record("value_range", 0);
     if (volume->type() == ScalarType::uint16 || volume->type() == ScalarType::int16) {
         converted_voxels.resize(volume->voxel_count());
@@ -160,60 +125,60 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forci
             converted_voxels[n] = static_cast<float>(volume->value(n));
         record("float_conversion", converted_voxels.size() * sizeof(float));
     }
-    if (plan.gradients) {
-        gradients = compute_gradients(*volume, scene.gradient);
-        for (const glm::vec3& g : gradients) max_gradient_magnitude = std::max(max_gradient_magnitude, glm::length(g));
-        setup_breakdown.gradients = since(stage);
-        record("gradients", gradients.size() * sizeof(glm::vec3));
-    }
-    stage = Clock::now();
-    const bool integer_data = volume->type() != ScalarType::float32;
-    const std::size_t entries = ClassificationTable::recommended_entries(value_min, value_max, integer_data);
-    const double unit = function_1d.opacity_unit_distance;
-    // A table for a step of one opacity unit distance holds the uncorrected opacity: what pre-classification
-    // interpolates and what the light volume's extinction comes from.
-    if (pre_classified() || plan.light_volume) {
-        if (function_2d) base_table_2d.emplace(*function_2d, value_min, value_max, max_gradient_magnitude, unit, unit);
-        else base_table_1d.emplace(function_1d, value_min, value_max, unit, entries);
-    }
-    switch (classification) {
-    case Classification::post:
-        if (function_2d)
-            table_2d.emplace(*function_2d, value_min, value_max, max_gradient_magnitude, step_world, unit);
-        // MIP classifies one value per ray: the transfer function's own opacity, not one for a step.
-        else table_1d.emplace(function_1d, value_min, value_max, optics == Optics::maximum_intensity ? unit : step_world,
-                              entries);
-        break;
-    case Classification::preintegrated:
-        preintegration.emplace(function_1d, value_min, value_max, step_world, scene.preintegration.resolution);
-        break;
-    case Classification::pre:
-    case Classification::pre_grey: opacity_ratio = cpu::OpacityRatio(step_world / unit); break;
-    }
-    setup_breakdown.tables = since(stage);
-    if (preintegration) {
-        const std::uint64_t r = preintegration->resolution();
-        record("preintegration_table", r * r * sizeof(glm::vec4));
-    } else {
-        std::uint64_t bytes = 0;
-        // Each 1D entry: its RGBA and the running count of opaque entries (ClassificationTable).
-        if (table_1d) bytes += table_1d->size() * (sizeof(glm::vec4) + sizeof(std::uint32_t));
-        if (table_2d) bytes += table_2d->value_entries() * table_2d->gradient_entries() * sizeof(glm::vec4);
-        if (base_table_1d) bytes += base_table_1d->size() * (sizeof(glm::vec4) + sizeof(std::uint32_t));
-        if (base_table_2d) bytes += base_table_2d->value_entries() * base_table_2d->gradient_entries() * sizeof(glm::vec4);
-        record("classification_table", bytes);
-    }
+    if (plan.gradients) prepare_gradients();
+}
+
+void CpuRaycasterData::prepare_gradients() {
+    const auto stage = Clock::now();
+    gradients = compute_gradients(*volume, scene.gradient);
+    max_gradient_magnitude = 0.0f;
+    for (const glm::vec3& g : gradients)
+        max_gradient_magnitude = std::max(max_gradient_magnitude, glm::length(g));
+    setup_breakdown.gradients = seconds_since(stage);
+    volume_stages.push_back({"gradients", setup_breakdown.gradients, gradients.size() * sizeof(glm::vec3), false});
+}
+
+void CpuRaycasterData::point_at_tables() {
+    table_1d = tables->table_1d() ? &*tables->table_1d() : nullptr;
+    table_2d = tables->table_2d() ? &*tables->table_2d() : nullptr;
+    preintegration = tables->preintegration() ? &*tables->preintegration() : nullptr;
+    base_table_1d = tables->base_table_1d() ? &*tables->base_table_1d() : nullptr;
+    base_table_2d = tables->base_table_2d() ? &*tables->base_table_2d() : nullptr;
+    opacity_ratio = cpu::OpacityRatio(tables->opacity_step_ratio());
+}
+
+void CpuRaycasterData::prepare_classification() {
+    classification_stages.clear();
+    auto stage = Clock::now();
+    auto record = [&](std::string name, std::uint64_t bytes) {
+        classification_stages.push_back({std::move(name), seconds_since(stage), bytes, false});
+        stage = Clock::now();
+    };
+    const ClassificationTableSpec spec{classification, optics, pre_classified() || plan.light_volume,
+                                       scene.preintegration.resolution};
+    const ClassificationDomain domain{statistics.min, statistics.max, volume->type() != ScalarType::float32,
+                                      max_gradient_magnitude};
+    tables.emplace(function_1d, function_2d, spec, domain, step_world);
+    point_at_tables();
+    setup_breakdown.tables = seconds_since(stage);
+    record(preintegration ? "preintegration_table" : "classification_table", tables->bytes());
+
+    light_volume.reset();
     if (plan.light_volume && !plan.light_volume_per_frame) {
         light_volume = build_light_volume(scene.shading->in_frame_of(*volume).light_direction);
         record("light_volume", light_volume->bytes());
     }
+    preclassified.reset();
+    setup_breakdown.preclassification = 0.0;
     if (pre_classified() && !needs_per_frame_preclassification()) {
         preclassified = cpu::preclassify(*this, nullptr, shadows && light_volume ? &*light_volume : nullptr);
-        setup_breakdown.preclassification = since(stage);
-        record("preclassification", preclassified->rgba.size() * sizeof(glm::vec4) +
-                                        preclassified->grey.size() * sizeof(glm::vec2));
+        setup_breakdown.preclassification = seconds_since(stage);
+        record("preclassification",
+               preclassified->rgba.size() * sizeof(glm::vec4) + preclassified->grey.size() * sizeof(glm::vec2));
     }
 
+    macrocells = cpu::MacrocellGrid();
+    setup_breakdown.macrocells = 0.0;
     if (plan.macrocells) {
         const int behind = filter_kind == cpu::FilterKind::cubic ? 1 : 0;
         const int reach = filter_kind == cpu::FilterKind::cubic ? 2 : 1;
@@ -221,35 +186,57 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene, const StageForcing& forci
         if (pre_classified()) {
             // Opacity is fixed per voxel: a cell is empty when every voxel its samples can read is transparent.
             macrocells = cpu::MacrocellGrid(
-                grid, [this](std::size_t n) { return base_classification(n).a; },
-                [](std::size_t) { return 0.0f; }, false, behind, reach);
+                grid, [this](std::size_t n) { return base_classification(n).a; }, [](std::size_t) { return 0.0f; },
+                false, behind, reach);
             macrocells.classify([](const cpu::CellRange& range) { return !(range.value_max > 0.0f); });
         } else {
             const bool by_gradient = function_2d.has_value();
             auto gradient_magnitude = [this](std::size_t n) { return glm::length(gradients[n]); };
             if (volume->type() == ScalarType::uint8) {
                 const std::uint8_t* voxels = volume->data<std::uint8_t>().data();
-                macrocells = cpu::MacrocellGrid(grid, [voxels](std::size_t n) { return float(voxels[n]); },
-                                                gradient_magnitude, by_gradient, behind, reach);
+                macrocells = cpu::MacrocellGrid(
+                    grid, [voxels](std::size_t n) { return float(voxels[n]); }, gradient_magnitude, by_gradient, behind,
+                    reach);
             } else {
                 const float* voxels = float_voxels();
-                macrocells = cpu::MacrocellGrid(grid, [voxels](std::size_t n) { return voxels[n]; },
-                                                gradient_magnitude, by_gradient, behind, reach);
+                macrocells = cpu::MacrocellGrid(
+                    grid, [voxels](std::size_t n) { return voxels[n]; }, gradient_magnitude, by_gradient, behind,
+                    reach);
             }
             macrocells.classify([&](cpu::CellRange range) {
                 if (overshoot) range = widen_for_overshoot(range);
-                if (table_2d) return table_2d->transparent_over(range.value_min, range.value_max, 0.0f,
-                                                                range.gradient_max);
+                if (table_2d)
+                    return table_2d->transparent_over(range.value_min, range.value_max, 0.0f, range.gradient_max);
                 if (preintegration) return preintegration->transparent_over(range.value_min, range.value_max);
                 return table_1d->transparent_over(range.value_min, range.value_max);
             });
         }
-    }
-    if (plan.macrocells) {
-        setup_breakdown.macrocells = since(stage);
+        setup_breakdown.macrocells = seconds_since(stage);
         record("macrocells", macrocells.bytes());
     }
-    setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stages = volume_stages;
+    stages.insert(stages.end(), classification_stages.begin(), classification_stages.end());
 }
 
-} // namespace volren
+void CpuRaycasterData::set_transfer_functions(const TransferFunction1D& function,
+                                              const std::optional<TransferFunction2D>& function_2d_now) {
+    const auto start = Clock::now();
+    Scene edited = scene;
+    edited.transfer_function = function;
+    edited.transfer_function_2d = function_2d_now;
+    require_supported(edited, RendererKind::cpu);
+    RenderPlan edited_plan = make_render_plan(edited, forcing);
+    scene = std::move(edited);
+    plan = std::move(edited_plan);
+    function_1d = function;
+    function_2d = function_2d_now;
+    // What the plan decides from the transfer function: shading (an emissive model), macrocells (a transparent
+    // range), the colour channels; the gradients only where a new plan needs them and the old had none.
+    shading.reset();
+    if (plan.shading && scene.shading) shading = scene.shading->in_frame_of(*volume);
+    if (plan.gradients && gradients.empty()) prepare_gradients();
+    prepare_classification();
+    setup_seconds += seconds_since(start);
+}
+
+}  // namespace volren

@@ -9,11 +9,10 @@
 
 #include <glm/vec3.hpp>
 
-#include <volren/core/classification_table.h>
-#include <volren/core/preintegration_table.h>
-#include <volren/cpu/raycaster.h>
+#include <volren/core/classification_tables.h>
 #include <volren/core/scene.h>
 #include <volren/core/transfer_function_2d.h>
+#include <volren/cpu/raycaster.h>
 
 #include "light_volume.h"
 #include "macrocells.h"
@@ -48,12 +47,15 @@ struct PreclassifiedVolume {
     std::vector<glm::vec2> grey;
 };
 
-} // namespace cpu
+}  // namespace cpu
 
 class CpuRaycasterData {
 public:
+    /// Prepares the volume (value range, float copy, gradients) and then the classification (prepare_classification).
     explicit CpuRaycasterData(const Scene& scene, const StageForcing& forcing = {});
 
+    Scene scene;  ///< the scene as this renderer renders it (its transfer functions the latest set)
+    StageForcing forcing;
     RenderPlan plan;
     Optics optics = Optics::emission_absorption;
     bool shadows = false;  ///< samples read the light volume (a forced light volume alone is built, not read)
@@ -77,17 +79,22 @@ public:
 
     TransferFunction1D function_1d;
     std::optional<TransferFunction2D> function_2d;
-    std::optional<ClassificationTable> table_1d;          ///< post, 1D: colour and step-corrected opacity
-    std::optional<ClassificationTable2D> table_2d;        ///< post, 2D
-    std::optional<PreintegrationTable> preintegration;    ///< preintegrated
-    std::optional<ClassificationTable> base_table_1d;     ///< pre, pre_grey: uncorrected opacity per voxel
-    std::optional<ClassificationTable2D> base_table_2d;
-    cpu::OpacityRatio opacity_ratio;                      ///< pre, pre_grey
+    /// The scene's tables (include/volren/core/classification_tables.h); the pointers below are into it, for the
+    /// kernels (null where the pipeline reads no such table).
+    std::optional<ClassificationTables> tables;
+    const ClassificationTable* table_1d = nullptr;        ///< post, 1D: colour and step-corrected opacity
+    const ClassificationTable2D* table_2d = nullptr;      ///< post, 2D
+    const PreintegrationTable* preintegration = nullptr;  ///< preintegrated
+    const ClassificationTable* base_table_1d = nullptr;   ///< pre, pre_grey, light volume: uncorrected opacity
+    const ClassificationTable2D* base_table_2d = nullptr;
+    cpu::OpacityRatio opacity_ratio;                        ///< pre, pre_grey
     std::optional<cpu::PreclassifiedVolume> preclassified;  ///< pre without shading: built once
-    cpu::MacrocellGrid macrocells;                        ///< empty unless the plan builds macrocells
-    std::optional<cpu::LightVolume> light_volume;         ///< shadows towards a fixed light: built once
+    cpu::MacrocellGrid macrocells;                          ///< empty unless the plan builds macrocells
+    std::optional<cpu::LightVolume> light_volume;           ///< shadows towards a fixed light: built once
     int light_stride = 1;
-    std::vector<StageMeasurement> stages;                 ///< the set-up stages that ran
+    std::vector<StageMeasurement> volume_stages;          ///< the set-up stages of the volume that ran
+    std::vector<StageMeasurement> classification_stages;  ///< those of the latest classification
+    std::vector<StageMeasurement> stages;                 ///< both, in order
 
     double setup_seconds = 0.0;
     SetupBreakdown setup_breakdown;
@@ -103,18 +110,29 @@ public:
     bool needs_per_frame_preclassification() const {
         return pre_classified() && (shading.has_value() || (shadows && plan.light_volume_per_frame));
     }
+    /// New transfer functions of the same kind (checked by CpuRaycaster): the plan is made again for them, the
+    /// tables, light volume, pre-classified voxels and macrocell classification rebuilt; the values and gradients
+    /// are kept (computed now only if the new plan needs gradients the old one did not).
+    void set_transfer_functions(const TransferFunction1D& function,
+                                const std::optional<TransferFunction2D>& function_2d);
     /// Re-samples a post-classified scene: a new step (voxels) and early-termination threshold (>= 1: off), with the
     /// step-corrected table rebuilt and everything else (voxels, gradients, macrocells, light volume) kept. The
     /// sampling pilot (sampling_pilot.h) renders the scene at several steps this way.
     void set_sampling(double step_voxels, double early_termination_threshold);
     /// The light volume for a light in direction to_light (unit, world), from the voxels' unit-distance opacity.
     cpu::LightVolume build_light_volume(const glm::dvec3& to_light) const;
-    /// The world step for step_voxels; throws volren::Error naming sampling.step if it is not usable.
-    double checked_step_world(double step_voxels) const;
-    /// The threshold the kernels compare with (2 when termination is off).
-    static float termination_threshold(double threshold);
     /// The base (uncorrected) colour and opacity of voxel n, for pre-classification.
     glm::vec4 base_classification(std::size_t n) const;
+
+private:
+    /// Value range, float copy and (when the plan needs them) gradients.
+    void prepare_volume();
+    /// Gradients and their largest magnitude.
+    void prepare_gradients();
+    /// Tables, light volume, pre-classified voxels and the macrocells' classification, for function_1d/2d.
+    void prepare_classification();
+    /// The kernels' pointers into tables.
+    void point_at_tables();
 };
 
-} // namespace volren
+}  // namespace volren

@@ -20,9 +20,9 @@ namespace volren::cpu {
 /// Index-space geometry of a voxel grid.
 struct SampleGrid {
     glm::ivec3 dims{1};
-    glm::ivec3 max_base{0};  ///< largest lower-corner index per axis (dims - 2, or 0 on a 1-voxel axis)
+    glm::ivec3 max_base{0};        ///< largest lower-corner index per axis (dims - 2, or 0 on a 1-voxel axis)
     glm::vec3 max_position{0.0f};  ///< dims - 1
-    std::size_t stride_x = 0;  ///< offset to the +x neighbour (0 on a 1-voxel axis, so it reads itself)
+    std::size_t stride_x = 0;      ///< offset to the +x neighbour (0 on a 1-voxel axis, so it reads itself)
     std::size_t stride_y = 0;
     std::size_t stride_z = 0;
     std::size_t row = 0;    ///< dims.x
@@ -53,27 +53,29 @@ struct CubicKernel {
 };
 // Uniform cubic B-spline: C2, non-negative weights, approximating (it smooths the voxels).
 inline constexpr CubicKernel bspline_kernel{{{-1 / 6.0f, 3 / 6.0f, -3 / 6.0f, 1 / 6.0f},
-                                              {3 / 6.0f, -6 / 6.0f, 0.0f, 4 / 6.0f},
-                                              {-3 / 6.0f, 3 / 6.0f, 3 / 6.0f, 1 / 6.0f},
-                                              {1 / 6.0f, 0.0f, 0.0f, 0.0f}}};
+                                             {3 / 6.0f, -6 / 6.0f, 0.0f, 4 / 6.0f},
+                                             {-3 / 6.0f, 3 / 6.0f, 3 / 6.0f, 1 / 6.0f},
+                                             {1 / 6.0f, 0.0f, 0.0f, 0.0f}}};
 // Catmull-Rom spline: C1, interpolating, with negative lobes (can overshoot the voxel range by up to 25% per axis).
-inline constexpr CubicKernel catmull_rom_kernel{{{-0.5f, 1.0f, -0.5f, 0.0f},
-                                                  {1.5f, -2.5f, 0.0f, 1.0f},
-                                                  {-1.5f, 2.0f, 0.5f, 0.0f},
-                                                  {0.5f, -0.5f, 0.0f, 0.0f}}};
+inline constexpr CubicKernel catmull_rom_kernel{
+    {{-0.5f, 1.0f, -0.5f, 0.0f}, {1.5f, -2.5f, 0.0f, 1.0f}, {-1.5f, 2.0f, 0.5f, 0.0f}, {0.5f, -0.5f, 0.0f, 0.0f}}};
 
-template <FilterKind kind> struct Footprint;
+template <FilterKind kind>
+struct Footprint;
 
-template <> struct Footprint<FilterKind::nearest> {
+template <>
+struct Footprint<FilterKind::nearest> {
     std::size_t index;
 };
 
-template <> struct Footprint<FilterKind::trilinear> {
+template <>
+struct Footprint<FilterKind::trilinear> {
     std::size_t base;
     glm::vec3 fraction;
 };
 
-template <> struct Footprint<FilterKind::cubic> {
+template <>
+struct Footprint<FilterKind::cubic> {
     std::array<std::size_t, 4> x, y, z;  ///< per-axis offsets (already multiplied by the axis stride)
     std::array<float, 4> wx, wy, wz;
 };
@@ -108,7 +110,8 @@ template <FilterKind kind>
                 const int index = std::clamp(lower[axis] - 1 + n, 0, grid.dims[axis] - 1);
                 (*offsets[axis])[n] = static_cast<std::size_t>(index) * strides[axis];
                 float w = 0.0f;
-                for (int m = 0; m < 4; ++m) w += cubic->coefficients[n][m] * powers[m];
+                for (int m = 0; m < 4; ++m)
+                    w += cubic->coefficients[n][m] * powers[m];
                 (*weights[axis])[n] = w;
             }
         }
@@ -117,7 +120,10 @@ template <FilterKind kind>
 }
 
 /// Converts a stored voxel to the arithmetic type of its channel.
-template <class Out, class Stored> inline Out load(const Stored& stored) { return static_cast<Out>(stored); }
+template <class Out, class Stored>
+inline Out load(const Stored& stored) {
+    return static_cast<Out>(stored);
+}
 
 /// Four float lanes (GCC/Clang vector extension): a vec3 channel interpolated with one vector operation per step
 /// instead of three scalar ones. Each lane computes what the scalar code computes, in the same order, so the
@@ -126,7 +132,9 @@ using FloatLanes = float __attribute__((vector_size(16)));
 
 /// The fourth lane is 0. (Built from the three floats, not by a 12-byte memcpy into a vector: GCC does that through
 /// the stack, and the 16-byte reload of two smaller stores stalls on store forwarding.)
-[[gnu::always_inline]] inline FloatLanes load_lanes(const glm::vec3& v) { return FloatLanes{v.x, v.y, v.z, 0.0f}; }
+[[gnu::always_inline]] inline FloatLanes load_lanes(const glm::vec3& v) {
+    return FloatLanes{v.x, v.y, v.z, 0.0f};
+}
 
 using IntLanes = std::int32_t __attribute__((vector_size(16)));
 
@@ -155,7 +163,7 @@ using IntLanes = std::int32_t __attribute__((vector_size(16)));
 
 /// Trilinear interpolation of a vec3 channel (the gradient), in the order of reconstruct_trilinear below.
 [[gnu::always_inline]] inline glm::vec3 reconstruct_trilinear_vec3(const glm::vec3* data, const SampleGrid& grid,
-                                                                  std::size_t b, const glm::vec3& f) {
+                                                                   std::size_t b, const glm::vec3& f) {
     const std::size_t sx = grid.stride_x, sy = grid.stride_y, sz = grid.stride_z;
     auto lerp_x = [&](std::size_t n) {
         const FloatLanes lower = load_lanes(data[n]);
@@ -205,7 +213,8 @@ template <class Out, FilterKind kind, class Stored>
             for (int j = 0; j < 4; ++j) {
                 const Stored* row = data + footprint.z[k] + footprint.y[j];
                 Out line = load<Out>(row[footprint.x[0]]) * footprint.wx[0];
-                for (int i = 1; i < 4; ++i) line += load<Out>(row[footprint.x[i]]) * footprint.wx[i];
+                for (int i = 1; i < 4; ++i)
+                    line += load<Out>(row[footprint.x[i]]) * footprint.wx[i];
                 plane += line * footprint.wy[j];
             }
             sum += plane * footprint.wz[k];
@@ -214,4 +223,4 @@ template <class Out, FilterKind kind, class Stored>
     }
 }
 
-} // namespace volren::cpu
+}  // namespace volren::cpu

@@ -9,6 +9,7 @@
 
 #include <volren/core/error.h>
 #include <volren/core/sampling_budget.h>
+#include <volren/core/stopwatch.h>
 
 #include "raycaster_data.h"
 
@@ -22,12 +23,12 @@ std::string format(double value) {
     return out.str();
 }
 
-} // namespace
+}  // namespace
 
 void refine_sampling_by_pilot(const CpuRaycaster& raycaster, CpuRaycasterData& data, const Scene& scene) {
     if (!data.plan.sampling_choice || data.plan.classification != Classification::post) return;
     SamplingChoice& choice = *data.plan.sampling_choice;
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = Clock::now();
     const double budget = choice.max_error;
 
     const PilotImageSize size = sampling_pilot_image(scene.image.width, scene.image.height);
@@ -51,7 +52,8 @@ void refine_sampling_by_pilot(const CpuRaycaster& raycaster, CpuRaycasterData& d
     const double termination = choice.early_termination;
     pilot.steps = sampling_pilot_steps(choice.model_step);
     std::vector<Image> images;
-    for (const double step : pilot.steps) images.push_back(render_at(step, termination));
+    for (const double step : pilot.steps)
+        images.push_back(render_at(step, termination));
     // The reference: pilot_reference_ratio times finer in step and in what early termination leaves out (the error
     // it drops grows with 1 - t); switching termination off altogether would cost a full traversal of every ray.
     const double reference_step = std::max(choice.model_step / pilot_reference_ratio, finest_pilot_step);
@@ -98,14 +100,14 @@ void refine_sampling_by_pilot(const CpuRaycaster& raycaster, CpuRaycasterData& d
     step = std::clamp(step, smallest_chosen_step, largest_chosen_step);
 
     data.set_sampling(step, chosen_termination);
-    pilot.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    pilot.seconds = seconds_since(start);
     choice.step = step;
     choice.early_termination = chosen_termination;
     choice.estimated_error = estimated;
     choice.reason += "; measured by the pilot on " + std::to_string(size.width) + "x" + std::to_string(size.height) +
                      " rays at " + std::to_string(pilot.steps.size()) + " steps from " + format(pilot.steps[0]) +
-                     " to " + format(pilot.steps.back()) + " voxels against one at " + format(reference_step) + ": " + how + " (target " + format(target) +
-                     "; the model's step was " + format(choice.model_step) + ")";
+                     " to " + format(pilot.steps.back()) + " voxels against one at " + format(reference_step) + ": " +
+                     how + " (target " + format(target) + "; the model's step was " + format(choice.model_step) + ")";
     data.stages.push_back({"sampling_pilot", pilot.seconds,
                            std::uint64_t(images.size() + 1) * size.width * size.height * sizeof(glm::vec4), false});
     data.setup_seconds += pilot.seconds;
@@ -115,4 +117,4 @@ void refine_sampling_by_pilot(const CpuRaycaster& raycaster, CpuRaycasterData& d
     data.plan.step_reason = "chosen for sampling.max_error, measured by the pilot";
 }
 
-} // namespace volren::cpu
+}  // namespace volren::cpu

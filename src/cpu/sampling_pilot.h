@@ -28,4 +28,4 @@ namespace volren::cpu {
 /// choice. Records a "sampling_pilot" stage.
 void refine_sampling_by_pilot(const CpuRaycaster& raycaster, CpuRaycasterData& data, const Scene& scene);
 
-} // namespace volren::cpu
+}  // namespace volren::cpu

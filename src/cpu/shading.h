@@ -86,10 +86,10 @@ inline Lighting in_shadow(const Lighting& lighting, const ShadingTerms& terms, f
 /// A shaded colour (RGB, or one grey channel as a float), clamped to [0,1].
 template <class Colour>
 [[gnu::always_inline]] inline Colour shade(const Colour& colour, const glm::vec3& gradient, const ShadingTerms& terms,
-             float light_transmittance = 1.0f) {
+                                           float light_transmittance = 1.0f) {
     Lighting lighting = light(gradient, terms);
     if (light_transmittance != 1.0f) lighting = in_shadow(lighting, terms, light_transmittance);
     return glm::min(colour * lighting.colour_scale + Colour(lighting.specular), Colour(1.0f));
 }
 
-} // namespace volren::cpu
+}  // namespace volren::cpu

@@ -23,10 +23,9 @@ std::string egl_error_text(const char* what) {
 class EglContext final : public GlContext {
 public:
     EglContext() {
-        const auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
-            eglGetProcAddress("eglGetPlatformDisplayEXT"));
-        const auto query_devices =
-            reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
+        const auto get_platform_display =
+            reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+        const auto query_devices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
         if (!get_platform_display) throw Error(egl_error_text("eglGetPlatformDisplayEXT is not available"));
         if (query_devices) {
             EGLDeviceEXT devices[8];
@@ -39,7 +38,8 @@ public:
         if (context_ == EGL_NO_CONTEXT)
             try_display(get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr),
                         "surfaceless");
-        if (context_ == EGL_NO_CONTEXT) throw Error("egl: no display gave an OpenGL 4.5 core context (" + failures_ + ")");
+        if (context_ == EGL_NO_CONTEXT)
+            throw Error("egl: no display gave an OpenGL 4.5 core context (" + failures_ + ")");
     }
     ~EglContext() override {
         eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
@@ -75,9 +75,9 @@ private:
         EGLint configs = 0;
         // Mesa's surfaceless contexts need no config; NVIDIA's device contexts want one.
         if (!eglChooseConfig(display, config_attributes, &config, 1, &configs) || configs == 0) config = nullptr;
-        const EGLint context_attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
-                                             EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                                             EGL_NONE};
+        const EGLint context_attributes[] = {
+            EGL_CONTEXT_MAJOR_VERSION,           4,       EGL_CONTEXT_MINOR_VERSION, 5, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+            EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
         const EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attributes);
         if (context == EGL_NO_CONTEXT) return fail("cannot create an OpenGL 4.5 core context");
         if (!eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
@@ -95,8 +95,10 @@ private:
     std::string failures_;
 };
 
-} // namespace
+}  // namespace
 
-std::unique_ptr<GlContext> create_egl_context() { return std::make_unique<EglContext>(); }
+std::unique_ptr<GlContext> create_egl_context() {
+    return std::make_unique<EglContext>();
+}
 
-} // namespace volren::gl
+}  // namespace volren::gl

@@ -16,10 +16,21 @@ class OsmesaContext final : public GlContext {
 public:
     OsmesaContext() {
         // A 4.5 core profile must be asked for explicitly, or OSMesa gives an old compatibility context.
-        const int attributes[] = {OSMESA_FORMAT,        OSMESA_RGBA, OSMESA_DEPTH_BITS,          0,
-                                  OSMESA_STENCIL_BITS,  0,           OSMESA_ACCUM_BITS,          0,
-                                  OSMESA_PROFILE,       OSMESA_CORE_PROFILE,
-                                  OSMESA_CONTEXT_MAJOR_VERSION, 4, OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
+        const int attributes[] = {OSMESA_FORMAT,
+                                  OSMESA_RGBA,
+                                  OSMESA_DEPTH_BITS,
+                                  0,
+                                  OSMESA_STENCIL_BITS,
+                                  0,
+                                  OSMESA_ACCUM_BITS,
+                                  0,
+                                  OSMESA_PROFILE,
+                                  OSMESA_CORE_PROFILE,
+                                  OSMESA_CONTEXT_MAJOR_VERSION,
+                                  4,
+                                  OSMESA_CONTEXT_MINOR_VERSION,
+                                  5,
+                                  0};
         context_ = OSMesaCreateContextAttribs(attributes, nullptr);
         if (!context_) throw Error("osmesa: cannot create an OpenGL 4.5 core context");
         make_current();
@@ -42,8 +53,10 @@ private:
     std::vector<unsigned char> buffer_ = std::vector<unsigned char>(4);
 };
 
-} // namespace
+}  // namespace
 
-std::unique_ptr<GlContext> create_osmesa_context() { return std::make_unique<OsmesaContext>(); }
+std::unique_ptr<GlContext> create_osmesa_context() {
+    return std::make_unique<OsmesaContext>();
+}
 
-} // namespace volren::gl
+}  // namespace volren::gl

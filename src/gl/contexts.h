@@ -10,4 +10,4 @@ namespace volren::gl {
 std::unique_ptr<GlContext> create_osmesa_context();
 std::unique_ptr<GlContext> create_egl_context();
 
-} // namespace volren::gl
+}  // namespace volren::gl

@@ -39,4 +39,4 @@ std::unique_ptr<GlContext> create_gl_context(std::optional<GlContextKind> kind) 
     }
 }
 
-} // namespace volren
+}  // namespace volren

@@ -12,7 +12,7 @@ namespace {
 GLADapiproc load_procedure(void* context, const char* name) {
     return reinterpret_cast<GLADapiproc>(static_cast<GlContext*>(context)->procedure(name));
 }
-} // namespace
+}  // namespace
 
 class GlPresenterState {
 public:
@@ -52,7 +52,8 @@ void GlPresenter::upload(const Image& image) {
     auto& gl = state_->gl;
     std::vector<float> rgb(static_cast<std::size_t>(image.width()) * image.height() * 3);
     for (std::size_t n = 0; n < image.pixels().size(); ++n)
-        for (int c = 0; c < 3; ++c) rgb[n * 3 + c] = image.pixels()[n][c];
+        for (int c = 0; c < 3; ++c)
+            rgb[n * 3 + c] = image.pixels()[n][c];
     if (state_->texture) gl.DeleteTextures(1, &state_->texture);
     gl.CreateTextures(GL_TEXTURE_2D, 1, &state_->texture);
     gl.TextureStorage2D(state_->texture, 1, GL_RGB32F, image.width(), image.height());
@@ -65,7 +66,9 @@ void GlPresenter::upload(const Image& image) {
     gl.TextureParameteri(state_->texture, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
 }
 
-unsigned GlPresenter::texture() const { return state_->texture; }
+unsigned GlPresenter::texture() const {
+    return state_->texture;
+}
 
 Image GlPresenter::read_framebuffer(int framebuffer_width, int framebuffer_height) const {
     auto& gl = state_->gl;
@@ -78,7 +81,8 @@ Image GlPresenter::read_framebuffer(int framebuffer_width, int framebuffer_heigh
     for (int y = 0; y < framebuffer_height; ++y)
         for (int x = 0; x < framebuffer_width; ++x) {
             // GL's row 0 is the bottom one.
-            const unsigned char* p = &bytes[(static_cast<std::size_t>(framebuffer_height - 1 - y) * framebuffer_width + x) * 4];
+            const unsigned char* p =
+                &bytes[(static_cast<std::size_t>(framebuffer_height - 1 - y) * framebuffer_width + x) * 4];
             image.at(x, y) = glm::vec4(p[0] / 255.0f, p[1] / 255.0f, p[2] / 255.0f, 1.0f);
         }
     return image;
@@ -102,4 +106,4 @@ std::string GlPresenter::description() const {
     return text(GL_RENDERER) + ", OpenGL " + text(GL_VERSION);
 }
 
-} // namespace volren
+}  // namespace volren

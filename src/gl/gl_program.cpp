@@ -1,15 +1,28 @@
 #include "gl_program.h"
 
 #include <volren/core/error.h>
+#include <volren/core/preintegration_table.h>
+#include <volren/core/ray_sampling.h>
+
+#include "shader_constants.h"
 
 namespace volren::gl {
+
+std::vector<ShaderDefine> shader_constants() {
+    return {{"PREINTEGRATION_PIECES", PreintegrationTable::segment_pieces},
+            {"MACROCELL_SIZE", macrocell_size},
+            {"COUNTERS_PER_ROW", raycast_counters_per_row}};
+}
 
 namespace {
 
 GLuint compile(const GladGLContext& gl, GLenum stage, const std::vector<std::string_view>& files,
                const std::vector<ShaderDefine>& defines) {
     std::string text = "#version 450 core\n";
-    for (const ShaderDefine& define : defines) text += "#define " + define.name + " " + std::to_string(define.value) + "\n";
+    for (const ShaderDefine& define : shader_constants())
+        text += "#define " + define.name + " " + std::to_string(define.value) + "\n";
+    for (const ShaderDefine& define : defines)
+        text += "#define " + define.name + " " + std::to_string(define.value) + "\n";
     // Error lines then count from each file's first line, with the file's position in the list as the source
     // string number ("1:23" is line 23 of the second file).
     std::string file;
@@ -39,7 +52,7 @@ GLuint compile(const GladGLContext& gl, GLenum stage, const std::vector<std::str
     return shader;
 }
 
-} // namespace
+}  // namespace
 
 Program::Program(const GladGLContext& gl, std::string_view vertex_file,
                  const std::vector<std::string_view>& fragment_files, const std::vector<ShaderDefine>& defines)
@@ -53,20 +66,27 @@ Program::Program(const GladGLContext& gl, std::string_view vertex_file,
         throw;
     }
     std::string names;
-    for (std::string_view file : fragment_files) names += " + " + std::string(file);
+    for (std::string_view file : fragment_files)
+        names += " + " + std::string(file);
     link({vertex, fragment}, "shaders " + std::string(vertex_file) + names + " do not");
 }
 
-Program::Program(const GladGLContext& gl, std::string_view compute_file, const std::vector<ShaderDefine>& defines)
+Program::Program(const GladGLContext& gl, const std::vector<std::string_view>& compute_files,
+                 const std::vector<ShaderDefine>& defines)
     : gl_(gl) {
-    link({compile(gl, GL_COMPUTE_SHADER, {compute_file}, defines)}, "shader " + std::string(compute_file) + " does not");
+    std::string names;
+    for (std::string_view file : compute_files)
+        names += (names.empty() ? "" : " + ") + std::string(file);
+    link({compile(gl, GL_COMPUTE_SHADER, compute_files, defines)}, "shader " + names + " does not");
 }
 
 void Program::link(const std::vector<GLuint>& shaders, const std::string& what) {
     program_ = gl_.CreateProgram();
-    for (GLuint shader : shaders) gl_.AttachShader(program_, shader);
+    for (GLuint shader : shaders)
+        gl_.AttachShader(program_, shader);
     gl_.LinkProgram(program_);
-    for (GLuint shader : shaders) gl_.DeleteShader(shader);
+    for (GLuint shader : shaders)
+        gl_.DeleteShader(shader);
     GLint ok = GL_FALSE;
     gl_.GetProgramiv(program_, GL_LINK_STATUS, &ok);
     if (!ok) {
@@ -86,4 +106,4 @@ Program::~Program() {
     if (program_) gl_.DeleteProgram(program_);
 }
 
-} // namespace volren::gl
+}  // namespace volren::gl

@@ -23,8 +23,9 @@ public:
     /// The fragment stage is the files concatenated in order (shared functions first, e.g. phong.glsl).
     Program(const GladGLContext& gl, std::string_view vertex_file, const std::vector<std::string_view>& fragment_files,
             const std::vector<ShaderDefine>& defines);
-    /// A compute program (glray's macrocell passes).
-    Program(const GladGLContext& gl, std::string_view compute_file, const std::vector<ShaderDefine>& defines);
+    /// A compute program (glray's macrocell passes, the light volume): the files concatenated in order.
+    Program(const GladGLContext& gl, const std::vector<std::string_view>& compute_files,
+            const std::vector<ShaderDefine>& defines);
     ~Program();
     Program(const Program&) = delete;
     Program& operator=(const Program&) = delete;
@@ -38,4 +39,4 @@ private:
     GLuint program_ = 0;
 };
 
-} // namespace volren::gl
+}  // namespace volren::gl

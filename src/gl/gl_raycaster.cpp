@@ -20,9 +20,13 @@
 #include <glm/geometric.hpp>
 
 #include <volren/core/classification_table.h>
+#include <volren/core/classification_tables.h>
 #include <volren/core/error.h>
 #include <volren/core/gradient.h>
 #include <volren/core/preintegration_table.h>
+#include <volren/core/ray_sampling.h>
+#include <volren/core/render_plan.h>
+#include <volren/core/renderer_capabilities.h>
 #include <volren/core/transfer_function_2d.h>
 
 #include "gl_program.h"
@@ -30,13 +34,11 @@
 #include "light_volume.h"
 #include "preintegration_buffers.h"
 #include "renderer_state.h"
+#include "shader_constants.h"
 
 namespace volren {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-using gl::seconds_since;
 
 // Texture units, fixed per sampler.
 enum Unit : GLint {
@@ -52,19 +54,18 @@ enum Unit : GLint {
     preintegration_correction_unit = 9,  ///< pre-integrated: the self-attenuation corrections
 };
 
-constexpr int cell_size = 8;         // voxels per macrocell edge, as the CPU's MacrocellGrid
-constexpr int counters_per_row = 6;  // see the Counters buffer in raycast.frag.glsl
+constexpr int cell_size = macrocell_size;  // voxels per macrocell edge (ray_sampling.h)
+constexpr int counters_per_row = gl::raycast_counters_per_row;
 
 using gl::BufferTexture;
-
-using gl::TableIndex;
 
 class Raycaster final : public GlRendererState {
 public:
     Raycaster(const Scene& scene, GlContext& context);
     ~Raycaster() override;
-    Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
-                 GlRenderStats* gl_stats) override;
+    Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats) override;
+    const RenderPlan& plan() const override { return plan_; }
+    double setup_seconds() const override { return upload_seconds_ + classify_seconds_; }
     void set_transfer_functions(const TransferFunction1D& function,
                                 const std::optional<TransferFunction2D>& function_2d) override;
 
@@ -84,6 +85,9 @@ private:
 
     GlContext& context_;
     GladGLContext gl_{};
+    Scene scene_;  ///< as rendered: its transfer functions the latest set
+    RenderPlan plan_;
+    std::optional<ClassificationTables> tables_;  ///< the shared tables (classification_tables.h), uploaded
     Classification classification_;
     std::optional<PhongShading> shading_;
     GradientOperator gradient_operator_;
@@ -104,7 +108,7 @@ private:
     std::optional<gl::LightVolume> light_volume_;
     std::optional<gl::PreintegrationBuffers> preintegration_;  ///< pre-integrated: what the march evaluates
     double step_voxels_ = 0.0;                                 ///< sampling.step, for messages
-    double light_volume_seconds_ = 0.0;       ///< the last sweep
+    double light_volume_seconds_ = 0.0;                        ///< the last sweep
 
     std::optional<gl::Program> program_, ranges_program_, classify_program_, distance_program_;
     std::optional<gl::RenderTarget> target_;
@@ -135,9 +139,11 @@ std::string variant_name(const Scene& scene) {
 
 Raycaster::Raycaster(const Scene& scene, GlContext& context)
     : context_(context),
+      scene_(scene),
       classification_(scene.classification),
       // Shaded in the volume's frame, where the rays march (PhongShading::in_frame_of).
-      shading_(scene.shading && scene.volume ? std::optional(scene.shading->in_frame_of(*scene.volume)) : scene.shading),
+      shading_(scene.shading && scene.volume ? std::optional(scene.shading->in_frame_of(*scene.volume))
+                                             : scene.shading),
       gradient_operator_(scene.gradient),
       filter_(scene.filter),
       options_(scene.gl),
@@ -149,27 +155,9 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
       variant_(variant_name(scene)),
       shadows_(scene.shadows) {
     if (!volume_) throw Error("glray: the scene's volume is not loaded");
-    if (scene.sampling_max_error) throw Error("sampling.max_error: chooses a step for renderer cpu only (give a 'step')");
-    if (classification_ != Classification::post && classification_ != Classification::preintegrated)
-        throw Error("classification: '" + std::string(to_string(classification_)) +
-                    "' is not available in glray, which classifies every sample (use post or preintegrated)");
-    if (filter_ == Filter::catmull_rom)
-        throw Error("filter: 'catmull_rom' is not available in glray (use nearest, trilinear or tricubic_bspline)");
-    if (classification_ == Classification::preintegrated && function_2d_)
-        throw Error("classification: preintegrated needs a 1d transfer function");
-    // The optical models other than emission-absorption and shadows are the slicing renderers' and the CPU's.
-    if (scene.optics != Optics::emission_absorption)
-        throw Error("optics: '" + std::string(to_string(scene.optics)) +
-                    "' is not available in glray (use emission_absorption, or renderer cpu, gl2d or gl3d)");
-    const glm::dvec3 spacing = volume_->spacing();
-    step_world_ = scene.sampling.step * std::min({spacing.x, spacing.y, spacing.z});
-    if (!(step_world_ > 0.0) || !std::isfinite(step_world_))
-        throw Error("sampling.step: gives a world step that is not a positive number");
-    // The CPU raycaster's bound on the work per ray (an absurdly small step is an error, not an endless frame).
-    const double diagonal = glm::length(volume_->bounds_max() - volume_->bounds_min());
-    if (diagonal / step_world_ > 1e8)
-        throw Error("sampling.step: " + (std::ostringstream() << std::setprecision(6) << scene.sampling.step).str() +
-                    " voxels would take more than 1e8 samples per ray through this volume");
+    require_supported(scene, RendererKind::glray);  // scenes built in code skip the parser, which checks it
+    step_world_ = checked_step_world(*volume_, scene.sampling.step);
+    plan_ = make_render_plan(scene);
 
     gl_ = gl::load_functions(context_, "glray");
     target_.emplace(gl_);
@@ -191,7 +179,9 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     if (shadows_ && shading_ && !shading_->headlight) shadow_light_ = shading_->light_direction;  // in the frame
     const int filter_define = filter_ == Filter::nearest ? 0 : filter_ == Filter::trilinear ? 1 : 2;
     const bool preintegrated = classification_ == Classification::preintegrated;
-    program_.emplace(gl_, "raycast.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "raycast.frag.glsl"},
+    program_.emplace(gl_, "raycast.vert.glsl",
+                     std::vector<std::string_view>{"table_index.glsl", "phong.glsl", "opacity.glsl",
+                                                   "preintegration.glsl", "raycast.frag.glsl"},
                      std::vector<gl::ShaderDefine>{{"FILTER", filter_define},
                                                    {"CLASSIFY_2D", function_2d_ ? 1 : 0},
                                                    {"PREINTEGRATED", preintegrated ? 1 : 0},
@@ -202,11 +192,14 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     upload_volume();
     upload_tables();
     if (sampling_.empty_space_skipping) {
-        ranges_program_.emplace(gl_, "macrocell_ranges.comp.glsl", std::vector<gl::ShaderDefine>{});
-        classify_program_.emplace(gl_, "macrocell_classify.comp.glsl",
+        ranges_program_.emplace(gl_, std::vector<std::string_view>{"macrocell_ranges.comp.glsl"},
+                                std::vector<gl::ShaderDefine>{});
+        classify_program_.emplace(gl_,
+                                  std::vector<std::string_view>{"table_index.glsl", "macrocell_classify.comp.glsl"},
                                   std::vector<gl::ShaderDefine>{{"CLASSIFY_2D", function_2d_ ? 1 : 0},
                                                                 {"PREINTEGRATED", preintegrated ? 1 : 0}});
-        distance_program_.emplace(gl_, "macrocell_distance.comp.glsl", std::vector<gl::ShaderDefine>{});
+        distance_program_.emplace(gl_, std::vector<std::string_view>{"macrocell_distance.comp.glsl"},
+                                  std::vector<gl::ShaderDefine>{});
         build_macrocell_ranges();
     }
     gl_.GenVertexArrays(1, &vertex_array_);
@@ -239,7 +232,8 @@ Raycaster::~Raycaster() {
 
 void Raycaster::upload_volume() {
     const glm::ivec3 dims = volume_->dims();
-    const GLint filter = filter_ == Filter::nearest ? GL_NEAREST : GL_LINEAR;  // the B-spline is built on linear fetches
+    const GLint filter =
+        filter_ == Filter::nearest ? GL_NEAREST : GL_LINEAR;  // the B-spline is built on linear fetches
     const std::vector<float> values = gl::float_values(*volume_);
     gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
     gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
@@ -247,7 +241,8 @@ void Raycaster::upload_volume() {
     gl_.TexImage3D(GL_TEXTURE_3D, 0, GL_R32F, dims.x, dims.y, dims.z, 0, GL_RED, GL_FLOAT, values.data());
     if (!needs_gradients_) return;
     const std::vector<glm::vec3> gradients = compute_gradients(*volume_, gradient_operator_);
-    for (const glm::vec3& g : gradients) max_gradient_magnitude_ = std::max(max_gradient_magnitude_, glm::length(g));
+    for (const glm::vec3& g : gradients)
+        max_gradient_magnitude_ = std::max(max_gradient_magnitude_, glm::length(g));
     gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
     gradient_texture_ = gl::make_texture(gl_, GL_TEXTURE_3D, filter);
     gl_.TexImage3D(GL_TEXTURE_3D, 0, GL_RGB32F, dims.x, dims.y, dims.z, 0, GL_RGB, GL_FLOAT, gradients.data());
@@ -256,7 +251,20 @@ void Raycaster::upload_volume() {
 void Raycaster::upload_tables() {
     // The CPU raycaster's tables, entry for entry (src/cpu/raycaster_data.cpp), and their opaque-entry counts for
     // the macrocell pass. Index scales are computed as the tables compute them, in double, then rounded to float.
-    const double value_min = statistics_.min, value_max = statistics_.max;
+    if (!tables_) {
+        // The pre-integration table's size is known before it is built (it is a texture buffer too): refused first.
+        if (classification_ == Classification::preintegrated &&
+            preintegration_resolution_ * preintegration_resolution_ > static_cast<std::size_t>(max_buffer_texels_))
+            throw Error("preintegration.resolution: a table of " +
+                        std::to_string(preintegration_resolution_ * preintegration_resolution_) +
+                        " entries exceeds GL_MAX_TEXTURE_BUFFER_SIZE " + std::to_string(max_buffer_texels_));
+        // After upload_volume: the 2D tables' gradient axis ends at the gradients' largest magnitude.
+        const ClassificationTableSpec spec{classification_, Optics::emission_absorption, shadows_.has_value(),
+                                           preintegration_resolution_};
+        const ClassificationDomain domain{statistics_.min, statistics_.max, volume_->type() != ScalarType::float32,
+                                          max_gradient_magnitude_};
+        tables_.emplace(function_1d_, function_2d_, spec, domain, step_world_);
+    }
     auto check_size = [&](std::size_t texels, const char* key) {
         if (texels > static_cast<std::size_t>(max_buffer_texels_))
             throw Error(std::string(key) + ": a table of " + std::to_string(texels) +
@@ -264,33 +272,29 @@ void Raycaster::upload_tables() {
     };
     std::vector<glm::vec4> entries;
     std::vector<std::uint32_t> opaque;
-    if (classification_ == Classification::preintegrated) {
-        check_size(preintegration_resolution_ * preintegration_resolution_, "preintegration.resolution");
-        const PreintegrationTable table(function_1d_, value_min, value_max, step_world_, preintegration_resolution_);
-        const std::size_t n = table.resolution();
+    if (const auto& preintegration = tables_->preintegration()) {
+        const PreintegrationTable& table = *preintegration;
+        check_size(table.resolution() * table.resolution(), "preintegration.resolution");
         entries = gl::preintegration_entries(table);  // the macrocells' classification reads the entries
         if (!preintegration_) preintegration_.emplace(gl_);
         preintegration_->upload(table, preintegration_integrals_unit, preintegration_correction_unit);
-        value_index_ = {float(table.value_min()), float(double(n - 1) / (table.value_max() - table.value_min())),
-                        float(n - 1)};
-        value_entries_ = int(n);
-    } else if (function_2d_) {
-        const ClassificationTable2D table(*function_2d_, value_min, value_max, max_gradient_magnitude_, step_world_,
-                                          function_1d_.opacity_unit_distance);
+        value_index_ = table.index_mapping();
+        value_entries_ = int(table.resolution());
+    } else if (const auto& table_2d = tables_->table_2d()) {
+        const ClassificationTable2D& table = *table_2d;
         const std::size_t nv = table.value_entries(), ng = table.gradient_entries();
         entries = gl::table_2d_entries(table);
         opaque.assign((nv + 1) * (ng + 1), 0);  // summed-area table of (opacity > 0)
         for (std::size_t g = 0; g < ng; ++g)
             for (std::size_t v = 0; v < nv; ++v)
                 opaque[(g + 1) * (nv + 1) + v + 1] = opaque[g * (nv + 1) + v + 1] + opaque[(g + 1) * (nv + 1) + v] -
-                                                     opaque[g * (nv + 1) + v] + (entries[v + nv * g].a > 0.0f ? 1u : 0u);
-        value_index_ = {float(value_min), float(double(nv - 1) / (table.value_max() - value_min)), float(nv - 1)};
-        gradient_index_ = {0.0f, float(double(ng - 1) / table.gradient_max()), float(ng - 1)};
+                                                     opaque[g * (nv + 1) + v] +
+                                                     (entries[v + nv * g].a > 0.0f ? 1u : 0u);
+        value_index_ = table.value_mapping();
+        gradient_index_ = table.gradient_mapping();
         value_entries_ = int(nv);
     } else {
-        const bool integer = volume_->type() != ScalarType::float32;
-        const ClassificationTable table(function_1d_, value_min, value_max, step_world_,
-                                        ClassificationTable::recommended_entries(value_min, value_max, integer));
+        const ClassificationTable& table = *tables_->table_1d();
         check_size(table.size(), "transfer_function");
         entries.resize(table.size());
         opaque.assign(table.size() + 1, 0);
@@ -298,8 +302,7 @@ void Raycaster::upload_tables() {
             entries[n] = table.entry(n);
             opaque[n + 1] = opaque[n] + (entries[n].a > 0.0f ? 1u : 0u);
         }
-        value_index_ = {float(value_min), float(double(table.size() - 1) / (table.value_max() - value_min)),
-                        float(table.size() - 1)};
+        value_index_ = table.index_mapping();
     }
     gl::fill_buffer_texture(gl_, table_, GL_RGBA32F, entries.data(), entries.size() * sizeof(glm::vec4), table_unit);
     if (opaque.empty()) gl::delete_buffer_texture(gl_, opaque_count_);
@@ -342,7 +345,8 @@ void Raycaster::classify_macrocells() {
     gl_.UseProgram(id);
     gl_.Uniform1i(classify_program_->uniform("opaque_count"), opaque_count_unit);
     gl_.Uniform1i(classify_program_->uniform("preintegration"), table_unit);
-    gl_.Uniform3f(classify_program_->uniform("value_index"), value_index_.minimum, value_index_.scale, value_index_.last);
+    gl_.Uniform3f(classify_program_->uniform("value_index"), value_index_.minimum, value_index_.scale,
+                  value_index_.last);
     gl_.Uniform3f(classify_program_->uniform("gradient_index"), gradient_index_.minimum, gradient_index_.scale,
                   gradient_index_.last);
     gl_.Uniform1i(classify_program_->uniform("value_entries"), value_entries_);
@@ -372,25 +376,18 @@ void Raycaster::classify_macrocells() {
 }
 
 void Raycaster::prepare_light_volume() {
-    // The CPU's base table (src/cpu/raycaster_data.cpp): the transfer function for one opacity unit distance.
-    const double value_min = statistics_.min, value_max = statistics_.max, unit = function_1d_.opacity_unit_distance;
-    if (function_2d_) {
-        const ClassificationTable2D table(*function_2d_, value_min, value_max, max_gradient_magnitude_, unit, unit);
-        const std::size_t nv = table.value_entries(), ng = table.gradient_entries();
-        const TableIndex value_index{float(value_min), float(double(nv - 1) / (table.value_max() - value_min)),
-                                     float(nv - 1)};
-        const TableIndex gradient_index{0.0f, float(double(ng - 1) / table.gradient_max()), float(ng - 1)};
-        light_volume_->set_table(gl::table_2d_entries(table), value_index, gradient_index, int(nv), unit);
+    // The base table the CPU's light volume reads too: the transfer function for one opacity unit distance.
+    const double unit = function_1d_.opacity_unit_distance;
+    if (const auto& base_2d = tables_->base_table_2d()) {
+        const ClassificationTable2D& table = *base_2d;
+        light_volume_->set_table(gl::table_2d_entries(table), table.value_mapping(), table.gradient_mapping(),
+                                 int(table.value_entries()), unit);
     } else {
-        const bool integer = volume_->type() != ScalarType::float32;
-        const ClassificationTable table(function_1d_, value_min, value_max, unit,
-                                        ClassificationTable::recommended_entries(value_min, value_max, integer));
+        const ClassificationTable& table = *tables_->base_table_1d();
         std::vector<glm::vec4> entries(table.size());
-        for (std::size_t n = 0; n < entries.size(); ++n) entries[n] = table.entry(n);
-        light_volume_->set_table(
-            entries, {float(value_min), float(double(table.size() - 1) / (table.value_max() - value_min)),
-                      float(table.size() - 1)},
-            {}, 0, unit);
+        for (std::size_t n = 0; n < entries.size(); ++n)
+            entries[n] = table.entry(n);
+        light_volume_->set_table(entries, table.index_mapping(), {}, 0, unit);
     }
     if (shadow_light_) {
         // A fixed light: swept once here (and again for new transfer functions), as the CPU sweeps it at set-up.
@@ -407,7 +404,13 @@ void Raycaster::set_transfer_functions(const TransferFunction1D& function,
     context_.make_current();
     function_1d_ = function;
     function_2d_ = function_2d;
+    Scene edited = scene_;
+    edited.transfer_function = function;
+    edited.transfer_function_2d = function_2d;
+    plan_ = make_render_plan(edited);
+    scene_ = std::move(edited);
     const auto start = Clock::now();
+    tables_->set_transfer_functions(function, function_2d);
     upload_tables();
     if (sampling_.empty_space_skipping) classify_macrocells();
     if (light_volume_) prepare_light_volume();
@@ -416,8 +419,7 @@ void Raycaster::set_transfer_functions(const TransferFunction1D& function,
     classify_seconds_ = seconds_since(start);
 }
 
-Image Raycaster::render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
-                        GlRenderStats* gl_stats) {
+Image Raycaster::render(const Camera& camera, const ImageSettings& settings, RenderStats* stats) {
     // Validates the camera like the CPU path, and marches in the volume's frame as it does.
     const CameraRays rays = CameraRays(camera, settings.width, settings.height).in_frame_of(*volume_);
     const glm::dvec3 forward = rays.view_direction();
@@ -435,7 +437,8 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
         if (longest / step_world_ + 2.0 > llvmpipe_loop_limit)
             throw Error("sampling.step: " + (std::ostringstream() << std::setprecision(6) << step_voxels_).str() +
                         " voxels would take more than 65535 samples on a ray of this view, the most a shader loop "
-                        "runs on " + gl_renderer_ + " (use a larger step, or renderer cpu)");
+                        "runs on " +
+                        gl_renderer_ + " (use a larger step, or renderer cpu)");
     }
     context_.make_current();
     const auto start = Clock::now();
@@ -455,7 +458,8 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
 
     const std::size_t counter_count = std::size_t(settings.height) * counters_per_row;
     gl_.BindBuffer(GL_SHADER_STORAGE_BUFFER, counters_);
-    gl_.BufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(counter_count * sizeof(std::uint32_t)), nullptr, GL_STREAM_READ);
+    gl_.BufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(counter_count * sizeof(std::uint32_t)), nullptr,
+                   GL_STREAM_READ);
     const std::uint32_t zero = 0;
     gl_.ClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     gl_.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, counters_);
@@ -478,13 +482,13 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
     gl_.Uniform3fv(program.uniform("background"), 1, &background.x);
     gl_.Uniform1f(program.uniform("step_world"), float(step_world_));
     // A threshold of 1 switches termination off (the CPU's convention): opacity never reaches 2.
-    gl_.Uniform1f(program.uniform("termination"),
-                  sampling_.early_termination >= 1.0 ? 2.0f : float(sampling_.early_termination));
+    gl_.Uniform1f(program.uniform("termination"), termination_threshold(sampling_.early_termination));
     gl_.Uniform1i(program.uniform("jitter"), sampling_.jitter ? 1 : 0);
     gl_.Uniform1i(program.uniform("cell_size"), cell_size);
     gl_.Uniform1i(program.uniform("skipping"), sampling_.empty_space_skipping ? 1 : 0);
     gl_.Uniform3f(program.uniform("value_index"), value_index_.minimum, value_index_.scale, value_index_.last);
-    gl_.Uniform3f(program.uniform("gradient_index"), gradient_index_.minimum, gradient_index_.scale, gradient_index_.last);
+    gl_.Uniform3f(program.uniform("gradient_index"), gradient_index_.minimum, gradient_index_.scale,
+                  gradient_index_.last);
     gl_.Uniform1i(program.uniform("value_entries"), value_entries_);
     if (shading_) gl::set_phong_uniforms(gl_, program, *shading_, forward);
     const bool preintegrated = classification_ == Classification::preintegrated;
@@ -516,7 +520,8 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
     const Image image = target_->read();
     std::vector<std::uint32_t> counters(counter_count);
     gl_.MemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    gl_.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, GLsizeiptr(counter_count * sizeof(std::uint32_t)), counters.data());
+    gl_.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, GLsizeiptr(counter_count * sizeof(std::uint32_t)),
+                         counters.data());
     gl::check_error(gl_, "rendering");
     const double seconds = seconds_since(start);
 
@@ -535,24 +540,16 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
         // The light volume as the CPU reports it: built at set-up for a fixed light, per frame for a headlight.
         if (light_volume_)
             stats->stages.push_back({"light_volume", light_volume_seconds_, light_volume_->bytes(), !shadow_light_});
-    }
-    if (gl_stats) {
-        *gl_stats = GlRenderStats{};
-        gl_stats->framebuffer = std::string(to_string(options_.framebuffer));
-        gl_stats->context = context_.description();
-        gl_stats->gl_renderer = gl_renderer_;
-        gl_stats->gl_version = gl_version_;
-        gl_stats->upload_seconds = upload_seconds_;
-        gl_stats->variant = variant_;
-        gl_stats->non_finite_channels = target_->non_finite_channels();
+        stats->gl = gl::frame_stats({context_, gl_renderer_, gl_version_, upload_seconds_, variant_,
+                                     options_.framebuffer, target_->non_finite_channels()});
     }
     return image;
 }
 
-} // namespace
+}  // namespace
 
 std::unique_ptr<GlRendererState> gl::make_raycaster(const Scene& scene, GlContext& context) {
     return std::make_unique<Raycaster>(scene, context);
 }
 
-} // namespace volren
+}  // namespace volren

@@ -14,10 +14,13 @@
 #include <glm/mat4x4.hpp>
 
 #include <volren/core/classification_table.h>
+#include <volren/core/classification_tables.h>
 #include <volren/core/error.h>
 #include <volren/core/gradient.h>
 #include <volren/core/preintegration_table.h>
+#include <volren/core/ray_sampling.h>
 #include <volren/core/render_plan.h>
+#include <volren/core/renderer_capabilities.h>
 #include <volren/core/transfer_function_2d.h>
 
 #include "gl_program.h"
@@ -41,30 +44,27 @@ double world_anchored_phase(const Volume& volume, const glm::dvec3& frame_direct
            glm::dot(volume.to_world_direction(frame_direction), volume.origin());
 }
 
-
-using Clock = std::chrono::steady_clock;
-using gl::seconds_since;
-
 // Texture units, fixed per sampler.
 enum Unit : GLint {
     value_unit = 0,
     gradient_unit = 1,
     transfer_1d_unit = 2,
     transfer_2d_unit = 3,
-    preintegration_integrals_unit = 4,  ///< pre-integrated: the antiderivatives (preintegration.glsl)
-    light_buffer_unit = 5,  ///< gl3d shadows: the light buffer's transmittance
+    preintegration_integrals_unit = 4,   ///< pre-integrated: the antiderivatives (preintegration.glsl)
+    light_buffer_unit = 5,               ///< gl3d shadows: the light buffer's transmittance
     preintegration_correction_unit = 6,  ///< pre-integrated: the self-attenuation corrections
     scratch_unit = 7,  ///< for binding textures while creating them, so no sampler's binding is disturbed
 };
 
-} // namespace
+}  // namespace
 
 class SlicingRenderer final : public GlRendererState {
 public:
     SlicingRenderer(const Scene& scene, GlContext& context);
     ~SlicingRenderer() override;
-    Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
-                 GlRenderStats* gl_stats) override;
+    Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats) override;
+    const RenderPlan& plan() const override { return plan_; }
+    double setup_seconds() const override { return upload_seconds_; }
 
 private:
     void check(const char* what) const { gl::check_error(gl_, what); }
@@ -78,6 +78,12 @@ private:
         context_.make_current();
         function_1d_ = function;
         function_2d_ = function_2d;
+        Scene edited = scene_;
+        edited.transfer_function = function;
+        edited.transfer_function_2d = function_2d;
+        plan_ = make_render_plan(edited);
+        scene_ = std::move(edited);
+        tables_->set_transfer_functions(function, function_2d);
         gl::delete_buffer_texture(gl_, transfer_1d_);
         if (transfer_2d_) {
             gl_.DeleteTextures(1, &transfer_2d_);
@@ -103,17 +109,16 @@ private:
     int draw_2d(const glm::dvec3& forward);
     /// MIP: turns the framebuffer's maxima (1 + normalised value, 0 where nothing was drawn) into pixels.
     void classify_maxima(std::vector<glm::vec4>& pixels, const glm::dvec3& background) const;
-    /// The CPU's table size. The 1D table is a buffer texture (GL_MAX_TEXTURE_BUFFER_SIZE is at least 65536 =
-    /// the largest recommended size), not a 1D texture, whose GL_MAX_TEXTURE_SIZE (16384 on llvmpipe) once capped
-    /// the table silently below the CPU's 65536 entries for float data.
-    static std::size_t table_entries(double value_min, double value_max, bool integer) {
-        return ClassificationTable::recommended_entries(value_min, value_max, integer);
-    }
-    /// Fills the 1D table's buffer texture on transfer_1d_unit (created on first use).
+    /// Fills the 1D table's buffer texture on transfer_1d_unit (created on first use). A buffer texture
+    /// (GL_MAX_TEXTURE_BUFFER_SIZE is at least 65536 = the largest recommended size), not a 1D texture, whose
+    /// GL_MAX_TEXTURE_SIZE (16384 on llvmpipe) once capped the table silently below the CPU's 65536 entries.
     void upload_table_1d(const ClassificationTable& table);
 
     GlContext& context_;
     GladGLContext gl_{};
+    Scene scene_;  ///< as rendered: its transfer functions the latest set
+    RenderPlan plan_;
+    std::optional<ClassificationTables> tables_;  ///< the shared tables (classification_tables.h), uploaded
     bool stack_2d_;
     Classification classification_;
     Optics optics_;
@@ -136,26 +141,28 @@ private:
     int light_buffer_size_ = 0;
 
     std::optional<gl::Program> program_;
-    GLuint value_texture_ = 0, gradient_texture_ = 0;  // gl3d
+    GLuint value_texture_ = 0, gradient_texture_ = 0;                      // gl3d
     GLuint value_layers_[3] = {0, 0, 0}, gradient_layers_[3] = {0, 0, 0};  // gl2d: one stack per axis
     gl::BufferTexture transfer_1d_;
     GLuint transfer_2d_ = 0;
     std::optional<gl::PreintegrationBuffers> preintegration_;  ///< pre-integrated: what preintegration.glsl reads
     GLuint vertex_array_ = 0, vertex_buffer_ = 0;
     std::optional<gl::RenderTarget> target_;
-    std::optional<gl::Program> light_program_;       ///< shadows: the light pass (opacity only)
-    std::optional<gl::RenderTarget> light_target_;   ///< shadows: the light buffer
+    std::optional<gl::Program> light_program_;      ///< shadows: the light pass (opacity only)
+    std::optional<gl::RenderTarget> light_target_;  ///< shadows: the light buffer
     double upload_seconds_ = 0.0;
     std::string gl_renderer_, gl_version_;
 };
 
 SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     : context_(context),
-      stack_2d_(scene.renderer == "gl2d"),
+      scene_(scene),
+      stack_2d_(scene.renderer == RendererKind::gl2d),
       classification_(scene.classification),
       optics_(scene.optics),
       // Shaded in the volume's frame, where the rays march (PhongShading::in_frame_of).
-      shading_(scene.shading && scene.volume ? std::optional(scene.shading->in_frame_of(*scene.volume)) : scene.shading),
+      shading_(scene.shading && scene.volume ? std::optional(scene.shading->in_frame_of(*scene.volume))
+                                             : scene.shading),
       gradient_operator_(scene.gradient),
       filter_(scene.filter),
       options_(scene.gl),
@@ -164,29 +171,11 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
       preintegration_resolution_(scene.preintegration.resolution),
       volume_(scene.volume),
       shadows_(scene.shadows) {
-    const std::string name = stack_2d_ ? "gl2d" : "gl3d";
-    if (scene.renderer != "gl2d" && scene.renderer != "gl3d") throw Error("gl: renderer '" + scene.renderer + "' is not a GL renderer");
+    const std::string name(to_string(scene.renderer));
+    if (scene.renderer != RendererKind::gl2d && scene.renderer != RendererKind::gl3d)
+        throw Error("gl: renderer '" + name + "' is not a slicing renderer");
     if (!volume_) throw Error(name + ": the scene's volume is not loaded");
-    if (scene.sampling_max_error) throw Error("sampling.max_error: chooses a step for renderer cpu only (give a 'step')");
-    if (filter_ != Filter::nearest && filter_ != Filter::trilinear)
-        throw Error(name + ": filter '" + std::string(to_string(filter_)) +
-                    "' is not available (the texture units filter nearest or trilinear)");
-    if (stack_2d_ && (classification_ != Classification::post || function_2d_))
-        throw Error("gl2d: supports post-classification with a 1d transfer function only (as in the thesis)");
-    if (!stack_2d_ && classification_ != Classification::post && classification_ != Classification::preintegrated)
-        throw Error("gl3d: classification '" + std::string(to_string(classification_)) +
-                    "' is not available (use post or preintegrated)");
-    if (classification_ == Classification::preintegrated && function_2d_)
-        throw Error("gl3d: preintegrated needs a 1d transfer function");
-    if (shadows_ && stack_2d_)
-        throw Error("gl2d: shadows: cpu, gl3d and glray only (half-angle slicing needs slices at any angle, not "
-                    "axis stacks)");
-    if (shadows_ && (optics_ == Optics::absorption || optics_ == Optics::maximum_intensity))
-        throw Error(name + ": shadows: " + std::string(to_string(optics_)) + " has no emission to shadow");
-    if (optics_ == Optics::maximum_intensity && function_2d_)
-        throw Error(name + ": optics maximum_intensity needs a 1d transfer function");
-    if (optics_ == Optics::emission && classification_ == Classification::preintegrated)
-        throw Error(name + ": optics emission with classification preintegrated is not available");
+    require_supported(scene, scene.renderer);  // scenes built in code skip the parser, which checks it
 
     gl_ = gl::load_functions(context_, name);
     target_.emplace(gl_);
@@ -200,25 +189,24 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     gl_.GetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
     const int largest = std::max({dims.x, dims.y, dims.z});
     if (!stack_2d_ && largest > max_3d)
-        throw Error("gl3d: the volume's " + std::to_string(largest) + " voxels along an axis exceed GL_MAX_3D_TEXTURE_SIZE " +
-                    std::to_string(max_3d));
+        throw Error("gl3d: the volume's " + std::to_string(largest) +
+                    " voxels along an axis exceed GL_MAX_3D_TEXTURE_SIZE " + std::to_string(max_3d));
     if (stack_2d_ && (largest > max_2d || largest > max_layers))
-        throw Error("gl2d: the volume's " + std::to_string(largest) + " voxels along an axis exceed GL_MAX_TEXTURE_SIZE " +
-                    std::to_string(max_2d) + " or GL_MAX_ARRAY_TEXTURE_LAYERS " + std::to_string(max_layers));
+        throw Error("gl2d: the volume's " + std::to_string(largest) +
+                    " voxels along an axis exceed GL_MAX_TEXTURE_SIZE " + std::to_string(max_2d) +
+                    " or GL_MAX_ARRAY_TEXTURE_LAYERS " + std::to_string(max_layers));
 
     statistics_ = volume_->statistics();
     centre_ = 0.5 * (volume_->bounds_min() + volume_->bounds_max());
     const glm::dvec3 spacing = volume_->spacing();
-    step_world_ = scene.sampling.step * std::min({spacing.x, spacing.y, spacing.z});
+    // require_supported bounded the slices a step gives (renderer_capabilities.cpp, unsupported_step).
+    step_world_ = checked_step_world(*volume_, scene.sampling.step);
     const double diagonal = glm::length(volume_->bounds_max() - volume_->bounds_min());
-    if (!stack_2d_ && diagonal / step_world_ > 1e5)
-        throw Error("gl3d: sampling.step " + std::to_string(scene.sampling.step) +
-                    " would need more than 1e5 slices through this volume");
     // The render plan decides what the shader holds: no lighting (and no gradient texture) where the optical model
     // has no emission or the scene is unshaded, gradients only for lighting or a 2D transfer function.
-    const RenderPlan plan = make_render_plan(scene);
-    if (!plan.shading) shading_.reset();
-    needs_gradients_ = plan.gradients;
+    plan_ = make_render_plan(scene);
+    if (!plan_.shading) shading_.reset();
+    needs_gradients_ = plan_.gradients;
     // Eq. 3.7's light is the shading's (the CPU's LightVolume takes the same one): a headlight without shading.
     if (shadows_ && scene.shading && !scene.shading->headlight)
         shadow_light_ = scene.shading->in_frame_of(*volume_).light_direction;
@@ -235,15 +223,19 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
     for (const gl::ShaderDefine& define : defines)
         if (define.value) variant_ += (variant_.empty() ? "" : " ") + define.name;
     if (variant_.empty()) variant_ = "base";
-    program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "slice.frag.glsl"}, defines);
+    program_.emplace(
+        gl_, "slice.vert.glsl",
+        std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "slice.frag.glsl"}, defines);
     if (shadows_) {
         // The light pass classifies as the eye pass does and keeps only the opacity.
         const std::vector<gl::ShaderDefine> light_defines{
             {"CLASSIFY_2D", function_2d_ ? 1 : 0},
             {"PREINTEGRATED", classification_ == Classification::preintegrated},
             {"LIGHT_PASS", 1}};
-        light_program_.emplace(gl_, "slice.vert.glsl", std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "slice.frag.glsl"},
-                               light_defines);
+        light_program_.emplace(
+            gl_, "slice.vert.glsl",
+            std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "slice.frag.glsl"},
+            light_defines);
         light_target_.emplace(gl_);
         // The CPU light volume's resolution: one light texel per shadows.stride() voxels.
         light_buffer_size_ = gl::light_buffer_size(0.5 * diagonal, std::min({spacing.x, spacing.y, spacing.z}),
@@ -265,8 +257,9 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context)
 
 SlicingRenderer::~SlicingRenderer() {
     if (!gl_.DeleteTextures) return;
-    GLuint textures[] = {value_texture_, gradient_texture_, value_layers_[0], value_layers_[1], value_layers_[2],
-                         gradient_layers_[0], gradient_layers_[1], gradient_layers_[2], transfer_2d_};
+    GLuint textures[] = {value_texture_,      gradient_texture_,   value_layers_[0],
+                         value_layers_[1],    value_layers_[2],    gradient_layers_[0],
+                         gradient_layers_[1], gradient_layers_[2], transfer_2d_};
     for (GLuint texture : textures)
         if (texture) gl_.DeleteTextures(1, &texture);
     if (vertex_buffer_) gl_.DeleteBuffers(1, &vertex_buffer_);
@@ -286,7 +279,8 @@ void SlicingRenderer::upload_volume() {
     std::vector<glm::vec3> gradients;
     if (needs_gradients_) {
         gradients = compute_gradients(*volume_, gradient_operator_);
-        for (const glm::vec3& g : gradients) max_gradient_magnitude_ = std::max(max_gradient_magnitude_, glm::length(g));
+        for (const glm::vec3& g : gradients)
+            max_gradient_magnitude_ = std::max(max_gradient_magnitude_, glm::length(g));
     }
     gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
     if (!stack_2d_) {
@@ -314,15 +308,17 @@ void SlicingRenderer::upload_volume() {
                     voxel[u_axis] = u;
                     voxel[v_axis] = v;
                     const std::size_t source = volume_->index(voxel.x, voxel.y, voxel.z);
-                    const std::size_t target = static_cast<std::size_t>(u) +
-                                               static_cast<std::size_t>(width) *
-                                                   (static_cast<std::size_t>(v) + static_cast<std::size_t>(height) * layer);
+                    const std::size_t target =
+                        static_cast<std::size_t>(u) +
+                        static_cast<std::size_t>(width) *
+                            (static_cast<std::size_t>(v) + static_cast<std::size_t>(height) * layer);
                     layer_values[target] = values[source];
                     if (needs_gradients_) layer_gradients[target] = gradients[source];
                 }
         gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
         value_layers_[axis] = make_texture(GL_TEXTURE_2D_ARRAY);
-        gl_.TexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_R32F, width, height, layers, 0, GL_RED, GL_FLOAT, layer_values.data());
+        gl_.TexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_R32F, width, height, layers, 0, GL_RED, GL_FLOAT,
+                       layer_values.data());
         if (needs_gradients_) {
             gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
             gradient_layers_[axis] = make_texture(GL_TEXTURE_2D_ARRAY);
@@ -337,30 +333,31 @@ void SlicingRenderer::upload_tables() {
         gl_.ActiveTexture(GL_TEXTURE0 + unit);
         return gl::make_texture(gl_, target, GL_NEAREST);  // nearest entries, as the CPU tables are read
     };
-    const double value_min = statistics_.min, value_max = statistics_.max;
-    if (classification_ == Classification::preintegrated) {
-        const PreintegrationTable table(function_1d_, value_min, value_max, step_world_, preintegration_resolution_);
+    if (!tables_) {
+        // After upload_volume: the 2D tables' gradient axis ends at the gradients' largest magnitude.
+        const ClassificationTableSpec spec{classification_, optics_, false, preintegration_resolution_};
+        const ClassificationDomain domain{statistics_.min, statistics_.max, volume_->type() != ScalarType::float32,
+                                          max_gradient_magnitude_};
+        tables_.emplace(function_1d_, function_2d_, spec, domain, step_world_);
+    }
+    if (const auto& table = tables_->preintegration()) {
         if (!preintegration_) preintegration_.emplace(gl_);
-        preintegration_->upload(table, preintegration_integrals_unit, preintegration_correction_unit);
-    } else if (function_2d_) {
-        const ClassificationTable2D table(*function_2d_, value_min, value_max, max_gradient_magnitude_, step_world_,
-                                          function_1d_.opacity_unit_distance);
+        preintegration_->upload(*table, preintegration_integrals_unit, preintegration_correction_unit);
+    } else if (const auto& table_2d = tables_->table_2d()) {
+        const ClassificationTable2D& table = *table_2d;
         const std::size_t nv = table.value_entries(), ng = table.gradient_entries();
         const std::vector<glm::vec4> entries = gl::table_2d_entries(table);
         transfer_2d_ = nearest_texture(GL_TEXTURE_2D, transfer_2d_unit);
         gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, GLsizei(nv), GLsizei(ng), 0, GL_RGBA, GL_FLOAT, entries.data());
     } else {
-        if (!stack_2d_) {  // gl2d fills it per frame, for its stack's spacing
-            const bool integer = volume_->type() != ScalarType::float32;
-            upload_table_1d(ClassificationTable(function_1d_, value_min, value_max, step_world_,
-                                                table_entries(value_min, value_max, integer)));
-        }
+        if (!stack_2d_) upload_table_1d(*tables_->table_1d());  // gl2d fills it per frame, for its stack's spacing
     }
 }
 
 void SlicingRenderer::upload_table_1d(const ClassificationTable& table) {
     std::vector<glm::vec4> entries(table.size());
-    for (std::size_t n = 0; n < entries.size(); ++n) entries[n] = table.entry(n);
+    for (std::size_t n = 0; n < entries.size(); ++n)
+        entries[n] = table.entry(n);
     gl::fill_buffer_texture(gl_, transfer_1d_, GL_RGBA32F, entries.data(), entries.size() * sizeof(glm::vec4),
                             transfer_1d_unit);
 }
@@ -537,9 +534,7 @@ int SlicingRenderer::draw_2d(const glm::dvec3& forward) {
     glm::dvec3 normal(0.0);
     normal[axis] = 1.0;
     set_slab_uniforms(normal, slab_spacing);
-    const bool integer = volume_->type() != ScalarType::float32;
-    upload_table_1d(ClassificationTable(function_1d_, statistics_.min, statistics_.max, slab_spacing,
-                                        table_entries(statistics_.min, statistics_.max, integer)));
+    upload_table_1d(tables_->table_1d_for_step(slab_spacing));
 
     std::vector<glm::vec3> triangles;
     triangles.reserve(std::size_t(slice_count) * 6);
@@ -553,7 +548,8 @@ int SlicingRenderer::draw_2d(const glm::dvec3& forward) {
             corner[c][u_axis] = (c == 1 || c == 2) ? hi[u_axis] : lo[u_axis];
             corner[c][v_axis] = (c >= 2) ? hi[v_axis] : lo[v_axis];
         }
-        for (int index : {0, 1, 2, 0, 2, 3}) triangles.emplace_back(corner[index] - centre_);
+        for (int index : {0, 1, 2, 0, 2, 3})
+            triangles.emplace_back(corner[index] - centre_);
     }
     gl_.Uniform1i(program_->uniform("stack_axis"), axis);
     gl_.Uniform2i(program_->uniform("plane_axes"), u_axis, v_axis);
@@ -567,8 +563,7 @@ int SlicingRenderer::draw_2d(const glm::dvec3& forward) {
     return slice_count;
 }
 
-Image SlicingRenderer::render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
-                              GlRenderStats* gl_stats) {
+Image SlicingRenderer::render(const Camera& camera, const ImageSettings& settings, RenderStats* stats) {
     // Validates the camera like the CPU path, and marches in the volume's frame as it does.
     const CameraRays rays = CameraRays(camera, settings.width, settings.height).in_frame_of(*volume_);
     const glm::dvec3 forward = rays.view_direction();
@@ -620,9 +615,10 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
         const gl::HalfAngleSlicing slicing = gl::half_angle_slicing(forward, to_light, step_world_);
         if (camera.projection == Projection::perspective &&
             !gl::slices_sorted_for_eye(volume_->bounds_min(), volume_->bounds_max(), slicing, rays.position()))
-            throw Error("gl3d: shadows: the perspective camera is inside or too close beside the volume for "
-                        "half-angle slicing (its rays would cross the slices in both orders): move it back, use an "
-                        "orthographic camera or renderer cpu");
+            throw Error(
+                "gl3d: shadows: the perspective camera is inside or too close beside the volume for "
+                "half-angle slicing (its rays would cross the slices in both orders): move it back, use an "
+                "orthographic camera or renderer cpu");
         composited_under = slicing.eye_front_to_back;
         if (composited_under) {
             // Front to back starts from nothing; the background goes under the result after read-back.
@@ -639,7 +635,8 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
     if (optics_ == Optics::maximum_intensity) classify_maxima(pixels, settings.background);
     if (composited_under) {
         const glm::vec3 background(settings.background);
-        for (glm::vec4& pixel : pixels) pixel += glm::vec4(background * (1.0f - pixel.a), 0.0f);
+        for (glm::vec4& pixel : pixels)
+            pixel += glm::vec4(background * (1.0f - pixel.a), 0.0f);
     }
     const Image image = target_->to_image(std::move(pixels));
     check("rendering");
@@ -650,28 +647,20 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
         stats->setup_seconds = upload_seconds_;
         stats->threads = 1;
     }
-    if (gl_stats) {
-        gl_stats->slices_drawn = slices;
-        gl_stats->framebuffer = std::string(to_string(format));
-        gl_stats->context = context_.description();
-        gl_stats->gl_renderer = gl_renderer_;
-        gl_stats->gl_version = gl_version_;
-        gl_stats->upload_seconds = upload_seconds_;
-        gl_stats->variant = variant_;
-        gl_stats->non_finite_channels = target_->non_finite_channels();
-        gl_stats->light_buffer_size = shadows_ ? light_buffer_size_ : 0;
+    if (stats) {
+        stats->gl = gl::frame_stats(
+            {context_, gl_renderer_, gl_version_, upload_seconds_, variant_, format, target_->non_finite_channels()});
+        stats->gl->slices_drawn = slices;
+        stats->gl->light_buffer_size = shadows_ ? light_buffer_size_ : 0;
     }
     return image;
 }
 
 void SlicingRenderer::classify_maxima(std::vector<glm::vec4>& pixels, const glm::dvec3& background) const {
     // The maximum's transfer-function entry with the function's own (unit-distance) opacity, as the CPU's MIP.
-    const bool integer = volume_->type() != ScalarType::float32;
     const double value_min = statistics_.min;
     const double value_width = statistics_.max > statistics_.min ? statistics_.max - statistics_.min : 1.0;
-    const ClassificationTable table(function_1d_, statistics_.min, statistics_.max,
-                                    function_1d_.opacity_unit_distance,
-                                    table_entries(statistics_.min, statistics_.max, integer));
+    const ClassificationTable& table = *tables_->table_1d();
     const glm::vec3 back(background);
     for (glm::vec4& pixel : pixels) {
         if (!(pixel.r >= 1.0f)) {
@@ -689,20 +678,31 @@ std::unique_ptr<GlRendererState> gl::make_slicing_renderer(const Scene& scene, G
 }
 
 GlRenderer::GlRenderer(const Scene& scene, GlContext& context)
-    : state_(scene.renderer == "glray" ? gl::make_raycaster(scene, context) : gl::make_slicing_renderer(scene, context)),
+    : kind_(scene.renderer),
+      state_(scene.renderer == RendererKind::glray ? gl::make_raycaster(scene, context)
+                                                   : gl::make_slicing_renderer(scene, context)),
       two_dimensional_(scene.transfer_function_2d.has_value()) {}
 GlRenderer::~GlRenderer() = default;
 
-Image GlRenderer::render(const Camera& camera, const ImageSettings& image, RenderStats* stats, GlRenderStats* gl_stats) {
-    return state_->render(camera, image, stats, gl_stats);
+const RenderPlan& GlRenderer::plan() const {
+    return state_->plan();
+}
+double GlRenderer::setup_seconds() const {
+    return state_->setup_seconds();
+}
+
+Image GlRenderer::render_frame(const Camera& camera, const ImageSettings& image, const RenderOptions& options,
+                               RenderStats* stats) {
+    if (options.cancel && options.cancel->load()) return Image(image.width, image.height);
+    Image frame = state_->render(camera, image, stats);
+    if (options.progress) options.progress(1.0);
+    return frame;
 }
 
 void GlRenderer::set_transfer_functions(const TransferFunction1D& function,
                                         const std::optional<TransferFunction2D>& function_2d) {
-    if (function_2d.has_value() != two_dimensional_)
-        throw Error(std::string("transfer_function: cannot change from a ") + (two_dimensional_ ? "2D" : "1d") +
-                    " function to a " + (function_2d ? "2D" : "1d") + " one in a GL renderer (make a new renderer)");
+    require_same_transfer_function_kind(two_dimensional_, function_2d, kind_);
     state_->set_transfer_functions(function, function_2d);
 }
 
-} // namespace volren
+}  // namespace volren

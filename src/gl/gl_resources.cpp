@@ -16,7 +16,7 @@ namespace {
 GLADapiproc load_procedure(void* context, const char* name) {
     return reinterpret_cast<GLADapiproc>(static_cast<GlContext*>(context)->procedure(name));
 }
-} // namespace
+}  // namespace
 
 GladGLContext load_functions(GlContext& context, const std::string& renderer_name) {
     context.make_current();
@@ -68,7 +68,8 @@ void delete_buffer_texture(const GladGLContext& gl, BufferTexture& target) {
 
 std::vector<float> float_values(const Volume& volume) {
     std::vector<float> values(volume.voxel_count());
-    for (std::size_t n = 0; n < values.size(); ++n) values[n] = static_cast<float>(volume.value(n));
+    for (std::size_t n = 0; n < values.size(); ++n)
+        values[n] = static_cast<float>(volume.value(n));
     return values;
 }
 
@@ -76,7 +77,8 @@ std::vector<glm::vec4> preintegration_entries(const PreintegrationTable& table) 
     const std::size_t n = table.resolution();
     std::vector<glm::vec4> entries(n * n);
     for (std::size_t back = 0; back < n; ++back)
-        for (std::size_t front = 0; front < n; ++front) entries[front + n * back] = table.entry(front, back);
+        for (std::size_t front = 0; front < n; ++front)
+            entries[front + n * back] = table.entry(front, back);
     return entries;
 }
 
@@ -86,7 +88,8 @@ std::vector<glm::vec4> table_2d_entries(const ClassificationTable2D& table) {
     for (std::size_t g = 0; g < ng; ++g)
         for (std::size_t v = 0; v < nv; ++v) {
             // The value and gradient magnitude entry (v, g) stands for: lookup() lands on it exactly.
-            const double value = table.value_min() + (table.value_max() - table.value_min()) * double(v) / double(nv - 1);
+            const double value =
+                table.value_min() + (table.value_max() - table.value_min()) * double(v) / double(nv - 1);
             const double gradient = table.gradient_max() * double(g) / double(ng - 1);
             entries[v + nv * g] = table.lookup(static_cast<float>(value), static_cast<float>(gradient));
         }
@@ -149,7 +152,8 @@ std::vector<glm::vec4> RenderTarget::read_pixels() const {
                     pixels.begin() + std::ptrdiff_t(y) * width_);
     non_finite_channels_ = 0;
     for (const glm::vec4& pixel : pixels)
-        for (int c = 0; c < 4; ++c) non_finite_channels_ += !std::isfinite(pixel[c]);
+        for (int c = 0; c < 4; ++c)
+            non_finite_channels_ += !std::isfinite(pixel[c]);
     return pixels;
 }
 
@@ -158,10 +162,23 @@ Image RenderTarget::to_image(std::vector<glm::vec4> pixels) const {
     for (int y = 0; y < height_; ++y)
         for (int x = 0; x < width_; ++x) {
             glm::vec4 pixel = pixels[std::size_t(y) * std::size_t(width_) + std::size_t(x)];
-            for (int c = 0; c < 4; ++c) pixel[c] = std::isfinite(pixel[c]) ? std::clamp(pixel[c], 0.0f, 1.0f) : 0.0f;
+            for (int c = 0; c < 4; ++c)
+                pixel[c] = std::isfinite(pixel[c]) ? std::clamp(pixel[c], 0.0f, 1.0f) : 0.0f;
             image.at(x, y) = pixel;
         }
     return image;
 }
 
-} // namespace volren::gl
+GlFrameStats frame_stats(const GlFrameFacts& facts) {
+    GlFrameStats stats;
+    stats.framebuffer = std::string(to_string(facts.framebuffer));
+    stats.context = facts.context.description();
+    stats.gl_renderer = facts.gl_renderer;
+    stats.gl_version = facts.gl_version;
+    stats.upload_seconds = facts.upload_seconds;
+    stats.variant = facts.variant;
+    stats.non_finite_channels = facts.non_finite_channels;
+    return stats;
+}
+
+}  // namespace volren::gl

@@ -14,20 +14,30 @@
 #include <volren/core/preintegration_table.h>
 #include <volren/core/transfer_function_2d.h>
 
-#include <volren/gl/context.h>
 #include <volren/core/image.h>
+#include <volren/core/render_stats.h>
 #include <volren/core/scene.h>
+#include <volren/core/stopwatch.h>
 #include <volren/core/volume.h>
+#include <volren/gl/context.h>
 
 namespace volren::gl {
-
-inline double seconds_since(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 /// Makes the context current and loads its GL 4.5 functions; throws volren::Error (prefixed by renderer_name)
 /// when they cannot be loaded or the context gives an older version.
 GladGLContext load_functions(GlContext& context, const std::string& renderer_name);
+
+/// What every GL renderer reports of a frame (RenderStats::gl), beside its own figures (slices, light buffer).
+struct GlFrameFacts {
+    const GlContext& context;
+    const std::string& gl_renderer;  ///< GL_RENDERER
+    const std::string& gl_version;   ///< GL_VERSION
+    double upload_seconds;
+    const std::string& variant;
+    GlOptions::Framebuffer framebuffer;
+    int non_finite_channels;
+};
+GlFrameStats frame_stats(const GlFrameFacts& facts);
 
 /// Throws volren::Error when GL reports an error (out of memory named as such), naming what was being done.
 void check_error(const GladGLContext& gl, const char* what);
@@ -97,4 +107,4 @@ private:
     GlOptions::Framebuffer format_ = GlOptions::Framebuffer::rgba32f;
 };
 
-} // namespace volren::gl
+}  // namespace volren::gl

@@ -61,4 +61,4 @@ int light_buffer_size(double radius, double smallest_spacing, int stride, int ma
     return static_cast<int>(std::clamp(texels, 16.0, static_cast<double>(std::max(max_size, 16))));
 }
 
-} // namespace volren::gl
+}  // namespace volren::gl

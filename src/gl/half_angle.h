@@ -49,4 +49,4 @@ glm::dmat4 light_view_projection(const glm::dvec3& to_light, double radius);
 /// diameter (the CPU light volume's resolution: one cell per stride voxels), at least 16, at most max_size.
 int light_buffer_size(double radius, double smallest_spacing, int stride, int max_size);
 
-} // namespace volren::gl
+}  // namespace volren::gl

@@ -11,7 +11,7 @@ namespace volren::gl {
 LightVolume::LightVolume(const GladGLContext& gl, glm::ivec3 grid_dims, glm::dvec3 spacing, int stride,
                          bool two_dimensional)
     : gl_(gl) {
-    program_.emplace(gl_, "light_volume.comp.glsl",
+    program_.emplace(gl_, std::vector<std::string_view>{"table_index.glsl", "light_volume.comp.glsl"},
                      std::vector<ShaderDefine>{{"CLASSIFY_2D", two_dimensional ? 1 : 0}});
     // The CPU's light_volume_dims and light_cell_spacing (src/cpu/light_volume.h): at most `stride` voxels between
     // cells, spaced evenly from face to face.
@@ -95,4 +95,4 @@ void LightVolume::build(const glm::dvec3& to_light, GLint value_unit, GLint grad
     check_error(gl_, "sweeping the light volume");
 }
 
-} // namespace volren::gl
+}  // namespace volren::gl

@@ -11,15 +11,11 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include <volren/core/table_index.h>
+
 #include "gl_program.h"
 
 namespace volren::gl {
-
-/// A table's index mapping as raycast.frag.glsl and light_volume.comp.glsl apply it: entry = clamp((value -
-/// minimum) * scale + 0.5, 0, last).
-struct TableIndex {
-    float minimum = 0.0f, scale = 0.0f, last = 0.0f;
-};
 
 class LightVolume {
 public:
@@ -54,4 +50,4 @@ private:
     GLuint texture_ = 0, table_buffer_ = 0, table_texture_ = 0;
 };
 
-} // namespace volren::gl
+}  // namespace volren::gl

@@ -50,4 +50,4 @@ void PreintegrationBuffers::bind(const Program& program, GLint integrals_unit, G
     gl_.Uniform2i(program.uniform("preintegration_sizes"), int(PreintegrationTable::integral_intervals), resolution_);
 }
 
-} // namespace volren::gl
+}  // namespace volren::gl

@@ -35,4 +35,4 @@ private:
     int resolution_ = 0;
 };
 
-} // namespace volren::gl
+}  // namespace volren::gl

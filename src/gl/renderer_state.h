@@ -12,11 +12,13 @@ namespace volren {
 class GlRendererState {
 public:
     virtual ~GlRendererState() = default;
-    virtual Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats,
-                         GlRenderStats* gl_stats) = 0;
+    /// Fills stats (when given) with the common figures and stats->gl.
+    virtual Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats) = 0;
     /// Rebuilds the classification for new functions of the same kind (checked by GlRenderer).
     virtual void set_transfer_functions(const TransferFunction1D& function,
                                         const std::optional<TransferFunction2D>& function_2d) = 0;
+    virtual const RenderPlan& plan() const = 0;
+    virtual double setup_seconds() const = 0;
 };
 
 namespace gl {
@@ -24,6 +26,6 @@ namespace gl {
 std::unique_ptr<GlRendererState> make_slicing_renderer(const Scene& scene, GlContext& context);
 /// glray (gl_raycaster.cpp).
 std::unique_ptr<GlRendererState> make_raycaster(const Scene& scene, GlContext& context);
-} // namespace gl
+}  // namespace gl
 
-} // namespace volren
+}  // namespace volren

@@ -25,7 +25,9 @@ glm::dvec3 box_corner(const glm::dvec3& box_min, const glm::dvec3& box_max, int 
     return {(i & 1) ? box_max.x : box_min.x, (i & 2) ? box_max.y : box_min.y, (i & 4) ? box_max.z : box_min.z};
 }
 
-double max_abs_component(const glm::dvec3& v) { return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}); }
+double max_abs_component(const glm::dvec3& v) {
+    return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+}
 
 // A right-handed basis (u, v) of the plane with cross(u, v) = n, so that increasing angle atan2(v, u) turns
 // counter-clockwise seen from the side n points to.
@@ -38,9 +40,11 @@ void plane_basis(const glm::dvec3& n, glm::dvec3& u, glm::dvec3& v) {
     v = glm::cross(n, u);
 }
 
-double cross_2d(const glm::dvec2& a, const glm::dvec2& b) { return a.x * b.y - a.y * b.x; }
+double cross_2d(const glm::dvec2& a, const glm::dvec2& b) {
+    return a.x * b.y - a.y * b.x;
+}
 
-} // namespace
+}  // namespace
 
 std::vector<glm::dvec3> slice_polygon(const glm::dvec3& box_min, const glm::dvec3& box_max, const glm::dvec3& normal,
                                       double offset) {
@@ -99,7 +103,8 @@ std::vector<glm::dvec3> slice_polygon(const glm::dvec3& box_min, const glm::dvec
     glm::dvec3 u, v;
     plane_basis(n, u, v);
     glm::dvec3 centroid(0.0);
-    for (const glm::dvec3& p : points) centroid += p - center;
+    for (const glm::dvec3& p : points)
+        centroid += p - center;
     centroid /= static_cast<double>(points.size());
     std::vector<std::pair<double, glm::dvec3>> by_angle;
     by_angle.reserve(points.size());
@@ -170,11 +175,15 @@ std::vector<double> slice_offsets(const glm::dvec3& box_min, const glm::dvec3& b
     // the very expression that produces the offsets, so rounding cannot put a slice on or outside the extent.
     const auto offset_of = [&](std::int64_t k) { return static_cast<double>(k) * spacing + phase; };
     auto k_first = static_cast<std::int64_t>(std::floor((lowest - phase) / spacing)) + 1;
-    while (offset_of(k_first) <= lowest) ++k_first;
-    while (offset_of(k_first - 1) > lowest) --k_first;
+    while (offset_of(k_first) <= lowest)
+        ++k_first;
+    while (offset_of(k_first - 1) > lowest)
+        --k_first;
     auto k_last = static_cast<std::int64_t>(std::ceil((highest - phase) / spacing)) - 1;
-    while (offset_of(k_last) >= highest) --k_last;
-    while (offset_of(k_last + 1) < highest) ++k_last;
+    while (offset_of(k_last) >= highest)
+        --k_last;
+    while (offset_of(k_last + 1) < highest)
+        ++k_last;
 
     const std::int64_t count = k_last - k_first + 1;
     if (count <= 0) return {};
@@ -186,8 +195,9 @@ std::vector<double> slice_offsets(const glm::dvec3& box_min, const glm::dvec3& b
     // Back to front: a camera looking along view_direction sees larger offsets farther away.
     std::vector<double> offsets;
     offsets.reserve(static_cast<std::size_t>(count));
-    for (std::int64_t k = k_last; k >= k_first; --k) offsets.push_back(offset_of(k));
+    for (std::int64_t k = k_last; k >= k_first; --k)
+        offsets.push_back(offset_of(k));
     return offsets;
 }
 
-} // namespace volren::gl
+}  // namespace volren::gl

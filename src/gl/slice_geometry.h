@@ -33,4 +33,4 @@ std::vector<glm::dvec3> slice_polygon(const glm::dvec3& box_min, const glm::dvec
 std::vector<double> slice_offsets(const glm::dvec3& box_min, const glm::dvec3& box_max,
                                   const glm::dvec3& view_direction, double spacing, double phase = 0.0);
 
-} // namespace volren::gl
+}  // namespace volren::gl

@@ -19,7 +19,7 @@ if(ImGui_FOUND)
     viewer_script_runner.cpp
     viewer_script.cpp)
   target_include_directories(volren_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(volren_viewer PUBLIC volren_glfw_context volren::cpu volren::gl
+  target_link_libraries(volren_viewer PUBLIC volren_glfw_context volren::renderers volren::cpu volren::gl
                                       PRIVATE volren_warnings glfw PkgConfig::ImGui nlohmann_json::nlohmann_json)
   set(VOLREN_HAVE_VIEWER ON CACHE INTERNAL "the viewer is built")
 else()

@@ -26,17 +26,20 @@ constexpr std::array<Binding, 17> table{{
     {"TF editor: right-click a point", "delete it"},
     {"Esc, Q", "quit"},
 }};
-} // namespace
+}  // namespace
 
-std::span<const Binding> bindings() { return table; }
+std::span<const Binding> bindings() {
+    return table;
+}
 
 std::string bindings_text() {
     std::size_t width = 0;
-    for (const Binding& b : table) width = std::max(width, std::strlen(b.input));
+    for (const Binding& b : table)
+        width = std::max(width, std::strlen(b.input));
     std::string text;
     for (const Binding& b : table)
         text += "  " + std::string(b.input) + std::string(width + 2 - std::strlen(b.input), ' ') + b.action + "\n";
     return text;
 }
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

@@ -16,4 +16,4 @@ std::span<const Binding> bindings();
 /// The table as aligned text lines, for --help.
 std::string bindings_text();
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

@@ -15,10 +15,9 @@ glm::dvec3 rotate(const glm::dvec3& v, double angle, const glm::dvec3& axis) {
     const double c = std::cos(angle), s = std::sin(angle);
     return v * c + glm::cross(axis, v) * s + axis * glm::dot(axis, v) * (1.0 - c);
 }
-} // namespace
+}  // namespace
 
-CameraController::CameraController(const Scene& scene)
-    : initial_(scene.camera), volume_(scene.volume) {
+CameraController::CameraController(const Scene& scene) : initial_(scene.camera), volume_(scene.volume) {
     reset();
 }
 
@@ -91,4 +90,4 @@ CameraSetting CameraController::setting() const {
     return explicit_;
 }
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

@@ -38,4 +38,4 @@ private:
     Camera explicit_;
 };
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

@@ -15,7 +15,7 @@ std::string last_glfw_error() {
     const int code = glfwGetError(&description);
     return description ? std::string(description) + " (GLFW error " + std::to_string(code) + ")" : "unknown GLFW error";
 }
-} // namespace
+}  // namespace
 
 GlfwContext::GlfwContext(int width, int height, const std::string& title, bool visible) {
     // glfwInit is reference-free and idempotent; a failure means no display (or no X/Wayland at all).
@@ -43,9 +43,13 @@ GlfwContext::~GlfwContext() {
     if (window_) glfwDestroyWindow(window_);
 }
 
-void GlfwContext::make_current() { glfwMakeContextCurrent(window_); }
+void GlfwContext::make_current() {
+    glfwMakeContextCurrent(window_);
+}
 
-GlContext::Procedure GlfwContext::procedure(const char* name) const { return glfwGetProcAddress(name); }
+GlContext::Procedure GlfwContext::procedure(const char* name) const {
+    return glfwGetProcAddress(name);
+}
 
 std::string GlfwContext::description() const {
     int major = glfwGetWindowAttrib(window_, GLFW_CONTEXT_VERSION_MAJOR);
@@ -53,4 +57,4 @@ std::string GlfwContext::description() const {
     return "glfw window (OpenGL " + std::to_string(major) + "." + std::to_string(minor) + ")";
 }
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

@@ -32,4 +32,4 @@ private:
     bool reports_context_loss_ = false;
 };
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

@@ -38,4 +38,4 @@ Histograms compute_histograms(const Volume& volume, GradientOperator op) {
     return h;
 }
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

@@ -12,12 +12,7 @@ namespace {
 // divisor^2, rays scaling with pixels) is under this.
 constexpr double interactive_seconds = 1.0 / 30.0;
 constexpr int max_divisor = 8;
-
-bool same_camera(const Camera& a, const Camera& b) {
-    return a.projection == b.projection && a.position == b.position && a.look_at == b.look_at && a.up == b.up &&
-           a.height == b.height && a.fov_y == b.fov_y;
-}
-} // namespace
+}  // namespace
 
 ProgressiveRenderer::ProgressiveRenderer(int threads) : threads_(threads), worker_([this] { run(); }) {}
 
@@ -35,6 +30,7 @@ void ProgressiveRenderer::set_scene(std::shared_ptr<const Scene> scene) {
     std::lock_guard lock(mutex_);
     pending_.scene = std::move(scene);
     ++scene_revision_;
+    rebuild_revision_ = scene_revision_;
     error_.reset();
     ready_.reset();  // a frame of the previous scene, not yet taken, must not be shown as this one's
     full_frame_seconds_ = 0.0;
@@ -42,19 +38,28 @@ void ProgressiveRenderer::set_scene(std::shared_ptr<const Scene> scene) {
     cancel_ = true;
 }
 
+void ProgressiveRenderer::set_transfer_functions(std::shared_ptr<const Scene> scene) {
+    std::lock_guard lock(mutex_);
+    pending_.scene = std::move(scene);
+    ++scene_revision_;  // rebuild_revision_ stays: the raycaster of the last rebuild takes the new functions
+    error_.reset();
+    ready_.reset();
+    cancel_ = true;
+}
+
 std::uint64_t ProgressiveRenderer::request(const Camera& camera, const ImageSettings& settings, bool interacting) {
     std::uint64_t generation = 0;
     {
         std::lock_guard lock(mutex_);
-        const bool same = has_request_ && pending_.scene_revision == scene_revision_ &&
-                          same_camera(pending_.camera, camera) && pending_.settings.width == settings.width &&
-                          pending_.settings.height == settings.height &&
+        const bool same = has_request_ && pending_.scene_revision == scene_revision_ && pending_.camera == camera &&
+                          pending_.settings.width == settings.width && pending_.settings.height == settings.height &&
                           pending_.settings.background == settings.background && pending_.interacting == interacting;
         if (same) return pending_.generation;
         pending_.camera = camera;
         pending_.settings = settings;
         pending_.interacting = interacting;
         pending_.scene_revision = scene_revision_;
+        pending_.rebuild_revision = rebuild_revision_;
         ++pending_.generation;
         has_request_ = true;
         cancel_ = true;
@@ -109,9 +114,13 @@ void ProgressiveRenderer::run() {
         };
         if (!request.scene) continue;
         if (!raycaster || built_revision != request.scene_revision) {
-            // Set-up (gradients, tables) is not cancellable; it runs once per scene change.
+            // Set-up (gradients, tables) is not cancellable; it runs once per scene change, and an edit of the
+            // transfer functions alone rebuilds the tables only (Renderer::set_transfer_functions).
             try {
-                raycaster = std::make_unique<CpuRaycaster>(*request.scene);
+                if (raycaster && built_revision >= request.rebuild_revision)
+                    raycaster->set_transfer_functions(request.scene->transfer_function,
+                                                      request.scene->transfer_function_2d);
+                else raycaster = std::make_unique<CpuRaycaster>(*request.scene);
                 built_revision = request.scene_revision;
             } catch (const Error& e) {
                 raycaster.reset();
@@ -123,7 +132,8 @@ void ProgressiveRenderer::run() {
         // The levels: the coarse one (unless the full frame is already fast), then halving up to full quality.
         int coarse = 1;
         if (full_seconds <= 0.0) coarse = 4;  // nothing measured yet for this scene
-        while (coarse < max_divisor && full_seconds / (coarse * coarse) > interactive_seconds) coarse *= 2;
+        while (coarse < max_divisor && full_seconds / (coarse * coarse) > interactive_seconds)
+            coarse *= 2;
         std::vector<int> divisors;
         for (int d = coarse; d >= 1; d /= 2) {
             divisors.push_back(d);
@@ -162,4 +172,4 @@ void ProgressiveRenderer::run() {
     }
 }
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

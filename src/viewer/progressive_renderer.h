@@ -22,8 +22,8 @@ namespace volren::viewer {
 
 struct ProgressiveFrame {
     Image image;
-    int divisor = 1;         ///< the image is the full size divided by this (1: full quality)
-    double seconds = 0.0;    ///< render time of this level
+    int divisor = 1;       ///< the image is the full size divided by this (1: full quality)
+    double seconds = 0.0;  ///< render time of this level
     double setup_seconds = 0.0;
     std::uint64_t generation = 0;  ///< the request it answers
 };
@@ -38,6 +38,9 @@ public:
 
     /// A new scene (volume loaded): the raycaster is rebuilt on the worker for the next request.
     void set_scene(std::shared_ptr<const Scene> scene);
+    /// The scene of the last set_scene with new transfer functions (of the same kind) and nothing else changed:
+    /// the raycaster takes them on the worker without preparing the volume again.
+    void set_transfer_functions(std::shared_ptr<const Scene> scene);
     /// Asks for the view; interacting renders the coarse level only. A request equal to the last one is ignored.
     /// Returns the generation that answers it (ProgressiveFrame::generation).
     std::uint64_t request(const Camera& camera, const ImageSettings& settings, bool interacting);
@@ -56,6 +59,7 @@ private:
         bool interacting = false;
         std::uint64_t generation = 0;
         std::uint64_t scene_revision = 0;
+        std::uint64_t rebuild_revision = 0;  ///< the last revision that needs a new raycaster
     };
     void run();
     bool superseded(std::uint64_t generation) const;
@@ -65,6 +69,7 @@ private:
     std::condition_variable wake_;
     Request pending_;
     std::uint64_t scene_revision_ = 0;
+    std::uint64_t rebuild_revision_ = 0;
     bool has_request_ = false;
     bool stop_ = false;
     std::atomic<bool> cancel_{false};
@@ -75,4 +80,4 @@ private:
     std::thread worker_;
 };
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

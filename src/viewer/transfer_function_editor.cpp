@@ -29,8 +29,8 @@ struct Canvas {
 
 // A canvas with the value histogram, bar height log(1 + count) / log(1 + peak), behind everything.
 Canvas begin_canvas(const char* id, const Histograms& h, double value_min, double value_max) {
-    Canvas canvas{ImGui::GetCursorScreenPos(), ImVec2(std::max(ImGui::GetContentRegionAvail().x, 100.0f), canvas_height),
-                  value_min, value_max};
+    Canvas canvas{ImGui::GetCursorScreenPos(),
+                  ImVec2(std::max(ImGui::GetContentRegionAvail().x, 100.0f), canvas_height), value_min, value_max};
     ImDrawList* draw = ImGui::GetWindowDrawList();
     draw->AddRectFilled(canvas.origin, ImVec2(canvas.origin.x + canvas.size.x, canvas.origin.y + canvas.size.y),
                         IM_COL32(25, 25, 30, 255));
@@ -50,7 +50,8 @@ glm::dvec3 edit_rgb(const char* label, glm::dvec3 rgb, bool& changed) {
     float c[3] = {float(rgb.r), float(rgb.g), float(rgb.b)};
     if (ImGui::ColorEdit3(label, c, ImGuiColorEditFlags_Float)) {
         changed = true;
-        for (int n = 0; n < 3; ++n) rgb[n] = std::clamp(double(c[n]), 0.0, 1.0);
+        for (int n = 0; n < 3; ++n)
+            rgb[n] = std::clamp(double(c[n]), 0.0, 1.0);
     }
     return rgb;
 }
@@ -64,7 +65,7 @@ double edit_double(const char* label, double value, double lo, double hi, bool& 
     return value;
 }
 
-} // namespace
+}  // namespace
 
 bool TransferFunctionEditor::edit(TransferFunction1D& function, const Histograms& h) {
     bool changed = false;
@@ -106,10 +107,10 @@ bool TransferFunctionEditor::edit(TransferFunction1D& function, const Histograms
     }
 
     // The opacity curve, then the points in their colours (points outside the data range are clipped).
-    draw->PushClipRect(ImVec2(canvas.origin.x - point_radius - 2, canvas.origin.y - point_radius - 2),
-                       ImVec2(canvas.origin.x + canvas.size.x + point_radius + 2,
-                              canvas.origin.y + canvas.size.y + point_radius + 2),
-                       true);
+    draw->PushClipRect(
+        ImVec2(canvas.origin.x - point_radius - 2, canvas.origin.y - point_radius - 2),
+        ImVec2(canvas.origin.x + canvas.size.x + point_radius + 2, canvas.origin.y + canvas.size.y + point_radius + 2),
+        true);
     for (std::size_t n = 1; n < points.size(); ++n)
         draw->AddLine(ImVec2(canvas.x(points[n - 1].value), canvas.y(points[n - 1].alpha)),
                       ImVec2(canvas.x(points[n].value), canvas.y(points[n].alpha)), IM_COL32(230, 230, 230, 255), 1.5f);
@@ -136,7 +137,8 @@ bool TransferFunctionEditor::edit(TransferFunction1D& function, const Histograms
         TransferFunctionPoint& point = points[selected_];
         ImGui::Text("point %d", selected_);
         const double lo = selected_ > 0 ? points[selected_ - 1].value : std::min(h.value_min, point.value);
-        const double hi = selected_ + 1 < int(points.size()) ? points[selected_ + 1].value : std::max(h.value_max, point.value);
+        const double hi =
+            selected_ + 1 < int(points.size()) ? points[selected_ + 1].value : std::max(h.value_max, point.value);
         point.value = edit_double("value", point.value, lo, hi, changed);
         point.alpha = edit_double("opacity", point.alpha, 0.0, 1.0, changed);
         point.rgb = edit_rgb("colour", point.rgb, changed);
@@ -153,7 +155,8 @@ bool TransferFunctionEditor::edit(TransferFunction2D& function, const Histograms
     if (auto* widgets = std::get_if<Widgets2D>(&function)) {
         // The value x gradient-magnitude histogram, log scale, gradient magnitude upwards.
         Canvas canvas{ImGui::GetCursorScreenPos(),
-                      ImVec2(std::max(ImGui::GetContentRegionAvail().x, 100.0f), canvas_height), h.value_min, h.value_max};
+                      ImVec2(std::max(ImGui::GetContentRegionAvail().x, 100.0f), canvas_height), h.value_min,
+                      h.value_max};
         ImDrawList* draw = ImGui::GetWindowDrawList();
         draw->AddRectFilled(canvas.origin, ImVec2(canvas.origin.x + canvas.size.x, canvas.origin.y + canvas.size.y),
                             IM_COL32(0, 0, 0, 255));
@@ -165,9 +168,11 @@ bool TransferFunctionEditor::edit(TransferFunction2D& function, const Histograms
                 if (!count) continue;
                 const int level = int(40 + 200 * std::log1p(double(count)) / log_peak);
                 const float x0 = canvas.origin.x + v * cell_w, y1 = canvas.origin.y + canvas.size.y - g * cell_h;
-                draw->AddRectFilled(ImVec2(x0, y1 - cell_h), ImVec2(x0 + cell_w, y1), IM_COL32(level, level, level, 255));
+                draw->AddRectFilled(ImVec2(x0, y1 - cell_h), ImVec2(x0 + cell_w, y1),
+                                    IM_COL32(level, level, level, 255));
             }
-        ImGui::InvisibleButton("##tf2d", canvas.size, ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight);
+        ImGui::InvisibleButton("##tf2d", canvas.size,
+                               ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight);
         const bool hovered = ImGui::IsItemHovered();
         const auto gy = [&](double gradient) { return canvas.y(gradient / h.gradient_max); };
         const auto mouse_gradient = [&] { return canvas.unit(mouse.y) * h.gradient_max; };
@@ -219,7 +224,8 @@ bool TransferFunctionEditor::edit(TransferFunction2D& function, const Histograms
             changed = changed || dv != 0.0 || dg != 0.0;
         }
         // Widgets may reach beyond the histogram (a gradient range above the volume's largest): clip to it.
-        draw->PushClipRect(canvas.origin, ImVec2(canvas.origin.x + canvas.size.x, canvas.origin.y + canvas.size.y), true);
+        draw->PushClipRect(canvas.origin, ImVec2(canvas.origin.x + canvas.size.x, canvas.origin.y + canvas.size.y),
+                           true);
         for (int n = 0; n < int(items.size()); ++n) {
             const Widget2D& w = items[n];
             const float x0 = canvas.x(w.value_range.x), x1 = canvas.x(w.value_range.y);
@@ -293,8 +299,8 @@ bool TransferFunctionEditor::edit(TransferFunction2D& function, const Histograms
         draw->AddCircleFilled(ImVec2(x, canvas.y(*alphas[n])), point_radius, colour(*colours[n]));
     }
     draw->PopClipRect();
-    ImGui::Text("%s: drag a line to move it", std::holds_alternative<IsovalueContours>(function) ? "isovalue surfaces"
-                                                                                                : "region materials");
+    ImGui::Text("%s: drag a line to move it",
+                std::holds_alternative<IsovalueContours>(function) ? "isovalue surfaces" : "region materials");
     if (selected_ >= 0 && selected_ < int(values.size())) {
         *alphas[selected_] = edit_double("opacity", *alphas[selected_], 0.0, 1.0, changed);
         *colours[selected_] = edit_rgb("colour", *colours[selected_], changed);
@@ -306,4 +312,4 @@ bool TransferFunctionEditor::edit(TransferFunction2D& function, const Histograms
     return changed;
 }
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

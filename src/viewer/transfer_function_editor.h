@@ -25,4 +25,4 @@ private:
     bool resizing_ = false;
 };
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

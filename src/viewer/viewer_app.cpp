@@ -5,6 +5,9 @@
 #include <variant>
 
 #include <volren/core/error.h>
+#include <volren/core/scene_file.h>
+#include <volren/core/renderer_capabilities.h>
+#include <volren/renderers/make_renderer.h>
 #include <volren/core/paraview_preset.h>
 #include <volren/core/scene_writer.h>
 #include <volren/core/volume_io.h>
@@ -16,15 +19,11 @@ namespace volren::viewer {
 
 void ViewerApp::install_scene(Scene scene, bool initial) {
     const std::string label = scene.source.string();
-    if (scene.renderer == "cpu") {
-        // The CPU raycaster sets up on the worker; a refusal (e.g. a step too small for the volume) is found
-        // here instead, so that a bad scene never replaces the one shown.
-        try {
-            const CpuRaycaster probe(scene);
-        } catch (const Error& e) {
-            if (initial) throw Error(label + ": " + e.what());
-            return show_error(label + ": " + e.what());
-        }
+    // The CPU raycaster sets up on the worker; a refusal (e.g. a step too small for the volume) is found here
+    // instead, so that a bad scene never replaces the one shown.
+    if (const auto unsupported = unsupported_setting(scene, scene.renderer)) {
+        if (initial) throw Error(label + ": " + unsupported->message());
+        return show_error(label + ": " + unsupported->message());
     }
     auto camera = std::make_unique<CameraController>(scene);
     if (!change_scene(std::move(scene), label)) {
@@ -36,14 +35,18 @@ void ViewerApp::install_scene(Scene scene, bool initial) {
 }
 
 bool ViewerApp::change_scene(Scene candidate, const std::string& what) {
-    if (candidate.renderer == "cpu") {
+    if (const auto unsupported = unsupported_setting(candidate, candidate.renderer)) {
+        show_error(unsupported->message());  // it names the key
+        return false;
+    }
+    if (candidate.renderer == RendererKind::cpu) {
         gl_renderer_.reset();
         scene_ = std::move(candidate);
         progressive_.set_scene(std::make_shared<const Scene>(scene_));
         // The CPU raycaster is set up on the worker: a refusal arrives later (render_volume goes back then).
     } else {
         try {
-            auto renderer = std::make_unique<GlRenderer>(candidate, window_);
+            auto renderer = make_renderer(candidate, &window_);
             gl_renderer_ = std::move(renderer);
         } catch (const Error& e) {
             window_.make_current();
@@ -58,11 +61,42 @@ bool ViewerApp::change_scene(Scene candidate, const std::string& what) {
     return true;
 }
 
+bool ViewerApp::change_transfer_functions(Scene candidate, const std::string& what) {
+    const bool same_kind = candidate.transfer_function_2d.has_value() == scene_.transfer_function_2d.has_value();
+    if (!same_kind || (candidate.renderer != RendererKind::cpu && !gl_renderer_))
+        return change_scene(std::move(candidate), what);
+    if (const auto unsupported = unsupported_setting(candidate, candidate.renderer)) {
+        show_error(unsupported->message());  // it names the key
+        return false;
+    }
+    if (candidate.renderer == RendererKind::cpu) {
+        scene_ = std::move(candidate);
+        progressive_.set_transfer_functions(std::make_shared<const Scene>(scene_));
+    } else {
+        try {
+            gl_renderer_->set_transfer_functions(candidate.transfer_function, candidate.transfer_function_2d);
+        } catch (const Error& e) {
+            window_.make_current();
+            show_error(what + ": " + e.what());
+            return false;
+        }
+        window_.make_current();
+        scene_ = std::move(candidate);
+        good_scene_ = scene_;
+        gl_dirty_ = true;
+    }
+    last_change_ = Clock::now();
+    return true;
+}
+
+// The script's `set`, with `volren render --set`'s meaning for any key: through the scene parser, the one place
+// that knows every key and its checks (the panel's and the keys' own edits change the scene directly).
 Scene ViewerApp::scene_with_override(const std::string& key, const std::string& json_value) const {
     // Through the writer and the parser: every check the scene file gets applies to the edit too.
     const std::vector<std::string> overrides{key + "=" + json_value};
     Scene candidate = parse_scene(scene_to_json(scene_, scene_.source), scene_.source, overrides);
-    if (key.rfind("volume", 0) == 0) candidate.volume = std::make_shared<const Volume>(load_scene_volume(candidate.volume_source));
+    if (key.rfind("volume", 0) == 0)
+        candidate.volume = std::make_shared<const Volume>(load_scene_volume(candidate.volume_source));
     else candidate.volume = scene_.volume;
     return candidate;
 }
@@ -95,8 +129,10 @@ Scene ViewerApp::saved_scene() const {
 // Commands
 
 void ViewerApp::set_renderer(const std::string& name) {
+    const auto kind = parse_renderer_kind(name);
+    if (!kind) return show_error("renderer: unknown renderer '" + name + "' (use cpu, gl2d, gl3d or glray)");
     Scene candidate = scene_;
-    candidate.renderer = name;
+    candidate.renderer = *kind;
     change_scene(std::move(candidate), "renderer " + name);
 }
 
@@ -114,7 +150,8 @@ void ViewerApp::cycle_classification() {
     const Classification order[] = {Classification::pre, Classification::pre_grey, Classification::post,
                                     Classification::preintegrated};
     int n = 0;
-    while (order[n] != scene_.classification) ++n;
+    while (order[n] != scene_.classification)
+        ++n;
     Classification next = order[(n + 1) % 4];
     if (next == Classification::preintegrated && scene_.transfer_function_2d) next = order[0];
     set_classification(std::string(to_string(next)));
@@ -151,7 +188,8 @@ void ViewerApp::import_preset(const std::filesystem::path& path, const std::stri
         const auto presets = read_paraview_presets(path);
         Scene candidate = scene_;
         const double unit = candidate.transfer_function.opacity_unit_distance;
-        candidate.transfer_function = to_transfer_function(find_paraview_preset(presets, name, path.string()), path.string());
+        candidate.transfer_function =
+            to_transfer_function(find_paraview_preset(presets, name, path.string()), path.string());
         candidate.transfer_function.opacity_unit_distance = unit;
         candidate.transfer_function_2d.reset();
         change_scene(std::move(candidate), "import preset");
@@ -187,7 +225,8 @@ void ViewerApp::load_scene_file(const std::filesystem::path& path) {
 }
 
 std::filesystem::path ViewerApp::next_screenshot_path(const char* kind) {
-    return options_.screenshot_directory / ("volren-" + std::string(kind) + "-" + std::to_string(++screenshots_taken_) + ".png");
+    return options_.screenshot_directory /
+           ("volren-" + std::string(kind) + "-" + std::to_string(++screenshots_taken_) + ".png");
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -244,9 +283,18 @@ void ViewerApp::handle_input(const Viewport& view) {
     if (ImGui::IsKeyPressed(GLFW_KEY_L)) set_shading(!scene_.shading);
     if (ImGui::IsKeyPressed(GLFW_KEY_C)) cycle_classification();
     if (ImGui::IsKeyPressed(GLFW_KEY_N)) {
-        int n = 0;
-        while (scene_.renderer != renderers[n]) ++n;
-        set_renderer(renderers[(n + 1) % 3]);
+        // The next renderer that can render the scene as it is.
+        const std::size_t count = all_renderer_kinds.size();
+        std::size_t n = 0;
+        while (all_renderer_kinds[n] != scene_.renderer)
+            ++n;
+        for (std::size_t step = 1; step < count; ++step) {
+            const RendererKind next = all_renderer_kinds[(n + step) % count];
+            if (!unsupported_setting(scene_, next)) {
+                set_renderer(std::string(to_string(next)));
+                break;
+            }
+        }
     }
     if (ImGui::IsKeyPressed(GLFW_KEY_S) && ctrl) save_scene(save_path_);
     if (ImGui::IsKeyPressed(GLFW_KEY_TAB)) show_panel_ = !show_panel_;
@@ -258,7 +306,7 @@ void ViewerApp::render_volume(const Viewport& view) {
     ImageSettings settings = scene_.image;
     settings.width = view.pixel_width;
     settings.height = view.pixel_height;
-    if (scene_.renderer == "cpu") {
+    if (scene_.renderer == RendererKind::cpu) {
         // Interacting: a mouse button held and the view or scene changed within the last 0.2 s.
         const bool interacting = ImGui::IsAnyMouseDown() && seconds_since(last_change_) < 0.2;
         wanted_generation_ = progressive_.request(camera, settings, interacting);
@@ -281,24 +329,20 @@ void ViewerApp::render_volume(const Viewport& view) {
         return;
     }
     if (!gl_renderer_) return;
-    const bool same_view = gl_camera_.position == camera.position && gl_camera_.look_at == camera.look_at &&
-                           gl_camera_.up == camera.up && gl_camera_.height == camera.height &&
-                           gl_camera_.fov_y == camera.fov_y && gl_camera_.projection == camera.projection;
-    if (!gl_dirty_ && same_view && gl_width_ == settings.width && gl_height_ == settings.height) return;
+    if (!gl_dirty_ && gl_camera_ == camera && gl_width_ == settings.width && gl_height_ == settings.height) return;
     try {
         RenderStats stats;
-        GlRenderStats gl_stats;
-        shown_ = gl_renderer_->render(camera, settings, &stats, &gl_stats);
+        shown_ = gl_renderer_->render(camera, settings, {}, &stats);
         render_seconds_ = stats.seconds;
-        setup_seconds_ = gl_stats.upload_seconds;
+        setup_seconds_ = gl_renderer_->setup_seconds();
         shown_divisor_ = 1;
     } catch (const Error& e) {
         // A renderer that fails to draw (e.g. out of GL memory) is dropped; the scene is shown with the CPU one.
-        show_error(scene_.renderer + ": " + e.what() + " (switched to the cpu renderer)");
+        show_error(std::string(to_string(scene_.renderer)) + ": " + e.what() + " (switched to the cpu renderer)");
         gl_renderer_.reset();
         window_.make_current();
         Scene candidate = scene_;
-        candidate.renderer = "cpu";
+        candidate.renderer = RendererKind::cpu;
         change_scene(std::move(candidate), "renderer cpu");
         return;
     }
@@ -312,7 +356,7 @@ void ViewerApp::render_volume(const Viewport& view) {
 
 bool ViewerApp::volume_ready(const Viewport& view) const {
     if (shown_.width() != view.pixel_width || shown_.height() != view.pixel_height) return false;
-    if (scene_.renderer == "cpu")
+    if (scene_.renderer == RendererKind::cpu)
         return progressive_.finished() && shown_divisor_ == 1 && shown_generation_ == wanted_generation_;
     return !gl_dirty_;
 }
@@ -370,4 +414,4 @@ int run_viewer(const ViewerOptions& options) {
     return app.run();
 }
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

@@ -28,12 +28,13 @@ bool combo(const char* label, Enum& value, const Enum (&choices)[N]) {
 
 bool slider(const char* label, double& value, double lo, double hi, const char* format = "%.3f", bool log = false) {
     float v = float(value);
-    if (!ImGui::SliderFloat(label, &v, float(lo), float(hi), format, log ? ImGuiSliderFlags_Logarithmic : 0)) return false;
+    if (!ImGui::SliderFloat(label, &v, float(lo), float(hi), format, log ? ImGuiSliderFlags_Logarithmic : 0))
+        return false;
     value = std::clamp(double(v), lo, hi);
     return true;
 }
 
-} // namespace
+}  // namespace
 
 void ViewerApp::draw_panel() {
     const ImGuiViewport* main = ImGui::GetMainViewport();
@@ -43,10 +44,10 @@ void ViewerApp::draw_panel() {
     ImGui::PushItemWidth(ImGui::GetWindowWidth() * 0.5f);  // room for the labels on the right
 
     // What each setting costs: the UI's frame rate and the last frame's render time at its resolution.
-    ImGui::Text("UI %.0f fps | %s frame %.1f ms at 1/%d res", ImGui::GetIO().Framerate, scene_.renderer.c_str(),
-                render_seconds_ * 1e3, shown_divisor_);
+    ImGui::Text("UI %.0f fps | %s frame %.1f ms at 1/%d res", ImGui::GetIO().Framerate,
+                std::string(to_string(scene_.renderer)).c_str(), render_seconds_ * 1e3, shown_divisor_);
     ImGui::Text("image %dx%d | set-up %.0f ms%s", shown_.width(), shown_.height(), setup_seconds_ * 1e3,
-                scene_.renderer == "cpu" && !progressive_.finished() ? " | refining" : "");
+                scene_.renderer == RendererKind::cpu && !progressive_.finished() ? " | refining" : "");
     // A time series: the frame shown (only that frame is read; everything else stays as it is).
     refresh_volume_facts();
     if (time_frames_ > 1) {
@@ -64,29 +65,33 @@ void ViewerApp::draw_panel() {
         if (ImGui::SmallButton("dismiss")) error_.reset();
     }
     Scene candidate = scene_;
-    bool changed = false;
+    bool changed = false;            // anything but the transfer functions
+    bool functions_changed = false;  // the transfer functions (Renderer::set_transfer_functions takes them)
 
     // The transfer function first: it is what a user spends the time on.
     if (ImGui::CollapsingHeader("Transfer function", ImGuiTreeNodeFlags_DefaultOpen)) {
-        changed |= slider("opacity unit distance", candidate.transfer_function.opacity_unit_distance, 0.01, 100.0,
-                          "%.3f", true);
-        if (candidate.transfer_function_2d) changed |= editor_.edit(*candidate.transfer_function_2d, histograms_);
-        else changed |= editor_.edit(candidate.transfer_function, histograms_);
+        functions_changed |= slider("opacity unit distance", candidate.transfer_function.opacity_unit_distance, 0.01,
+                                    100.0, "%.3f", true);
+        if (candidate.transfer_function_2d)
+            functions_changed |= editor_.edit(*candidate.transfer_function_2d, histograms_);
+        else functions_changed |= editor_.edit(candidate.transfer_function, histograms_);
         ImGui::InputText("preset file", &preset_path_);
         ImGui::InputText("preset name", &preset_name_);
         if (ImGui::Button("Import ParaView preset")) {
             import_preset(preset_path_, preset_name_ == "volren" ? "" : preset_name_);
             candidate = scene_;
-            changed = false;
+            functions_changed = false;
         }
         ImGui::SameLine();
         if (ImGui::Button("Export")) export_preset(preset_path_, preset_name_);
     }
     if (ImGui::CollapsingHeader("Rendering", ImGuiTreeNodeFlags_DefaultOpen)) {
+        // Every renderer; one that cannot render the scene as it is says why when picked.
         int renderer = 0;
-        while (scene_.renderer != renderers[renderer]) ++renderer;
-        if (ImGui::Combo("renderer", &renderer, "cpu\0gl2d\0gl3d\0")) {
-            candidate.renderer = renderers[renderer];
+        while (all_renderer_kinds[renderer] != scene_.renderer)
+            ++renderer;
+        if (ImGui::Combo("renderer", &renderer, "cpu\0gl2d\0gl3d\0glray\0")) {
+            candidate.renderer = all_renderer_kinds[renderer];
             changed = true;
         }
         const Classification classifications[] = {Classification::pre, Classification::pre_grey, Classification::post,
@@ -105,7 +110,8 @@ void ViewerApp::draw_panel() {
         float background[3] = {float(candidate.image.background.r), float(candidate.image.background.g),
                                float(candidate.image.background.b)};
         if (ImGui::ColorEdit3("background", background, ImGuiColorEditFlags_Float)) {
-            for (int c = 0; c < 3; ++c) candidate.image.background[c] = std::clamp(double(background[c]), 0.0, 1.0);
+            for (int c = 0; c < 3; ++c)
+                candidate.image.background[c] = std::clamp(double(background[c]), 0.0, 1.0);
             changed = true;
         }
     }
@@ -154,12 +160,14 @@ void ViewerApp::draw_panel() {
         if (ImGui::Button("Help (H)")) show_help_ = !show_help_;
     }
     ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
-    ImGui::TextWrapped("%s%s", presenter_.description().c_str(),
-                       window_.reports_context_loss() ? ", robust context" : " (not robust: a lost context goes unreported)");
+    ImGui::TextWrapped(
+        "%s%s", presenter_.description().c_str(),
+        window_.reports_context_loss() ? ", robust context" : " (not robust: a lost context goes unreported)");
     ImGui::PopStyleColor();
     ImGui::PopItemWidth();
     ImGui::End();
     if (changed) change_scene(std::move(candidate), "setting");
+    else if (functions_changed) change_transfer_functions(std::move(candidate), "transfer function");
 }
 
 void ViewerApp::draw_help() {
@@ -177,4 +185,4 @@ void ViewerApp::draw_help() {
     ImGui::End();
 }
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

@@ -23,7 +23,8 @@ struct ActionReader {
     void keys(std::initializer_list<const char*> allowed) const {
         for (const auto& [key, value] : object.items()) {
             bool known = key == "action" || key == "at";
-            for (const char* name : allowed) known = known || key == name;
+            for (const char* name : allowed)
+                known = known || key == name;
             if (!known) fail(key, "unknown key for action '" + object["action"].get<std::string>() + "'");
         }
     }
@@ -78,7 +79,7 @@ struct ActionReader {
     }
 };
 
-} // namespace
+}  // namespace
 
 std::vector<ScriptAction> read_script(const std::filesystem::path& path) {
     std::ifstream file(path, std::ios::binary);
@@ -139,7 +140,8 @@ std::vector<ScriptAction> read_script(const std::filesystem::path& path) {
             a.text = r.string("key");
             if (!r.object.contains("value")) r.fail("value", "is required");
             a.json_value = r.object["value"].dump();
-        } else if (name == "load_scene" || name == "screenshot" || name == "screenshot_window" || name == "save_scene") {
+        } else if (name == "load_scene" || name == "screenshot" || name == "screenshot_window" ||
+                   name == "save_scene") {
             r.keys({"path"});
             a.text = r.string("path");
         } else if (name == "import_preset" || name == "export_preset") {
@@ -189,4 +191,4 @@ std::vector<ScriptAction> read_script(const std::filesystem::path& path) {
     return actions;
 }
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

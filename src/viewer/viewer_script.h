@@ -35,25 +35,25 @@ namespace volren::viewer {
 struct ScriptAction {
     std::string action;
     std::optional<double> at;
-    double a = 0.0, b = 0.0;          ///< orbit: azimuth, elevation; pan: right, up; zoom: factor; wait: seconds
-    int index = -1;                   ///< set_tf_point, delete_tf_point
+    double a = 0.0, b = 0.0;  ///< orbit: azimuth, elevation; pan: right, up; zoom: factor; wait: seconds
+    int index = -1;           ///< set_tf_point, delete_tf_point
     std::optional<double> value, alpha;
     std::optional<glm::dvec3> rgb;
-    std::string text;                 ///< path, name (renderer, classification), key (set), contains (expect_error)
-    std::string name;                 ///< preset name (import_preset, export_preset)
-    std::string json_value;           ///< set: the value as JSON text
-    bool on = true;                   ///< shading
-    int width = 0, height = 0;        ///< resize
-    int button = 0;                   ///< drag, click: 0 left, 1 right, 2 middle (ImGui's numbering)
-    glm::dvec2 from{0.0}, to{0.0};    ///< drag: window units; click: from
-    int frames = 10;                  ///< drag
-    bool shift = false;               ///< drag with Shift held
-    bool double_click = false;        ///< click
-    int key = 0;                      ///< key: the GLFW key code
-    bool ctrl = false;                ///< key with Ctrl held (shift: with Shift)
+    std::string text;               ///< path, name (renderer, classification), key (set), contains (expect_error)
+    std::string name;               ///< preset name (import_preset, export_preset)
+    std::string json_value;         ///< set: the value as JSON text
+    bool on = true;                 ///< shading
+    int width = 0, height = 0;      ///< resize
+    int button = 0;                 ///< drag, click: 0 left, 1 right, 2 middle (ImGui's numbering)
+    glm::dvec2 from{0.0}, to{0.0};  ///< drag: window units; click: from
+    int frames = 10;                ///< drag
+    bool shift = false;             ///< drag with Shift held
+    bool double_click = false;      ///< click
+    int key = 0;                    ///< key: the GLFW key code
+    bool ctrl = false;              ///< key with Ctrl held (shift: with Shift)
 };
 
 /// Reads and checks a script. Throws volren::Error naming the file and the action.
 std::vector<ScriptAction> read_script(const std::filesystem::path& path);
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

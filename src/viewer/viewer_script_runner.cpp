@@ -19,7 +19,8 @@ void ViewerApp::apply_synthetic_input() {
     const MouseFrame frame = synthetic_mouse_.front();
     synthetic_mouse_.erase(synthetic_mouse_.begin());
     io.MousePos = frame.position;
-    for (bool& down : io.MouseDown) down = false;
+    for (bool& down : io.MouseDown)
+        down = false;
     io.MouseDown[synthetic_button_] = frame.down;
     io.KeyShift = synthetic_shift_;
 }
@@ -80,8 +81,8 @@ void ViewerApp::run_action(const ScriptAction& a, const Viewport&) {
             if (edited.size() == 1) return show_error("delete_tf_point: the last point stays");
             edited.erase(edited.begin() + a.index);
         } else {
-            TransferFunctionPoint point = name == "add_tf_point" ? TransferFunctionPoint{*a.value, glm::dvec3(1.0), 0.0}
-                                                                 : edited[a.index];
+            TransferFunctionPoint point =
+                name == "add_tf_point" ? TransferFunctionPoint{*a.value, glm::dvec3(1.0), 0.0} : edited[a.index];
             if (name == "add_tf_point") {
                 const glm::dvec4 at = candidate.transfer_function.evaluate(*a.value);
                 point.rgb = glm::dvec3(at);
@@ -91,8 +92,9 @@ void ViewerApp::run_action(const ScriptAction& a, const Viewport&) {
             if (a.alpha) point.alpha = *a.alpha;
             if (a.rgb) point.rgb = *a.rgb;
             if (name == "add_tf_point") {
-                const auto position = std::upper_bound(edited.begin(), edited.end(), point.value,
-                                                       [](double v, const TransferFunctionPoint& p) { return v < p.value; });
+                const auto position =
+                    std::upper_bound(edited.begin(), edited.end(), point.value,
+                                     [](double v, const TransferFunctionPoint& p) { return v < p.value; });
                 edited.insert(position, point);
             } else {
                 const double lo = a.index > 0 ? edited[a.index - 1].value : -1e300;
@@ -103,7 +105,7 @@ void ViewerApp::run_action(const ScriptAction& a, const Viewport&) {
                 edited[a.index] = point;
             }
         }
-        change_scene(std::move(candidate), name);
+        change_transfer_functions(std::move(candidate), name);
     } else if (name == "renderer") set_renderer(a.text);
     else if (name == "classification") set_classification(a.text);
     else if (name == "shading") set_shading(a.on);
@@ -118,7 +120,8 @@ void ViewerApp::run_action(const ScriptAction& a, const Viewport&) {
     else if (name == "save_scene") save_scene(a.text);
     else if (name == "quit") quit_ = true;
     else if (name == "key") {
-        synthetic_keys_ = {{a.key, true, a.ctrl, a.shift}, {a.key, false, a.ctrl, a.shift}, {a.key, false, false, false}};
+        synthetic_keys_ = {
+            {a.key, true, a.ctrl, a.shift}, {a.key, false, a.ctrl, a.shift}, {a.key, false, false, false}};
         return;  // what the key does is the change
     } else if (name == "drag" || name == "click") {
         // Frame by frame, as ImGui sees a hand on the mouse: hover, press, move (drag), release, then rest.
@@ -142,4 +145,4 @@ void ViewerApp::run_action(const ScriptAction& a, const Viewport&) {
     last_change_ = Clock::now() - std::chrono::seconds(1);  // a scripted change is not a drag
 }
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

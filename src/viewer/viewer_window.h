@@ -15,9 +15,10 @@
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 
-#include <volren/gl/presenter.h>
-#include <volren/gl/renderer.h>
+#include <volren/core/renderer.h>
 #include <volren/core/scene.h>
+#include <volren/core/stopwatch.h>
+#include <volren/gl/presenter.h>
 
 #include "camera_controller.h"
 #include "glfw_context.h"
@@ -29,13 +30,12 @@
 
 namespace volren::viewer {
 
-using Clock = std::chrono::steady_clock;
-inline double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+using volren::Clock;
+using volren::seconds_since;
 
 inline constexpr float panel_width = 400.0f;  // screen units, times the content scale
 inline constexpr double screenshot_timeout_seconds = 300.0;
 inline constexpr double error_timeout_seconds = 60.0;
-inline constexpr const char* renderers[] = {"cpu", "gl2d", "gl3d"};
 inline const glm::vec3 window_colour(0.12f, 0.12f, 0.14f);
 
 // The part of the window the volume image fills, in screen units and in framebuffer pixels.
@@ -46,8 +46,11 @@ struct Viewport {
 class ViewerApp {
 public:
     ViewerApp(const ViewerOptions& options, Scene scene, std::vector<ScriptAction> script)
-        : options_(options), window_(options.width, options.height, "volren view: " + options.scene.string()),
-          presenter_(window_), progressive_(options.threads), script_(std::move(script)) {
+        : options_(options),
+          window_(options.width, options.height, "volren view: " + options.scene.string()),
+          presenter_(window_),
+          progressive_(options.threads),
+          script_(std::move(script)) {
         IMGUI_CHECKVERSION();
         ImGui::CreateContext();
         ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in the working directory: runs are reproducible
@@ -86,7 +89,12 @@ private:
     // --- the scene and its renderer ---
     /// A newly loaded scene: the initial one throws when its renderer refuses it; a later one shows the error.
     void install_scene(Scene scene, bool initial);
+    /// Checks the candidate against its renderer's capabilities (renderer_capabilities.h) and the volume, then
+    /// makes its renderer; false (the error shown, the scene kept) when refused.
     bool change_scene(Scene candidate, const std::string& what);
+    /// A candidate that differs from scene_ in its transfer functions alone: the renderer takes them
+    /// (Renderer::set_transfer_functions) without preparing the volume again; a change of kind makes a new one.
+    bool change_transfer_functions(Scene candidate, const std::string& what);
     Scene scene_with_override(const std::string& key, const std::string& json_value) const;
     /// Rebuilds what the panel shows of the volume (its histograms, its time frame count) when scene_'s volume or
     /// gradient operator is not the one they were made from.
@@ -129,11 +137,11 @@ private:
     GlfwContext window_;
     GlPresenter presenter_;
     ProgressiveRenderer progressive_;
-    std::unique_ptr<GlRenderer> gl_renderer_;
+    std::unique_ptr<Renderer> gl_renderer_;  ///< the GL renderer when scene_'s is one (the CPU's is progressive_'s)
     std::vector<ScriptAction> script_;
 
-    Scene scene_;        ///< what is shown (volume loaded)
-    Scene good_scene_;   ///< the last scene a renderer accepted: a failing change goes back to it
+    Scene scene_;       ///< what is shown (volume loaded)
+    Scene good_scene_;  ///< the last scene a renderer accepted: a failing change goes back to it
     std::unique_ptr<CameraController> camera_;
     Histograms histograms_;
     int time_frames_ = 1;  ///< the volume file's time frames (time_frame_count); 1: no time slider
@@ -142,11 +150,11 @@ private:
     TransferFunctionEditor editor_;
 
     // Display state.
-    Image shown_;                   ///< the image in the texture
+    Image shown_;  ///< the image in the texture
     int shown_divisor_ = 1;
     std::uint64_t shown_generation_ = 0, wanted_generation_ = 0;
     double render_seconds_ = 0.0, setup_seconds_ = 0.0;
-    bool gl_dirty_ = true;          ///< the GL renderer must draw again (view, scene or size changed)
+    bool gl_dirty_ = true;  ///< the GL renderer must draw again (view, scene or size changed)
     Camera gl_camera_;
     int gl_width_ = 0, gl_height_ = 0;
     Clock::time_point last_change_ = Clock::now();
@@ -184,4 +192,4 @@ private:
     bool synthetic_shift_ = false;
 };
 
-} // namespace volren::viewer
+}  // namespace volren::viewer

@@ -118,7 +118,7 @@ if(VOLREN_WITH_GL)
                   COMMAND ${cli} render ${data}/small.json -o ${work}/glray_shadows.png --renderer glray --stats
                           --set shadows=true
                   CHECK_FILE ${work}/glray_shadows.png)
-  volren_cli_test(render_gl2d_shadows error "small.json: gl2d: shadows: cpu, gl3d and glray only"
+  volren_cli_test(render_gl2d_shadows error "small.json: shadows: not available in gl2d: half-angle slicing needs slices at any angle"
                   COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --renderer gl2d --set shadows=true)
   set_tests_properties(cli.render_gl3d_shadows_stats cli.render_glray_shadows_stats cli.render_gl2d_shadows PROPERTIES LABELS "cli;gl"
                        SKIP_REGULAR_EXPRESSION "no OpenGL 4.5 context")

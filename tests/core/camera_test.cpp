@@ -82,5 +82,5 @@ TEST(OrbitCamera, ZoomAndElevationExtremes) {
     EXPECT_NEAR(std::asin(std::sqrt(3.0) / 2.0 / distance) * 2.0, glm::radians(30.0), 1e-12);
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

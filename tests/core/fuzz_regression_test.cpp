@@ -142,8 +142,7 @@ TEST(FuzzRegressions, MetaImageHugeSizesAreRefused) {
     EXPECT_NE(error_of("metaimage", fuzz_dir / "regressions/metaimage/headersize_1e30_float_cast_overflow.mha")
                   .find("bad HeaderSize"),
               std::string::npos);
-    EXPECT_NE(error_of("metaimage",
-                       fuzz_dir / "regressions/metaimage/compresseddatasize_1e30_float_cast_overflow.mha")
+    EXPECT_NE(error_of("metaimage", fuzz_dir / "regressions/metaimage/compresseddatasize_1e30_float_cast_overflow.mha")
                   .find("bad CompressedDataSize"),
               std::string::npos);
 }
@@ -173,4 +172,4 @@ TEST(FuzzRegressions, GeneratorDefaultDimsRespectTheBudget) {
     EXPECT_NO_THROW(volren::load_scene_volume(generated, options));
 }
 
-} // namespace
+}  // namespace

@@ -44,15 +44,18 @@ TEST(Gradient, ConstantVolumeHasZeroGradient) {
     Volume volume({3, 3, 3}, ScalarType::uint8);
     for (int k = 0; k < 3; ++k)
         for (int j = 0; j < 3; ++j)
-            for (int i = 0; i < 3; ++i) volume.set_value(i, j, k, 7);
+            for (int i = 0; i < 3; ++i)
+                volume.set_value(i, j, k, 7);
     for (GradientOperator op : all_operators)
-        for (const glm::vec3& g : compute_gradients(volume, op)) EXPECT_EQ(g, glm::vec3(0.0f));
+        for (const glm::vec3& g : compute_gradients(volume, op))
+            EXPECT_EQ(g, glm::vec3(0.0f));
 }
 
 TEST(Gradient, SingleVoxelAxisGivesZeroComponent) {
     Volume volume({4, 1, 4}, ScalarType::float32);
     for (int k = 0; k < 4; ++k)
-        for (int i = 0; i < 4; ++i) volume.set_value(i, 0, k, i);
+        for (int i = 0; i < 4; ++i)
+            volume.set_value(i, 0, k, i);
     for (GradientOperator op : all_operators)
         for (const glm::vec3& g : compute_gradients(volume, op)) {
             EXPECT_NEAR(g.x, 1.0f, 1e-6f);
@@ -162,7 +165,8 @@ TEST(Gradient, ZuckerHummelNanNeighbourGivesZero) {
     Volume volume({6, 6, 6}, ScalarType::float32);
     for (int k = 0; k < 6; ++k)
         for (int j = 0; j < 6; ++j)
-            for (int i = 0; i < 6; ++i) volume.set_value(i, j, k, 2.0 * i);
+            for (int i = 0; i < 6; ++i)
+                volume.set_value(i, j, k, 2.0 * i);
     volume.set_value(2, 2, 2, std::numeric_limits<double>::quiet_NaN());
     const auto g = compute_gradients(volume, GradientOperator::zucker_hummel);
     EXPECT_EQ(g[volume.index(1, 1, 1)], glm::vec3(0.0f));  // corner neighbour
@@ -170,7 +174,8 @@ TEST(Gradient, ZuckerHummelNanNeighbourGivesZero) {
     EXPECT_EQ(g[volume.index(2, 3, 3)], glm::vec3(0.0f));  // the NaN enters the y and z differences only
     EXPECT_NEAR(g[volume.index(4, 4, 4)].x, 2.0f, 1e-6f);  // out of reach
     EXPECT_EQ(g[volume.index(4, 4, 4)].y, 0.0f);
-    for (const glm::vec3& v : g) EXPECT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z));
+    for (const glm::vec3& v : g)
+        EXPECT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z));
 }
 
 TEST(Gradient, ZuckerHummelNameRoundTrips) {
@@ -179,5 +184,5 @@ TEST(Gradient, ZuckerHummelNameRoundTrips) {
     EXPECT_EQ(parse_gradient_operator("zucker-hummel"), std::nullopt);
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

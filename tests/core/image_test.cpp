@@ -47,7 +47,9 @@ TEST(RgbRmse, ImagesOfDifferentSizesAreRefused) {
     EXPECT_THROW(rgb_rmse(Image(2, 3), Image(3, 2)), Error);
 }
 
-TEST(RgbRmse, EmptyImagesAreZero) { EXPECT_EQ(rgb_rmse(Image(), Image()), 0.0); }
+TEST(RgbRmse, EmptyImagesAreZero) {
+    EXPECT_EQ(rgb_rmse(Image(), Image()), 0.0);
+}
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

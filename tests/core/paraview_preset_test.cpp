@@ -7,6 +7,7 @@
 
 #include <volren/core/error.h>
 #include <volren/core/scene.h>
+#include <volren/core/scene_file.h>
 
 namespace volren {
 namespace {
@@ -39,9 +40,10 @@ TEST(ParaviewPreset, MergesColourAndOpacityPositionsExactly) {
 }
 
 TEST(ParaviewPreset, KeepsAStepAsTwoPointsAtOneValue) {
-    const auto presets = parse_paraview_presets(R"([{"Name": "step", "RGBPoints": [0, 1, 0, 0, 5, 1, 0, 0, 5, 0, 0, 1, 9, 0, 0, 1],
+    const auto presets =
+        parse_paraview_presets(R"([{"Name": "step", "RGBPoints": [0, 1, 0, 0, 5, 1, 0, 0, 5, 0, 0, 1, 9, 0, 0, 1],
                                                     "Points": [0, 0.5, 0.5, 0, 9, 0.5, 0.5, 0]}])",
-                                                "p.json");
+                               "p.json");
     const TransferFunction1D function = to_transfer_function(presets.at(0), "p.json");
     EXPECT_DOUBLE_EQ(function.evaluate(4.999).r, 1.0);
     EXPECT_DOUBLE_EQ(function.evaluate(5.001).b, 1.0);
@@ -50,7 +52,9 @@ TEST(ParaviewPreset, KeepsAStepAsTwoPointsAtOneValue) {
 
 TEST(ParaviewPreset, ExportThenImportGivesTheSameFunction) {
     TransferFunction1D function;
-    function.points = {{0.0, {0.0, 0.1, 0.2}, 0.0}, {50.0, {0.3, 0.4, 0.5}, 0.25}, {50.0, {1.0, 0.0, 0.0}, 0.75},
+    function.points = {{0.0, {0.0, 0.1, 0.2}, 0.0},
+                       {50.0, {0.3, 0.4, 0.5}, 0.25},
+                       {50.0, {1.0, 0.0, 0.0}, 0.75},
                        {200.0, {1.0, 1.0, 1.0}, 1.0}};
     const std::string text = paraview_presets_to_json({to_paraview_preset(function, "mine")});
     const auto presets = parse_paraview_presets(text, "exported.json");
@@ -74,8 +78,9 @@ TEST(ParaviewPreset, StrictErrorsNameTheFileAndKey) {
     EXPECT_NE(error_of("[1, 2").find("p.json: invalid JSON"), std::string::npos);
     EXPECT_NE(error_of(R"([{"RGBPoints": [0, 0, 0, 0]}])").find("p.json: [0].Name: is required"), std::string::npos);
     EXPECT_NE(error_of(R"([{"Name": "a"}])").find("p.json: [0].RGBPoints: is required"), std::string::npos);
-    EXPECT_NE(error_of(R"([{"Name": "a", "RGBPoints": [0, 0, 0]}])").find("[0].RGBPoints: must be a non-empty array of 4"),
-              std::string::npos);
+    EXPECT_NE(
+        error_of(R"([{"Name": "a", "RGBPoints": [0, 0, 0]}])").find("[0].RGBPoints: must be a non-empty array of 4"),
+        std::string::npos);
     EXPECT_NE(error_of(R"([{"Name": "a", "RGBPoints": [0, 0, 0, 2], "Points": [0, 1, 0.5, 0]}])")
                   .find("[0].RGBPoints: point 0: 2.0 is outside [0, 1]"),
               std::string::npos);
@@ -134,5 +139,5 @@ TEST(ParaviewPreset, SceneErrorsNameTheSceneKeyAndThePresetFile) {
               std::string::npos);
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -76,7 +76,8 @@ TEST(PreintegrationTable, FrontEqualsBackIsTheClosedForm) {
         const double opacity = -std::expm1(std::log1p(-rgba.a) * step / 0.7);
         const glm::vec4& e = table.entry(n, n);
         EXPECT_NEAR(e.a, opacity, float_tolerance(opacity)) << n;
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(e[c], rgba[c] * opacity, float_tolerance(rgba[c] * opacity)) << n;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(e[c], rgba[c] * opacity, float_tolerance(rgba[c] * opacity)) << n;
     }
     // A case whose answer a float holds exactly: alpha 0.75 over half a unit distance gives 1 - 0.25^0.5 = 0.5.
     const PreintegrationTable exact(make_tf({{0.0, {0.5, 0.25, 1.0}, 0.75}}), 0.0, 1.0, 0.5, 8);
@@ -118,7 +119,8 @@ TEST(PreintegrationTable, SpikeBetweenEntriesIsCaptured) {
         const glm::vec4& e = table.entry(f, b);
         EXPECT_GT(e.a, 0.0f);
         EXPECT_NEAR(e.a, opacity, 1e-7) << f << " " << b;
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(e[c], colour[c] * opacity, 1e-7) << f << " " << b;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(e[c], colour[c] * opacity, 1e-7) << f << " " << b;
     }
     EXPECT_EQ(table.entry(0, 4), glm::vec4(0.0f));
     EXPECT_EQ(table.entry(10, 5), glm::vec4(0.0f));
@@ -224,7 +226,8 @@ TEST(PreintegrationTable, AlphaExactlyZeroAndOne) {
         SCOPED_TRACE(testing::Message() << "step " << step);
         const PreintegrationTable clear(make_tf({{0.0, {1, 1, 1}, 0.0}, {1.0, {1, 0, 0}, 0.0}}), 0.0, 1.0, step, 16);
         for (std::size_t b = 0; b < 16; ++b)
-            for (std::size_t f = 0; f < 16; ++f) ASSERT_EQ(clear.entry(f, b), glm::vec4(0.0f));
+            for (std::size_t f = 0; f < 16; ++f)
+                ASSERT_EQ(clear.entry(f, b), glm::vec4(0.0f));
         EXPECT_TRUE(clear.transparent_over(-1e30f, 1e30f));
 
         // alpha == 1: opaque for any step (the finite extinction cap), colour the colour met first.
@@ -333,8 +336,8 @@ TEST(PreintegrationTable, Resolution256BuildTime) {
     EXPECT_NEAR(table.entry(40, 200).r, expected.r, 1e-5);
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren
 
 namespace volren {
 namespace {
@@ -407,11 +410,13 @@ TEST(PreintegrationTableSegment, MeetsTheBruteForceIntegralBetweenEntries) {
         const glm::dvec4 expected = brute_force(tf, front, back, step, 20000);
         const glm::vec4 got = table.segment(front, back);
         worst_opacity = std::max(worst_opacity, std::abs(got.a - expected.a));
-        for (int c = 0; c < 3; ++c) worst_colour = std::max(worst_colour, std::abs(got[c] - expected[c]));
+        for (int c = 0; c < 3; ++c)
+            worst_colour = std::max(worst_colour, std::abs(got[c] - expected[c]));
         // Opacity: the antiderivative's interpolation (measured below 1e-7); colour: the interpolated
         // self-attenuation correction over optical depths up to 15 (measured up to 1.7e-3).
         ASSERT_NEAR(got.a, expected.a, 1e-4) << front << " -> " << back;
-        for (int c = 0; c < 3; ++c) ASSERT_NEAR(got[c], expected[c], 3e-3) << front << " -> " << back << " " << c;
+        for (int c = 0; c < 3; ++c)
+            ASSERT_NEAR(got[c], expected[c], 3e-3) << front << " -> " << back << " " << c;
     }
     std::cout << "segment(): largest opacity error " << worst_opacity << ", colour " << worst_colour << "\n";
 }
@@ -428,5 +433,5 @@ TEST(PreintegrationTableSegment, ZeroLengthIsTransparentAndOpaqueRangesAreOpaque
     EXPECT_NEAR(e.r, 0.3e-9, 1e-15);
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

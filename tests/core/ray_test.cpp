@@ -81,5 +81,5 @@ TEST(IntersectBox, FarFromOriginStaysAccurate) {
     EXPECT_NEAR(hit->t_exit - hit->t_enter, 4.0, 1e-9);
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

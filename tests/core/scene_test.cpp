@@ -1,4 +1,5 @@
 #include <volren/core/scene.h>
+#include <volren/core/scene_file.h>
 
 #include <string>
 #include <vector>
@@ -83,10 +84,10 @@ TEST(Scene, DefaultsAndOrbitCamera) {
 }
 
 TEST(Scene, OverridesSetNestedValuesBeforeValidation) {
-    const Scene scene = parse_scene(full_scene, "dir/scene.json",
-                                    std::vector<std::string>{"sampling.step=0.125", "gradient=central",
-                                                             "transfer_function.points.1.alpha=0.75",
-                                                             "image.background=[0,0,0]", "shading=none"});
+    const Scene scene = parse_scene(
+        full_scene, "dir/scene.json",
+        std::vector<std::string>{"sampling.step=0.125", "gradient=central", "transfer_function.points.1.alpha=0.75",
+                                 "image.background=[0,0,0]", "shading=none"});
     EXPECT_EQ(scene.sampling.step, 0.125);
     EXPECT_EQ(scene.gradient, GradientOperator::central);
     EXPECT_EQ(scene.transfer_function.points[1].alpha, 0.75);
@@ -106,31 +107,36 @@ TEST(Scene, ErrorsNameTheFileAndKey) {
     EXPECT_TRUE(contains(error_of(with(R"("image": {"background": [0, 2, 0]})")), "image.background"));
     EXPECT_TRUE(contains(error_of(with(R"("filter": "cubic")")), "filter: unknown filter 'cubic'"));
     EXPECT_TRUE(contains(error_of(with(R"("gradient": "prewitt")")), "gradient: unknown gradient operator"));
-    EXPECT_TRUE(contains(error_of(with(R"("classification": "pre_colour")")), "classification: unknown classification"));
+    EXPECT_TRUE(
+        contains(error_of(with(R"("classification": "pre_colour")")), "classification: unknown classification"));
     EXPECT_TRUE(contains(error_of(with(R"("renderer": "gl9")")), "renderer: unknown renderer 'gl9'"));
     EXPECT_TRUE(contains(error_of(with(R"("shading": {"ambient": -0.1})")), "shading.ambient"));
     EXPECT_TRUE(contains(error_of(with(R"("shading": {"light": [0, 0, 0]})")), "shading.light"));
     EXPECT_TRUE(contains(error_of(with(R"("camera": {"elevation": 91})")), "camera.elevation"));
     EXPECT_TRUE(contains(error_of(with(R"("camera": {"position": [0,0,1], "look_at": [0,0,1], "height": 1})")),
-                "camera.look_at"));
+                         "camera.look_at"));
     EXPECT_TRUE(contains(error_of(with(R"("camera": {"position": [0,0,1], "look_at": [0,0,0]})")), "camera.height"));
     EXPECT_TRUE(contains(error_of(with(R"("extra": 1)")), "extra: unknown key"));
     EXPECT_TRUE(contains(error_of(R"({"transfer_function": {"points": [{"value": 0}]}})"), "volume: is required"));
-    EXPECT_TRUE(contains(error_of(R"({"volume": {"generate": "cube"}, "transfer_function": {"points": [{"value": 0}]}})"),
-                "volume.generate: unknown generator 'cube'"));
-    EXPECT_TRUE(contains(error_of(R"({"volume": {"raw": "x", "dims": [0, 1, 1]}, "transfer_function": {"points": [{"value": 0}]}})"),
-                "volume.dims"));
-    EXPECT_TRUE(contains(error_of(R"({"volume": {"path": "x", "raw": "y"}, "transfer_function": {"points": [{"value": 0}]}})"),
-                "exactly one"));
+    EXPECT_TRUE(
+        contains(error_of(R"({"volume": {"generate": "cube"}, "transfer_function": {"points": [{"value": 0}]}})"),
+                 "volume.generate: unknown generator 'cube'"));
+    EXPECT_TRUE(contains(
+        error_of(R"({"volume": {"raw": "x", "dims": [0, 1, 1]}, "transfer_function": {"points": [{"value": 0}]}})"),
+        "volume.dims"));
+    EXPECT_TRUE(
+        contains(error_of(R"({"volume": {"path": "x", "raw": "y"}, "transfer_function": {"points": [{"value": 0}]}})"),
+                 "exactly one"));
     EXPECT_TRUE(contains(error_of(R"({"volume": {"generate": "sphere"}, "transfer_function": {"points": [
                                {"value": 5}, {"value": 1}]}})"),
-                "transfer_function.points.1.value: points must be sorted"));
+                         "transfer_function.points.1.value: points must be sorted"));
     EXPECT_TRUE(contains(error_of(R"({"volume": {"generate": "sphere"}, "transfer_function": {"points": [
                                {"value": 0, "alpha": 1.5}]}})"),
-                "transfer_function.points.0.alpha"));
-    EXPECT_TRUE(contains(error_of(R"({"volume": {"generate": "sphere"}, "transfer_function": {"opacity_unit_distance": 0,
+                         "transfer_function.points.0.alpha"));
+    EXPECT_TRUE(
+        contains(error_of(R"({"volume": {"generate": "sphere"}, "transfer_function": {"opacity_unit_distance": 0,
                                "points": [{"value": 0}]}})"),
-                "transfer_function.opacity_unit_distance"));
+                 "transfer_function.opacity_unit_distance"));
     EXPECT_TRUE(contains(error_of("{\"volume\": "), "dir/scene.json: invalid JSON"));
 }
 
@@ -144,7 +150,8 @@ TEST(Scene, VolumeTimeSelectsAFrame) {
                   .time_frame,
               -1);
     EXPECT_TRUE(contains(error_of(R"({"volume": {"path": "a.nii", "time": -1})" + tf), "volume.time"));
-    EXPECT_TRUE(contains(error_of(R"({"volume": {"path": "a.nii", "time": 1.5})" + tf), "volume.time: must be an integer"));
+    EXPECT_TRUE(
+        contains(error_of(R"({"volume": {"path": "a.nii", "time": 1.5})" + tf), "volume.time: must be an integer"));
     EXPECT_TRUE(contains(error_of(R"({"volume": {"generate": "sphere", "time": 0})" + tf), "volume.time: unknown key"));
 }
 
@@ -157,5 +164,5 @@ TEST(Scene, MissingFileIsAnError) {
     }
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -11,6 +11,7 @@
 
 #include <volren/cpu/raycaster.h>
 #include <volren/core/scene.h>
+#include <volren/core/scene_file.h>
 
 #include "support/image_checks.h"
 #include "support/scene_fields.h"
@@ -35,14 +36,15 @@ Scene expect_round_trip(const std::string& text, const std::filesystem::path& pa
     const Scene reparsed = parse_scene(written, destination);
     const test::SceneFieldDifferences differences(parsed, reparsed);
     EXPECT_TRUE(differences.differing().empty()) << path << ": fields lost or changed by the writer:\n"
-                                                  << differences.report() << written;
+                                                 << differences.report() << written;
     EXPECT_EQ(scene_to_json(reparsed, destination), written) << path;
     return parsed;
 }
 
 TEST(SceneWriter, EveryDatasetSceneRoundTrips) {
     int scenes = 0;
-    for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(VOLREN_SOURCE_DIR) / "datasets/scenes")) {
+    for (const auto& entry :
+         std::filesystem::directory_iterator(std::filesystem::path(VOLREN_SOURCE_DIR) / "datasets/scenes")) {
         SCOPED_TRACE(entry.path().string());
         expect_round_trip(read_text(entry.path()), entry.path());
         ++scenes;
@@ -56,7 +58,8 @@ TEST(SceneWriter, EveryKindOfSettingRoundTrips) {
     const std::filesystem::path dir = std::filesystem::path(VOLREN_SOURCE_DIR) / "tests/cli/data";
     std::vector<Scene> inputs;
     // Raw volume, explicit perspective camera, a step point, light direction, non-default everything.
-    inputs.push_back(expect_round_trip(R"({"volume": {"raw": "a.raw", "dims": [4, 5, 6], "type": "uint16", "spacing": [0.5, 1, 2],
+    inputs.push_back(
+        expect_round_trip(R"({"volume": {"raw": "a.raw", "dims": [4, 5, 6], "type": "uint16", "spacing": [0.5, 1, 2],
                                      "origin": [1, 2, 3], "endian": "big", "offset": 16},
         "transfer_function": {"type": "1d", "opacity_unit_distance": 2.5,
                               "points": [{"value": 0, "rgb": [0, 0, 0], "alpha": 0},
@@ -68,9 +71,10 @@ TEST(SceneWriter, EveryKindOfSettingRoundTrips) {
         "sampling": {"step": 0.3, "early_termination": 0.95, "empty_space_skipping": false, "jitter": true},
         "gl": {"framebuffer": "rgba16f", "interpolate_slices": true},
         "camera": {"projection": "perspective", "position": [0, -5, 0.1], "look_at": [0.5, 0, 0], "up": [0, 0, 1], "fov_y": 40},
-        "image": {"width": 64, "height": 32, "background": [0.1, 0.2, 0.3]}, "renderer": "gl3d"})",
-                      dir / "full.json"));
-    inputs.push_back(expect_round_trip(R"({"volume": {"generate": "ramp", "dims": [8, 8, 8], "axis": 2, "type": "float32",
+        "image": {"width": 64, "height": 32, "background": [0.1, 0.2, 0.3]}})",
+                          dir / "full.json"));
+    inputs.push_back(
+        expect_round_trip(R"({"volume": {"generate": "ramp", "dims": [8, 8, 8], "axis": 2, "type": "float32",
                                      "spacing": [0.5, 0.5, 2], "origin": [1, -2, 3]},
         "transfer_function": {"type": "2d", "opacity_unit_distance": 3,
                               "widgets": [{"shape": "triangle", "value": [10, 20], "gradient_magnitude": [0, 5],
@@ -78,26 +82,28 @@ TEST(SceneWriter, EveryKindOfSettingRoundTrips) {
                                           {"value": [30, 40], "gradient_magnitude": [1, 2]}]},
         "shading": "none", "camera": {"projection": "orthographic", "position": [1, 2, 3], "look_at": [0, 0, 0], "height": 7},
         "classification": "pre"})",
-                      dir / "widgets.json"));
+                          dir / "widgets.json"));
     inputs.push_back(expect_round_trip(R"({"volume": {"generate": "constant", "value": 7},
         "transfer_function": {"type": "isovalue_contours",
                               "surfaces": [{"value": 7, "rgb": [0.5, 0.25, 1], "width": 2, "alpha": 0.3}]},
         "camera": {"azimuth": -10, "elevation": 80, "zoom": 2, "projection": "perspective", "fov_y": 20},
         "optics": "emission"})",
-                      dir / "iso.json"));
+                                       dir / "iso.json"));
     inputs.push_back(expect_round_trip(R"({"volume": {"generate": "sphere"},
         "transfer_function": {"type": "region_boundaries",
                               "materials": [{"value": 1, "alpha": 0.25}, {"value": 2, "rgb": [0, 1, 0]}]},
         "classification": "pre_grey", "shadows": {"quality": "low"}})",
-                      dir / "regions.json"));
+                                       dir / "regions.json"));
     inputs.push_back(expect_round_trip(R"({"volume": {"path": "head.nii.gz", "time": 2},
         "transfer_function": {"type": "1d", "points": [{"value": 0, "alpha": 0}, {"value": 255, "alpha": 0.5}]},
         "sampling": {"max_error": 0.004, "early_termination": 0.995}})",
-                      dir / "budget.json"));
-    // A DICOM directory with the series picked out of several.
+                                       dir / "budget.json"));
+    // A DICOM directory with the series picked out of several, for a GL renderer (one that renders this scene: the
+    // parser refuses a renderer its settings are unsupported by, renderer_capabilities.h).
     inputs.push_back(expect_round_trip(R"({"volume": {"path": "ct", "series": "1.2.826.0.1.3680043.2.1125.7"},
-        "transfer_function": {"type": "1d", "points": [{"value": -1000, "alpha": 0}, {"value": 3000, "alpha": 1}]}})",
-                      dir / "series.json"));
+        "transfer_function": {"type": "1d", "points": [{"value": -1000, "alpha": 0}, {"value": 3000, "alpha": 1}]},
+        "renderer": "glray"})",
+                                       dir / "series.json"));
     // Every field compared is set away from its default by some input. The shape of the scene (which variant
     // alternative, which optional set, how many list elements) is the default's too, by construction.
     std::set<std::string> compared, set_away_from_default;
@@ -135,11 +141,12 @@ TEST(SceneWriter, AWrittenSceneRendersIdentically) {
 }
 
 TEST(SceneWriter, VolumePathsAreRelativeToTheWrittenFile) {
-    Scene scene = parse_scene(R"({"volume": {"path": "../mni152_t1_1mm.nii.gz"}, "transfer_function": {"points": [{"value": 0}]}})",
-                              std::filesystem::path(VOLREN_SOURCE_DIR) / "datasets/scenes/x.json");
+    Scene scene = parse_scene(
+        R"({"volume": {"path": "../mni152_t1_1mm.nii.gz"}, "transfer_function": {"points": [{"value": 0}]}})",
+        std::filesystem::path(VOLREN_SOURCE_DIR) / "datasets/scenes/x.json");
     const std::string text = scene_to_json(scene, std::filesystem::path(VOLREN_SOURCE_DIR) / "tests/viewer/saved.json");
     EXPECT_NE(text.find("\"path\": \"../../datasets/mni152_t1_1mm.nii.gz\""), std::string::npos) << text;
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -159,13 +159,13 @@ TEST(Widgets2D, RectangleInsideAndOutside) {
 TEST(Widgets2D, TriangleWidensWithTheGradient) {
     // Apex at (15, 0), base [10, 20] at gradient 10.
     const TransferFunction2D tf = Widgets2D{{widget(Widget2D::Shape::triangle, {10, 20}, {0, 10}, 0.5)}};
-    EXPECT_EQ(evaluate(tf, 15.0, 0.0, 10.0).a, 0.5);   // apex
-    EXPECT_EQ(evaluate(tf, 15.1, 0.0, 10.0).a, 0.0);   // beside the apex
-    EXPECT_EQ(evaluate(tf, 17.5, 5.0, 10.0).a, 0.5);   // on the edge half way up (half width 2.5)
+    EXPECT_EQ(evaluate(tf, 15.0, 0.0, 10.0).a, 0.5);  // apex
+    EXPECT_EQ(evaluate(tf, 15.1, 0.0, 10.0).a, 0.0);  // beside the apex
+    EXPECT_EQ(evaluate(tf, 17.5, 5.0, 10.0).a, 0.5);  // on the edge half way up (half width 2.5)
     EXPECT_EQ(evaluate(tf, 17.6, 5.0, 10.0).a, 0.0);
     EXPECT_EQ(evaluate(tf, 12.6, 5.0, 10.0).a, 0.5);
-    EXPECT_EQ(evaluate(tf, 10.0, 10.0, 10.0).a, 0.5);  // base corner
-    EXPECT_EQ(evaluate(tf, 15.0, 10.01, 10.0).a, 0.0); // above the base
+    EXPECT_EQ(evaluate(tf, 10.0, 10.0, 10.0).a, 0.5);   // base corner
+    EXPECT_EQ(evaluate(tf, 15.0, 10.01, 10.0).a, 0.0);  // above the base
     // A flat triangle (g0 == g1) is its base row.
     const TransferFunction2D flat = Widgets2D{{widget(Widget2D::Shape::triangle, {10, 20}, {3, 3}, 0.5)}};
     EXPECT_EQ(evaluate(flat, 11.0, 3.0, 10.0).a, 0.5);
@@ -265,10 +265,11 @@ TEST(ClassificationTable2D, FiniteForExtremeInputs) {
     for (float v : {-1e30f, 0.0f, 0.5f, 1e30f})
         for (float g : {0.0f, 1e-30f, 1e30f}) {
             const glm::vec4& e = table.lookup(v, g);
-            for (int c = 0; c < 4; ++c) EXPECT_TRUE(std::isfinite(e[c]) && e[c] >= 0.0f && e[c] <= 1.0f);
+            for (int c = 0; c < 4; ++c)
+                EXPECT_TRUE(std::isfinite(e[c]) && e[c] >= 0.0f && e[c] <= 1.0f);
         }
     EXPECT_EQ(table.lookup(0.5f, 1e-30f).a, 1.0f);  // opacity ~0.79, 1e9 unit distances: opaque
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -92,5 +92,5 @@ TEST(ClassificationTable, RecommendedEntriesNeverStretchAByteTable) {
     EXPECT_EQ(ClassificationTable::recommended_entries(-1e30, 1e30, false), 65536u);
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -46,7 +46,8 @@ Volume make_pattern(glm::ivec3 dims, ScalarType type, glm::dvec3 spacing = glm::
     Volume volume(dims, type, spacing, origin);
     for (int k = 0; k < dims.z; ++k)
         for (int j = 0; j < dims.y; ++j)
-            for (int i = 0; i < dims.x; ++i) volume.set_value(i, j, k, pattern(type, i, j, k));
+            for (int i = 0; i < dims.x; ++i)
+                volume.set_value(i, j, k, pattern(type, i, j, k));
     return volume;
 }
 
@@ -65,7 +66,8 @@ std::string pattern_bytes(glm::ivec3 dims, ScalarType type, Endian endian = Endi
     std::string bytes(reinterpret_cast<const char*>(volume.bytes().data()), volume.size_bytes());
     const std::size_t size = volren::scalar_size(type);
     if (endian == Endian::big)
-        for (std::size_t n = 0; n < bytes.size(); n += size) std::reverse(bytes.begin() + n, bytes.begin() + n + size);
+        for (std::size_t n = 0; n < bytes.size(); n += size)
+            std::reverse(bytes.begin() + n, bytes.begin() + n + size);
     return bytes;
 }
 
@@ -74,7 +76,8 @@ std::uint32_t crc32(const std::string& data) {
     std::uint32_t crc = 0xffffffffu;
     for (unsigned char c : data) {
         crc ^= c;
-        for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+        for (int bit = 0; bit < 8; ++bit)
+            crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
     }
     return ~crc;
 }
@@ -87,7 +90,8 @@ std::uint32_t adler32(const std::string& data) {
     return (b << 16) | a;
 }
 void append_le32(std::string& out, std::uint32_t v) {
-    for (int n = 0; n < 4; ++n) out += static_cast<char>((v >> (8 * n)) & 0xff);
+    for (int n = 0; n < 4; ++n)
+        out += static_cast<char>((v >> (8 * n)) & 0xff);
 }
 // Deflate "stored" blocks (RFC 1951 section 3.2.4): valid compressed data without a compressor.
 std::string deflate_stored(const std::string& data) {
@@ -117,7 +121,8 @@ std::string zlib_stored(const std::string& data) {
     std::string out("\x78\x01", 2);
     out += deflate_stored(data);
     const std::uint32_t adler = adler32(data);
-    for (int n = 3; n >= 0; --n) out += static_cast<char>((adler >> (8 * n)) & 0xff);
+    for (int n = 3; n >= 0; --n)
+        out += static_cast<char>((adler >> (8 * n)) & 0xff);
     return out;
 }
 
@@ -131,12 +136,13 @@ std::string error_of(const std::function<void()>& action) {
     return "";
 }
 
-#define EXPECT_ERROR_MENTIONS(message, ...)                                                                           \
-    do {                                                                                                              \
-        const std::string message_ = (message);                                                                       \
-        EXPECT_FALSE(message_.empty()) << "no volren::Error was thrown";                                              \
-        for (const char* part : {__VA_ARGS__}) EXPECT_NE(message_.find(part), std::string::npos) << message_;       \
-        EXPECT_EQ(message_.find('\n'), std::string::npos) << "not one line: " << message_;                          \
+#define EXPECT_ERROR_MENTIONS(message, ...)                                                \
+    do {                                                                                   \
+        const std::string message_ = (message);                                            \
+        EXPECT_FALSE(message_.empty()) << "no volren::Error was thrown";                   \
+        for (const char* part : {__VA_ARGS__})                                             \
+            EXPECT_NE(message_.find(part), std::string::npos) << message_;                 \
+        EXPECT_EQ(message_.find('\n'), std::string::npos) << "not one line: " << message_; \
     } while (0)
 
 class VolumeIoTest : public ::testing::Test {
@@ -164,8 +170,11 @@ protected:
 
 TEST_F(VolumeIoTest, RawLoadsLittleEndianWithSpacingAndOrigin) {
     const glm::ivec3 dims(5, 4, 3);
-    volren::RawVolumeDescription raw{write("a.raw", pattern_bytes(dims, ScalarType::uint16)), dims,
-                                     ScalarType::uint16, {0.5, 1.0, 2.0}, {-1.0, 2.0, 3.5}};
+    volren::RawVolumeDescription raw{write("a.raw", pattern_bytes(dims, ScalarType::uint16)),
+                                     dims,
+                                     ScalarType::uint16,
+                                     {0.5, 1.0, 2.0},
+                                     {-1.0, 2.0, 3.5}};
     const Volume volume = volren::load_raw(raw);
     expect_pattern(volume, dims, ScalarType::uint16);
     EXPECT_EQ(volume.spacing(), glm::dvec3(0.5, 1.0, 2.0));
@@ -237,8 +246,8 @@ TEST_F(VolumeIoTest, SaveRawWritesLittleEndianVoxels) {
 
 TEST_F(VolumeIoTest, LoadVolumeRejectsUnknownExtensionListingFormats) {
     const fs::path path = write("volume.xyz", "hello");
-    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "volume.xyz", "unknown format", ".nrrd",
-                          ".mha", ".vti", ".nii.gz", "DICOM");
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "volume.xyz", "unknown format", ".nrrd", ".mha",
+                          ".vti", ".nii.gz", "DICOM");
 }
 
 TEST_F(VolumeIoTest, LoadVolumeRejectsMissingFile) {
@@ -247,8 +256,8 @@ TEST_F(VolumeIoTest, LoadVolumeRejectsMissingFile) {
 }
 
 TEST_F(VolumeIoTest, DefaultMemoryBudgetIsHalfThePhysicalMemory) {
-    const auto physical = static_cast<std::uint64_t>(sysconf(_SC_PHYS_PAGES)) *
-                          static_cast<std::uint64_t>(sysconf(_SC_PAGE_SIZE));
+    const auto physical =
+        static_cast<std::uint64_t>(sysconf(_SC_PHYS_PAGES)) * static_cast<std::uint64_t>(sysconf(_SC_PAGE_SIZE));
     EXPECT_EQ(LoadOptions::default_memory_budget(), physical / 2);
     EXPECT_EQ(LoadOptions{}.max_memory_bytes, physical / 2);
 }
@@ -313,15 +322,17 @@ TEST_F(VolumeIoTest, NrrdLoadsDetachedHeaderWithByteSkip) {
 
 TEST_F(VolumeIoTest, NrrdLoadsGzipEncodingWithByteSkip) {
     const glm::ivec3 dims(5, 4, 3);
-    const fs::path path = write("g.nrrd", nrrd_header("int16", "5 4 3", "endian: little\nencoding: gzip\n"
-                                                                         "byte skip: 6\n\n") +
+    const fs::path path = write("g.nrrd", nrrd_header("int16", "5 4 3",
+                                                      "endian: little\nencoding: gzip\n"
+                                                      "byte skip: 6\n\n") +
                                               gzip_stored("skipme" + pattern_bytes(dims, ScalarType::int16)));
     expect_pattern(volren::load_volume(path), dims, ScalarType::int16);
 }
 
 TEST_F(VolumeIoTest, NrrdLoadsAsciiEncoding) {
     std::string values;
-    for (int n = 0; n < 8; ++n) values += std::to_string(n * 10) + (n % 2 ? "\n" : " ");
+    for (int n = 0; n < 8; ++n)
+        values += std::to_string(n * 10) + (n % 2 ? "\n" : " ");
     const fs::path path = write("t.nrrd", nrrd_header("uchar", "2 2 2", "encoding: ascii\n\n") + values);
     const Volume volume = volren::load_volume(path);
     EXPECT_EQ(volume.value(1, 0, 0), 10.0);
@@ -334,11 +345,14 @@ TEST_F(VolumeIoTest, NrrdReadsTheChosenFrameOfATimeSeries) {
     const glm::ivec3 dims(5, 4, 3);
     const Volume second = make_pattern(dims, ScalarType::uint16);
     std::string frames = pattern_bytes(dims, ScalarType::uint8);
-    for (std::size_t n = 0; n < second.voxel_count(); ++n) frames += static_cast<char>(200 - second.value(n) / 300);
-    const std::string fields = "type: uint8\ndimension: 4\nsizes: 5 4 3 2\nkinds: domain domain domain time\n"
-                               "space dimension: 3\nspacings: 0.5 1 2 nan\n";
+    for (std::size_t n = 0; n < second.voxel_count(); ++n)
+        frames += static_cast<char>(200 - second.value(n) / 300);
+    const std::string fields =
+        "type: uint8\ndimension: 4\nsizes: 5 4 3 2\nkinds: domain domain domain time\n"
+        "space dimension: 3\nspacings: 0.5 1 2 nan\n";
     std::string ascii;
-    for (unsigned char c : frames) ascii += std::to_string(c) + " ";
+    for (unsigned char c : frames)
+        ascii += std::to_string(c) + " ";
     for (const auto& [name, body] : {std::pair<std::string, std::string>{"r.nrrd", "encoding: raw\n\n" + frames},
                                      {"g.nrrd", "encoding: gzip\n\n" + gzip_stored(frames)},
                                      {"a.nrrd", "encoding: ascii\n\n" + ascii}}) {
@@ -362,10 +376,12 @@ TEST_F(VolumeIoTest, NrrdReadsTheChosenFrameOfATimeSeries) {
                               "out of range");
     }
     // space directions: the time axis is "none", the spatial ones are kept.
-    const fs::path directions = write("sd.nrrd", "NRRD0004\ntype: uint8\ndimension: 4\nsizes: 5 4 3 2\n"
-                                                 "kinds: space space space list\nspace dimension: 3\n"
-                                                 "space directions: (0.5,0,0) (0,1,0) (0,0,2) none\n"
-                                                 "space origin: (1,2,3)\nencoding: raw\n\n" + frames);
+    const fs::path directions = write("sd.nrrd",
+                                      "NRRD0004\ntype: uint8\ndimension: 4\nsizes: 5 4 3 2\n"
+                                      "kinds: space space space list\nspace dimension: 3\n"
+                                      "space directions: (0.5,0,0) (0,1,0) (0,0,2) none\n"
+                                      "space origin: (1,2,3)\nencoding: raw\n\n" +
+                                          frames);
     LoadOptions options;
     options.time_frame = 1;
     const Volume volume = volren::load_volume(directions, options);
@@ -377,8 +393,8 @@ TEST_F(VolumeIoTest, NrrdReadsTheChosenFrameOfATimeSeries) {
 TEST_F(VolumeIoTest, NrrdRejectsTimeSeriesItCannotRead) {
     const std::string data(5 * 4 * 3 * 2, 'a');
     const auto nrrd = [&](const std::string& name, const std::string& sizes, const std::string& kinds) {
-        return write(name, "NRRD0004\ntype: uint8\ndimension: 4\nsizes: " + sizes + "\n" + kinds +
-                               "encoding: raw\n\n" + data);
+        return write(
+            name, "NRRD0004\ntype: uint8\ndimension: 4\nsizes: " + sizes + "\n" + kinds + "encoding: raw\n\n" + data);
     };
     const fs::path first = nrrd("first.nrrd", "2 5 4 3", "kinds: list domain domain domain\n");
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(first); }), "first.nrrd", "time axis is axis 0",
@@ -386,8 +402,7 @@ TEST_F(VolumeIoTest, NrrdRejectsTimeSeriesItCannotRead) {
     const fs::path none = nrrd("none.nrrd", "5 4 3 2", "");
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(none); }), "none.nrrd", "kinds");
     const fs::path color = nrrd("rgb.nrrd", "5 4 3 2", "kinds: domain domain domain RGB-color\n");
-    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(color); }), "rgb.nrrd", "rgb-color",
-                          "multi-component");
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(color); }), "rgb.nrrd", "rgb-color", "multi-component");
 }
 
 TEST_F(VolumeIoTest, NrrdRejectsBadMagic) {
@@ -396,14 +411,14 @@ TEST_F(VolumeIoTest, NrrdRejectsBadMagic) {
 }
 
 TEST_F(VolumeIoTest, NrrdRejectsUnsupportedType) {
-    const fs::path path = write("ty.nrrd", nrrd_header("double", "1 1 1", "endian: little\nencoding: raw\n\n") +
-                                               std::string(8, '\0'));
+    const fs::path path =
+        write("ty.nrrd", nrrd_header("double", "1 1 1", "endian: little\nencoding: raw\n\n") + std::string(8, '\0'));
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "ty.nrrd", "unsupported type 'double'");
 }
 
 TEST_F(VolumeIoTest, NrrdRejectsDimensionOtherThanThree) {
-    const fs::path path = write("d4.nrrd", "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 1 2 2 2\n\n" +
-                                               std::string(8, '\0'));
+    const fs::path path =
+        write("d4.nrrd", "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 1 2 2 2\n\n" + std::string(8, '\0'));
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "d4.nrrd", "dimension 4");
 }
 
@@ -431,8 +446,8 @@ TEST_F(VolumeIoTest, NrrdRejectsSizesSmallerThanTheData) {
 
 TEST_F(VolumeIoTest, NrrdRejectsTruncatedGzipData) {
     const std::string stream = gzip_stored(pattern_bytes({4, 4, 4}, ScalarType::uint8));
-    const fs::path path = write("tg.nrrd", nrrd_header("uchar", "4 4 4", "encoding: gzip\n\n") +
-                                               stream.substr(0, stream.size() - 30));
+    const fs::path path =
+        write("tg.nrrd", nrrd_header("uchar", "4 4 4", "encoding: gzip\n\n") + stream.substr(0, stream.size() - 30));
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "tg.nrrd", "truncated");
 }
 
@@ -477,14 +492,15 @@ TEST_F(VolumeIoTest, NrrdRejectsShearedSpaceDirections) {
 }
 
 TEST_F(VolumeIoTest, NrrdRejectsNonPositiveSpacing) {
-    const fs::path path = write("s.nrrd", nrrd_header("uchar", "2 2 2", "spacings: 1 -1 1\nencoding: raw\n\n") +
-                                              std::string(8, 'a'));
+    const fs::path path =
+        write("s.nrrd", nrrd_header("uchar", "2 2 2", "spacings: 1 -1 1\nencoding: raw\n\n") + std::string(8, 'a'));
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "s.nrrd", "spacings must be positive");
 }
 
 TEST_F(VolumeIoTest, NrrdRejectsHugeHeaderBeforeAllocating) {
-    const fs::path path = write("huge.nrrd", nrrd_header("ushort", "2048 2048 2048", "endian: little\n"
-                                                                                     "encoding: raw\n\n") +
+    const fs::path path = write("huge.nrrd", nrrd_header("ushort", "2048 2048 2048",
+                                                         "endian: little\n"
+                                                         "encoding: raw\n\n") +
                                                  std::string(64, 'a'));
     LoadOptions options;
     options.max_memory_bytes = std::uint64_t{1} << 30;
@@ -493,8 +509,8 @@ TEST_F(VolumeIoTest, NrrdRejectsHugeHeaderBeforeAllocating) {
 }
 
 TEST_F(VolumeIoTest, NrrdRejectsOverflowingSizes) {
-    const fs::path path = write("of.nrrd", nrrd_header("float", "2000000000 2000000000 2000000000",
-                                                       "endian: little\nencoding: raw\n\n"));
+    const fs::path path =
+        write("of.nrrd", nrrd_header("float", "2000000000 2000000000 2000000000", "endian: little\nencoding: raw\n\n"));
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "of.nrrd", "overflows");
 }
 
@@ -536,8 +552,10 @@ TEST_F(VolumeIoTest, MhdLoadsDetachedDataWithHeaderSize) {
 TEST_F(VolumeIoTest, MhaLoadsCompressedData) {
     const glm::ivec3 dims(5, 4, 3);
     const std::string stream = zlib_stored(pattern_bytes(dims, ScalarType::uint8));
-    const fs::path path = write("c.mha", mha_header("MET_UCHAR", "5 4 3", "CompressedData = True\n"
-                                                    "CompressedDataSize = " + std::to_string(stream.size()) + "\n") +
+    const fs::path path = write("c.mha", mha_header("MET_UCHAR", "5 4 3",
+                                                    "CompressedData = True\n"
+                                                    "CompressedDataSize = " +
+                                                        std::to_string(stream.size()) + "\n") +
                                              stream);
     expect_pattern(volren::load_volume(path), dims, ScalarType::uint8);
 }
@@ -559,8 +577,9 @@ TEST_F(VolumeIoTest, MhaRejectsUnsupportedType) {
 }
 
 TEST_F(VolumeIoTest, MhaRejectsTwoDimensions) {
-    const fs::path path = write("n.mha", "NDims = 2\nDimSize = 2 2\nElementType = MET_UCHAR\nElementDataFile = "
-                                         "LOCAL\nabcd");
+    const fs::path path = write("n.mha",
+                                "NDims = 2\nDimSize = 2 2\nElementType = MET_UCHAR\nElementDataFile = "
+                                "LOCAL\nabcd");
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "n.mha", "NDims 2");
 }
 
@@ -581,9 +600,10 @@ TEST_F(VolumeIoTest, MhdRejectsMissingDataFile) {
 
 // MetaIO lists TransformMatrix axis by axis (ITK's MetaImageIO): here i runs along world -y, j along +x.
 TEST_F(VolumeIoTest, MhaHonoursTurnedTransform) {
-    const fs::path path = write("r.mha", mha_header("MET_UCHAR", "2 2 2", "TransformMatrix = 0 -1 0 1 0 0 0 0 1\n"
-                                                                           "Offset = 1 2 3\n"
-                                                                           "ElementSpacing = 2 3 4\n") +
+    const fs::path path = write("r.mha", mha_header("MET_UCHAR", "2 2 2",
+                                                    "TransformMatrix = 0 -1 0 1 0 0 0 0 1\n"
+                                                    "Offset = 1 2 3\n"
+                                                    "ElementSpacing = 2 3 4\n") +
                                              std::string("abcdefgh"));
     const volren::Volume volume = volren::load_volume(path);
     EXPECT_EQ(volume.world_position(1, 0, 0), glm::dvec3(1.0, 0.0, 3.0));  // 2 along -y
@@ -593,14 +613,14 @@ TEST_F(VolumeIoTest, MhaHonoursTurnedTransform) {
 }
 
 TEST_F(VolumeIoTest, MhaRejectsShearedTransform) {
-    const fs::path path = write("s.mha", mha_header("MET_UCHAR", "2 2 2", "TransformMatrix = 1 0 0 0.2 1 0 0 0 1\n") +
-                                             std::string(8, 'a'));
+    const fs::path path = write(
+        "s.mha", mha_header("MET_UCHAR", "2 2 2", "TransformMatrix = 1 0 0 0.2 1 0 0 0 1\n") + std::string(8, 'a'));
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "s.mha", "not orthogonal");
 }
 
 TEST_F(VolumeIoTest, MhaRejectsMultiChannelData) {
-    const fs::path path = write("v.mha", mha_header("MET_UCHAR", "2 2 2", "ElementNumberOfChannels = 3\n") +
-                                             std::string(24, 'a'));
+    const fs::path path =
+        write("v.mha", mha_header("MET_UCHAR", "2 2 2", "ElementNumberOfChannels = 3\n") + std::string(24, 'a'));
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "v.mha", "multi-component");
 }
 
@@ -610,10 +630,17 @@ TEST_F(VolumeIoTest, MhaRejectsMultiChannelData) {
 std::string vti_file(const std::string& extent, const std::string& array_attributes, const std::string& values,
                      const std::string& appended = "") {
     return "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"0.1\" byte_order=\"LittleEndian\" "
-           "header_type=\"UInt32\">\n  <ImageData WholeExtent=\"" + extent + "\" Origin=\"1 2 3\" "
-           "Spacing=\"0.5 1.5 2\">\n    <Piece Extent=\"" + extent + "\">\n      <PointData Scalars=\"v\">\n"
-           "        <DataArray Name=\"v\" " + array_attributes + ">" + values + "</DataArray>\n"
-           "      </PointData>\n    </Piece>\n  </ImageData>\n" + appended + "</VTKFile>\n";
+           "header_type=\"UInt32\">\n  <ImageData WholeExtent=\"" +
+           extent +
+           "\" Origin=\"1 2 3\" "
+           "Spacing=\"0.5 1.5 2\">\n    <Piece Extent=\"" +
+           extent +
+           "\">\n      <PointData Scalars=\"v\">\n"
+           "        <DataArray Name=\"v\" " +
+           array_attributes + ">" + values +
+           "</DataArray>\n"
+           "      </PointData>\n    </Piece>\n  </ImageData>\n" +
+           appended + "</VTKFile>\n";
 }
 
 std::string ascii_values(glm::ivec3 dims, ScalarType type) {
@@ -629,8 +656,8 @@ std::string ascii_values(glm::ivec3 dims, ScalarType type) {
 
 TEST_F(VolumeIoTest, VtiLoadsAsciiDataWithOriginShiftedByExtent) {
     const glm::ivec3 dims(5, 4, 3);
-    const fs::path path = write("a.vti", vti_file("2 6 0 3 -1 1", "type=\"UInt16\" format=\"ascii\"",
-                                                  ascii_values(dims, ScalarType::uint16)));
+    const fs::path path = write(
+        "a.vti", vti_file("2 6 0 3 -1 1", "type=\"UInt16\" format=\"ascii\"", ascii_values(dims, ScalarType::uint16)));
     const Volume volume = volren::load_volume(path);
     expect_pattern(volume, dims, ScalarType::uint16);
     EXPECT_EQ(volume.spacing(), glm::dvec3(0.5, 1.5, 2));
@@ -644,14 +671,16 @@ TEST_F(VolumeIoTest, VtiLoadsRawAppendedFloatData) {
     std::string appended = "  <AppendedData encoding=\"raw\">\n_";
     append_le32(appended, static_cast<std::uint32_t>(block.size()));
     appended += block + "\n  </AppendedData>\n";
-    const fs::path path = write("f.vti", vti_file("0 4 0 3 0 3", "type=\"Float32\" format=\"appended\" offset=\"0\"",
-                                                  "", appended));
+    const fs::path path =
+        write("f.vti", vti_file("0 4 0 3 0 3", "type=\"Float32\" format=\"appended\" offset=\"0\"", "", appended));
     expect_pattern(volren::load_volume(path), dims, ScalarType::float32);
 }
 
 TEST_F(VolumeIoTest, VtiRejectsMultiComponentData) {
-    const fs::path path = write("v.vti", vti_file("0 1 0 1 0 1", "type=\"UInt8\" NumberOfComponents=\"3\" "
-                                                                 "format=\"ascii\"", std::string(48, ' ')));
+    const fs::path path = write("v.vti", vti_file("0 1 0 1 0 1",
+                                                  "type=\"UInt8\" NumberOfComponents=\"3\" "
+                                                  "format=\"ascii\"",
+                                                  std::string(48, ' ')));
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "v.vti", "multi-component");
 }
 
@@ -711,8 +740,14 @@ std::string nifti_header(const NiftiFields& f) {
 
 NiftiFields nifti_fields(glm::ivec3 dims, std::int16_t datatype, std::int16_t bitpix) {
     NiftiFields f;
-    f.dim = {3, static_cast<std::int16_t>(dims.x), static_cast<std::int16_t>(dims.y), static_cast<std::int16_t>(dims.z),
-             1, 1, 1, 1};
+    f.dim = {3,
+             static_cast<std::int16_t>(dims.x),
+             static_cast<std::int16_t>(dims.y),
+             static_cast<std::int16_t>(dims.z),
+             1,
+             1,
+             1,
+             1};
     f.datatype = datatype;
     f.bitpix = bitpix;
     f.pixdim = {1, 0.5f, 1.25f, 2, 1, 1, 1, 1};
@@ -793,9 +828,8 @@ TEST_F(VolumeIoTest, NiftiQformWithNegativeQfacFlipsTheThirdAxis) {
 
 TEST_F(VolumeIoTest, NiftiWithoutQformOrSformUsesPixdimAlone) {
     const glm::ivec3 dims(2, 2, 2);
-    const Volume volume =
-        volren::load_volume(write("p.nii", nifti_header(nifti_fields(dims, 2, 8)) +
-                                                 pattern_bytes(dims, ScalarType::uint8)));
+    const Volume volume = volren::load_volume(
+        write("p.nii", nifti_header(nifti_fields(dims, 2, 8)) + pattern_bytes(dims, ScalarType::uint8)));
     // nifti1.h Method 1: RAS (0.5 i, 1.25 j, 2 k).
     EXPECT_EQ(volume.world_position(1, 1, 1), glm::dvec3(-0.5, -1.25, 2));
     EXPECT_EQ(volume.origin(), glm::dvec3(0.0));
@@ -806,8 +840,8 @@ TEST_F(VolumeIoTest, NiftiRejectsShearedSform) {
     f.sform_code = 1;
     f.srow = {1, 0.2f, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};  // j leans towards x: a gantry-tilt shear
     const fs::path path = write("shear.nii", nifti_header(f) + std::string(8, 'a'));
-    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "shear.nii", "sheared", "i and j",
-                          "78.690", "resample");
+    EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(path); }), "shear.nii", "sheared", "i and j", "78.690",
+                          "resample");
 }
 
 TEST_F(VolumeIoTest, NiftiAcceptsFourDimensionsWithOneTimePoint) {
@@ -938,15 +972,18 @@ std::string nifti2_big_endian(glm::ivec3 dims, std::int16_t datatype, std::int16
     put(12, datatype);
     put(14, bitpix);
     const std::int64_t dim[8] = {frames > 1 ? 4 : 3, dims.x, dims.y, dims.z, frames, 1, 1, 1};
-    for (int n = 0; n < 8; ++n) put(16 + 8 * n, dim[n]);
+    for (int n = 0; n < 8; ++n)
+        put(16 + 8 * n, dim[n]);
     const double pixdim[8] = {1, 0.5, 1.25, 2, 1, 1, 1, 1};
-    for (int n = 0; n < 8; ++n) put(104 + 8 * n, pixdim[n]);
+    for (int n = 0; n < 8; ++n)
+        put(104 + 8 * n, pixdim[n]);
     put(168, std::int64_t{544});
-    put(176, 2.0);   // scl_slope
-    put(184, -1.0);  // scl_inter
+    put(176, 2.0);              // scl_slope
+    put(184, -1.0);             // scl_inter
     put(348, std::int32_t{1});  // sform_code
     const double srow[12] = {0.5, 0, 0, -3, 0, 1.25, 0, 4, 0, 0, 2, 5};
-    for (int n = 0; n < 12; ++n) put(400 + 8 * n, srow[n]);
+    for (int n = 0; n < 12; ++n)
+        put(400 + 8 * n, srow[n]);
     return h;
 }
 
@@ -968,7 +1005,7 @@ TEST_F(VolumeIoTest, NiftiTwoLoadsBigEndianWithScalingAndFrames) {
                 for (int i = 0; i < dims.x; ++i)
                     ASSERT_EQ(volume.value(i, j, k), 2.0 * pattern(ScalarType::uint16, i, j, k) - 1.0);
         EXPECT_EQ(volume.spacing(), glm::dvec3(0.5, 1.25, 2));
-        EXPECT_EQ(volume.origin(), glm::dvec3(3, -4, 5));  // RAS (-3, 4, 5)
+        EXPECT_EQ(volume.origin(), glm::dvec3(3, -4, 5));                      // RAS (-3, 4, 5)
         EXPECT_EQ(volume.world_position(1, 1, 1), glm::dvec3(2.5, -5.25, 7));  // RAS (-2.5, 5.25, 7)
     }
 }
@@ -1019,7 +1056,8 @@ TEST_F(VolumeIoTest, DicomSeriesLoadsInFileRowOrderAndIncreasingZ) {
     // The script wrote 1000 + 100k + 10j + i with j = 0 the top row of each file and k ranked by z.
     for (int k = 0; k < 4; ++k)
         for (int j = 0; j < 5; ++j)
-            for (int i = 0; i < 6; ++i) ASSERT_EQ(volume.value(i, j, k), 1000 + 100 * k + 10 * j + i) << i << j << k;
+            for (int i = 0; i < 6; ++i)
+                ASSERT_EQ(volume.value(i, j, k), 1000 + 100 * k + 10 * j + i) << i << j << k;
 }
 
 TEST_F(VolumeIoTest, DicomSeriesIgnoresOtherFilesInTheDirectory) {
@@ -1075,4 +1113,4 @@ TEST_F(VolumeIoTest, DicomRejectsSeriesOverMemoryBudget) {
     EXPECT_ERROR_MENTIONS(error_of([&] { volren::load_volume(series, options); }), "dicom_series", "memory budget");
 }
 
-} // namespace
+}  // namespace

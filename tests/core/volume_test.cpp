@@ -60,5 +60,5 @@ TEST(Volume, ScalarTypeNamesRoundTrip) {
     EXPECT_FALSE(parse_scalar_type("double").has_value());
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <volren/core/scene.h>
+#include <volren/core/scene_file.h>
 
 namespace volren {
 namespace {
@@ -35,8 +36,8 @@ struct Frame {
 Frame render_fresh(const Scene& scene, int threads) {
     const CpuRaycaster raycaster(scene);
     Frame frame{Image(), {}};
-    frame.image = raycaster.render(resolve_camera(scene), scene.image, {.threads = threads, .progress = {}},
-                                   &frame.stats);
+    frame.image =
+        raycaster.render(resolve_camera(scene), scene.image, {.threads = threads, .progress = {}}, &frame.stats);
     return frame;
 }
 
@@ -55,7 +56,8 @@ TEST_P(Determinism, DefaultSceneIsBitIdenticalAcrossThreadCountsAndRuns) {
 
     // Something is visible, so the comparison below is not between two empty images.
     bool any_visible = false;
-    for (const auto& pixel : reference.image.pixels()) any_visible = any_visible || pixel.a > 0.0f;
+    for (const auto& pixel : reference.image.pixels())
+        any_visible = any_visible || pixel.a > 0.0f;
     EXPECT_TRUE(any_visible);
 
     for (int threads : {1, 2, 7}) {
@@ -80,5 +82,5 @@ INSTANTIATE_TEST_SUITE_P(AllClassifications, Determinism,
                              return std::string(to_string(info.param));
                          });
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

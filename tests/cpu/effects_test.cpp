@@ -2,6 +2,7 @@
 // not need does not run and holds no memory, and forcing it on changes no pixel.
 
 #include <volren/cpu/raycaster.h>
+#include <volren/core/scene_file.h>
 #include <volren/core/render_plan.h>
 
 #include <cmath>
@@ -48,7 +49,9 @@ bool same_pixels(const Image& a, const Image& b) {
            std::memcmp(a.pixels().data(), b.pixels().data(), a.pixels().size() * sizeof(glm::vec4)) == 0;
 }
 
-Scene engine(bool shaded) { return test::engine_scene(shaded, 60, 44); }
+Scene engine(bool shaded) {
+    return test::engine_scene(shaded, 60, 44);
+}
 
 const StageMeasurement* measured(const RenderStats& stats, std::string_view name) {
     for (const StageMeasurement& stage : stats.stages)
@@ -84,8 +87,7 @@ void expect_shadowed_box(Shadows::Quality quality, double tolerance, bool from_s
             const glm::dvec3 p = ray.origin;
             if (p.x <= 0.0 || p.x >= far_corner.x || p.z <= 0.0 || p.z >= far_corner.z) continue;
             const double view_transmittance = std::pow(1.0 - alpha, far_corner.y);
-            const double light_transmittance =
-                std::exp(-tau * (from_side ? far_corner.x - p.x : far_corner.z - p.z));
+            const double light_transmittance = std::exp(-tau * (from_side ? far_corner.x - p.x : far_corner.z - p.z));
             for (int channel = 0; channel < 3; ++channel) {
                 const double colour = glm::dvec3(0.9, 0.5, 0.1)[channel];
                 const double expected = colour * light_transmittance * (1.0 - view_transmittance) +
@@ -102,9 +104,15 @@ void expect_shadowed_box(Shadows::Quality quality, double tolerance, bool from_s
 
 // Trilinear interpolation of exp(-tau d) between light cells: relative error (tau h)^2 / 8 for cells h voxels
 // apart (tau = 0.051): 3e-4 at high quality (h = 1), 5e-3 at low (h = 4); the thresholds leave a factor 3.
-TEST(Shadows, LightStraightAboveMatchesTheClosedForm) { expect_shadowed_box(Shadows::Quality::high, 1e-3); }
-TEST(Shadows, LowQualityLightVolumeStaysClose) { expect_shadowed_box(Shadows::Quality::low, 1.5e-2); }
-TEST(Shadows, LightFromTheSideMatchesTheClosedForm) { expect_shadowed_box(Shadows::Quality::high, 1e-3, true); }
+TEST(Shadows, LightStraightAboveMatchesTheClosedForm) {
+    expect_shadowed_box(Shadows::Quality::high, 1e-3);
+}
+TEST(Shadows, LowQualityLightVolumeStaysClose) {
+    expect_shadowed_box(Shadows::Quality::low, 1.5e-2);
+}
+TEST(Shadows, LightFromTheSideMatchesTheClosedForm) {
+    expect_shadowed_box(Shadows::Quality::high, 1e-3, true);
+}
 // 34 voxels along the light (33 intervals, not a multiple of the stride 2 or 4) and 22 across it: with cells on
 // every stride-th voxel and the last clamped to the far face, the sweep and the look-up took the short last interval
 // for a full one and every shadow was too dark (0.857 of the exact transmittance at low quality). Evenly spaced
@@ -199,7 +207,8 @@ TEST(Shadows, PreClassifiedAndPreintegratedAgreeWithPost) {
         const Image other = render_cpu(scene);
         double worst = 0.0;
         for (std::size_t n = 0; n < post.pixels().size(); ++n)
-            for (int c = 0; c < 3; ++c) worst = std::max(worst, double(std::abs(post.pixels()[n][c] - other.pixels()[n][c])));
+            for (int c = 0; c < 3; ++c)
+                worst = std::max(worst, double(std::abs(post.pixels()[n][c] - other.pixels()[n][c])));
         // Same light volume, same extinction: only the interpolation of (shadowed) colours differs.
         EXPECT_LE(worst, 5e-3) << to_string(classification);
     }
@@ -235,7 +244,6 @@ TEST(Optics, NonsenseCombinationsAreRejectedNamingTheKey) {
 }
 
 // ---- The render plan ----
-
 
 /// Renders with and without forcing; the forced stage must run, hold memory, and change no pixel.
 void expect_forcing_changes_nothing(const Scene& scene, const StageForcing& forcing, std::string_view stage,
@@ -290,7 +298,8 @@ TEST(RenderPlan, GreyColoursCompositeOneChannel) {
         for (Optics optics : {Optics::emission_absorption, Optics::emission}) {
             Scene scene = engine(shaded);
             scene.optics = optics;
-            for (auto& point : scene.transfer_function.points) point.rgb = glm::dvec3(point.rgb.g);
+            for (auto& point : scene.transfer_function.points)
+                point.rgb = glm::dvec3(point.rgb.g);
             const CpuRaycaster grey(scene), rgb(scene, {.colour_channels = true});
             EXPECT_EQ(grey.plan().colour_channels, 1);
             EXPECT_EQ(rgb.plan().colour_channels, 3);
@@ -313,26 +322,26 @@ TEST(RenderPlan, MaximumIntensitySkipsMacrocellsAndShading) {
 
 TEST(RenderPlan, MeasuredStagesAreThePlannedOnesWithTheirEstimatedBytes) {
     for (bool shaded : {false, true})
-      for (bool shadows : {false, true})
-        for (Classification classification :
-             {Classification::post, Classification::pre, Classification::pre_grey, Classification::preintegrated}) {
-            Scene scene = engine(shaded);
-            scene.classification = classification;
-            if (shadows) scene.shadows = Shadows{Shadows::Quality::medium};
-            const CpuRaycaster raycaster(scene);
-            RenderStats stats;
-            raycaster.render(resolve_camera(scene), scene.image, {}, &stats);
-            for (const PlannedStage& planned : raycaster.plan().stages) {
-                if (planned.name == "load" || planned.name == "shading" || planned.name == "compositing") continue;
-                const StageMeasurement* stage = measured(stats, planned.name);
-                EXPECT_EQ(stage != nullptr, planned.runs) << planned.name << " " << to_string(classification);
-                if (stage) {
-                    EXPECT_EQ(stage->bytes, planned.estimated_bytes) << planned.name;
-                    EXPECT_EQ(stage->per_frame, planned.per_frame) << planned.name;
+        for (bool shadows : {false, true})
+            for (Classification classification :
+                 {Classification::post, Classification::pre, Classification::pre_grey, Classification::preintegrated}) {
+                Scene scene = engine(shaded);
+                scene.classification = classification;
+                if (shadows) scene.shadows = Shadows{Shadows::Quality::medium};
+                const CpuRaycaster raycaster(scene);
+                RenderStats stats;
+                raycaster.render(resolve_camera(scene), scene.image, {}, &stats);
+                for (const PlannedStage& planned : raycaster.plan().stages) {
+                    if (planned.name == "load" || planned.name == "shading" || planned.name == "compositing") continue;
+                    const StageMeasurement* stage = measured(stats, planned.name);
+                    EXPECT_EQ(stage != nullptr, planned.runs) << planned.name << " " << to_string(classification);
+                    if (stage) {
+                        EXPECT_EQ(stage->bytes, planned.estimated_bytes) << planned.name;
+                        EXPECT_EQ(stage->per_frame, planned.per_frame) << planned.name;
+                    }
                 }
             }
-        }
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -24,6 +24,7 @@
 #include <volren/core/render_plan.h>
 #include <volren/core/sampling_budget.h>
 #include <volren/core/scene.h>
+#include <volren/core/scene_file.h>
 
 #include "support/image_checks.h"
 
@@ -32,7 +33,7 @@ namespace {
 
 struct BundledScene {
     const char* name;
-    const char* path;  ///< relative to the source directory
+    const char* path;                    ///< relative to the source directory
     std::vector<std::string> overrides;  ///< to keep the test small: image size, a smaller generated volume
     /// A held-out scene on which the a-priori model is known not to bound the measured error: why (the model test
     /// is then reported skipped with this, never passed).
@@ -93,8 +94,8 @@ Rendered render(const Scene& scene) {
 }
 
 std::string fixed_sampling(double step, double early_termination = 0.99) {
-    return "sampling={\"step\":" + std::to_string(step) + ",\"early_termination\":" +
-           std::to_string(early_termination) + "}";
+    return "sampling={\"step\":" + std::to_string(step) +
+           ",\"early_termination\":" + std::to_string(early_termination) + "}";
 }
 
 Image reference(const BundledScene& bundled, double step = 1.0 / 16.0) {
@@ -165,7 +166,8 @@ TEST_P(MaxErrorScenes, ChosenConfigurationMeetsTheBudget) {
 // early-termination share at 0.99; printed, and held below the model so that it never under-estimates a point.
 TEST_P(MaxErrorScenes, ErrorModelBoundsTheMeasuredErrors) {
     const BundledScene& bundled = GetParam();
-    if (bundled.known_model_failure) GTEST_SKIP() << "known failure of the a-priori model, " << bundled.known_model_failure;
+    if (bundled.known_model_failure)
+        GTEST_SKIP() << "known failure of the a-priori model, " << bundled.known_model_failure;
     const ErrorModel& model = error_model;
     const Image converged = reference(bundled);
     const Scene base = load(bundled, {});
@@ -189,9 +191,9 @@ TEST_P(MaxErrorScenes, ErrorModelBoundsTheMeasuredErrors) {
         std::cout << "  step " << step << ": post RMSE " << post_error << " (model " << post_model << ")";
         EXPECT_LE(post_error, post_model) << bundled.name << " post step " << step;
         if (!base.transfer_function_2d) {
-            const double pre_model = model.preintegrated_floor_per_bin_variation * rates.table_bin_variation +
-                                     model.preintegrated_constant * std::pow(step, 1.5) *
-                                         rates.preintegrated_per_voxel_squared;
+            const double pre_model =
+                model.preintegrated_floor_per_bin_variation * rates.table_bin_variation +
+                model.preintegrated_constant * std::pow(step, 1.5) * rates.preintegrated_per_voxel_squared;
             const double pre_error = test::rmse(
                 render(load(bundled, {fixed_sampling(step, 1.0), "classification=preintegrated"})).image, converged);
             std::cout << "; preintegrated RMSE " << pre_error << " (model " << pre_model << ")";
@@ -250,7 +252,8 @@ TEST(MaxErrorPlan, HighFrequencyTransferFunctionChoosesPreintegration) {
 // image; the pilot takes its coarsest candidate where every error is 0 and the image stays finite.
 TEST(MaxErrorPilot, DegenerateViewsAreHandled) {
     for (const std::vector<std::string>& more :
-         {std::vector<std::string>{R"(camera={"position":[-1000,0,0],"look_at":[-2000,0,0],"projection":"perspective","fov_y":30})"},
+         {std::vector<std::string>{
+              R"(camera={"position":[-1000,0,0],"look_at":[-2000,0,0],"projection":"perspective","fov_y":30})"},
           std::vector<std::string>{"image.width=1", "image.height=7"}}) {
         std::vector<std::string> overrides = {"sampling={\"max_error\":0.01}", "image.width=24", "image.height=24"};
         overrides.insert(overrides.end(), more.begin(), more.end());
@@ -260,7 +263,8 @@ TEST(MaxErrorPilot, DegenerateViewsAreHandled) {
         ASSERT_TRUE(plan.sampling_choice && plan.sampling_choice->pilot) << more[0];
         const SamplingPilot& pilot = *plan.sampling_choice->pilot;
         EXPECT_LE(pilot.width * pilot.height, pilot_pixels);
-        for (const double error : pilot.errors) EXPECT_TRUE(std::isfinite(error)) << more[0];
+        for (const double error : pilot.errors)
+            EXPECT_TRUE(std::isfinite(error)) << more[0];
         EXPECT_TRUE(std::isfinite(plan.step) && plan.step >= smallest_chosen_step && plan.step <= largest_chosen_step);
         if (more.size() == 1) {
             EXPECT_EQ(plan.step, pilot.steps.front()) << "nothing visible: the coarsest candidate";
@@ -306,5 +310,5 @@ TEST(MaxErrorScene, ABudgetWithinRangeIsRead) {
     EXPECT_EQ(*scene.sampling_max_error, 0.004);
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -22,10 +22,12 @@ TEST(OpacityRatio, MeetsTheClosedFormUpToOpaque) {
         // Opacities spread over the whole range, denser towards both ends, and right below 1.
         for (int n = 1; n <= 20000; ++n) {
             const double t = n / 20001.0;
-            for (float alpha : {static_cast<float>(t), static_cast<float>(t * t * t), static_cast<float>(1.0 - t * t * t)}) {
+            for (float alpha :
+                 {static_cast<float>(t), static_cast<float>(t * t * t), static_cast<float>(1.0 - t * t * t)}) {
                 if (!(alpha > 0.0f) || alpha > 1.0f - 1e-6f) continue;
                 const long double exact = closed_form(alpha, k);
-                const double error = std::abs(static_cast<double>(ratio.corrected(alpha) - exact)) / static_cast<double>(exact);
+                const double error =
+                    std::abs(static_cast<double>(ratio.corrected(alpha) - exact)) / static_cast<double>(exact);
                 worst = std::max(worst, error);
                 // log1pf, a float product and expm1f, each within an ulp or two: 1e-6 relative leaves a factor 4.
                 ASSERT_LE(error, 1e-6) << "k " << k << " alpha " << alpha;
@@ -40,5 +42,5 @@ TEST(OpacityRatio, MeetsTheClosedFormUpToOpaque) {
     }
 }
 
-} // namespace
-} // namespace volren::cpu
+}  // namespace
+}  // namespace volren::cpu

@@ -28,9 +28,8 @@ using test::max_abs_difference;
 Scene anatomy_scene(std::shared_ptr<const Volume> volume) {
     Scene scene;
     scene.volume = std::move(volume);
-    scene.transfer_function.points = {{0.0, {0.2, 0.3, 0.9}, 0.0},
-                                      {60.0, {0.9, 0.6, 0.3}, 0.05},
-                                      {150.0, {1.0, 0.9, 0.8}, 0.6}};
+    scene.transfer_function.points = {
+        {0.0, {0.2, 0.3, 0.9}, 0.0}, {60.0, {0.9, 0.6, 0.3}, 0.05}, {150.0, {1.0, 0.9, 0.8}, 0.6}};
     scene.sampling.step = 0.5;
     scene.sampling.early_termination = 1.0;  // a threshold crossed one sample apart would be a rounding flip
     scene.image = {96, 80, {0.1, 0.1, 0.1}};
@@ -55,7 +54,8 @@ constexpr double twin_tolerance = 2e-4;
 
 TEST_P(TurnedTwins, RenderTheSameAnatomyAsTheAxisAlignedVolume) {
     const TwinCase& c = GetParam();
-    const auto aligned = std::make_shared<const Volume>(test::anatomy({20, 16, 12}, {1.0, 1.25, 0.8}, {3.0, -2.0, 5.0}));
+    const auto aligned =
+        std::make_shared<const Volume>(test::anatomy({20, 16, 12}, {1.0, 1.25, 0.8}, {3.0, -2.0, 5.0}));
     Scene scene = anatomy_scene(aligned);
     scene.classification = c.classification;
     if (c.shaded) {
@@ -90,8 +90,8 @@ INSTANTIATE_TEST_SUITE_P(Cpu, TurnedTwins,
                                            TwinCase{"post_fixed_light", Classification::post, true, false, false},
                                            TwinCase{"post_headlight", Classification::post, true, true, false},
                                            TwinCase{"pre_fixed_light", Classification::pre, true, false, false},
-                                           TwinCase{"preintegrated_fixed_light", Classification::preintegrated,
-                                                    true, false, false},
+                                           TwinCase{"preintegrated_fixed_light", Classification::preintegrated, true,
+                                                    false, false},
                                            TwinCase{"post_shadows", Classification::post, true, false, true}),
                          [](const auto& info) { return std::string(info.param.name); });
 
@@ -153,8 +153,7 @@ TEST(TurnedVolume, ConstantMediumMeetsTheChordClosedForm) {
     const glm::dvec3 origin(-4.0, 6.0, 2.5);
     const glm::dvec3 centre = origin + r * (0.5 * glm::dvec3(24.0, 24.0, 12.8));
     for (const Camera& camera :
-         {test::orthographic_camera(centre + glm::dvec3(5.0, -60.0, 20.0), centre, 42.0, {0.0, 0.0, 1.0}),
-          [&] {
+         {test::orthographic_camera(centre + glm::dvec3(5.0, -60.0, 20.0), centre, 42.0, {0.0, 0.0, 1.0}), [&] {
               Camera c = test::orthographic_camera(centre + glm::dvec3(-30.0, 10.0, 50.0), centre, 42.0);
               c.projection = Projection::perspective;
               c.fov_y = 40.0;
@@ -175,5 +174,5 @@ TEST(TurnedVolume, ABallAtAKnownVoxelLandsWhereItsWorldPositionProjects) {
                                               [](const Scene& scene) { return render_cpu(scene); });
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

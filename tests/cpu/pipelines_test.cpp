@@ -97,14 +97,16 @@ Scene engine_scene(const Configuration& configuration, Filter filter, bool shade
     scene.volume = make_volume("engine_like", {64, 64, 28});
     const std::string function = configuration.function;
     if (function == "1d") {
-        scene.transfer_function.points = {{0, {0, 0, 0}, 0}, {70, {0.8, 0.5, 0.3}, 0.0}, {110, {0.8, 0.5, 0.3}, 0.2},
-                                          {200, {0.7, 0.8, 1.0}, 0.9}};
+        scene.transfer_function.points = {
+            {0, {0, 0, 0}, 0}, {70, {0.8, 0.5, 0.3}, 0.0}, {110, {0.8, 0.5, 0.3}, 0.2}, {200, {0.7, 0.8, 1.0}, 0.9}};
     } else if (function == "isovalue") {
-        scene.transfer_function_2d = IsovalueContours{{{105.0, {0.9, 0.6, 0.4}, 0.6, 1.5},
-                                                       {200.0, {0.7, 0.8, 1.0}, 1.0, 1.0}}};
+        scene.transfer_function_2d =
+            IsovalueContours{{{105.0, {0.9, 0.6, 0.4}, 0.6, 1.5}, {200.0, {0.7, 0.8, 1.0}, 1.0, 1.0}}};
     } else if (function == "regions") {
-        scene.transfer_function_2d = RegionBoundaries{{{0.0, {0, 0, 0}, 0.0}, {60.0, {0, 0, 0}, 0.0},
-                                                       {110.0, {0.9, 0.6, 0.4}, 0.5}, {220.0, {0.7, 0.8, 1.0}, 1.0}}};
+        scene.transfer_function_2d = RegionBoundaries{{{0.0, {0, 0, 0}, 0.0},
+                                                       {60.0, {0, 0, 0}, 0.0},
+                                                       {110.0, {0.9, 0.6, 0.4}, 0.5},
+                                                       {220.0, {0.7, 0.8, 1.0}, 1.0}}};
     } else {
         Widget2D housing{Widget2D::Shape::triangle, {90.0, 130.0}, {0.0, 60.0}, {0.9, 0.6, 0.4}, 0.5};
         Widget2D liner{Widget2D::Shape::rectangle, {180.0, 255.0}, {0.0, 200.0}, {0.7, 0.8, 1.0}, 0.9};
@@ -119,9 +121,9 @@ Scene engine_scene(const Configuration& configuration, Filter filter, bool shade
 }
 
 const Configuration configurations[] = {
-    {Classification::post, "1d"},     {Classification::post, "isovalue"},     {Classification::post, "regions"},
-    {Classification::post, "2d"},     {Classification::pre, "1d"},            {Classification::pre, "isovalue"},
-    {Classification::pre, "regions"}, {Classification::pre, "2d"},            {Classification::pre_grey, "1d"},
+    {Classification::post, "1d"},     {Classification::post, "isovalue"},    {Classification::post, "regions"},
+    {Classification::post, "2d"},     {Classification::pre, "1d"},           {Classification::pre, "isovalue"},
+    {Classification::pre, "regions"}, {Classification::pre, "2d"},           {Classification::pre_grey, "1d"},
     {Classification::pre_grey, "2d"}, {Classification::preintegrated, "1d"},
 };
 
@@ -175,8 +177,11 @@ Scene spike_scene(Classification classification, double step) {
     // it with point sampling; pre-integration integrates it.
     Scene scene;
     scene.volume = make_volume("ramp", {64, 8, 8}, ScalarType::float32);
-    scene.transfer_function.points = {{0, {1, 1, 1}, 0.0},     {100.0, {1, 1, 1}, 0.0}, {100.5, {1.0, 0.3, 0.1}, 0.8},
-                                      {101.0, {1, 1, 1}, 0.0}, {255, {1, 1, 1}, 0.0}};
+    scene.transfer_function.points = {{0, {1, 1, 1}, 0.0},
+                                      {100.0, {1, 1, 1}, 0.0},
+                                      {100.5, {1.0, 0.3, 0.1}, 0.8},
+                                      {101.0, {1, 1, 1}, 0.0},
+                                      {255, {1, 1, 1}, 0.0}};
     scene.classification = classification;
     scene.sampling = {step, 1.0, true, false};
     scene.image = {9, 7, {0, 0, 0}};
@@ -199,7 +204,8 @@ TEST(Preintegration, BeatsPostClassificationOnANarrowSpike) {
     const double post_error = rmse(post, reference), preintegrated_error = rmse(preintegrated, reference);
     RecordProperty("post_rmse", std::to_string(post_error));
     RecordProperty("preintegrated_rmse", std::to_string(preintegrated_error));
-    EXPECT_LT(preintegrated_error, 0.5 * post_error) << "post " << post_error << " preintegrated " << preintegrated_error;
+    EXPECT_LT(preintegrated_error, 0.5 * post_error)
+        << "post " << post_error << " preintegrated " << preintegrated_error;
     EXPECT_GT(reference.at(4, 3).a, 0.1f) << "the converged image must see the spike";
 }
 
@@ -266,8 +272,8 @@ TEST(Preintegration, MeetsTheBruteForceIntegralOnSpikesAnywhereBetweenEntries) {
 TEST(Convergence, PostClassifiedErrorFallsAsTheStepShrinks) {
     Scene scene;
     scene.volume = make_volume("marschner_lobb", {41, 41, 41});
-    scene.transfer_function.points = {{0, {1, 1, 1}, 0.0}, {110, {1, 1, 1}, 0.0}, {128, {1.0, 0.8, 0.6}, 0.6},
-                                      {150, {1, 1, 1}, 0.0}};
+    scene.transfer_function.points = {
+        {0, {1, 1, 1}, 0.0}, {110, {1, 1, 1}, 0.0}, {128, {1.0, 0.8, 0.6}, 0.6}, {150, {1, 1, 1}, 0.0}};
     scene.shading = PhongShading{};
     scene.image = {40, 40, {0, 0, 0}};
     scene.camera = OrbitView{20.0, 30.0, 1.0};
@@ -348,5 +354,5 @@ TEST(Configuration, UnsupportedCombinationsAreErrors) {
     EXPECT_THROW(CpuRaycaster{scene}, Error);
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

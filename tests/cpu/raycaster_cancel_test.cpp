@@ -5,6 +5,7 @@
 
 #include <volren/cpu/raycaster.h>
 #include <volren/core/scene.h>
+#include <volren/core/scene_file.h>
 
 namespace volren {
 namespace {
@@ -28,7 +29,8 @@ TEST(RaycasterCancel, AFlagSetBeforeTheFrameSkipsEveryTile) {
     const Image image = raycaster.render(resolve_camera(scene), scene.image, options, &stats);
     EXPECT_EQ(stats.rays, 0u);
     // No tile rendered: not even the background was composited.
-    for (const glm::vec4& pixel : image.pixels()) ASSERT_EQ(pixel, glm::vec4(0.0f));
+    for (const glm::vec4& pixel : image.pixels())
+        ASSERT_EQ(pixel, glm::vec4(0.0f));
 }
 
 TEST(RaycasterCancel, AFlagSetDuringTheFrameStopsItEarly) {
@@ -62,5 +64,5 @@ TEST(RaycasterCancel, AnUnsetFlagChangesNothing) {
     EXPECT_EQ(with_flag.pixels(), without.pixels());
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -30,7 +30,9 @@ struct ConstantCase {
     double opacity_unit_distance;
 };
 
-void PrintTo(const ConstantCase& c, std::ostream* out) { *out << c.name; }
+void PrintTo(const ConstantCase& c, std::ostream* out) {
+    *out << c.name;
+}
 
 Scene constant_scene(const ConstantCase& c, glm::dvec3 colour, double alpha) {
     Scene scene;
@@ -83,8 +85,8 @@ void expect_closed_form(const ConstantCase& c, const Scene& scene, const Expecte
     for (int y = 0; y < image.height(); ++y)
         for (int x = 0; x < image.width(); ++x) {
             const Ray ray = rays.pixel_ray(x, y);
-            const double chord = chord_length(ray.origin, ray.direction, scene.volume->bounds_min(),
-                                              scene.volume->bounds_max());
+            const double chord =
+                chord_length(ray.origin, ray.direction, scene.volume->bounds_min(), scene.volume->bounds_max());
             hits += chord > 0.0;
             const glm::dvec4 want = expected(chord);
             for (int channel = 0; channel < 4; ++channel) {
@@ -107,8 +109,7 @@ TEST_P(ConstantVolume, MatchesTheClosedFormEmissionAbsorption) {
     const Scene scene = constant_scene(c, colour, alpha);
     expect_closed_form(c, scene, [&](double chord) {
         const double transmittance = std::pow(1.0 - alpha, chord / c.opacity_unit_distance);
-        return glm::dvec4(colour * (1.0 - transmittance) + scene.image.background * transmittance,
-                          1.0 - transmittance);
+        return glm::dvec4(colour * (1.0 - transmittance) + scene.image.background * transmittance, 1.0 - transmittance);
     });
 }
 
@@ -132,9 +133,8 @@ TEST_P(ConstantVolume, MatchesTheClosedFormEmission) {
     Scene scene = constant_scene(c, colour, alpha);
     scene.optics = Optics::emission;
     const double tau = -std::log(1.0 - alpha) / c.opacity_unit_distance;
-    expect_closed_form(c, scene, [&](double chord) {
-        return glm::dvec4(scene.image.background + colour * tau * chord, 0.0);
-    });
+    expect_closed_form(c, scene,
+                       [&](double chord) { return glm::dvec4(scene.image.background + colour * tau * chord, 0.0); });
 }
 
 // MIP of a constant volume: the transfer function at that value, its own opacity, wherever a ray enters.
@@ -151,21 +151,62 @@ TEST_P(ConstantVolume, MaximumIntensityIsTheClassifiedConstant) {
 }
 
 const ConstantCase constant_cases[] = {
-    {"axis_aligned", {21, 17, 33}, {1, 1, 1}, {0, 0, 0},
-     make_camera(Projection::orthographic, {10, 8, 100}, {10, 8, 16}, 40.0), 0.5, Filter::trilinear, 1.0},
-    {"oblique", {21, 17, 33}, {1, 1, 1}, {0, 0, 0},
-     make_camera(Projection::orthographic, {60, -40, 50}, {10, 8, 16}, 60.0), 0.5, Filter::trilinear, 1.0},
-    {"oblique_nearest_partial_steps", {21, 17, 33}, {1, 1, 1}, {0, 0, 0},
-     make_camera(Projection::orthographic, {-30, 70, -20}, {10, 8, 16}, 60.0), 0.37, Filter::nearest, 3.0},
-    {"anisotropic_off_origin", {16, 24, 9}, {0.3, 0.7, 2.5}, {1e3, -500, 20},
-     make_camera(Projection::orthographic, {1e3 - 20, -500 - 15, 60}, {1e3 + 2.25, -500 + 8, 30}, 40.0), 0.5,
-     Filter::trilinear, 2.5},
-    {"perspective", {21, 17, 33}, {1, 1, 1}, {0, 0, 0},
-     make_camera(Projection::perspective, {50, -60, 40}, {10, 8, 16}, 35.0), 0.25, Filter::trilinear, 1.0},
-    {"camera_inside", {21, 17, 33}, {1, 1, 1}, {0, 0, 0},
-     make_camera(Projection::perspective, {9.5, 7.25, 15.5}, {20, 17, 16}, 80.0), 0.5, Filter::trilinear, 1.0},
-    {"ray_parallel_to_faces", {8, 8, 8}, {1, 1, 1}, {0, 0, 0},
-     make_camera(Projection::orthographic, {3.5, -20, 3.5}, {3.5, 0, 3.5}, 7.0), 1.0, Filter::trilinear, 1.0},
+    {"axis_aligned",
+     {21, 17, 33},
+     {1, 1, 1},
+     {0, 0, 0},
+     make_camera(Projection::orthographic, {10, 8, 100}, {10, 8, 16}, 40.0),
+     0.5,
+     Filter::trilinear,
+     1.0},
+    {"oblique",
+     {21, 17, 33},
+     {1, 1, 1},
+     {0, 0, 0},
+     make_camera(Projection::orthographic, {60, -40, 50}, {10, 8, 16}, 60.0),
+     0.5,
+     Filter::trilinear,
+     1.0},
+    {"oblique_nearest_partial_steps",
+     {21, 17, 33},
+     {1, 1, 1},
+     {0, 0, 0},
+     make_camera(Projection::orthographic, {-30, 70, -20}, {10, 8, 16}, 60.0),
+     0.37,
+     Filter::nearest,
+     3.0},
+    {"anisotropic_off_origin",
+     {16, 24, 9},
+     {0.3, 0.7, 2.5},
+     {1e3, -500, 20},
+     make_camera(Projection::orthographic, {1e3 - 20, -500 - 15, 60}, {1e3 + 2.25, -500 + 8, 30}, 40.0),
+     0.5,
+     Filter::trilinear,
+     2.5},
+    {"perspective",
+     {21, 17, 33},
+     {1, 1, 1},
+     {0, 0, 0},
+     make_camera(Projection::perspective, {50, -60, 40}, {10, 8, 16}, 35.0),
+     0.25,
+     Filter::trilinear,
+     1.0},
+    {"camera_inside",
+     {21, 17, 33},
+     {1, 1, 1},
+     {0, 0, 0},
+     make_camera(Projection::perspective, {9.5, 7.25, 15.5}, {20, 17, 16}, 80.0),
+     0.5,
+     Filter::trilinear,
+     1.0},
+    {"ray_parallel_to_faces",
+     {8, 8, 8},
+     {1, 1, 1},
+     {0, 0, 0},
+     make_camera(Projection::orthographic, {3.5, -20, 3.5}, {3.5, 0, 3.5}, 7.0),
+     1.0,
+     Filter::trilinear,
+     1.0},
 };
 
 INSTANTIATE_TEST_SUITE_P(Views, ConstantVolume, ::testing::ValuesIn(constant_cases),
@@ -275,5 +316,5 @@ TEST(CpuRaycaster, ShadedSurfaceFacesTheHeadlight) {
     EXPECT_LT(image.at(16, 24).r, centre);
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -12,7 +12,9 @@
 namespace volren::cpu {
 namespace {
 
-bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(float a, float b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 struct Case {
     glm::ivec3 dims;
@@ -54,5 +56,5 @@ INSTANTIATE_TEST_SUITE_P(Grids, TrilinearLanes,
                          testing::Values(Case{{9, 7, 5}}, Case{{1, 6, 4}}, Case{{5, 1, 3}}, Case{{4, 3, 1}},
                                          Case{{2, 2, 2}}, Case{{1, 1, 1}}));
 
-} // namespace
-} // namespace volren::cpu
+}  // namespace
+}  // namespace volren::cpu

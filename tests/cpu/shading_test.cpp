@@ -56,5 +56,5 @@ TEST(SpecularTable, LightingUsesIt) {
     EXPECT_NEAR(lighting.colour_scale, 0.2 + 0.7 * std::cos(angle), 1e-5);
 }
 
-} // namespace
-} // namespace volren::cpu
+}  // namespace
+}  // namespace volren::cpu

@@ -83,8 +83,7 @@ TEST_P(CpuAgainstReference, LightVolumeMeetsEq37) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, CpuAgainstReference, ::testing::ValuesIn(test::shadow_cases),
-                         test::shadow_case_name);
+INSTANTIATE_TEST_SUITE_P(Scenes, CpuAgainstReference, ::testing::ValuesIn(test::shadow_cases), test::shadow_case_name);
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

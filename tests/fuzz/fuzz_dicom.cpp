@@ -1,4 +1,5 @@
-// libFuzzer target: a DICOM series of one to three files cut from the input (GDCM behind the reader) (see fuzz_driver.h).
+// libFuzzer target: a DICOM series of one to three files cut from the input (GDCM behind the reader) (see
+// fuzz_driver.h).
 
 #include <cstddef>
 #include <cstdint>

@@ -33,6 +33,7 @@
 #include <volren/core/error.h>
 #include <volren/core/generators.h>
 #include <volren/core/scene.h>
+#include <volren/core/scene_file.h>
 #include <volren/core/volume.h>
 #include <volren/core/volume_io.h>
 
@@ -175,9 +176,9 @@ inline void run_dicom(std::span<const std::uint8_t> bytes) {
         if (n + 1 < count) {
             if (rest.size() < 4) break;
             length = std::min<std::size_t>(rest.size() - 4, static_cast<std::size_t>(rest[0]) |
-                                                                 (static_cast<std::size_t>(rest[1]) << 8) |
-                                                                 (static_cast<std::size_t>(rest[2]) << 16) |
-                                                                 (static_cast<std::size_t>(rest[3]) << 24));
+                                                                (static_cast<std::size_t>(rest[1]) << 8) |
+                                                                (static_cast<std::size_t>(rest[2]) << 16) |
+                                                                (static_cast<std::size_t>(rest[3]) << 24));
             rest = rest.subspan(4);
         }
         write_file("series/IM" + std::to_string(n), rest.first(length));
@@ -195,20 +196,22 @@ inline void run_scene(std::span<const std::uint8_t> bytes) {
     constexpr std::string_view set = "--set ";
     while (text.starts_with(set) && overrides.size() < 8) {
         const std::size_t end = text.find('\n');
-        overrides.emplace_back(text.substr(set.size(), end == std::string_view::npos ? std::string_view::npos
-                                                                                       : end - set.size()));
+        overrides.emplace_back(
+            text.substr(set.size(), end == std::string_view::npos ? std::string_view::npos : end - set.size()));
         text = end == std::string_view::npos ? std::string_view() : text.substr(end + 1);
     }
     volren::Scene scene = volren::parse_scene(text, "fuzz/scene.json", overrides);
-    for (double value : {-1e30, -1.0, 0.0, 0.5, 1.0, 100.0, 1e30}) (void)scene.transfer_function.evaluate(value);
+    for (double value : {-1e30, -1.0, 0.0, 0.5, 1.0, 100.0, 1e30})
+        (void)scene.transfer_function.evaluate(value);
     if (const auto* generated = std::get_if<volren::VolumeFromGenerator>(&scene.volume_source)) {
         const glm::ivec3 d = generated->options.dims;
-        if (d != glm::ivec3(0) && static_cast<std::uint64_t>(d.x) * static_cast<std::uint64_t>(d.y) *
-                                          static_cast<std::uint64_t>(d.z) <= 4096) {
+        if (d != glm::ivec3(0) &&
+            static_cast<std::uint64_t>(d.x) * static_cast<std::uint64_t>(d.y) * static_cast<std::uint64_t>(d.z) <=
+                4096) {
             volren::LoadOptions options;
             options.max_memory_bytes = 1 << 20;
-            scene.volume = std::make_shared<const volren::Volume>(volren::load_scene_volume(scene.volume_source,
-                                                                                            options));
+            scene.volume =
+                std::make_shared<const volren::Volume>(volren::load_scene_volume(scene.volume_source, options));
             use(*scene.volume);
         }
     }
@@ -261,4 +264,4 @@ inline std::optional<Target> target_from_name(std::string_view name) {
     return std::nullopt;
 }
 
-} // namespace volren_fuzz
+}  // namespace volren_fuzz

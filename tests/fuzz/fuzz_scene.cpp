@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "fuzz_driver.h"
+#include <volren/core/scene_file.h>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     volren_fuzz::run(volren_fuzz::Target::scene, {data, size});

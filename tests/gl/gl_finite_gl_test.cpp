@@ -33,13 +33,14 @@ struct Pipeline {
 };
 
 std::string name_of(const Pipeline& p) {
-    return std::string(p.renderer) + " " + std::string(to_string(p.classification)) + (p.two_dimensional ? " 2d " : " ") +
-           std::string(to_string(p.optics));
+    return std::string(p.renderer) + " " + std::string(to_string(p.classification)) +
+           (p.two_dimensional ? " 2d " : " ") + std::string(to_string(p.optics));
 }
 
 // Every combination the GL renderers accept (the others are errors, tested in gl_renderer_gl_test): gl2d post 1d,
 // gl3d post 1d / 2d and preintegrated, glray post 1d / 2d and preintegrated (emission-absorption only); emission
-// has no preintegrated variant and MIP no 2d one.
+// has no preintegrated variant and MIP neither a 2d nor a preintegrated one (renderer_capabilities.h: the maximum is
+// of one post-classified scalar, on every renderer).
 const Pipeline pipelines[] = {
     {"gl2d", Classification::post, false, Optics::emission_absorption},
     {"gl2d", Classification::post, false, Optics::absorption},
@@ -54,7 +55,6 @@ const Pipeline pipelines[] = {
     {"gl3d", Classification::post, true, Optics::emission},
     {"gl3d", Classification::preintegrated, false, Optics::emission_absorption},
     {"gl3d", Classification::preintegrated, false, Optics::absorption},
-    {"gl3d", Classification::preintegrated, false, Optics::maximum_intensity},
     {"glray", Classification::post, false, Optics::emission_absorption},
     {"glray", Classification::post, true, Optics::emission_absorption},
     {"glray", Classification::preintegrated, false, Optics::emission_absorption},
@@ -68,7 +68,7 @@ Scene opaque_constant(const Pipeline& p, double elevation) {
     scene.volume = std::make_shared<const Volume>(generate("constant", options));  // uint8, every value 100
     scene.transfer_function.points = {{0.0, {1, 1, 1}, 1.0}, {255.0, {1, 1, 1}, 1.0}};
     if (p.two_dimensional) scene.transfer_function_2d = IsovalueContours{{{100.0, {1, 1, 1}, 1.0, 1.0}}};
-    scene.renderer = p.renderer;
+    scene.renderer = *parse_renderer_kind(p.renderer);
     scene.classification = p.classification;
     scene.optics = p.optics;
     scene.sampling.step = 0.3;  // 0.27 world units: the chord of 8.1 is exactly 30 steps
@@ -90,7 +90,7 @@ TEST_F(GlFiniteTest, OpaqueConstantVolumeIsFiniteAndMeetsItsClosedForm) {
             const Scene scene = opaque_constant(p, elevation);
             const Camera camera = resolve_camera(scene);
             const glm::dvec3 lo = scene.volume->bounds_min(), hi = scene.volume->bounds_max();
-            GlRenderStats stats;
+            GlFrameStats stats;
             const Image image = test::render_gl(scene, *context_, &stats);
             const std::string what = name_of(p) + ", elevation " + std::to_string(int(elevation));
             EXPECT_EQ(stats.non_finite_channels, 0) << what;
@@ -103,13 +103,15 @@ TEST_F(GlFiniteTest, OpaqueConstantVolumeIsFiniteAndMeetsItsClosedForm) {
                     int hits = 0;
                     for (int dy = -1; dy <= 1; ++dy)
                         for (int dx = -1; dx <= 1; ++dx) {
-                            const test::PixelRay ray = test::pixel_ray(camera, image.width(), image.height(), x + dx, y + dy);
+                            const test::PixelRay ray =
+                                test::pixel_ray(camera, image.width(), image.height(), x + dx, y + dy);
                             hits += test::chord_length(ray.origin, ray.direction, lo, hi) > 0.0;
                         }
                     if (hits != 0 && hits != 9) continue;
                     const float expected = hits == 9 ? covered_value : background;
                     ++checked;
-                    for (int c = 0; c < 3; ++c) wrong += std::abs(image.at(x, y)[c] - expected) > 1e-5f;  // float rounding
+                    for (int c = 0; c < 3; ++c)
+                        wrong += std::abs(image.at(x, y)[c] - expected) > 1e-5f;  // float rounding
                 }
             EXPECT_EQ(wrong, 0) << what;
             EXPECT_GT(checked, 64 * 64 / 2) << what;
@@ -128,12 +130,12 @@ TEST_F(GlFiniteTest, StepsLandingOnTheChordStayFinite) {
             Scene scene = opaque_constant(p, 0.0);
             scene.sampling.step = step;
             scene.sampling.jitter = std::string_view(renderer) == "glray";  // a leading partial segment too
-            GlRenderStats stats;
+            GlFrameStats stats;
             const Image image = test::render_gl(scene, *context_, &stats);
             EXPECT_EQ(stats.non_finite_channels, 0) << renderer << " step " << step;
             EXPECT_NEAR(image.at(32, 32).r, 1.0f, 1e-5f) << renderer << " step " << step;
         }
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

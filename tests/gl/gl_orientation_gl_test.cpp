@@ -31,21 +31,22 @@ using test::render_gl;
 struct RendererCase {
     const char* renderer;
     Classification classification;
-    double twin_tolerance;          ///< reasons at the table below
+    double twin_tolerance;  ///< reasons at the table below
 };
 
-void PrintTo(const RendererCase& c, std::ostream* out) { *out << c.renderer; }
+void PrintTo(const RendererCase& c, std::ostream* out) {
+    *out << c.renderer;
+}
 
 class GlOrientation : public test::GlContextTest, public ::testing::WithParamInterface<RendererCase> {};
 
 Scene anatomy_scene(const RendererCase& c, std::shared_ptr<const Volume> volume) {
     Scene scene;
-    scene.renderer = c.renderer;
+    scene.renderer = *parse_renderer_kind(c.renderer);
     scene.classification = c.classification;
     scene.volume = std::move(volume);
-    scene.transfer_function.points = {{0.0, {0.2, 0.3, 0.9}, 0.0},
-                                      {60.0, {0.9, 0.6, 0.3}, 0.05},
-                                      {150.0, {1.0, 0.9, 0.8}, 0.6}};
+    scene.transfer_function.points = {
+        {0.0, {0.2, 0.3, 0.9}, 0.0}, {60.0, {0.9, 0.6, 0.3}, 0.05}, {150.0, {1.0, 0.9, 0.8}, 0.6}};
     PhongShading shading;
     shading.headlight = false;
     shading.light_direction = glm::normalize(glm::dvec3(0.6, -0.3, 0.75));
@@ -59,7 +60,8 @@ Scene anatomy_scene(const RendererCase& c, std::shared_ptr<const Volume> volume)
 
 TEST_P(GlOrientation, TwinsRenderTheSameAnatomyAsTheAxisAlignedVolume) {
     const RendererCase& c = GetParam();
-    const auto aligned = std::make_shared<const Volume>(test::anatomy({20, 16, 12}, {1.0, 1.25, 0.8}, {3.0, -2.0, 5.0}));
+    const auto aligned =
+        std::make_shared<const Volume>(test::anatomy({20, 16, 12}, {1.0, 1.25, 0.8}, {3.0, -2.0, 5.0}));
     const Scene scene = anatomy_scene(c, aligned);
     const Image expected = render_gl(scene, *context_);
     for (const auto& [twin_name, twin] : {std::pair{"quarter_turned", test::quarter_turned_twin(*aligned)},
@@ -96,7 +98,7 @@ TEST_P(GlOrientation, ConstantMediumInATurnedBoxMeetsTheChordClosedForm) {
     const glm::dvec3 extent = glm::dvec3(24.0, 24.0, 12.8);
     const glm::dvec3 centre = volume.origin() + r * (0.5 * extent);
     Scene scene;
-    scene.renderer = c.renderer;
+    scene.renderer = *parse_renderer_kind(c.renderer);
     scene.classification = c.classification;
     scene.volume = std::make_shared<const Volume>(std::move(volume));
     scene.transfer_function.points = {{0.0, colour, alpha_per_unit}};
@@ -116,8 +118,8 @@ TEST_P(GlOrientation, ConstantMediumInATurnedBoxMeetsTheChordClosedForm) {
         double sum = 0.0;
         for (int y = 0; y < 64; ++y)
             for (int x = 0; x < 64; ++x) {
-                const double chord = test::turned_chord(test::pixel_ray(camera, 64, 64, x, y), scene.volume->origin(),
-                                                        r, extent);
+                const double chord =
+                    test::turned_chord(test::pixel_ray(camera, 64, 64, x, y), scene.volume->origin(), r, extent);
                 const double opacity = 1.0 - std::exp(-sigma * chord);
                 double error = 0.0;
                 for (int k = 0; k < 3; ++k)
@@ -139,7 +141,7 @@ TEST_P(GlOrientation, ConstantMediumInATurnedBoxMeetsTheChordClosedForm) {
 TEST_P(GlOrientation, ABallAtAKnownVoxelLandsWhereItsWorldPositionProjects) {
     const RendererCase& c = GetParam();
     Scene scene = test::turned_ball_scene();
-    scene.renderer = c.renderer;
+    scene.renderer = *parse_renderer_kind(c.renderer);
     scene.classification = c.classification;
     test::expect_ball_lands_where_it_projects(scene, [&](const Scene& s) { return render_gl(s, *context_); });
 }
@@ -154,5 +156,5 @@ INSTANTIATE_TEST_SUITE_P(Gl, GlOrientation,
                                            RendererCase{"glray", Classification::post, 2e-4}),
                          [](const auto& info) { return std::string(info.param.renderer); });
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

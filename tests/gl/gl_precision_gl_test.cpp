@@ -40,15 +40,16 @@ TEST_F(GlPrecisionTest, MaximumIntensityKeepsTheMaximumInFloat) {
     const Image cpu = render_cpu(scene);
     for (const char* renderer : {"gl2d", "gl3d"})
         for (auto format : {GlOptions::Framebuffer::rgba8, GlOptions::Framebuffer::rgba16f}) {
-            scene.renderer = renderer;
+            scene.renderer = *parse_renderer_kind(renderer);
             scene.gl.framebuffer = format;
-            GlRenderStats stats;
+            GlFrameStats stats;
             const Image gl = test::render_gl(scene, *context_, &stats);
             // Inside pixels only: the outermost rows and columns lie on the box's faces (rasteriser's choice).
             double error = 0.0;
             for (int y = 1; y + 1 < gl.height(); ++y)
                 for (int x = 1; x + 1 < gl.width(); ++x)
-                    for (int c = 0; c < 3; ++c) error = std::max(error, double(std::abs(gl.at(x, y)[c] - cpu.at(x, y)[c])));
+                    for (int c = 0; c < 3; ++c)
+                        error = std::max(error, double(std::abs(gl.at(x, y)[c] - cpu.at(x, y)[c])));
             std::printf("%s MIP, gl.framebuffer %s: target %s, max difference from the CPU %.2e\n", renderer,
                         std::string(to_string(format)).c_str(), stats.framebuffer.c_str(), error);
             EXPECT_EQ(stats.framebuffer, "rgba32f");
@@ -56,5 +57,5 @@ TEST_F(GlPrecisionTest, MaximumIntensityKeepsTheMaximumInFloat) {
         }
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

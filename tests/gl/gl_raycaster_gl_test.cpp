@@ -30,9 +30,13 @@ using test::max_abs_difference;
 class GlRayTest : public test::GlContextTest {};
 
 Image render_glray(const Scene& scene, GlContext& context, RenderStats* stats = nullptr,
-                   GlRenderStats* gl_stats = nullptr) {
+                   GlFrameStats* gl_stats = nullptr) {
     GlRenderer renderer(scene, context);
-    return renderer.render(resolve_camera(scene), scene.image, stats, gl_stats);
+    RenderStats frame;
+    Image image = renderer.render(resolve_camera(scene), scene.image, {}, &frame);
+    if (gl_stats) *gl_stats = frame.gl.value();
+    if (stats) *stats = std::move(frame);
+    return image;
 }
 
 Scene engine_scene() {
@@ -40,12 +44,15 @@ Scene engine_scene() {
     GeneratorOptions options;
     options.dims = {96, 96, 42};
     scene.volume = std::make_shared<const Volume>(generate("engine_like", options));
-    scene.transfer_function.points = {{0, {0, 0, 0}, 0}, {60, {0.8, 0.5, 0.3}, 0.0}, {100, {0.9, 0.6, 0.4}, 0.05},
-                                      {150, {0.9, 0.6, 0.4}, 0.05}, {200, {0.7, 0.8, 1.0}, 0.8}};
+    scene.transfer_function.points = {{0, {0, 0, 0}, 0},
+                                      {60, {0.8, 0.5, 0.3}, 0.0},
+                                      {100, {0.9, 0.6, 0.4}, 0.05},
+                                      {150, {0.9, 0.6, 0.4}, 0.05},
+                                      {200, {0.7, 0.8, 1.0}, 0.8}};
     scene.shading = PhongShading{};
     scene.image = {128, 128, {0.05, 0.05, 0.08}};
     scene.camera = OrbitView{30.0, 25.0, 1.2};
-    scene.renderer = "glray";
+    scene.renderer = RendererKind::glray;
     return scene;
 }
 
@@ -68,7 +75,10 @@ struct AgreementCase {
 const AgreementCase agreement_cases[] = {
     {"post_1d_trilinear", [](Scene&) {}, 5e-4, 0.05},
     {"post_1d_perspective",
-     [](Scene& s) { s.camera = OrbitView{-50.0, 40.0, 1.4, Projection::perspective, 35.0}; }, 5e-4, 0.05},
+     [](Scene& s) {
+         s.camera = OrbitView{-50.0, 40.0, 1.4, Projection::perspective, 35.0};
+     },
+     5e-4, 0.05},
     {"post_1d_nearest_unshaded",
      [](Scene& s) {
          s.filter = Filter::nearest;
@@ -84,8 +94,8 @@ const AgreementCase agreement_cases[] = {
      5e-4, 0.05},
     {"post_region_boundaries",
      [](Scene& s) {
-         s.transfer_function_2d =
-             RegionBoundaries{{{60.0, {0.9, 0.6, 0.4}, 0.0}, {130.0, {0.9, 0.6, 0.4}, 0.4}, {200.0, {0.7, 0.8, 1.0}, 1.0}}};
+         s.transfer_function_2d = RegionBoundaries{
+             {{60.0, {0.9, 0.6, 0.4}, 0.0}, {130.0, {0.9, 0.6, 0.4}, 0.4}, {200.0, {0.7, 0.8, 1.0}, 1.0}}};
      },
      5e-4, 0.05},
     {"preintegrated_1d", [](Scene& s) { s.classification = Classification::preintegrated; }, 5e-4, 0.05},
@@ -115,7 +125,7 @@ TEST_P(CpuAgreement, GlrayImageAndSampleCountMatchTheCpu) {
     c.configure(scene);
     RenderStats cpu_stats, gl_stats;
     const Image cpu = render_cpu(scene, {}, &cpu_stats);
-    GlRenderStats gl_details;
+    GlFrameStats gl_details;
     const Image gl = render_glray(scene, *context, &gl_stats, &gl_details);
     EXPECT_TRUE(finite_unit(gl));
     const double error = rmse(cpu, gl), worst = max_abs_difference(cpu, gl);
@@ -166,7 +176,8 @@ TEST_F(GlRayTest, CameraInsideTheVolumeMatchesTheCpu) {
     EXPECT_LE(error, 1e-3);
     // Not empty: the interior is visible.
     double coverage = 0.0;
-    for (const glm::vec4& pixel : gl.pixels()) coverage += pixel.a;
+    for (const glm::vec4& pixel : gl.pixels())
+        coverage += pixel.a;
     EXPECT_GT(coverage / double(gl.pixels().size()), 0.05);
 }
 
@@ -221,9 +232,9 @@ TEST_F(GlRayTest, ANewTransferFunctionReclassifiesTheMacrocells) {
     second.transfer_function.points = {{0, {0, 0, 0}, 0}, {170, {0.7, 0.8, 1.0}, 0.0}, {200, {0.7, 0.8, 1.0}, 0.8}};
     GlRenderer renderer(first, *context_);
     RenderStats before, after, fresh;
-    renderer.render(resolve_camera(first), first.image, &before);
+    renderer.render(resolve_camera(first), first.image, {}, &before);
     renderer.set_transfer_functions(second.transfer_function, std::nullopt);
-    const Image changed = renderer.render(resolve_camera(second), second.image, &after);
+    const Image changed = renderer.render(resolve_camera(second), second.image, {}, &after);
     const Image expected = render_glray(second, *context_, &fresh);
     EXPECT_EQ(max_abs_difference(changed, expected), 0.0);
     EXPECT_EQ(after.samples, fresh.samples);
@@ -237,16 +248,16 @@ TEST_F(GlRayTest, ANewTransferFunctionReclassifiesTheMacrocells) {
     contours.transfer_function_2d = IsovalueContours{{{170.0, {0.7, 0.8, 1.0}, 1.0, 1.0}}};
     contour_renderer.set_transfer_functions(contours.transfer_function, contours.transfer_function_2d);
     EXPECT_EQ(max_abs_difference(contour_renderer.render(resolve_camera(contours), contours.image),
-                             render_glray(contours, *context_)),
+                                 render_glray(contours, *context_)),
               0.0);
     Scene slices = first;
-    slices.renderer = "gl3d";
+    slices.renderer = RendererKind::gl3d;
     GlRenderer slicer(slices, *context_);
     slices.transfer_function = second.transfer_function;
     slicer.set_transfer_functions(slices.transfer_function, std::nullopt);
     GlRenderer fresh_slicer(slices, *context_);
     EXPECT_EQ(max_abs_difference(slicer.render(resolve_camera(slices), slices.image),
-                             fresh_slicer.render(resolve_camera(slices), slices.image)),
+                                 fresh_slicer.render(resolve_camera(slices), slices.image)),
               0.0);
     // A change of kind needs other shaders: an error, and the renderer keeps working as before.
     EXPECT_THROW(renderer.set_transfer_functions(first.transfer_function, contours.transfer_function_2d), Error);
@@ -265,7 +276,7 @@ TEST_F(GlRayTest, ConstantVolumeMeetsTheClosedForm) {
     scene.transfer_function.points = {{0.0, colour, alpha}};
     scene.sampling.early_termination = 1.0;
     scene.image = {16, 16, background};
-    scene.renderer = "glray";
+    scene.renderer = RendererKind::glray;
     Camera camera;
     camera.position = {7.5, 7.5, 100.0};
     camera.look_at = {7.5, 7.5, 0.0};
@@ -280,7 +291,8 @@ TEST_F(GlRayTest, ConstantVolumeMeetsTheClosedForm) {
             scene.sampling.jitter = jitter;
             const Image image = render_glray(scene, *context_);
             for (const glm::vec4& pixel : image.pixels())
-                for (int c = 0; c < 3; ++c) ASSERT_NEAR(pixel[c], expected[c], 2e-5) << "step " << step;
+                for (int c = 0; c < 3; ++c)
+                    ASSERT_NEAR(pixel[c], expected[c], 2e-5) << "step " << step;
         }
     }
 }
@@ -296,18 +308,18 @@ TEST_F(GlRayTest, RaysLongerThanLlvmpipesLoopLimitAreRefusedNamingTheStep) {
     scene.transfer_function.points = {{0.0, {1, 1, 1}, 0.05}};
     scene.sampling.early_termination = 1.0;
     scene.image = {4, 4, {0, 0, 0}};
-    scene.renderer = "glray";
+    scene.renderer = RendererKind::glray;
     Camera camera;
     camera.position = {4.0, 4.0, 100.0};
     camera.look_at = {4.0, 4.0, 0.0};
     camera.height = 2.0;
     scene.camera = camera;
     scene.sampling.step = 1e-4;  // 80,000 samples along the 8-voxel chord
-    GlRenderStats stats;
+    RenderStats stats;
     GlRenderer renderer(scene, *context_);
     try {
-        (void)renderer.render(camera, scene.image, nullptr, &stats);
-        if (stats.gl_renderer.find("llvmpipe") != std::string::npos) ADD_FAILURE() << "llvmpipe must refuse";
+        (void)renderer.render(camera, scene.image, {}, &stats);
+        if (stats.gl.value().gl_renderer.find("llvmpipe") != std::string::npos) ADD_FAILURE() << "llvmpipe must refuse";
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("sampling.step:"), std::string::npos) << e.what();
     }
@@ -315,7 +327,8 @@ TEST_F(GlRayTest, RaysLongerThanLlvmpipesLoopLimitAreRefusedNamingTheStep) {
     const Image image = render_glray(scene, *context_);
     const double expected = 1.0 - std::pow(0.95, 8.0);
     // 53,333 float compositing steps of opacity 9.6e-7 each: measured within 1e-4 (relative rounding 2e-4).
-    for (const glm::vec4& pixel : image.pixels()) ASSERT_NEAR(pixel.r, expected, 5e-4);
+    for (const glm::vec4& pixel : image.pixels())
+        ASSERT_NEAR(pixel.r, expected, 5e-4);
 }
 
 TEST_F(GlRayTest, JitterIsTheCpusPerPixelOffset) {
@@ -335,7 +348,7 @@ TEST_F(GlRayTest, StatsNameTheVariant) {
     Scene scene = engine_scene();
     scene.filter = Filter::tricubic_bspline;
     scene.classification = Classification::preintegrated;
-    GlRenderStats gl_stats;
+    GlFrameStats gl_stats;
     RenderStats stats;
     render_glray(scene, *context_, &stats, &gl_stats);
     EXPECT_EQ(gl_stats.variant, "preintegrated 1d tricubic_bspline phong skipping early-termination");
@@ -382,12 +395,13 @@ TEST_F(GlRayTest, NanVoxelsAndZeroGradientsNeverReachPixels) {
     auto volume = std::make_shared<Volume>(glm::ivec3(9, 9, 9), ScalarType::float32);
     for (int k = 0; k < 9; ++k)
         for (int j = 0; j < 9; ++j)
-            for (int i = 0; i < 9; ++i) volume->set_value(i, j, k, i == 4 ? std::nan("") : (k < 5 ? 50.0 : 50.0 + i));
+            for (int i = 0; i < 9; ++i)
+                volume->set_value(i, j, k, i == 4 ? std::nan("") : (k < 5 ? 50.0 : 50.0 + i));
     scene.volume = volume;
     scene.transfer_function.points = {{0.0, {1, 0.5, 0.2}, 0.2}, {100.0, {0.2, 0.5, 1}, 0.6}};
     scene.shading = PhongShading{};
     scene.image = {24, 24, {0.3, 0.3, 0.3}};
-    scene.renderer = "glray";
+    scene.renderer = RendererKind::glray;
     for (Filter filter : {Filter::nearest, Filter::trilinear, Filter::tricubic_bspline})
         for (Classification classification : {Classification::post, Classification::preintegrated}) {
             scene.filter = filter;
@@ -396,5 +410,5 @@ TEST_F(GlRayTest, NanVoxelsAndZeroGradientsNeverReachPixels) {
         }
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -2,6 +2,7 @@
 // without one every test is skipped, which ctest reports as skipped (SKIP_REGULAR_EXPRESSION), not passed.
 
 #include <volren/gl/renderer.h>
+#include <volren/core/scene_file.h>
 
 #include <cmath>
 #include <string>
@@ -32,8 +33,11 @@ Scene engine_scene() {
     GeneratorOptions options;
     options.dims = {96, 96, 42};
     scene.volume = std::make_shared<const Volume>(generate("engine_like", options));
-    scene.transfer_function.points = {{0, {0, 0, 0}, 0}, {60, {0.8, 0.5, 0.3}, 0.0}, {100, {0.9, 0.6, 0.4}, 0.05},
-                                      {150, {0.9, 0.6, 0.4}, 0.05}, {200, {0.7, 0.8, 1.0}, 0.8}};
+    scene.transfer_function.points = {{0, {0, 0, 0}, 0},
+                                      {60, {0.8, 0.5, 0.3}, 0.0},
+                                      {100, {0.9, 0.6, 0.4}, 0.05},
+                                      {150, {0.9, 0.6, 0.4}, 0.05},
+                                      {200, {0.7, 0.8, 1.0}, 0.8}};
     scene.shading = PhongShading{};
     scene.sampling.early_termination = 1.0;  // slicing has no early termination
     scene.image = {128, 128, {0.05, 0.05, 0.08}};
@@ -63,12 +67,13 @@ TEST_P(CpuAgreement, GlImageIsCloseToTheCpuImage) {
     const std::unique_ptr<GlContext> context = test::context_or_skip(kind, reason);
     if (!context) GTEST_SKIP() << "no " << to_string(kind) << " context: " << reason;
     Scene scene = engine_scene();
-    scene.renderer = c.renderer;
+    scene.renderer = *parse_renderer_kind(c.renderer);
     scene.classification = c.classification;
     if (c.two_dimensional)
-        scene.transfer_function_2d = IsovalueContours{{{60.0, {0.9, 0.6, 0.4}, 0.35, 1.5}, {170.0, {0.7, 0.8, 1.0}, 1.0, 1.0}}};
+        scene.transfer_function_2d =
+            IsovalueContours{{{60.0, {0.9, 0.6, 0.4}, 0.35, 1.5}, {170.0, {0.7, 0.8, 1.0}, 1.0, 1.0}}};
     const Image cpu = render_cpu(scene);
-    GlRenderStats stats;
+    GlFrameStats stats;
     const Image gl = render_gl(scene, *context, &stats);
     EXPECT_TRUE(finite_unit(gl));
     const double error = rmse(cpu, gl);
@@ -109,7 +114,7 @@ TEST_F(GlTest, PreintegratedSlabsEndAtTheVolumesBox) {
     scene.classification = Classification::preintegrated;
     scene.sampling.step = 1.0;
     const Image cpu = render_cpu(scene);
-    scene.renderer = "gl3d";
+    scene.renderer = RendererKind::gl3d;
     const Image gl = render_gl(scene, *context_);
     const double cpu_error = rmse(cpu, converged), gl_error = rmse(gl, converged);
     std::printf("ramp, preintegrated, step 1: RMSE against the converged image: cpu %.5f, gl3d %.5f\n", cpu_error,
@@ -123,7 +128,7 @@ TEST_F(GlTest, StackSwitchAt45DegreesLeavesNoHoles) {
     // Either side of the switch the two stacks must both cover the volume: the images agree with each other and
     // with the CPU's silhouette.
     Scene scene = engine_scene();
-    scene.renderer = "gl2d";
+    scene.renderer = RendererKind::gl2d;
     Image images[2];
     int index = 0;
     for (double azimuth : {44.999, 45.001}) {
@@ -170,10 +175,11 @@ TEST_F(GlTest, ConstantVolumeMatchesTheClosedFormWithinOneSlice) {
     const glm::dvec3 expected = colour * (1.0 - transmittance) + background * transmittance;
     const double one_slice = corrected_opacity(alpha, 0.5, 1.0);
     for (const char* renderer : {"gl3d", "gl2d"}) {
-        scene.renderer = renderer;
+        scene.renderer = *parse_renderer_kind(renderer);
         const Image image = render_gl(scene, *context_);
         for (const glm::vec4& pixel : image.pixels())
-            for (int c = 0; c < 3; ++c) ASSERT_NEAR(pixel[c], expected[c], one_slice) << renderer;
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(pixel[c], expected[c], one_slice) << renderer;
     }
 }
 
@@ -202,19 +208,20 @@ TEST_F(GlTest, OpticalModelsMatchTheirClosedFormsWithinOneSlice) {
     };
     for (const ModelCase& model : cases)
         for (const char* renderer : {"gl3d", "gl2d"}) {
-            scene.renderer = renderer;
+            scene.renderer = *parse_renderer_kind(renderer);
             scene.optics = model.optics;
-            GlRenderStats stats;
+            GlFrameStats stats;
             const Image image = render_gl(scene, *context_, &stats);
             const double tolerance = model.one_slice * (std::string_view(renderer) == "gl2d" ? 2.0 : 1.0);
-            EXPECT_EQ(stats.variant, std::string(std::string_view(renderer) == "gl2d" ? "STACK_2D " : "") + model.variant);
+            EXPECT_EQ(stats.variant,
+                      std::string(std::string_view(renderer) == "gl2d" ? "STACK_2D " : "") + model.variant);
             for (const glm::vec4& pixel : image.pixels())
                 for (int c = 0; c < 3; ++c)
                     ASSERT_NEAR(pixel[c], model.expected[c], tolerance) << renderer << " " << to_string(model.optics);
         }
     scene.shadows = Shadows{};
     scene.optics = Optics::emission_absorption;
-    scene.renderer = "gl2d";
+    scene.renderer = RendererKind::gl2d;
     EXPECT_THROW(render_gl(scene, *context_), Error) << "gl2d has no shadows (gl_shadows_gl_test.cpp): an error";
 }
 
@@ -228,7 +235,7 @@ TEST_F(GlTest, FramebufferPrecisionShowsInManyFaintSlices) {
     scene.transfer_function.points = {{0.0, {1, 1, 1}, 1e-4}};
     scene.transfer_function.opacity_unit_distance = 0.1;
     scene.sampling.step = 0.1;  // 10,000 slices through the 1000-voxel depth, each alpha 1e-4
-    scene.renderer = "gl3d";
+    scene.renderer = RendererKind::gl3d;
     scene.image = {4, 4, {0, 0, 0}};
     Camera camera;
     camera.position = {1.5, 1.5, 2000.0};
@@ -239,9 +246,10 @@ TEST_F(GlTest, FramebufferPrecisionShowsInManyFaintSlices) {
     const double expected = 1.0 - std::pow(1.0 - 1e-4, 10000.0);
     double errors[3];
     int n = 0;
-    for (auto format : {GlOptions::Framebuffer::rgba8, GlOptions::Framebuffer::rgba16f, GlOptions::Framebuffer::rgba32f}) {
+    for (auto format :
+         {GlOptions::Framebuffer::rgba8, GlOptions::Framebuffer::rgba16f, GlOptions::Framebuffer::rgba32f}) {
         scene.gl.framebuffer = format;
-        GlRenderStats stats;
+        GlFrameStats stats;
         const Image image = render_gl(scene, *context_, &stats);
         errors[n] = std::abs(image.at(2, 2).r - expected);
         RecordProperty(std::string("error_") + std::string(to_string(format)), std::to_string(errors[n]));
@@ -260,12 +268,12 @@ TEST(GlContexts, EglAndOsmesaRenderTheSameImage) {
     if (!test::both_headless_contexts(contexts, reason))
         GTEST_SKIP() << "both headless contexts are needed: " << reason;
     Scene scene = engine_scene();
-    scene.renderer = "gl3d";
+    scene.renderer = RendererKind::gl3d;
     scene.image = {64, 64, {0.05, 0.05, 0.08}};
     Image images[2];
     for (int n = 0; n < 2; ++n) {
         contexts[n]->make_current();
-        GlRenderStats stats;
+        GlFrameStats stats;
         images[n] = render_gl(scene, *contexts[n], &stats);
         EXPECT_NE(stats.context.find(n == 0 ? "egl" : "osmesa"), std::string::npos);
         EXPECT_TRUE(finite_unit(images[n]));
@@ -275,18 +283,18 @@ TEST(GlContexts, EglAndOsmesaRenderTheSameImage) {
 
 TEST_F(GlTest, UnsupportedSettingsAreErrors) {
     Scene scene = engine_scene();
-    scene.renderer = "gl3d";
+    scene.renderer = RendererKind::gl3d;
     scene.classification = Classification::pre;
     EXPECT_THROW(GlRenderer(scene, *context_), Error);
     scene.classification = Classification::post;
     scene.filter = Filter::tricubic_bspline;
     EXPECT_THROW(GlRenderer(scene, *context_), Error);
     scene.filter = Filter::trilinear;
-    scene.renderer = "gl2d";
+    scene.renderer = RendererKind::gl2d;
     scene.transfer_function_2d = Widgets2D{};
     EXPECT_THROW(GlRenderer(scene, *context_), Error);
     scene.transfer_function_2d.reset();
-    scene.renderer = "cpu";
+    scene.renderer = RendererKind::cpu;
     EXPECT_THROW(GlRenderer(scene, *context_), Error);
 }
 
@@ -295,17 +303,18 @@ TEST_F(GlTest, NanVoxelsNeverReachPixels) {
     auto volume = std::make_shared<Volume>(glm::ivec3(9, 9, 9), ScalarType::float32);
     for (int k = 0; k < 9; ++k)
         for (int j = 0; j < 9; ++j)
-            for (int i = 0; i < 9; ++i) volume->set_value(i, j, k, i == 4 ? std::nan("") : 50.0 + i);
+            for (int i = 0; i < 9; ++i)
+                volume->set_value(i, j, k, i == 4 ? std::nan("") : 50.0 + i);
     scene.volume = volume;
     scene.transfer_function.points = {{0.0, {1, 0.5, 0.2}, 0.2}, {100.0, {0.2, 0.5, 1}, 0.6}};
     scene.shading = PhongShading{};
     scene.image = {24, 24, {0.3, 0.3, 0.3}};
     for (const char* renderer : {"gl2d", "gl3d"}) {
-        scene.renderer = renderer;
+        scene.renderer = *parse_renderer_kind(renderer);
         EXPECT_TRUE(finite_unit(render_gl(scene, *context_)));
     }
     // gl3d's half-angle shadows (gl_shadows_gl_test.cpp): a light from above, below and the side, and unshaded.
-    scene.renderer = "gl3d";
+    scene.renderer = RendererKind::gl3d;
     scene.shadows = Shadows{};
     for (const glm::dvec3 light : {glm::dvec3(0, 0, 1), glm::dvec3(0, 0, -1), glm::dvec3(1, 1, 0)}) {
         scene.shading = PhongShading{};
@@ -317,5 +326,5 @@ TEST_F(GlTest, NanVoxelsNeverReachPixels) {
     }
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

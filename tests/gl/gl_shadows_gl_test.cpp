@@ -32,7 +32,9 @@ class GlShadowsTest : public test::GlContextTest {};
 // The two branches of half-angle slicing: the light on the viewer's side (eye front to back, "under") and behind
 // the volume (eye back to front, "over").
 enum class LightSide { viewer, behind };
-const char* name(LightSide side) { return side == LightSide::viewer ? "viewer_side" : "from_behind"; }
+const char* name(LightSide side) {
+    return side == LightSide::viewer ? "viewer_side" : "from_behind";
+}
 
 // A 48 x 16 x 24 float volume, nearest filtering, lit from above at an angle (to_light (0.6, 0, 0.8)): a lit layer
 // (value 100, voxels z 2..5) under an occluder slab (value 200, voxels z 14..18, x 0..20) that emits nothing.
@@ -54,15 +56,18 @@ Scene occluder_scene(LightSide side) {
     volume->set_origin({0.0213, 0.0, 0.0371});
     scene.volume = volume;
     // Plateaus around 100 and 200, so that the table's nearest entry is exactly the plateau.
-    scene.transfer_function.points = {{0.0, {0, 0, 0}, 0.0},         {80.0, {0, 0, 0}, 0.0},
-                                      {90.0, {1.0, 0.8, 0.6}, 0.05}, {110.0, {1.0, 0.8, 0.6}, 0.05},
-                                      {180.0, {0, 0, 0}, occluder_alpha}, {220.0, {0, 0, 0}, occluder_alpha}};
+    scene.transfer_function.points = {{0.0, {0, 0, 0}, 0.0},
+                                      {80.0, {0, 0, 0}, 0.0},
+                                      {90.0, {1.0, 0.8, 0.6}, 0.05},
+                                      {110.0, {1.0, 0.8, 0.6}, 0.05},
+                                      {180.0, {0, 0, 0}, occluder_alpha},
+                                      {220.0, {0, 0, 0}, occluder_alpha}};
     scene.filter = Filter::nearest;
     scene.shading = PhongShading{0.0, 1.0, 0.0, 1.0, false, glm::normalize(glm::dvec3(0.6, 0.0, 0.8))};
     scene.shadows = Shadows{};
     scene.sampling.step = 0.125;
     scene.sampling.early_termination = 1.0;
-    scene.renderer = "gl3d";
+    scene.renderer = RendererKind::gl3d;
     scene.image = {96, 32, {0.0, 0.0, 0.0}};
     Camera camera;
     camera.projection = Projection::orthographic;
@@ -83,7 +88,7 @@ class OccluderSlab : public GlShadowsTest, public ::testing::WithParamInterface<
 TEST_P(OccluderSlab, ShadowRatioIsTheOccludersTransmittance) {
     const LightSide side = GetParam();
     const Scene scene = occluder_scene(side);
-    GlRenderStats stats;
+    GlFrameStats stats;
     const Image image = render_gl(scene, *context_, &stats);
     ASSERT_TRUE(finite_unit(image));
     const CameraRays rays(std::get<Camera>(scene.camera), scene.image.width, scene.image.height);
@@ -129,7 +134,7 @@ INSTANTIATE_TEST_SUITE_P(LightSides, OccluderSlab, ::testing::Values(LightSide::
 // viewer's side or behind the volume.
 Scene engine_with_shadows(LightSide side) {
     Scene scene = test::engine_scene(true, 96, 96);
-    scene.renderer = "gl3d";
+    scene.renderer = RendererKind::gl3d;
     scene.shadows = Shadows{};
     scene.sampling.early_termination = 1.0;  // slicing has no early termination
     scene.image.background = {0.05, 0.05, 0.08};
@@ -178,7 +183,7 @@ TEST_P(CpuShadows, GlImageIsCloseToTheCpuImage) {
         scene.transfer_function_2d =
             IsovalueContours{{{100.0, {0.9, 0.6, 0.4}, 0.35, 1.5}, {170.0, {0.7, 0.8, 1.0}, 1.0, 1.0}}};
     const Image cpu = render_cpu(scene);
-    GlRenderStats stats;
+    GlFrameStats stats;
     const Image gl = render_gl(scene, *context_, &stats);
     EXPECT_TRUE(finite_unit(gl));
     const double error = rmse(cpu, gl);
@@ -203,9 +208,8 @@ const CpuCase cpu_cases[] = {
     {"post_perspective", Classification::post, Optics::emission_absorption, true, LightSide::viewer, 0.02, true},
     {"post_perspective", Classification::post, Optics::emission_absorption, true, LightSide::behind, 0.005, true},
 };
-INSTANTIATE_TEST_SUITE_P(Cases, CpuShadows, ::testing::ValuesIn(cpu_cases), [](const auto& info) {
-    return std::string(info.param.name) + "_" + name(info.param.side);
-});
+INSTANTIATE_TEST_SUITE_P(Cases, CpuShadows, ::testing::ValuesIn(cpu_cases),
+                         [](const auto& info) { return std::string(info.param.name) + "_" + name(info.param.side); });
 
 // Why gl3d and the CPU differ most where lit surfaces are seen: resampling the volume at half-voxel spacing (the
 // values the trilinear filter reconstructs, so the same continuous field) gives the CPU light cells twice as dense;
@@ -254,7 +258,7 @@ class GlrayShadows : public GlShadowsTest, public ::testing::WithParamInterface<
 TEST_P(GlrayShadows, MatchTheCpu) {
     const GlrayCase& c = GetParam();
     Scene scene = engine_with_shadows(c.side);
-    scene.renderer = "glray";
+    scene.renderer = RendererKind::glray;
     scene.classification = c.classification;
     scene.shadows = Shadows{c.quality};
     scene.sampling.early_termination = 0.99;  // glray terminates rays as the CPU does
@@ -265,8 +269,8 @@ TEST_P(GlrayShadows, MatchTheCpu) {
     RenderStats cpu_stats, gl_stats;
     const Image cpu = render_cpu(scene, {}, &cpu_stats);
     GlRenderer renderer(scene, *context_);
-    GlRenderStats gl_details;
-    const Image gl = renderer.render(resolve_camera(scene), scene.image, &gl_stats, &gl_details);
+    const Image gl = renderer.render(resolve_camera(scene), scene.image, {}, &gl_stats);
+    const GlFrameStats gl_details = gl_stats.gl.value();
     EXPECT_TRUE(finite_unit(gl));
     const double error = rmse(cpu, gl);
     std::printf("glray %s %s: RMSE %.2e against the CPU, variant %s\n", c.name, name(c.side), error,
@@ -296,9 +300,8 @@ const GlrayCase glray_cases[] = {
     {"isovalue_contours", Classification::post, true, true, Shadows::Quality::high, LightSide::behind},
     {"unshaded_headlight", Classification::post, false, false, Shadows::Quality::high, LightSide::viewer},
 };
-INSTANTIATE_TEST_SUITE_P(Cases, GlrayShadows, ::testing::ValuesIn(glray_cases), [](const auto& info) {
-    return std::string(info.param.name) + "_" + name(info.param.side);
-});
+INSTANTIATE_TEST_SUITE_P(Cases, GlrayShadows, ::testing::ValuesIn(glray_cases),
+                         [](const auto& info) { return std::string(info.param.name) + "_" + name(info.param.side); });
 
 TEST_F(GlShadowsTest, AnisotropicVolumeAwayFromTheOriginAgreesWithTheCpu) {
     // World units everywhere: the slices, the light buffer's projection and the light volume's sweep must follow the
@@ -313,11 +316,11 @@ TEST_F(GlShadowsTest, AnisotropicVolumeAwayFromTheOriginAgreesWithTheCpu) {
         scene.volume = std::make_shared<const Volume>(generate("engine_like", options));
         const Image cpu = render_cpu(scene);
         for (const char* renderer : {"gl3d", "glray"}) {
-            scene.renderer = renderer;
-            scene.sampling.early_termination = scene.renderer == "glray" ? 0.99 : 1.0;
-            const Image cpu_image = scene.renderer == "glray" ? render_cpu(scene) : cpu;
+            scene.renderer = *parse_renderer_kind(renderer);
+            scene.sampling.early_termination = scene.renderer == RendererKind::glray ? 0.99 : 1.0;
+            const Image cpu_image = scene.renderer == RendererKind::glray ? render_cpu(scene) : cpu;
             const Image gl = render_gl(scene, *context_);
-            const double error = rmse(cpu_image, gl), limit = scene.renderer == "glray" ? 2e-5 : 0.02;
+            const double error = rmse(cpu_image, gl), limit = scene.renderer == RendererKind::glray ? 2e-5 : 0.02;
             std::printf("anisotropic %s %s: RMSE %.2e\n", renderer, name(side), error);
             const std::string case_name = std::string("gl_shadows_anisotropic_") + renderer + "_" + name(side);
             EXPECT_LE(error, limit) << test::write_comparison_images(case_name, cpu_image, gl);
@@ -331,8 +334,9 @@ TEST_F(GlShadowsTest, HalfAngleSlicingWithoutAttenuationMatchesViewAlignedSlicin
     // slice planes' different phase.
     for (LightSide side : {LightSide::viewer, LightSide::behind}) {
         Scene scene = engine_with_shadows(side);
-        for (auto& point : scene.transfer_function.points) point.alpha = std::min(point.alpha, 1e-3);
-        GlRenderStats with_stats, without_stats;
+        for (auto& point : scene.transfer_function.points)
+            point.alpha = std::min(point.alpha, 1e-3);
+        GlFrameStats with_stats, without_stats;
         const Image with = render_gl(scene, *context_, &with_stats);
         scene.shadows.reset();
         const Image without = render_gl(scene, *context_, &without_stats);
@@ -349,11 +353,12 @@ TEST_F(GlShadowsTest, NewTransferFunctionsReachTheLightPass) {
     // light: the image equals a new renderer's, and it changed.
     for (const char* name : {"gl3d", "glray"}) {
         Scene scene = engine_with_shadows(LightSide::behind);
-        scene.renderer = name;
+        scene.renderer = *parse_renderer_kind(name);
         scene.image = {48, 48, {0, 0, 0}};
         GlRenderer renderer(scene, *context_);
         const Image before = renderer.render(resolve_camera(scene), scene.image);
-        for (auto& point : scene.transfer_function.points) point.alpha = std::min(1.0, point.alpha * 3.0);
+        for (auto& point : scene.transfer_function.points)
+            point.alpha = std::min(1.0, point.alpha * 3.0);
         renderer.set_transfer_functions(scene.transfer_function, std::nullopt);
         const Image changed = renderer.render(resolve_camera(scene), scene.image);
         EXPECT_EQ(max_abs_difference(changed, render_gl(scene, *context_)), 0.0) << name;
@@ -389,7 +394,7 @@ TEST_F(GlShadowsTest, QualityLevelsSetTheLightBufferSize) {
     int n = 0;
     for (auto quality : {Shadows::Quality::high, Shadows::Quality::medium, Shadows::Quality::low}) {
         scene.shadows = Shadows{quality};
-        GlRenderStats stats;
+        GlFrameStats stats;
         EXPECT_TRUE(finite_unit(render_gl(scene, *context_, &stats)));
         sizes[n++] = stats.light_buffer_size;
     }
@@ -411,7 +416,7 @@ TEST(GlShadowsContexts, EglAndOsmesaRenderTheSameShadows) {
         for (int n = 0; n < 2; ++n) {
             contexts[n]->make_current();
             Scene scene = occluder_scene(LightSide::behind);
-            scene.renderer = renderer;
+            scene.renderer = *parse_renderer_kind(renderer);
             images[n] = render_gl(scene, *contexts[n]);
             EXPECT_TRUE(finite_unit(images[n])) << renderer;
         }
@@ -431,9 +436,11 @@ std::string error_of(const Scene& scene, GlContext& context) {
 TEST_F(GlShadowsTest, WhatCannotBeDoneIsAnErrorNamingShadows) {
     Scene scene = engine_with_shadows(LightSide::viewer);
     scene.image = {16, 16, {0, 0, 0}};
-    scene.renderer = "gl2d";
-    EXPECT_NE(error_of(scene, *context_).find("gl2d: shadows: cpu, gl3d and glray only"), std::string::npos);
-    scene.renderer = "gl3d";
+    scene.renderer = RendererKind::gl2d;
+    EXPECT_NE(
+        error_of(scene, *context_).find("shadows: not available in gl2d: half-angle slicing needs slices at any angle"),
+        std::string::npos);
+    scene.renderer = RendererKind::gl3d;
     scene.optics = Optics::absorption;  // a scene built in code skips the parser's check
     EXPECT_NE(error_of(scene, *context_).find("shadows: absorption has no emission"), std::string::npos);
     scene.optics = Optics::emission_absorption;
@@ -448,5 +455,5 @@ TEST_F(GlShadowsTest, WhatCannotBeDoneIsAnErrorNamingShadows) {
     EXPECT_NE(error_of(scene, *context_).find("gl3d: shadows: the perspective camera is inside"), std::string::npos);
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -40,8 +40,7 @@ double gl3d_rmse_limit(ShadowScene scene, Shadows::Quality quality) {
     return scene == ShadowScene::occluder ? occluder[q] : blob[q];
 }
 
-class GlShadowsReferenceTest : public test::GlContextTest,
-                               public ::testing::WithParamInterface<test::ShadowCase> {};
+class GlShadowsReferenceTest : public test::GlContextTest, public ::testing::WithParamInterface<test::ShadowCase> {};
 
 // gl3d within gl3d_rmse_limit and glray within the CPU's light_volume_rmse_limit (it sweeps the same light volume;
 // gl_shadows_gl_test.cpp holds it to the CPU's image within 2e-5). Prints the table of docs/effects.md, section 2.
@@ -50,7 +49,7 @@ TEST_P(GlShadowsReferenceTest, RenderersMeetEq37) {
     Scene scene = test::shadow_scene(c.scene, c.side);
     const auto [unlit_reference, lit_reference] = test::reference_images(scene);
     for (const char* renderer : {"gl3d", "glray"}) {
-        scene.renderer = renderer;
+        scene.renderer = *parse_renderer_kind(renderer);
         Scene unlit = scene;
         unlit.shadows.reset();
         const Image unlit_image = test::render_gl(unlit, *context_);
@@ -63,8 +62,8 @@ TEST_P(GlShadowsReferenceTest, RenderersMeetEq37) {
             const std::string quality_name(to_string(quality));
             std::printf("%s %s %s %s: RMSE %.4f max %.4f\n", name(c.scene), name(c.side), renderer,
                         quality_name.c_str(), error, test::max_rgb_difference(lit_reference, image));
-            const double limit = scene.renderer == "gl3d" ? gl3d_rmse_limit(c.scene, quality)
-                                                          : test::light_volume_rmse_limit(c.scene, quality);
+            const double limit = scene.renderer == RendererKind::gl3d ? gl3d_rmse_limit(c.scene, quality)
+                                                                      : test::light_volume_rmse_limit(c.scene, quality);
             const std::string case_name = std::string("shadows_reference_") + renderer + "_" + name(c.scene) + "_" +
                                           name(c.side) + "_" + quality_name;
             EXPECT_LE(error, limit) << renderer << " " << quality_name << ": "
@@ -76,5 +75,5 @@ TEST_P(GlShadowsReferenceTest, RenderersMeetEq37) {
 INSTANTIATE_TEST_SUITE_P(Scenes, GlShadowsReferenceTest, ::testing::ValuesIn(test::shadow_cases),
                          test::shadow_case_name);
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -61,7 +61,8 @@ bool crosses_a_layer(const PixelRay& ray, const Volume& volume, int axis) {
         const double t = (plane - ray.origin[axis]) / ray.direction[axis];
         const glm::dvec3 p = ray.origin + t * ray.direction;
         bool inside = t > 0.0;
-        for (int a = 0; a < 3; ++a) inside = inside && (a == axis || (p[a] >= lo[a] && p[a] <= hi[a]));
+        for (int a = 0; a < 3; ++a)
+            inside = inside && (a == axis || (p[a] >= lo[a] && p[a] <= hi[a]));
         if (inside) return true;
     }
     return false;
@@ -70,7 +71,7 @@ bool crosses_a_layer(const PixelRay& ray, const Volume& volume, int axis) {
 /// The closed form per pixel: c * (1 - exp(-sigma * chord)) over black, opacity the same 1 - exp(-sigma * chord);
 /// for gl2d 0 where the ray crosses no voxel layer of the stack (the axis of the view's largest component).
 Image closed_form(const Scene& scene) {
-    const bool stack_2d = scene.renderer == "gl2d";
+    const bool stack_2d = scene.renderer == RendererKind::gl2d;
     const double sigma = -std::log(1.0 - alpha_per_unit);  // per unit length (opacity_unit_distance 1)
     const Camera camera = std::get<Camera>(scene.camera);
     const glm::dvec3 lo = scene.volume->bounds_min(), hi = scene.volume->bounds_max();
@@ -91,10 +92,10 @@ Image closed_form(const Scene& scene) {
 }
 
 struct PathError {
-    double max_error = 0.0;      ///< the largest |pixel - closed form| of any colour channel
-    double mean_error = 0.0;     ///< over the pixels whose chord is positive
-    int covered = 0;             ///< pixels whose ray meets the box
-    int over_tolerance = 0;      ///< covered pixels off by more than the test's tolerance
+    double max_error = 0.0;   ///< the largest |pixel - closed form| of any colour channel
+    double mean_error = 0.0;  ///< over the pixels whose chord is positive
+    int covered = 0;          ///< pixels whose ray meets the box
+    int over_tolerance = 0;   ///< covered pixels off by more than the test's tolerance
 };
 
 /// The image against the closed form, channel by channel; tolerance only counts the pixels beyond it.
@@ -104,7 +105,8 @@ PathError against(const Image& expected, const Image& image, double tolerance) {
     for (int y = 0; y < image.height(); ++y)
         for (int x = 0; x < image.width(); ++x) {
             double error = 0.0;
-            for (int c = 0; c < 3; ++c) error = std::max(error, double(std::abs(image.at(x, y)[c] - expected.at(x, y)[c])));
+            for (int c = 0; c < 3; ++c)
+                error = std::max(error, double(std::abs(image.at(x, y)[c] - expected.at(x, y)[c])));
             result.max_error = std::max(result.max_error, error);
             if (expected.at(x, y).a > 0.0f || image.at(x, y).a > 0.0f) {
                 ++result.covered;
@@ -130,26 +132,29 @@ struct SlabCase {
     const char* name;
     const char* renderer;
     Camera camera;
-    double max_error;            ///< the largest error allowed, with its reason in the table below
-    double pixels_over_fraction; ///< the fraction of pixels allowed beyond max_error (silhouette pixels)
+    double max_error;             ///< the largest error allowed, with its reason in the table below
+    double pixels_over_fraction;  ///< the fraction of pixels allowed beyond max_error (silhouette pixels)
     Classification classification = Classification::post;
 };
 
-void PrintTo(const SlabCase& c, std::ostream* out) { *out << c.name; }
+void PrintTo(const SlabCase& c, std::ostream* out) {
+    *out << c.name;
+}
 
 class SlabPath : public GlSlabPathTest, public ::testing::WithParamInterface<SlabCase> {};
 
 TEST_P(SlabPath, ConstantMediumMeetsTheChordClosedForm) {
     const SlabCase& c = GetParam();
     Scene scene = constant_box(c.camera, 96);
-    scene.renderer = c.renderer;
+    scene.renderer = *parse_renderer_kind(c.renderer);
     scene.classification = c.classification;
-    GlRenderStats stats;
+    GlFrameStats stats;
     const Image image = render_gl(scene, *context_, &stats);
     const Image expected = closed_form(scene);
     const PathError error = against(expected, image, c.max_error);
     std::printf("%s: max error %.5f, mean %.6f over %d covered pixels, %d beyond %.4f, %d slices\n", c.name,
-                error.max_error, error.mean_error, error.covered, error.over_tolerance, c.max_error, stats.slices_drawn);
+                error.max_error, error.mean_error, error.covered, error.over_tolerance, c.max_error,
+                stats.slices_drawn);
     RecordProperty("max_error", std::to_string(error.max_error));
     EXPECT_EQ(stats.non_finite_channels, 0);
     EXPECT_GT(error.covered, 96 * 96 / 10) << "the view must see the box";
@@ -183,13 +188,12 @@ const SlabCase slab_cases[] = {
     {"gl3d_oblique_orthographic", "gl3d", oblique_orthographic(), 0.002, 0.01},
     {"gl2d_perspective_outside", "gl2d", perspective_camera(centre + glm::dvec3(-40, -52, 30), centre, 40.0), 0.002,
      0.002},
-    {"gl2d_perspective_inside", "gl2d", perspective_camera({20.0, 12.0, 8.0}, {5.0, 30.0, 14.0}, 100.0), 0.002,
-     0.002},
+    {"gl2d_perspective_inside", "gl2d", perspective_camera({20.0, 12.0, 8.0}, {5.0, 30.0, 14.0}, 100.0), 0.002, 0.002},
     {"gl2d_oblique_orthographic", "gl2d", oblique_orthographic(), 0.002, 0.002},
     {"gl3d_preintegrated_perspective_outside", "gl3d",
      perspective_camera(centre + glm::dvec3(-40, -52, 30), centre, 40.0), 0.03, 0.01, Classification::preintegrated},
-    {"gl3d_preintegrated_perspective_inside", "gl3d",
-     perspective_camera({20.0, 12.0, 8.0}, {5.0, 30.0, 14.0}, 100.0), 0.03, 0.01, Classification::preintegrated},
+    {"gl3d_preintegrated_perspective_inside", "gl3d", perspective_camera({20.0, 12.0, 8.0}, {5.0, 30.0, 14.0}, 100.0),
+     0.03, 0.01, Classification::preintegrated},
 };
 INSTANTIATE_TEST_SUITE_P(Slicing, SlabPath, ::testing::ValuesIn(slab_cases),
                          [](const auto& info) { return std::string(info.param.name); });
@@ -204,5 +208,5 @@ TEST(SlabPathClosedForm, CpuRaycasterMeetsIt) {
     }
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -22,7 +22,7 @@ Scene sphere_scene() {
     scene.volume = std::make_shared<const Volume>(generate("sphere", options));
     scene.transfer_function.points = {{0, {1, 1, 1}, 0}, {100, {1, 0.6, 0.3}, 0.0}, {160, {1, 0.8, 0.6}, 0.9}};
     scene.shading = PhongShading{};
-    scene.renderer = "gl3d";
+    scene.renderer = RendererKind::gl3d;
     scene.image = {48, 40, {0.1, 0.1, 0.1}};
     scene.camera = OrbitView{30.0, 20.0, 1.0};
     return scene;
@@ -36,10 +36,10 @@ TEST(GlfwContext, RendersTheSameImageAsAHeadlessContext) {
         GTEST_SKIP() << "no window context: " << e.what();
     }
     const Scene scene = sphere_scene();
-    GlRenderStats stats;
+    RenderStats stats;
     GlRenderer in_window(scene, *window);
-    const Image windowed = in_window.render(resolve_camera(scene), scene.image, nullptr, &stats);
-    EXPECT_NE(stats.context.find("glfw"), std::string::npos);
+    const Image windowed = in_window.render(resolve_camera(scene), scene.image, {}, &stats);
+    EXPECT_NE(stats.gl.value().context.find("glfw"), std::string::npos);
     const auto headless = create_gl_context();
     GlRenderer off_screen(scene, *headless);
     const Image reference = off_screen.render(resolve_camera(scene), scene.image);
@@ -49,5 +49,5 @@ TEST(GlfwContext, RendersTheSameImageAsAHeadlessContext) {
     EXPECT_GT(reference.at(24, 20).a, 0.5f);
 }
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

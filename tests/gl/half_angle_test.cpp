@@ -52,7 +52,8 @@ TEST(HalfAngle, OffsetsRunAwayFromTheLight) {
     auto along_the_light = [&](double offset) {
         const std::vector<glm::dvec3> polygon = slice_polygon(lo, hi, -slicing.normal, offset);
         glm::dvec3 centre(0.0);
-        for (const glm::dvec3& p : polygon) centre += p / double(polygon.size());
+        for (const glm::dvec3& p : polygon)
+            centre += p / double(polygon.size());
         return glm::dot(slicing.normal, centre);
     };
     for (std::size_t n = 1; n < offsets.size(); ++n) {
@@ -78,7 +79,8 @@ TEST(HalfAngle, TheLightProjectionMapsTheBoundingSphereIntoClipSpace) {
     for (const glm::dvec3 p : {glm::dvec3(radius, 0, 0), glm::dvec3(0, radius, 0), glm::dvec3(0, 0, radius),
                                glm::dvec3(0, 0, -radius), glm::dvec3(-radius, 0, 0)}) {
         const glm::dvec4 clip = projection * glm::dvec4(p, 1.0);
-        for (int c = 0; c < 3; ++c) EXPECT_LE(std::abs(clip[c]), 1.0 + 1e-9) << c;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_LE(std::abs(clip[c]), 1.0 + 1e-9) << c;
         EXPECT_NEAR(clip.w, 1.0, 1e-12);
     }
     // Along the light the projection does not move a point's (x, y).
@@ -95,5 +97,5 @@ TEST(HalfAngle, LightBufferSizeFollowsTheStride) {
     EXPECT_EQ(light_buffer_size(1.0, 1.0, 4, 4096), 16) << "at least 16 texels";
 }
 
-} // namespace
-} // namespace volren::gl
+}  // namespace
+}  // namespace volren::gl

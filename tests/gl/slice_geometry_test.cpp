@@ -43,7 +43,9 @@ std::pair<double, double> extent_along(const Box& box, const glm::dvec3& directi
     return {lowest, highest};
 }
 
-double cross_2d(const glm::dvec2& a, const glm::dvec2& b) { return a.x * b.y - a.y * b.x; }
+double cross_2d(const glm::dvec2& a, const glm::dvec2& b) {
+    return a.x * b.y - a.y * b.x;
+}
 
 // Signed polygon area in the plane, positive for counter-clockwise seen from +n.
 double signed_area(const std::vector<glm::dvec3>& polygon, const glm::dvec3& n) {
@@ -72,7 +74,8 @@ std::string describe(const std::vector<glm::dvec3>& polygon) {
     std::ostringstream out;
     out.precision(17);
     out << polygon.size() << " vertices:";
-    for (const glm::dvec3& p : polygon) out << " (" << p.x << ", " << p.y << ", " << p.z << ")";
+    for (const glm::dvec3& p : polygon)
+        out << " (" << p.x << ", " << p.y << ", " << p.z << ")";
     return out.str();
 }
 
@@ -172,9 +175,10 @@ PlaneCheck check_plane(const Box& box, const glm::dvec3& normal, double offset, 
             const glm::dvec2 q(-radius + (column + 0.5) * cell, -radius + (row + 0.5) * cell);
             const glm::dvec3 local = origin_local + q.x * u + q.y * v;
             double box_depth = std::numeric_limits<double>::infinity();  // > 0 inside the box
-            for (int axis = 0; axis < 3; ++axis) box_depth = std::min(box_depth, half[axis] - std::abs(local[axis]));
-            double polygon_depth = planar.empty() ? -std::numeric_limits<double>::infinity()
-                                                  : std::numeric_limits<double>::infinity();
+            for (int axis = 0; axis < 3; ++axis)
+                box_depth = std::min(box_depth, half[axis] - std::abs(local[axis]));
+            double polygon_depth =
+                planar.empty() ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
             for (std::size_t i = 0; i < planar.size(); ++i) {
                 const glm::dvec2 edge = planar[(i + 1) % planar.size()] - planar[i];
                 polygon_depth = std::min(polygon_depth, cross_2d(edge, q - planar[i]) / edge_length[i]);
@@ -209,24 +213,24 @@ glm::dvec3 random_normal(std::mt19937& rng) {
     const auto sign = [&] { return coin(rng) ? 1.0 : -1.0; };
     glm::dvec3 n(0.0);
     switch (kind(rng)) {
-        case 0:  // axis-aligned: planes parallel to faces
-            n[axis(rng)] = sign();
-            break;
-        case 1: {  // 45 degrees between two axes: planes containing an axis direction
-            const int a = axis(rng);
-            n[a] = sign();
-            n[(a + 1 + coin(rng)) % 3] = sign();
-            break;
-        }
-        case 2:  // along a space diagonal
-            n = {sign(), sign(), sign()};
-            break;
-        default: {
-            std::normal_distribution<double> gaussian;
-            do {
-                n = {gaussian(rng), gaussian(rng), gaussian(rng)};
-            } while (glm::length(n) < 1e-3);
-        }
+    case 0:  // axis-aligned: planes parallel to faces
+        n[axis(rng)] = sign();
+        break;
+    case 1: {  // 45 degrees between two axes: planes containing an axis direction
+        const int a = axis(rng);
+        n[a] = sign();
+        n[(a + 1 + coin(rng)) % 3] = sign();
+        break;
+    }
+    case 2:  // along a space diagonal
+        n = {sign(), sign(), sign()};
+        break;
+    default: {
+        std::normal_distribution<double> gaussian;
+        do {
+            n = {gaussian(rng), gaussian(rng), gaussian(rng)};
+        } while (glm::length(n) < 1e-3);
+    }
     }
     return glm::normalize(n);
 }
@@ -242,8 +246,8 @@ TEST(SlicePolygon, RandomPlanesMatchBruteForce) {
     std::string first_failures;
     for (int plane = 0; plane < kPlanes; ++plane) {
         // A non-cube box, half of them about 1e6 from the origin.
-        const glm::dvec3 corner = plane % 2 ? glm::dvec3(far(rng), far(rng), far(rng))
-                                            : glm::dvec3(unit(rng), unit(rng), unit(rng)) - 0.5;
+        const glm::dvec3 corner =
+            plane % 2 ? glm::dvec3(far(rng), far(rng), far(rng)) : glm::dvec3(unit(rng), unit(rng), unit(rng)) - 0.5;
         const glm::dvec3 size(1.0 + 3.0 * unit(rng), 1.0 + 3.0 * unit(rng), 1.0 + 3.0 * unit(rng));
         const Box box{corner, corner + size};
 
@@ -263,7 +267,8 @@ TEST(SlicePolygon, RandomPlanesMatchBruteForce) {
     }
     EXPECT_EQ(failures, 0) << first_failures;
     // The sample must exercise every shape and mostly be large enough for the area comparison.
-    for (int count = 3; count <= 6; ++count) EXPECT_GT(by_vertex_count[count], 10) << count << "-gons";
+    for (int count = 3; count <= 6; ++count)
+        EXPECT_GT(by_vertex_count[count], 10) << count << "-gons";
     EXPECT_GT(by_vertex_count[0], 10) << "empty results";
     EXPECT_GT(areas_checked, kPlanes / 2);
 }
@@ -357,7 +362,8 @@ TEST(SlicePolygon, FlatBoxIsItsRectangleOnlyWhenThePlaneContainsIt) {
 TEST(SliceOffsets, UnitCubeAlongZ) {
     const auto offsets = slice_offsets(glm::dvec3(0.0), glm::dvec3(1.0), {0, 0, 1}, 0.1, 0.05);
     ASSERT_EQ(offsets.size(), 10u);
-    for (std::size_t i = 0; i < offsets.size(); ++i) EXPECT_NEAR(offsets[i], 0.95 - 0.1 * i, 1e-15);
+    for (std::size_t i = 0; i < offsets.size(); ++i)
+        EXPECT_NEAR(offsets[i], 0.95 - 0.1 * i, 1e-15);
 }
 
 TEST(SliceOffsets, PlanesOnTheBoundaryAreExcluded) {
@@ -375,7 +381,8 @@ TEST(SliceOffsets, PhaseShiftsThePlanesAndIsTakenModuloSpacing) {
     for (const double phase : {0.3, 1.3, -0.7, 10.3}) {
         const auto offsets = slice_offsets(lo, hi, {0, 0, 1}, 1.0, phase);
         ASSERT_EQ(offsets.size(), expected.size()) << "phase " << phase;
-        for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_NEAR(offsets[i], expected[i], 1e-12);
+        for (std::size_t i = 0; i < expected.size(); ++i)
+            EXPECT_NEAR(offsets[i], expected[i], 1e-12);
     }
 }
 
@@ -418,7 +425,8 @@ TEST(SliceOffsets, BackToFrontSpacedAndInsideForManyDirections) {
             const auto polygon = slice_polygon(box.min, box.max, direction, offsets[i]);
             ASSERT_GE(polygon.size(), 3u) << "offset " << offsets[i] << " strictly inside gives no polygon";
             glm::dvec3 centroid(0.0);
-            for (const glm::dvec3& p : polygon) centroid += p - camera;
+            for (const glm::dvec3& p : polygon)
+                centroid += p - camera;
             const double depth = glm::dot(direction, centroid) / static_cast<double>(polygon.size());
             EXPECT_LT(depth, previous_depth);
             previous_depth = depth;
@@ -450,5 +458,5 @@ TEST(SliceOffsets, RejectsNonPositiveSpacingAndAbsurdCounts) {
     EXPECT_EQ(slice_offsets(lo, hi, z, 1e-6, 0.5e-6).size(), 1'000'000u);
 }
 
-} // namespace
-} // namespace volren::gl
+}  // namespace
+}  // namespace volren::gl

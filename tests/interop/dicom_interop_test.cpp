@@ -20,6 +20,7 @@
 #include <volren/core/error.h>
 #include <volren/cpu/raycaster.h>
 #include <volren/core/scene.h>
+#include <volren/core/scene_file.h>
 #include <volren/core/volume.h>
 #include <volren/core/volume_io.h>
 
@@ -198,7 +199,7 @@ TEST(DicomInterop, ColourIsRefused) {
 TEST(DicomInterop, MemoryBudgetIsCheckedBeforeDecoding) {
     REQUIRE_MANIFEST();
     volren::LoadOptions options;
-    options.max_memory_bytes = 1000; // the 7x6x5 series needs 210 voxels x (2 stored + 4 output) bytes
+    options.max_memory_bytes = 1000;  // the 7x6x5 series needs 210 voxels x (2 stored + 4 output) bytes
     const std::string message = error_of(cases_dir / "ts_jpeg2000", options);
     EXPECT_NE(message.find("memory budget"), std::string::npos) << message;
 }
@@ -211,11 +212,11 @@ TEST(DicomInterop, TheSameAnatomyFromDicomAndNiftiRendersIdentically) {
     REQUIRE_MANIFEST();
     if (!manifest().data.contains("same_anatomy")) GTEST_SKIP() << "nibabel is missing (python3-nibabel)";
     const json& same = manifest().data["same_anatomy"];
-    const auto dicom = std::make_shared<const Volume>(
-        volren::load_volume(cases_dir / same["series"].get<std::string>()));
+    const auto dicom =
+        std::make_shared<const Volume>(volren::load_volume(cases_dir / same["series"].get<std::string>()));
     volren::Scene scene;
-    scene.transfer_function.points = {{100.0, {0.2, 0.3, 0.9}, 0.0}, {130.0, {0.9, 0.6, 0.3}, 0.3},
-                                      {171.0, {1.0, 0.9, 0.8}, 0.9}};
+    scene.transfer_function.points = {
+        {100.0, {0.2, 0.3, 0.9}, 0.0}, {130.0, {0.9, 0.6, 0.3}, 0.3}, {171.0, {1.0, 0.9, 0.8}, 0.9}};
     scene.shading = volren::PhongShading{};
     scene.shading->headlight = false;
     scene.shading->light_direction = glm::normalize(glm::dvec3(0.3, -0.8, 0.5));
@@ -236,8 +237,8 @@ TEST(DicomInterop, TheSameAnatomyFromDicomAndNiftiRendersIdentically) {
             for (int j = 0; j < d.y; ++j)
                 for (int i = 0; i < d.x; ++i) {
                     // The NIfTI voxel at this DICOM voxel's world point: its index from the NIfTI's own placement.
-                    const glm::dvec3 index = (nifti->to_frame(dicom->world_position(i, j, k)) - nifti->origin()) /
-                                             nifti->spacing();
+                    const glm::dvec3 index =
+                        (nifti->to_frame(dicom->world_position(i, j, k)) - nifti->origin()) / nifti->spacing();
                     const glm::ivec3 n(glm::round(index));
                     // NIfTI-1 stores its affine in float32: 1e-4 voxel covers that rounding, a wrong axis is whole
                     // voxels off.
@@ -258,4 +259,4 @@ TEST(DicomInterop, TheSameAnatomyFromDicomAndNiftiRendersIdentically) {
     }
 }
 
-} // namespace
+}  // namespace

@@ -32,10 +32,11 @@ std::optional<json> manifest() {
     return json::parse(file);
 }
 
-#define REQUIRE_MANIFEST(name)                                                                                     \
-    const std::optional<json> name = manifest();                                                                   \
-    if (!name) GTEST_SKIP() << "no " << (files_dir / "manifest.json") << ": nibabel or numpy is missing (see the " \
-                            << "output of ctest's interop.nifti_files)"
+#define REQUIRE_MANIFEST(name)                                                                          \
+    const std::optional<json> name = manifest();                                                        \
+    if (!name)                                                                                          \
+    GTEST_SKIP() << "no " << (files_dir / "manifest.json") << ": nibabel or numpy is missing (see the " \
+                 << "output of ctest's interop.nifti_files)"
 
 std::vector<double> read_values(const fs::path& path, std::size_t count) {
     std::vector<double> values(count);
@@ -60,8 +61,8 @@ std::string error_of(const fs::path& path, const volren::LoadOptions& options = 
 void expect_values(const volren::Volume& volume, const json& entry, int frame) {
     const glm::ivec3 dims(entry["dims"][0], entry["dims"][1], entry["dims"][2]);
     ASSERT_EQ(volume.dims(), dims);
-    const std::vector<double> expected = read_values(files_dir / entry["values"][frame].get<std::string>(),
-                                                     volume.voxel_count());
+    const std::vector<double> expected =
+        read_values(files_dir / entry["values"][frame].get<std::string>(), volume.voxel_count());
     for (int k = 0; k < dims.z; ++k)
         for (int j = 0; j < dims.y; ++j)
             for (int i = 0; i < dims.x; ++i) {
@@ -149,8 +150,8 @@ TEST(NiftiInterop, ShearedAffinesAreRefusedInOneLine) {
         ASSERT_FALSE(message.empty()) << "no error";
         EXPECT_EQ(message.find('\n'), std::string::npos) << message;
         EXPECT_EQ(message.rfind((files_dir / entry["name"].get<std::string>()).string(), 0), 0u) << message;
-        for (const json& word : entry["error"]) EXPECT_NE(message.find(word.get<std::string>()), std::string::npos)
-                                                    << message;
+        for (const json& word : entry["error"])
+            EXPECT_NE(message.find(word.get<std::string>()), std::string::npos) << message;
         ++checked;
     }
     EXPECT_EQ(checked, 2);
@@ -178,4 +179,4 @@ TEST(NiftiInterop, TheFilesCoverEveryCase) {
         EXPECT_TRUE(covered.contains(expected)) << expected;
 }
 
-} // namespace
+}  // namespace

@@ -22,8 +22,9 @@ const fs::path files_dir = VOLREN_INTEROP_VTK_DIR;
 
 TEST(VtkInterop, VtiFilesWrittenByVtkReadVoxelForVoxelAndLandWhereVtkPlacesThem) {
     std::ifstream file(files_dir / "manifest.json");
-    if (!file) GTEST_SKIP() << "no " << (files_dir / "manifest.json") << ": python3-vtk9 is missing (see ctest's "
-                            << "interop.vtk_files)";
+    if (!file)
+        GTEST_SKIP() << "no " << (files_dir / "manifest.json") << ": python3-vtk9 is missing (see ctest's "
+                     << "interop.vtk_files)";
     const json manifest = json::parse(file);
     ASSERT_GE(manifest.size(), 4u);
     for (const json& entry : manifest) {
@@ -49,4 +50,4 @@ TEST(VtkInterop, VtiFilesWrittenByVtkReadVoxelForVoxelAndLandWhereVtkPlacesThem)
     }
 }
 
-} // namespace
+}  // namespace

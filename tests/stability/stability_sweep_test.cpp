@@ -41,7 +41,9 @@ struct Geometry {
 
 // Cubes and boxes, isotropic and not, down to two voxels an axis; (10, 0.9) is the reported case.
 const std::vector<Geometry> geometries = {
-    {{10, 10, 10}, {0.9, 0.9, 0.9}}, {{2, 2, 2}, {1.0, 1.0, 1.0}}, {{3, 5, 7}, {0.9, 1.1, 0.7}},
+    {{10, 10, 10}, {0.9, 0.9, 0.9}},
+    {{2, 2, 2}, {1.0, 1.0, 1.0}},
+    {{3, 5, 7}, {0.9, 1.1, 0.7}},
     {{17, 9, 5}, {0.3, 0.3, 1.7}},
 };
 // Whole numbers of steps along the y chord, and the step nudged by 1e-12 either side (rounding of chord / step
@@ -65,9 +67,18 @@ Camera view_camera(View view, const Volume& volume) {
     camera.look_at = centre;
     camera.height = size;
     switch (view) {
-    case View::along_y: camera.position = centre - glm::dvec3(0, 10 * size, 0); camera.up = {0, 0, 1}; break;
-    case View::along_z: camera.position = centre + glm::dvec3(0, 0, 10 * size); camera.up = {0, 1, 0}; break;
-    case View::oblique: camera.position = centre + glm::dvec3(3, -5, 4) * size; camera.up = {0, 0, 1}; break;
+    case View::along_y:
+        camera.position = centre - glm::dvec3(0, 10 * size, 0);
+        camera.up = {0, 0, 1};
+        break;
+    case View::along_z:
+        camera.position = centre + glm::dvec3(0, 0, 10 * size);
+        camera.up = {0, 1, 0};
+        break;
+    case View::oblique:
+        camera.position = centre + glm::dvec3(3, -5, 4) * size;
+        camera.up = {0, 0, 1};
+        break;
     }
     return camera;
 }
@@ -76,7 +87,7 @@ std::string describe(const Scene& scene, double alpha, View view) {
     const Volume& v = *scene.volume;
     char text[256];
     std::snprintf(text, sizeof text, "%s %s %s dims %dx%dx%d spacing %g,%g,%g step %.17g alpha %.9g view %d",
-                  scene.renderer.c_str(), std::string(to_string(scene.classification)).c_str(),
+                  std::string(to_string(scene.renderer)).c_str(), std::string(to_string(scene.classification)).c_str(),
                   std::string(to_string(scene.optics)).c_str(), v.dims().x, v.dims().y, v.dims().z, v.spacing().x,
                   v.spacing().y, v.spacing().z, scene.sampling.step, alpha, static_cast<int>(view));
     return text;
@@ -113,8 +124,7 @@ std::optional<double> expected_value(Optics optics, double alpha, double chord, 
         // slicers where the depth grows with each slab.
         if (alpha >= 1.0 || -std::log1p(-alpha) * step_world > 15.0 || (slicing && alpha > 1e-6)) return std::nullopt;
         return -std::log1p(-alpha) * chord;
-    case Optics::maximum_intensity:
-        return alpha;
+    case Optics::maximum_intensity: return alpha;
     }
     return std::nullopt;
 }
@@ -162,8 +172,8 @@ void check_scene(Scene scene, bool slicing, Tally& tally, const Render& render) 
                     if (crossing == 0) expected = expected_for_float = background;
                     else if (crossing == 4 && chord > 0.0) {
                         expected = expected_value(scene.optics, alpha, chord, step_world, slicing, slab_spacing);
-                        expected_for_float = expected_value(scene.optics, alpha_in_float, chord, step_world, slicing,
-                                                            slab_spacing);
+                        expected_for_float =
+                            expected_value(scene.optics, alpha_in_float, chord, step_world, slicing, slab_spacing);
                     }
                     if (!expected || !expected_for_float) continue;
                     ++tally.closed_form_pixels;
@@ -258,7 +268,7 @@ TEST(StabilitySweep, GlPixelsAreFiniteAndMeetTheClosedForms) {
     for (Scene scene : lattice_scenes())
         for (const Configuration& configuration : configurations)
             for (Optics optics : optical_models) {
-                scene.renderer = configuration.renderer;
+                scene.renderer = *parse_renderer_kind(configuration.renderer);
                 scene.classification = configuration.classification;
                 scene.optics = optics;
                 scene.image.background = glm::dvec3(optics == Optics::absorption ? 1.0 : 0.0);
@@ -272,7 +282,7 @@ TEST(StabilitySweep, GlPixelsAreFiniteAndMeetTheClosedForms) {
                     ++tally.unsupported;
                     continue;
                 }
-                const bool slicing = scene.renderer != "glray";
+                const bool slicing = scene.renderer != RendererKind::glray;
                 check_scene(scene, slicing, tally, [&](const Scene& s, const Camera& camera) {
                     renderer->set_transfer_functions(s.transfer_function, std::nullopt);
                     return std::optional<Image>(renderer->render(camera, s.image));
@@ -286,5 +296,5 @@ TEST(StabilitySweep, GlPixelsAreFiniteAndMeetTheClosedForms) {
 }
 #endif
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

@@ -47,10 +47,15 @@ struct Configuration {
     bool slicer() const { return renderer == "gl2d" || renderer == "gl3d"; }
 };
 
-const std::vector<Configuration> configurations = {
-    {"cpu", Classification::pre},          {"cpu", Classification::pre_grey},  {"cpu", Classification::post},
-    {"cpu", Classification::preintegrated}, {"gl2d", Classification::post},     {"gl3d", Classification::post},
-    {"gl3d", Classification::preintegrated}, {"glray", Classification::post}, {"glray", Classification::preintegrated}};
+const std::vector<Configuration> configurations = {{"cpu", Classification::pre},
+                                                   {"cpu", Classification::pre_grey},
+                                                   {"cpu", Classification::post},
+                                                   {"cpu", Classification::preintegrated},
+                                                   {"gl2d", Classification::post},
+                                                   {"gl3d", Classification::post},
+                                                   {"gl3d", Classification::preintegrated},
+                                                   {"glray", Classification::post},
+                                                   {"glray", Classification::preintegrated}};
 
 using test::chord_length;
 using test::finite_unit;
@@ -92,12 +97,14 @@ glm::dvec3 lit_by_zero_gradient(glm::dvec3 colour, const PhongShading& phong) {
     return glm::min(colour * (phong.ambient + phong.diffuse), glm::dvec3(1.0));
 }
 
-double luminance(glm::dvec3 c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }  // Rec. 709
+double luminance(glm::dvec3 c) {
+    return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b;
+}  // Rec. 709
 
 class Stability : public ::testing::TestWithParam<Configuration> {
 protected:
     void SetUp() override {
-        if (GetParam().renderer == "cpu") return;
+        if (GetParam().renderer == std::string("cpu")) return;
 #if VOLREN_WITH_GL
         static std::string reason;
         static const std::unique_ptr<GlContext> shared = test::context_or_skip(std::nullopt, reason);
@@ -111,15 +118,15 @@ protected:
     /// The scene rendered by this configuration; nullopt where the configuration does not take the scene (a 2D
     /// transfer function on gl2d or with pre-integration: refused by design, not a platform's lack).
     std::optional<Image> render(Scene scene, RenderStats* stats = nullptr) const {
-        scene.renderer = GetParam().renderer;
+        scene.renderer = *parse_renderer_kind(GetParam().renderer);
         scene.classification = GetParam().classification;
         if (scene.transfer_function_2d &&
-            (scene.renderer == "gl2d" || scene.classification == Classification::preintegrated))
+            (scene.renderer == RendererKind::gl2d || scene.classification == Classification::preintegrated))
             return std::nullopt;
-        if (scene.renderer == "cpu") return render_cpu(scene, {}, stats);
+        if (scene.renderer == RendererKind::cpu) return render_cpu(scene, {}, stats);
 #if VOLREN_WITH_GL
         GlRenderer renderer(scene, *context_);
-        return renderer.render(resolve_camera(scene), scene.image, stats);
+        return renderer.render(resolve_camera(scene), scene.image, {}, stats);
 #else
         return std::nullopt;
 #endif
@@ -144,8 +151,9 @@ protected:
         const double error = closed_form_error(scene, *image, colour, medium.alpha, configuration.slicer());
         std::printf("stability %s %s: closed-form error %.3g\n", configuration.name().c_str(), what.c_str(), error);
         const double bound = !configuration.slicer() ? exact
-                             : medium.slicer_bound ? *medium.slicer_bound
-                                                   : std::max(exact, one_slice(scene, configuration.renderer, colour, medium.alpha));
+                             : medium.slicer_bound
+                                 ? *medium.slicer_bound
+                                 : std::max(exact, one_slice(scene, configuration.renderer, colour, medium.alpha));
         EXPECT_LE(error, bound) << what;
     }
 
@@ -191,7 +199,8 @@ private:
                     alpha >= 1.0 ? (chord > 0.0 ? 0.0 : 1.0)
                                  : std::pow(1.0 - alpha, chord / scene.transfer_function.opacity_unit_distance);
                 const glm::dvec3 expected = colour * (1.0 - transmittance) + scene.image.background * transmittance;
-                for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(image.at(x, y)[c] - expected[c]));
+                for (int c = 0; c < 3; ++c)
+                    worst = std::max(worst, std::abs(image.at(x, y)[c] - expected[c]));
             }
         return worst;
     }
@@ -203,8 +212,7 @@ private:
 
 const glm::dvec3 orange{0.9, 0.5, 0.1};
 
-Scene constant_scene(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin, double alpha,
-                     glm::dvec3 colour = orange) {
+Scene constant_scene(glm::ivec3 dims, glm::dvec3 spacing, glm::dvec3 origin, double alpha, glm::dvec3 colour = orange) {
     Scene scene;
     GeneratorOptions options;
     options.dims = dims;
@@ -255,7 +263,7 @@ TEST_P(Stability, RaysGrazingAnEdgeAndACorner) {
 
 TEST_P(Stability, CameraOnAFaceAndInsideTheVolume) {
     Scene scene = constant_scene({9, 9, 9}, {1, 1, 1}, {0, 0, 0}, 0.05);
-    const double perspective_bound = GetParam().renderer == "gl2d" ? gl2d_perspective : gl3d_perspective;
+    const double perspective_bound = GetParam().renderer == std::string("gl2d") ? gl2d_perspective : gl3d_perspective;
     scene.camera = perspective({4.0, 0.0, 4.0}, {4.0, 8.0, 4.0}, {0, 0, 1}, 60.0);
     expect_constant_medium("camera on a face", scene, {orange, 0.05, perspective_bound});
     scene.camera = perspective({4.0, 3.0, 4.5}, {8.0, 8.0, 4.5}, {0, 0, 1}, 90.0);
@@ -277,8 +285,8 @@ TEST_P(Stability, ViewsAtExactAnglesAndEitherSideOfTheStackSwitch) {
 // ---- Dims, spacing, origin ---------------------------------------------------------------------------------
 
 TEST_P(Stability, DegenerateDims) {
-    for (glm::ivec3 dims : {glm::ivec3(1, 1, 1), glm::ivec3(1, 9, 9), glm::ivec3(2, 2, 2), glm::ivec3(9, 9, 1),
-                            glm::ivec3(9, 1, 9)}) {
+    for (glm::ivec3 dims :
+         {glm::ivec3(1, 1, 1), glm::ivec3(1, 9, 9), glm::ivec3(2, 2, 2), glm::ivec3(9, 9, 1), glm::ivec3(9, 1, 9)}) {
         Scene scene = constant_scene(dims, {1, 1, 1}, {0, 0, 0}, 0.3);
         scene.camera = OrbitView{30.0, 20.0, 1.0};
         expect_constant_medium(
@@ -307,7 +315,8 @@ TEST_P(Stability, ValueRanges) {
     auto small = std::make_shared<Volume>(glm::ivec3(8, 8, 8), ScalarType::uint16);
     for (int k = 0; k < 8; ++k)
         for (int j = 0; j < 8; ++j)
-            for (int i = 0; i < 8; ++i) small->set_value(i, j, k, (i + j + k) % 4);
+            for (int i = 0; i < 8; ++i)
+                small->set_value(i, j, k, (i + j + k) % 4);
     scene.volume = small;
     scene.transfer_function.points = {{0, {0, 0, 0}, 0}, {2, {1, 0.5, 0}, 0.3}, {3, {1, 1, 1}, 0.9}};
     scene.shading = PhongShading{};
@@ -345,14 +354,13 @@ TEST_P(Stability, ExtremeStepsAndOpacityUnitDistances) {
         // (docs/testing.md); 0.002 bounds both, far below a blank image's error (0.5).
         // (gl2d's slices are the voxel planes whatever the step: one_slice.)
         const std::optional<double> slicer_bound =
-            step < 1.0 && GetParam().renderer == "gl3d" ? std::optional<double>(0.002) : std::nullopt;
+            step < 1.0 && GetParam().renderer == std::string("gl3d") ? std::optional<double>(0.002) : std::nullopt;
         expect_constant_medium("step " + std::to_string(step), scene, {orange, 0.05, slicer_bound});
     }
     scene.sampling.step = 0.5;
     for (double unit : {1e-6, 1e6}) {
         scene.transfer_function.opacity_unit_distance = unit;
-        expect_constant_medium("opacity_unit_distance " + std::to_string(unit), scene,
-                               {orange, 0.05});
+        expect_constant_medium("opacity_unit_distance " + std::to_string(unit), scene, {orange, 0.05});
     }
 }
 
@@ -375,8 +383,8 @@ TEST_P(Stability, StepPointsAndPointsOutsideTheDataRange) {
     GeneratorOptions options;
     options.dims = {16, 16, 16};
     scene.volume = std::make_shared<const Volume>(generate("sphere", options));
-    scene.transfer_function.points = {{-1000, {1, 0, 0}, 0.0}, {128, {1, 0, 0}, 0.0}, {128, {1, 1, 1}, 0.7},
-                                      {5000, {0, 0, 1}, 1.0}};
+    scene.transfer_function.points = {
+        {-1000, {1, 0, 0}, 0.0}, {128, {1, 0, 0}, 0.0}, {128, {1, 1, 1}, 0.7}, {5000, {0, 0, 1}, 1.0}};
     scene.shading = PhongShading{};
     scene.image = {16, 12, {0.1, 0.1, 0.1}};
     scene.camera = OrbitView{30.0, 20.0, 1.0};
@@ -420,8 +428,8 @@ TEST_P(Stability, ZeroGradientsAndPreintegrationEdgeCases) {
     options.dims = {32, 8, 8};
     options.type = ScalarType::float32;
     spike.volume = std::make_shared<const Volume>(generate("ramp", options));
-    spike.transfer_function.points = {{0, {1, 1, 1}, 0}, {127.5, {1, 1, 1}, 0}, {127.51, {1, 0.2, 0.1}, 1.0},
-                                      {127.52, {1, 1, 1}, 0}};
+    spike.transfer_function.points = {
+        {0, {1, 1, 1}, 0}, {127.5, {1, 1, 1}, 0}, {127.51, {1, 0.2, 0.1}, 1.0}, {127.52, {1, 1, 1}, 0}};
     spike.preintegration.resolution = 64;
     spike.sampling.early_termination = 1.0;
     spike.image = {12, 8, {0, 0, 0}};
@@ -438,8 +446,8 @@ TEST_P(Stability, ZeroGradientsAndPreintegrationEdgeCases) {
         for (int x = 0; x < image->width(); ++x) {
             const Ray ray = rays.pixel_ray(x, y);
             // Rays that cross the whole ramp: a chord of the box's full x extent.
-            const double chord = chord_length(ray.origin, ray.direction, spike.volume->bounds_min(),
-                                              spike.volume->bounds_max());
+            const double chord =
+                chord_length(ray.origin, ray.direction, spike.volume->bounds_min(), spike.volume->bounds_max());
             if (chord < 31.0 - 1e-9) continue;
             ++crossing;
             worst = std::max(worst, std::abs(image->at(x, y).r - red));
@@ -494,5 +502,5 @@ TEST_P(Stability, TenThousandFaintSamplesMatchTheClosedForm) {
 INSTANTIATE_TEST_SUITE_P(Configurations, Stability, ::testing::ValuesIn(configurations),
                          [](const auto& info) { return info.param.name(); });
 
-} // namespace
-} // namespace volren
+}  // namespace
+}  // namespace volren

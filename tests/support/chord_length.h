@@ -27,4 +27,4 @@ inline double chord_length(glm::dvec3 origin, glm::dvec3 direction, glm::dvec3 l
     return std::max(0.0, t1 - t0);
 }
 
-} // namespace volren::test
+}  // namespace volren::test

@@ -13,12 +13,12 @@ inline Scene engine_scene(bool shaded, int width = 70, int height = 50) {
     GeneratorOptions options;
     options.dims = {48, 48, 24};
     scene.volume = std::make_shared<const Volume>(generate("engine_like", options));
-    scene.transfer_function.points = {{0, {0, 0, 0}, 0}, {80, {0.8, 0.5, 0.3}, 0.0}, {120, {0.8, 0.5, 0.3}, 0.3},
-                                      {200, {1, 1, 0.9}, 0.9}};
+    scene.transfer_function.points = {
+        {0, {0, 0, 0}, 0}, {80, {0.8, 0.5, 0.3}, 0.0}, {120, {0.8, 0.5, 0.3}, 0.3}, {200, {1, 1, 0.9}, 0.9}};
     if (shaded) scene.shading = PhongShading{};
     scene.image = {width, height, {0, 0, 0}};
     scene.camera = OrbitView{35.0, 25.0, 1.2};
     return scene;
 }
 
-} // namespace volren::test
+}  // namespace volren::test

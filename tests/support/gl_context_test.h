@@ -37,10 +37,13 @@ inline bool both_headless_contexts(std::unique_ptr<GlContext> (&contexts)[2], st
     return true;
 }
 
-/// The scene's own camera rendered by a new GlRenderer (gl2d or gl3d, as scene.renderer says) in context.
-inline Image render_gl(const Scene& scene, GlContext& context, GlRenderStats* stats = nullptr) {
+/// The scene's own camera rendered by a new GlRenderer (gl2d, gl3d or glray, as scene.renderer says) in context.
+inline Image render_gl(const Scene& scene, GlContext& context, GlFrameStats* stats = nullptr) {
     GlRenderer renderer(scene, context);
-    return renderer.render(resolve_camera(scene), scene.image, nullptr, stats);
+    RenderStats frame;
+    Image image = renderer.render(resolve_camera(scene), scene.image, {}, &frame);
+    if (stats) *stats = frame.gl.value();
+    return image;
 }
 
 /// A fixture whose tests share one context, made before the first test and destroyed after the last.
@@ -58,4 +61,4 @@ protected:
     static inline std::string skip_reason_;
 };
 
-} // namespace volren::test
+}  // namespace volren::test

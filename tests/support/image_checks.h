@@ -13,13 +13,16 @@
 namespace volren::test {
 
 /// RMSE over the RGB channels of two images of the same size (the library's rgb_rmse).
-inline double rmse(const Image& a, const Image& b) { return rgb_rmse(a, b); }
+inline double rmse(const Image& a, const Image& b) {
+    return rgb_rmse(a, b);
+}
 
 /// The largest absolute difference of any channel, alpha included.
 inline double max_abs_difference(const Image& a, const Image& b) {
     double worst = 0.0;
     for (std::size_t n = 0; n < a.pixels().size(); ++n)
-        for (int c = 0; c < 4; ++c) worst = std::max(worst, double(std::abs(a.pixels()[n][c] - b.pixels()[n][c])));
+        for (int c = 0; c < 4; ++c)
+            worst = std::max(worst, double(std::abs(a.pixels()[n][c] - b.pixels()[n][c])));
     return worst;
 }
 
@@ -52,4 +55,4 @@ inline std::string write_comparison_images(const std::string& name, const Image&
            std::to_string(int(gain)) + ")";
 }
 
-} // namespace volren::test
+}  // namespace volren::test

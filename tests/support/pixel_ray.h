@@ -1,6 +1,6 @@
 #pragma once
-// Test support: cameras, and pixel (x, y)'s ray written out from the camera convention of include/volren/core/camera.h, independent of
-// the renderers' CameraRays, for the closed-form checks.
+// Test support: cameras, and pixel (x, y)'s ray written out from the camera convention of include/volren/core/camera.h,
+// independent of the renderers' CameraRays, for the closed-form checks.
 
 #include <cmath>
 
@@ -40,4 +40,4 @@ inline Camera orthographic_camera(glm::dvec3 position, glm::dvec3 look_at, doubl
     return camera;
 }
 
-} // namespace volren::test
+}  // namespace volren::test

@@ -33,7 +33,8 @@ private:
         else if constexpr (std::is_same_v<T, glm::dvec2> || std::is_same_v<T, glm::dvec3> ||
                            std::is_same_v<T, glm::ivec3>) {
             out << "[";
-            for (int c = 0; c < T::length(); ++c) out << (c ? ", " : "") << value[c];
+            for (int c = 0; c < T::length(); ++c)
+                out << (c ? ", " : "") << value[c];
             out << "]";
         } else out << value;
         return out.str();
@@ -67,7 +68,8 @@ private:
     template <class T, class Compare>
     void list(const std::string& name, const std::vector<T>& expected, const std::vector<T>& actual, Compare compare) {
         field(name + ".size", expected.size(), actual.size());
-        for (std::size_t n = 0; n < expected.size() && n < actual.size(); ++n) compare(expected[n], actual[n]);
+        for (std::size_t n = 0; n < expected.size() && n < actual.size(); ++n)
+            compare(expected[n], actual[n]);
     }
 
     void volume_source(const VolumeSource& e, const VolumeSource& a) {
@@ -219,4 +221,4 @@ inline Scene defaults_shaped_like(const Scene& scene) {
     return defaults;
 }
 
-} // namespace volren::test
+}  // namespace volren::test

@@ -43,7 +43,8 @@ public:
     explicit ShadowReference(const Scene& scene, ShadowReferenceSteps steps = {})
         : scene_(scene), steps_(steps), volume_(*scene.volume), dims_(volume_.dims()) {
         values_.resize(static_cast<std::size_t>(dims_.x) * dims_.y * dims_.z);
-        for (std::size_t n = 0; n < values_.size(); ++n) values_[n] = volume_.value(n);
+        for (std::size_t n = 0; n < values_.size(); ++n)
+            values_[n] = volume_.value(n);
         if (scene.shading) gradients_ = compute_gradients(volume_, scene.gradient);
         smallest_spacing_ = std::min({volume_.spacing().x, volume_.spacing().y, volume_.spacing().z});
     }
@@ -63,7 +64,8 @@ public:
                     for (int x = 0; x < image.width(); ++x)
                         image.at(x, y) = pixel(rays.pixel_ray(x, y), to_viewer, to_light, lit);
             }));
-        for (auto& row : rows) row.get();
+        for (auto& row : rows)
+            row.get();
         return image;
     }
 
@@ -87,18 +89,20 @@ private:
 
     /// Trilinear weights at world position x: the voxel below and the fractions.
     void locate(const glm::dvec3& x, glm::ivec3& base, glm::dvec3& f) const {
-        const glm::dvec3 p = glm::clamp((x - volume_.origin()) / volume_.spacing(), glm::dvec3(0.0),
-                                        glm::dvec3(dims_ - 1));
+        const glm::dvec3 p =
+            glm::clamp((x - volume_.origin()) / volume_.spacing(), glm::dvec3(0.0), glm::dvec3(dims_ - 1));
         base = glm::min(glm::ivec3(p), glm::max(dims_ - 2, glm::ivec3(0)));
         f = p - glm::dvec3(base);
     }
-    template <class T, class At> T trilinear(const glm::ivec3& base, const glm::dvec3& f, const At& at) const {
+    template <class T, class At>
+    T trilinear(const glm::ivec3& base, const glm::dvec3& f, const At& at) const {
         T sum(0.0);
         for (int c = 0; c < 8; ++c) {
             const glm::ivec3 corner = glm::min(base + glm::ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1), dims_ - 1);
             const double w = ((c & 1) ? f.x : 1.0 - f.x) * ((c & 2) ? f.y : 1.0 - f.y) * ((c & 4) ? f.z : 1.0 - f.z);
-            sum += w * at(static_cast<std::size_t>(corner.x) + static_cast<std::size_t>(dims_.x) *
-                                                                  (corner.y + static_cast<std::size_t>(dims_.y) * corner.z));
+            sum +=
+                w * at(static_cast<std::size_t>(corner.x) +
+                       static_cast<std::size_t>(dims_.x) * (corner.y + static_cast<std::size_t>(dims_.y) * corner.z));
         }
         return sum;
     }
@@ -123,7 +127,8 @@ private:
         const int count = std::max(1, static_cast<int>(std::ceil(length / (steps_.light_voxels * smallest_spacing_))));
         const double h = length / count;
         double depth = 0.0;
-        for (int n = 0; n < count && depth < 40.0; ++n) depth += extinction(x + to_light * ((n + 0.5) * h)) * h;
+        for (int n = 0; n < count && depth < 40.0; ++n)
+            depth += extinction(x + to_light * ((n + 0.5) * h)) * h;
         return std::exp(-depth);
     }
 
@@ -160,9 +165,8 @@ private:
                 const double opacity = -std::expm1(-sample.a * h);
                 if (glm::dvec3(sample) != glm::dvec3(0.0)) {
                     const double transmittance = lit ? light_transmittance(x, to_light) : 1.0;
-                    const glm::dvec3 shaded =
-                        glm::min(glm::dvec3(sample) * lighting(base, f, to_viewer, to_light, transmittance),
-                                 glm::dvec3(1.0));
+                    const glm::dvec3 shaded = glm::min(
+                        glm::dvec3(sample) * lighting(base, f, to_viewer, to_light, transmittance), glm::dvec3(1.0));
                     colour += view_transmittance * opacity * shaded;
                 }
                 view_transmittance *= 1.0 - opacity;
@@ -194,10 +198,14 @@ inline ReferenceImages reference_images(const Scene& scene) {
 /// The two branches of half-angle slicing (gl3d composites differently in each): the light on the viewer's side
 /// (eye front to back) and from behind the volume (eye back to front).
 enum class LightSide { viewer, behind };
-inline const char* name(LightSide side) { return side == LightSide::viewer ? "viewer_side" : "from_behind"; }
+inline const char* name(LightSide side) {
+    return side == LightSide::viewer ? "viewer_side" : "from_behind";
+}
 
 enum class ShadowScene { occluder, blob };
-inline const char* name(ShadowScene scene) { return scene == ShadowScene::occluder ? "occluder" : "blob"; }
+inline const char* name(ShadowScene scene) {
+    return scene == ShadowScene::occluder ? "occluder" : "blob";
+}
 
 /// The cases both halves measure, every scene with the light on each side; named "SCENE_SIDE" by shadow_case_name.
 struct ShadowCase {
@@ -237,9 +245,9 @@ inline Scene shadow_scene(ShadowScene which, LightSide side) {
                     volume->set_value(i, j, k, layer ? 100.0 : occluder ? 200.0 : 0.0);
                 }
         scene.volume = volume;
-        scene.transfer_function.points = {{0.0, {0, 0, 0}, 0.0},      {60.0, {0, 0, 0}, 0.0},
+        scene.transfer_function.points = {{0.0, {0, 0, 0}, 0.0},        {60.0, {0, 0, 0}, 0.0},
                                           {90.0, {1.0, 0.8, 0.6}, 0.1}, {120.0, {1.0, 0.8, 0.6}, 0.1},
-                                          {150.0, {0, 0, 0}, 0.3},    {255.0, {0, 0, 0}, 0.3}};
+                                          {150.0, {0, 0, 0}, 0.3},      {255.0, {0, 0, 0}, 0.3}};
         to_light = glm::normalize(glm::dvec3(0.6, 0.0, 0.8));
     } else {
         scene.volume = std::make_shared<const Volume>(generate("sphere", options));
@@ -287,8 +295,9 @@ inline double light_volume_rmse_limit(ShadowScene scene, Shadows::Quality qualit
 inline double max_rgb_difference(const Image& a, const Image& b) {
     double worst = 0.0;
     for (std::size_t n = 0; n < a.pixels().size(); ++n)
-        for (int c = 0; c < 3; ++c) worst = std::max(worst, double(std::abs(a.pixels()[n][c] - b.pixels()[n][c])));
+        for (int c = 0; c < 3; ++c)
+            worst = std::max(worst, double(std::abs(a.pixels()[n][c] - b.pixels()[n][c])));
     return worst;
 }
 
-} // namespace volren::test
+}  // namespace volren::test

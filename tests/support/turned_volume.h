@@ -65,7 +65,8 @@ inline Volume quarter_turned_twin(const Volume& source) {
     twin.set_direction(glm::dmat3(glm::dvec3(0, 1, 0), glm::dvec3(-1, 0, 0), glm::dvec3(0, 0, 1)));
     for (int k = 0; k < d.z; ++k)
         for (int j = 0; j < d.x; ++j)
-            for (int i = 0; i < d.y; ++i) twin.set_value(i, j, k, source.value(d.x - 1 - j, i, k));
+            for (int i = 0; i < d.y; ++i)
+                twin.set_value(i, j, k, source.value(d.x - 1 - j, i, k));
     return twin;
 }
 
@@ -77,7 +78,8 @@ inline Volume mirrored_twin(const Volume& source) {
     twin.set_direction(glm::dmat3(glm::dvec3(-1, 0, 0), glm::dvec3(0, 1, 0), glm::dvec3(0, 0, 1)));
     for (int k = 0; k < d.z; ++k)
         for (int j = 0; j < d.y; ++j)
-            for (int i = 0; i < d.x; ++i) twin.set_value(i, j, k, source.value(d.x - 1 - i, j, k));
+            for (int i = 0; i < d.x; ++i)
+                twin.set_value(i, j, k, source.value(d.x - 1 - i, j, k));
     return twin;
 }
 
@@ -145,7 +147,8 @@ inline glm::dvec2 alpha_centroid(const Image& image);
 /// position projected by the test's own camera convention. A ball projects symmetrically about its centre
 /// (orthographic), so the centroid is its projection up to the pixel sampling of the blob (a tenth of a pixel);
 /// a misplaced ball is whole pixels off: 0.25 px.
-template <class Render> void expect_ball_lands_where_it_projects(Scene scene, Render&& render) {
+template <class Render>
+void expect_ball_lands_where_it_projects(Scene scene, Render&& render) {
     const glm::dvec3 ball_world = turned_ball().ball_world;
     for (const double azimuth : {0.0, 70.0, 200.0}) {
         scene.camera = OrbitView{azimuth, 30.0, 1.0};
@@ -170,4 +173,4 @@ inline glm::dvec2 alpha_centroid(const Image& image) {
     return weight > 0.0 ? sum / weight : glm::dvec2(-1.0);
 }
 
-} // namespace volren::test
+}  // namespace volren::test

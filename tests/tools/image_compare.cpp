@@ -44,14 +44,16 @@ int main(int argc, char** argv) {
                      as.width, as.height, as.nchannels);
         return 1;
     }
-    const volren::test::ImageComparison comparison = volren::test::compare_images(actual_image, reference_image, limits);
+    const volren::test::ImageComparison comparison =
+        volren::test::compare_images(actual_image, reference_image, limits);
     const auto& result = comparison.results;
     const bool pass = comparison.pass;
-    std::printf("rmse %.6f (limit %.6f)  max_abs %.6f (limit %.6f) at (%d,%d)  pixels over %.4f: %.4f%% (limit %.4f%%)"
-                "  -> %s\n",
-                result.rms_error, limits.max_rmse, result.maxerror, limits.max_abs, result.maxx, result.maxy,
-                limits.pixel_threshold, 100.0 * comparison.fail_fraction, 100.0 * limits.max_fail_fraction,
-                pass ? "PASS" : "FAIL");
+    std::printf(
+        "rmse %.6f (limit %.6f)  max_abs %.6f (limit %.6f) at (%d,%d)  pixels over %.4f: %.4f%% (limit %.4f%%)"
+        "  -> %s\n",
+        result.rms_error, limits.max_rmse, result.maxerror, limits.max_abs, result.maxx, result.maxy,
+        limits.pixel_threshold, 100.0 * comparison.fail_fraction, 100.0 * limits.max_fail_fraction,
+        pass ? "PASS" : "FAIL");
     if (!pass) {
         OIIO::ImageBuf difference = OIIO::ImageBufAlgo::absdiff(actual_image, reference_image);
         difference = OIIO::ImageBufAlgo::mul(difference, static_cast<float>(diff_scale));

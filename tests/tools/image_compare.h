@@ -34,4 +34,4 @@ inline ImageComparison compare_images(const OIIO::ImageBuf& actual, const OIIO::
     return comparison;
 }
 
-} // namespace volren::test
+}  // namespace volren::test

@@ -29,7 +29,8 @@ OIIO::ImageBuf with_block(const OIIO::ImageBuf& reference, int x0, int y0, int w
         for (int x = x0; x < x0 + width; ++x) {
             float pixel[4] = {};
             image.getpixel(x, y, pixel, 4);
-            for (int c = 0; c < colour_channels; ++c) pixel[c] = std::min(1.0f, pixel[c] + amount);
+            for (int c = 0; c < colour_channels; ++c)
+                pixel[c] = std::min(1.0f, pixel[c] + amount);
             image.setpixel(x, y, pixel, 4);
         }
     return image;
@@ -65,5 +66,5 @@ TEST(ImageCompare, ADozenNoisyEdgePixelsPassTheGlLimits) {
     EXPECT_TRUE(compare_images(actual, reference, gl_limits).pass);
 }
 
-} // namespace
-} // namespace volren::test
+}  // namespace
+}  // namespace volren::test

@@ -54,10 +54,11 @@ elseif(CASE STREQUAL "unsupported_gl")
                         ${XVFB_RUN} -a -n ${DISPLAY_NUMBER} -f ${xvfb_authority} ${CMAKE_COMMAND} -E env MESA_GL_VERSION_OVERRIDE=3.3
                         ${VOLREN} view ${DATA_DIR}/engine_small.json)
 elseif(CASE STREQUAL "refused_scene")
-  # A scene the parser accepts but its renderer refuses: found when the window opens, still one line and exit 1.
+  # A scene the parser accepts but its volume makes unrenderable (renderer_capabilities.h, once it is loaded), and one
+  # the parser refuses for its renderer: each found before the window opens, one line and exit 1.
   expect_one_line_error(".*engine_small.json: sampling.step: 1e-07 voxels would take more than 1e8 samples"
                         ${XVFB_RUN} -a -n ${DISPLAY_NUMBER} -f ${xvfb_authority} ${VOLREN} view ${DATA_DIR}/engine_small.json --set sampling.step=1e-7)
-  expect_one_line_error(".*engine_small.json: gl3d: classification 'pre' is not available"
+  expect_one_line_error(".*engine_small.json: classification: 'pre' is not available in gl3d"
                         ${XVFB_RUN} -a -n ${DISPLAY_NUMBER} -f ${xvfb_authority} ${VOLREN} view ${DATA_DIR}/engine_small.json --set renderer=gl3d
                         --set classification=pre)
 else()

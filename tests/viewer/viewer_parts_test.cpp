@@ -11,6 +11,7 @@
 #include <volren/core/error.h>
 #include <volren/cpu/raycaster.h>
 #include <volren/core/scene.h>
+#include <volren/core/scene_file.h>
 
 #include "camera_controller.h"
 #include "histogram.h"
@@ -23,7 +24,8 @@ namespace {
 Scene small_scene(const std::string& camera = R"({"azimuth": 30, "elevation": 20, "zoom": 1})") {
     Scene scene = parse_scene(R"({"volume": {"generate": "sphere", "dims": [24, 24, 24]},
         "transfer_function": {"points": [{"value": 0, "alpha": 0}, {"value": 255, "rgb": [1, 0.5, 0.2], "alpha": 0.8}]},
-        "shading": {"model": "phong"}, "camera": )" + camera + R"(, "image": {"width": 96, "height": 64}})",
+        "shading": {"model": "phong"}, "camera": )" +
+                                  camera + R"(, "image": {"width": 96, "height": 64}})",
                               "");
     scene.volume = std::make_shared<const Volume>(load_scene_volume(scene.volume_source));
     return scene;
@@ -55,8 +57,8 @@ TEST(CameraController, PanMovesCameraAndTargetAlike) {
 }
 
 TEST(CameraController, OrbitOfAnExplicitCameraKeepsItsDistanceAndTarget) {
-    CameraController controller(
-        small_scene(R"({"projection": "perspective", "position": [40, 0, 5], "look_at": [12, 12, 12], "up": [0, 0, 1]})"));
+    CameraController controller(small_scene(
+        R"({"projection": "perspective", "position": [40, 0, 5], "look_at": [12, 12, 12], "up": [0, 0, 1]})"));
     const Camera before = controller.camera();
     controller.orbit(37, -12);
     const Camera after = controller.camera();
@@ -127,8 +129,10 @@ TEST(Histograms, CountEveryFiniteVoxelOnce) {
     const Scene scene = small_scene();
     const Histograms h = compute_histograms(*scene.volume, GradientOperator::central);
     std::uint64_t values = 0, pairs = 0;
-    for (auto c : h.value) values += c;
-    for (auto c : h.value_gradient) pairs += c;
+    for (auto c : h.value)
+        values += c;
+    for (auto c : h.value_gradient)
+        pairs += c;
     EXPECT_EQ(values, scene.volume->voxel_count());
     EXPECT_EQ(pairs, scene.volume->voxel_count());
     EXPECT_EQ(h.value_min, 0.0);
@@ -162,15 +166,17 @@ TEST(ViewerScript, ReadsActionsAndNamesTheBadOne) {
     EXPECT_NE(script_error(R"([{"action": "zoom"}])").find("[0].factor: is required"), std::string::npos);
     EXPECT_NE(script_error(R"([{"action": "zoom", "factor": 2, "speed": 1}])").find("[0].speed: unknown key"),
               std::string::npos);
-    EXPECT_NE(script_error(R"([{"action": "quit", "at": -1}])").find("[0].at: must not be negative"), std::string::npos);
+    EXPECT_NE(script_error(R"([{"action": "quit", "at": -1}])").find("[0].at: must not be negative"),
+              std::string::npos);
     EXPECT_NE(script_error(R"({"action": "quit"})").find("a JSON array of actions"), std::string::npos);
     EXPECT_NE(script_error("[").find("invalid JSON"), std::string::npos);
     EXPECT_NE(script_error(R"([{"action": "drag", "button": "up", "from": [0, 0], "to": [1, 1]}])")
                   .find("[0].button: must be \"left\", \"right\" or \"middle\""),
               std::string::npos);
-    EXPECT_NE(script_error(R"([{"action": "click", "button": "left", "position": [1]}])").find("[0].position: must be [x, y]"),
+    EXPECT_NE(script_error(R"([{"action": "click", "button": "left", "position": [1]}])")
+                  .find("[0].position: must be [x, y]"),
               std::string::npos);
 }
 
-} // namespace
-} // namespace volren::viewer
+}  // namespace
+}  // namespace volren::viewer

@@ -17,6 +17,9 @@ struct Camera {
     glm::dvec3 up{0.0, 1.0, 0.0};
     double height = 1.0;  ///< orthographic: the full view height in world units (width = height * W / H)
     double fov_y = 30.0;  ///< perspective: the vertical field of view in degrees
+
+    /// The same view: every field equal (a frame rendered for one is the other's).
+    bool operator==(const Camera&) const = default;
 };
 
 /// The orbit form: the camera circles the volume's centre and fits its bounds.
@@ -27,7 +30,7 @@ struct OrbitView {
     double elevation = 20.0;  ///< degrees, within [-90, 90]
     double zoom = 1.0;        ///< > 1 magnifies
     Projection projection = Projection::orthographic;
-    double fov_y = 30.0;      ///< perspective only, degrees
+    double fov_y = 30.0;  ///< perspective only, degrees
 };
 
 /// A camera for the orbit view whose image (at zoom 1, of aspect >= 1) holds the whole bounding sphere of the box.
@@ -63,10 +66,10 @@ private:
     Projection projection_;
     glm::dvec3 position_;
     glm::dvec3 forward_;
-    glm::dvec3 right_;     ///< world length of one image width, pointing to increasing i
-    glm::dvec3 down_;      ///< world length of one image height, pointing to increasing j
+    glm::dvec3 right_;  ///< world length of one image width, pointing to increasing i
+    glm::dvec3 down_;   ///< world length of one image height, pointing to increasing j
     double inverse_width_;
     double inverse_height_;
 };
 
-} // namespace volren
+}  // namespace volren

@@ -8,6 +8,7 @@
 
 #include <glm/vec4.hpp>
 
+#include <volren/core/table_index.h>
 #include <volren/core/transfer_function.h>
 
 namespace volren {
@@ -18,8 +19,8 @@ namespace volren {
 class ClassificationTable {
 public:
     /// entries >= 2. A degenerate range (value_max <= value_min) is widened to [value_min, value_min + 1].
-    ClassificationTable(const TransferFunction1D& function, double value_min, double value_max,
-                        double step_world, std::size_t entries);
+    ClassificationTable(const TransferFunction1D& function, double value_min, double value_max, double step_world,
+                        std::size_t entries);
 
     /// The number of entries a table for this data needs: 16-bit and float data get up to 65536 entries, never
     /// a 256-entry table stretched over a wide range; integer data get at least 4 entries per integer step.
@@ -43,9 +44,11 @@ public:
     double step_world() const { return step_world_; }
     /// The data value entry n stands for.
     double entry_value(std::size_t n) const;
+    /// The mapping lookup() applies, for the shaders.
+    TableIndex index_mapping() const { return {value_min_, index_scale_, last_index_}; }
 
 private:
-    std::vector<glm::vec4> entries_;  ///< rgb = colour, a = corrected opacity
+    std::vector<glm::vec4> entries_;            ///< rgb = colour, a = corrected opacity
     std::vector<std::uint32_t> opaque_prefix_;  ///< opaque_prefix_[n]: entries before n with non-zero opacity
     float value_min_;
     float index_scale_;
@@ -54,4 +57,4 @@ private:
     double step_world_;
 };
 
-} // namespace volren
+}  // namespace volren

@@ -15,4 +15,4 @@ public:
     explicit Error(const std::string& message) : std::runtime_error(message) {}
 };
 
-} // namespace volren
+}  // namespace volren

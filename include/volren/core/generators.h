@@ -33,4 +33,4 @@ std::span<const std::string_view> generator_names();
 ///  - engine_like: a CSG mechanical part of two materials (housing ~110, liners and shaft ~220) with mild noise.
 Volume generate(std::string_view name, const GeneratorOptions& options = {});
 
-} // namespace volren
+}  // namespace volren

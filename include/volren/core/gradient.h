@@ -26,4 +26,4 @@ std::optional<GradientOperator> parse_gradient_operator(std::string_view name);
 /// Voxels whose stencil touches a NaN or Inf voxel get a zero gradient, so gradients are always finite.
 std::vector<glm::vec3> compute_gradients(const Volume& volume, GradientOperator op);
 
-} // namespace volren
+}  // namespace volren

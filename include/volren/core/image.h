@@ -40,4 +40,4 @@ void write_image(const Image& image, const std::filesystem::path& path);
 /// Reads any image OpenImageIO knows into float RGBA (missing channels: alpha 1). Throws volren::Error.
 Image read_image(const std::filesystem::path& path);
 
-} // namespace volren
+}  // namespace volren

@@ -51,4 +51,4 @@ std::string paraview_presets_to_json(const std::vector<ParaviewPreset>& presets)
 /// Writes paraview_presets_to_json() to path. Throws volren::Error naming the path when it cannot be written.
 void write_paraview_presets(const std::vector<ParaviewPreset>& presets, const std::filesystem::path& path);
 
-} // namespace volren
+}  // namespace volren

@@ -7,6 +7,7 @@
 
 #include <glm/vec4.hpp>
 
+#include <volren/core/table_index.h>
 #include <volren/core/transfer_function.h>
 
 namespace volren {
@@ -44,6 +45,12 @@ public:
     glm::vec4 segment(float front, float back, float length_fraction = 1.0f) const;
     /// Intervals of the fine 1D antiderivatives over the value range.
     static constexpr std::size_t integral_intervals = 16384;
+    /// The parts a segment's colour is composited from (pieces(); glray's shader reads it as PREINTEGRATION_PIECES).
+    /// Measured on a one-value spike at step 1 voxel, rays changing the scalar by ~1 value per step
+    /// (tests/cpu/pipelines_test.cpp), the largest pixel error against the brute-force integral is 0.0056 with 2
+    /// parts, 0.0022 with 4 and 1.6e-4 with 16 (this constant changed, `pipelines_test --gtest_filter='*Anywhere*'`
+    /// rerun); each part costs one more antiderivative look-up.
+    static constexpr int segment_pieces = 4;
     /// The exact entry (n_front, n_back).
     const glm::vec4& entry(std::size_t front_index, std::size_t back_index) const;
     /// The value entry n stands for.
@@ -59,6 +66,10 @@ public:
     double depth_per_extinction() const { return depth_per_extinction_; }
     double value_min() const { return value_min_; }
     double value_max() const { return value_max_; }
+    /// The mapping lookup() applies to the front and back values, for the shaders.
+    TableIndex index_mapping() const {
+        return {static_cast<float>(value_min_), index_scale_, static_cast<float>(resolution_ - 1)};
+    }
 
     /// The fine antiderivatives at node n (n <= integral_intervals), from the range's low end, in units of the
     /// normalised value u = (s - value_min) / (value_max - value_min): extinction int tau du (tau = -ln(1 - alpha),
@@ -117,4 +128,4 @@ private:
     float index_scale_;
 };
 
-} // namespace volren
+}  // namespace volren

@@ -26,4 +26,4 @@ struct RayInterval {
 /// corner returns an interval of zero length. A flat box (box_min == box_max on an axis) is allowed.
 std::optional<RayInterval> intersect_box(const Ray& ray, const glm::dvec3& box_min, const glm::dvec3& box_max);
 
-} // namespace volren
+}  // namespace volren

@@ -19,25 +19,25 @@ struct PlannedStage {
                        ///< "preclassification", "macrocells", "preintegration_table", "light_volume",
                        ///< "shading", "compositing"
     bool runs = false;
-    bool per_frame = false;        ///< recomputed every frame (it depends on the view)
-    std::string why;               ///< why the scene needs it, or why it does not run
+    bool per_frame = false;  ///< recomputed every frame (it depends on the view)
+    std::string why;         ///< why the scene needs it, or why it does not run
     std::uint64_t estimated_bytes = 0;
 };
 
 /// Stages to run even though the scene does not need them: for tests that show a skipped stage changes nothing.
 struct StageForcing {
     bool gradients = false;
-    bool macrocells = false;        ///< build them even when the transfer function has no transparent range
-    bool light_volume = false;      ///< build one (headlight, or the shading's light) even without shadows
-    bool shading = false;           ///< shade samples although the optical model has no emission
-    bool colour_channels = false;   ///< composite three channels although every colour is grey
+    bool macrocells = false;       ///< build them even when the transfer function has no transparent range
+    bool light_volume = false;     ///< build one (headlight, or the shading's light) even without shadows
+    bool shading = false;          ///< shade samples although the optical model has no emission
+    bool colour_channels = false;  ///< composite three channels although every colour is grey
 };
 
 struct RenderPlan {
     std::vector<PlannedStage> stages;  ///< in the order they run
     double step = 0.5;                 ///< voxels
     std::string step_reason;
-    double early_termination = 0.99;   ///< the scene's, or (sampling.max_error) the choice's
+    double early_termination = 0.99;  ///< the scene's, or (sampling.max_error) the choice's
     Classification classification = Classification::post;
     /// Set when the scene gives sampling.max_error: the step and classification above are its choice.
     std::optional<SamplingChoice> sampling_choice;
@@ -58,4 +58,4 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing = {}
 /// The plan as `volren plan` prints it: one line per stage.
 std::string describe(const RenderPlan& plan);
 
-} // namespace volren
+}  // namespace volren

@@ -60,7 +60,7 @@ struct SamplingPilot {
     std::vector<double> steps;   ///< candidate steps (voxels), coarsest first
     std::vector<double> errors;  ///< each candidate's RMSE against the reference, corrected for the reference's own
     double reference_step = 0.0;
-    std::uint64_t samples = 0;   ///< taken by all the pilot renders together
+    std::uint64_t samples = 0;  ///< taken by all the pilot renders together
     double seconds = 0.0;
 };
 
@@ -104,4 +104,4 @@ std::vector<double> sampling_pilot_steps(double model_step);
 /// conservative on most; the CPU raycaster refines a post-classified choice by measuring (SamplingPilot).
 SamplingChoice choose_sampling(const Scene& scene);
 
-} // namespace volren
+}  // namespace volren

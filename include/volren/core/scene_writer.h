@@ -17,4 +17,4 @@ std::string scene_to_json(const Scene& scene, const std::filesystem::path& desti
 /// Writes scene_to_json(scene, path) to path. Throws volren::Error naming the path when it cannot be written.
 void write_scene(const Scene& scene, const std::filesystem::path& path);
 
-} // namespace volren
+}  // namespace volren

@@ -35,4 +35,4 @@ struct TransferFunction1D {
 /// alpha == 1 gives 1 for any positive step, a zero step gives 0, and the result is always in [0,1].
 double corrected_opacity(double alpha, double step_world, double opacity_unit_distance);
 
-} // namespace volren
+}  // namespace volren

@@ -11,14 +11,16 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include <volren/core/table_index.h>
+
 namespace volren {
 
 /// One isovalue surface of Levoy 1988, eq. 4.1 (his "isovalue contour surface").
 struct IsovalueSurface {
-    double value = 0.0;       ///< f_v, the isovalue
-    glm::dvec3 rgb{1.0};      ///< linear colour in [0,1]
-    double alpha = 1.0;       ///< a_v, the opacity at the surface, in [0,1]
-    double width = 1.0;       ///< r, the surface's thickness in world units (> 0)
+    double value = 0.0;   ///< f_v, the isovalue
+    glm::dvec3 rgb{1.0};  ///< linear colour in [0,1]
+    double alpha = 1.0;   ///< a_v, the opacity at the surface, in [0,1]
+    double width = 1.0;   ///< r, the surface's thickness in world units (> 0)
 };
 
 /// Several surfaces combined by Levoy's eq. 4.2: alpha = 1 - prod(1 - alpha_n); colour is the alpha-weighted mean.
@@ -28,9 +30,9 @@ struct IsovalueContours {
 
 /// A material of Levoy 1988, eq. 4.3 (region boundary surfaces).
 struct RegionMaterial {
-    double value = 0.0;   ///< f_vn, strictly increasing across the list
+    double value = 0.0;  ///< f_vn, strictly increasing across the list
     glm::dvec3 rgb{1.0};
-    double alpha = 1.0;   ///< a_vn
+    double alpha = 1.0;  ///< a_vn
 };
 
 /// Between consecutive materials the opacity is interpolated in the value and scaled by the gradient magnitude
@@ -90,9 +92,12 @@ public:
     double value_min() const;
     double value_max() const;
     double gradient_max() const;
+    /// The mappings lookup() applies on each axis, for the shaders.
+    TableIndex value_mapping() const { return {value_min_, value_scale_, value_last_}; }
+    TableIndex gradient_mapping() const { return {0.0f, gradient_scale_, gradient_last_}; }
 
 private:
-    std::size_t value_index(float value) const;                 ///< the entry lookup() takes, clamped
+    std::size_t value_index(float value) const;                  ///< the entry lookup() takes, clamped
     std::size_t gradient_index(float gradient_magnitude) const;  ///< likewise on the gradient axis
 
     std::vector<glm::vec4> entries_;  ///< value fastest; rgb colour, a corrected opacity
@@ -105,4 +110,4 @@ private:
     std::vector<std::uint32_t> opaque_count_;
 };
 
-} // namespace volren
+}  // namespace volren

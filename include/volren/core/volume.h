@@ -24,8 +24,8 @@ std::optional<ScalarType> parse_scalar_type(std::string_view name);
 
 /// Value statistics over the finite voxels; NaN and Inf voxels are counted, not ranged.
 struct VolumeStatistics {
-    double min = 0.0;               ///< smallest finite value (0 when no voxel is finite)
-    double max = 0.0;               ///< largest finite value (0 when no voxel is finite)
+    double min = 0.0;  ///< smallest finite value (0 when no voxel is finite)
+    double max = 0.0;  ///< largest finite value (0 when no voxel is finite)
     std::uint64_t finite_count = 0;
     std::uint64_t nan_count = 0;
     std::uint64_t inf_count = 0;
@@ -44,8 +44,7 @@ struct VolumeStatistics {
 class Volume {
 public:
     /// A zero-filled volume. Throws volren::Error for non-positive dims or spacing, or a size that overflows.
-    Volume(glm::ivec3 dims, ScalarType type, glm::dvec3 spacing = glm::dvec3(1.0),
-           glm::dvec3 origin = glm::dvec3(0.0));
+    Volume(glm::ivec3 dims, ScalarType type, glm::dvec3 spacing = glm::dvec3(1.0), glm::dvec3 origin = glm::dvec3(0.0));
 
     glm::ivec3 dims() const { return dims_; }
     ScalarType type() const { return type_; }
@@ -66,8 +65,8 @@ public:
     /// Linear index of voxel (i,j,k); no bounds check.
     std::size_t index(int i, int j, int k) const {
         return static_cast<std::size_t>(i) +
-               static_cast<std::size_t>(dims_.x) * (static_cast<std::size_t>(j) +
-                                                    static_cast<std::size_t>(dims_.y) * static_cast<std::size_t>(k));
+               static_cast<std::size_t>(dims_.x) *
+                   (static_cast<std::size_t>(j) + static_cast<std::size_t>(dims_.y) * static_cast<std::size_t>(k));
     }
     /// The value of voxel (i,j,k) converted to double; asserts the index is inside.
     double value(int i, int j, int k) const;
@@ -104,8 +103,10 @@ public:
     std::span<std::byte> bytes() { return {storage_.data(), size_bytes()}; }
     std::span<const std::byte> bytes() const { return {storage_.data(), size_bytes()}; }
     /// Typed storage; T must match type() (asserted).
-    template <class T> std::span<T> data();
-    template <class T> std::span<const T> data() const;
+    template <class T>
+    std::span<T> data();
+    template <class T>
+    std::span<const T> data() const;
 
     /// Value range and NaN/Inf counts; computed on every call (a full pass over the voxels).
     VolumeStatistics statistics() const;
@@ -124,4 +125,4 @@ private:
 /// Bytes needed by a volume of these dims and type; std::nullopt when the product overflows 64 bits.
 std::optional<std::uint64_t> volume_size_bytes(glm::ivec3 dims, ScalarType type);
 
-} // namespace volren
+}  // namespace volren

@@ -62,4 +62,4 @@ void save_nrrd(const Volume& volume, const std::filesystem::path& path);
 /// Writes headerless voxel data in native (little-endian) order.
 void save_raw(const Volume& volume, const std::filesystem::path& path);
 
-} // namespace volren
+}  // namespace volren

@@ -42,4 +42,4 @@ protected:
 /// a context, else OSMesa. Throws volren::Error naming what failed (with the platform's error code).
 std::unique_ptr<GlContext> create_gl_context(std::optional<GlContextKind> kind = std::nullopt);
 
-} // namespace volren
+}  // namespace volren

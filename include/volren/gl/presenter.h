@@ -42,4 +42,4 @@ private:
     std::unique_ptr<GlPresenterState> state_;
 };
 
-} // namespace volren
+}  // namespace volren

@@ -16,56 +16,43 @@
 
 #include <memory>
 #include <optional>
-#include <string>
 
-#include <volren/gl/context.h>
 #include <volren/core/image.h>
-#include <volren/cpu/raycaster.h>
+#include <volren/core/renderer.h>
 #include <volren/core/scene.h>
+#include <volren/gl/context.h>
 
 namespace volren {
 
-struct GlRenderStats {
-    int slices_drawn = 0;     ///< gl2d, gl3d; 0 for glray (its sample counts are in RenderStats)
-    std::string framebuffer;  ///< rgba8, rgba16f or rgba32f
-    std::string context;      ///< how the context was made
-    std::string gl_renderer;  ///< GL_RENDERER
-    std::string gl_version;   ///< GL_VERSION
-    double upload_seconds = 0.0;  ///< textures and tables, once per renderer
-    std::string variant;          ///< the shader variant: gl2d/gl3d their #defines (e.g. "SHADING EMISSION") or "base"; glray its
-                                  ///< configuration, e.g. "post 1d trilinear phong skipping early-termination"
-    int light_buffer_size = 0;    ///< gl3d with shadows: the light buffer's side in texels (shadows.quality); else 0
-    int non_finite_channels = 0;  ///< channels read back as NaN or Inf (shown as 0 in the image): 0 unless a shader errs
-};
-
 class GlRendererState;
 
-class GlRenderer {
+class GlRenderer final : public Renderer {
 public:
     /// scene.renderer picks gl2d, gl3d or glray. Uploads the volume and tables into the context (current on this
-    /// thread). Throws volren::Error for unsupported settings (gl2d: 1d transfer functions, post-classification,
-    /// no shadows; gl3d: post or preintegrated, nearest or trilinear filters; glray: post or preintegrated, nearest,
-    /// trilinear or tricubic_bspline filters), a volume beyond GL_MAX_3D_TEXTURE_SIZE /
-    /// GL_MAX_ARRAY_TEXTURE_LAYERS, or a shader that fails to compile or link (with the GL log).
+    /// thread). Throws volren::Error for settings the renderer cannot honour (renderer_capabilities.h), a volume
+    /// beyond GL_MAX_3D_TEXTURE_SIZE / GL_MAX_ARRAY_TEXTURE_LAYERS, a table beyond GL_MAX_TEXTURE_BUFFER_SIZE, or a
+    /// shader that fails to compile or link (with the GL log).
     GlRenderer(const Scene& scene, GlContext& context);
-    ~GlRenderer();
-    GlRenderer(const GlRenderer&) = delete;
-    GlRenderer& operator=(const GlRenderer&) = delete;
+    ~GlRenderer() override;
 
+    RendererKind kind() const override { return kind_; }
+    /// The tables are rebuilt and uploaded; glray's macrocells are re-classified against them by a GPU pass.
+    void set_transfer_functions(const TransferFunction1D& function,
+                                const std::optional<TransferFunction2D>& function_2d) override;
+    const RenderPlan& plan() const override;
+    double setup_seconds() const override;
+
+protected:
     /// Throws volren::Error for a camera the scene cannot be rendered from (gl3d with shadows: a perspective camera
-    /// inside the volume or so close that its rays cross the half-angle slices in both orders).
-    Image render(const Camera& camera, const ImageSettings& image, RenderStats* stats = nullptr,
-                 GlRenderStats* gl_stats = nullptr);
-
-    /// Replaces the scene's transfer functions (Scene::transfer_function, Scene::transfer_function_2d) without
-    /// uploading the volume again: the classification tables are rebuilt and, for glray, its macrocells are
-    /// re-classified against them by a GPU pass. The kind must stay the same (a 1d function, or a 2D type: the
-    /// shaders differ); a change of kind throws volren::Error, and the renderer is then unchanged.
-    void set_transfer_functions(const TransferFunction1D& function, const std::optional<TransferFunction2D>& function_2d);
+    /// inside the volume or so close that its rays cross the half-angle slices in both orders). stats->gl holds the
+    /// GL figures.
+    Image render_frame(const Camera& camera, const ImageSettings& image, const RenderOptions& options,
+                       RenderStats* stats) override;
 
 private:
+    RendererKind kind_;
     std::unique_ptr<GlRendererState> state_;
     bool two_dimensional_;
 };
 
-} // namespace volren
+}  // namespace volren

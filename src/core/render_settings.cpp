@@ -1,0 +1,72 @@
+#include <volren/core/render_settings.h>
+
+namespace volren {
+
+std::string_view to_string(Classification classification) {
+    switch (classification) {
+    case Classification::pre: return "pre";
+    case Classification::pre_grey: return "pre_grey";
+    case Classification::post: return "post";
+    case Classification::preintegrated: return "preintegrated";
+    }
+    return "unknown";
+}
+
+std::string_view to_string(Filter filter) {
+    switch (filter) {
+    case Filter::nearest: return "nearest";
+    case Filter::trilinear: return "trilinear";
+    case Filter::tricubic_bspline: return "tricubic_bspline";
+    case Filter::catmull_rom: return "catmull_rom";
+    }
+    return "unknown";
+}
+
+std::string_view to_string(GlOptions::Framebuffer framebuffer) {
+    switch (framebuffer) {
+    case GlOptions::Framebuffer::rgba8: return "rgba8";
+    case GlOptions::Framebuffer::rgba16f: return "rgba16f";
+    case GlOptions::Framebuffer::rgba32f: return "rgba32f";
+    }
+    return "unknown";
+}
+
+std::string_view to_string(Optics optics) {
+    switch (optics) {
+    case Optics::emission_absorption: return "emission_absorption";
+    case Optics::absorption: return "absorption";
+    case Optics::emission: return "emission";
+    case Optics::maximum_intensity: return "maximum_intensity";
+    }
+    return "unknown";
+}
+
+std::string_view to_string(Shadows::Quality quality) {
+    switch (quality) {
+    case Shadows::Quality::high: return "high";
+    case Shadows::Quality::medium: return "medium";
+    case Shadows::Quality::low: return "low";
+    }
+    return "unknown";
+}
+
+std::optional<Optics> parse_optics(std::string_view name) {
+    for (Optics o : {Optics::emission_absorption, Optics::absorption, Optics::emission, Optics::maximum_intensity})
+        if (name == to_string(o)) return o;
+    return std::nullopt;
+}
+
+std::optional<Classification> parse_classification(std::string_view name) {
+    for (Classification c :
+         {Classification::pre, Classification::pre_grey, Classification::post, Classification::preintegrated})
+        if (name == to_string(c)) return c;
+    return std::nullopt;
+}
+
+std::optional<Filter> parse_filter(std::string_view name) {
+    for (Filter f : {Filter::nearest, Filter::trilinear, Filter::tricubic_bspline, Filter::catmull_rom})
+        if (name == to_string(f)) return f;
+    return std::nullopt;
+}
+
+}  // namespace volren

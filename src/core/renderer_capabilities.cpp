@@ -1,0 +1,141 @@
+#include <volren/core/renderer_capabilities.h>
+
+#include <string>
+
+#include <volren/core/error.h>
+#include <volren/core/ray_sampling.h>
+#include <volren/core/scene.h>
+
+namespace volren {
+
+namespace {
+
+// Built by appending: GCC 12 warns (-Wrestrict, a false positive) on "'" + std::string(name) + "'".
+std::string quoted(std::string_view name) {
+    std::string text(1, '\'');
+    text.append(name);
+    text.push_back('\'');
+    return text;
+}
+
+// Combinations of optical model, classification, transfer function and sampling that have no meaning on any
+// renderer.
+std::optional<UnsupportedSetting> unsupported_anywhere(const Scene& scene) {
+    if (scene.classification == Classification::preintegrated && scene.transfer_function_2d)
+        return UnsupportedSetting{"classification",
+                                  "preintegrated needs a 1d transfer function (the table is over two scalars)"};
+    if (scene.optics == Optics::maximum_intensity) {
+        if (scene.classification != Classification::post)
+            return UnsupportedSetting{"optics",
+                                      "maximum_intensity takes the largest scalar on the ray: it needs "
+                                      "classification post, not " +
+                                          std::string(to_string(scene.classification))};
+        if (scene.transfer_function_2d)
+            return UnsupportedSetting{"optics",
+                                      "maximum_intensity classifies one scalar: it needs a 1d transfer function"};
+    }
+    if (scene.optics == Optics::emission && scene.classification == Classification::preintegrated)
+        return UnsupportedSetting{"optics",
+                                  "emission with classification preintegrated: the pre-integration table "
+                                  "integrates emission with absorption (use post)"};
+    if (scene.shadows && (scene.optics == Optics::absorption || scene.optics == Optics::maximum_intensity))
+        return UnsupportedSetting{"shadows", std::string(to_string(scene.optics)) + " has no emission to shadow"};
+    return std::nullopt;
+}
+
+// The error budget chooses the step and, between post and pre-integration, the classification for the CPU
+// renderer, which its model was calibrated on (docs/effects.md section 5).
+std::optional<UnsupportedSetting> unsupported_max_error(const Scene& scene, RendererKind kind) {
+    if (!scene.sampling_max_error) return std::nullopt;
+    const std::string key = "sampling.max_error";
+    if (kind != RendererKind::cpu)
+        return UnsupportedSetting{
+            key, "is calibrated for renderer cpu only, not " + std::string(to_string(kind)) + " (give a 'step')"};
+    if (scene.optics == Optics::maximum_intensity)
+        return UnsupportedSetting{key, "maximum_intensity is not an integral along the ray (give a 'step')"};
+    if (scene.classification == Classification::pre || scene.classification == Classification::pre_grey)
+        return UnsupportedSetting{key, "chooses between post and preintegrated, not classification " +
+                                           std::string(to_string(scene.classification)) + " (give a 'step')"};
+    return std::nullopt;
+}
+
+// The slicing renderers sample through the texture units, which filter nearest or trilinear only.
+std::optional<UnsupportedSetting> unsupported_by_texture_filter(const Scene& scene, RendererKind kind) {
+    if (scene.filter == Filter::nearest || scene.filter == Filter::trilinear) return std::nullopt;
+    return UnsupportedSetting{"filter", quoted(to_string(scene.filter)) + " is not available in " +
+                                            std::string(to_string(kind)) +
+                                            " (its texture units filter nearest or trilinear)"};
+}
+
+std::optional<UnsupportedSetting> unsupported_by(const Scene& scene, RendererKind kind) {
+    switch (kind) {
+    case RendererKind::cpu: return std::nullopt;  // every pipeline, filter, optical model and shadows
+    case RendererKind::gl2d:
+        if (auto filter = unsupported_by_texture_filter(scene, kind)) return filter;
+        // The thesis's 2D-texture pipeline (section 6.2): post-classification of one scalar per slice.
+        if (scene.classification != Classification::post)
+            return UnsupportedSetting{"classification", quoted(to_string(scene.classification)) +
+                                                            " is not available in gl2d, which supports "
+                                                            "post-classification with a 1d transfer function only "
+                                                            "(as in the thesis)"};
+        if (scene.transfer_function_2d)
+            return UnsupportedSetting{"transfer_function",
+                                      "gl2d supports post-classification with a 1d transfer "
+                                      "function only (as in the thesis)"};
+        if (scene.shadows)
+            return UnsupportedSetting{"shadows",
+                                      "not available in gl2d: half-angle slicing needs slices at any "
+                                      "angle, not axis stacks (use cpu, gl3d or glray)"};
+        return std::nullopt;
+    case RendererKind::gl3d:
+        if (auto filter = unsupported_by_texture_filter(scene, kind)) return filter;
+        if (scene.classification != Classification::post && scene.classification != Classification::preintegrated)
+            return UnsupportedSetting{"classification", quoted(to_string(scene.classification)) +
+                                                            " is not available in gl3d (use post or preintegrated)"};
+        return std::nullopt;
+    case RendererKind::glray:
+        if (scene.classification != Classification::post && scene.classification != Classification::preintegrated)
+            return UnsupportedSetting{"classification", quoted(to_string(scene.classification)) +
+                                                            " is not available in glray, which classifies every "
+                                                            "sample (use post or preintegrated)"};
+        if (scene.filter == Filter::catmull_rom)
+            return UnsupportedSetting{"filter",
+                                      "'catmull_rom' is not available in glray (use nearest, trilinear or "
+                                      "tricubic_bspline)"};
+        // The optical models other than emission-absorption are the slicing renderers' and the CPU's.
+        if (scene.optics != Optics::emission_absorption)
+            return UnsupportedSetting{"optics", quoted(to_string(scene.optics)) +
+                                                    " is not available in glray (use emission_absorption, or "
+                                                    "renderer cpu, gl2d or gl3d)"};
+        return std::nullopt;
+    }
+    return std::nullopt;
+}
+
+// With the volume loaded, the step against it (ray_sampling.h): the slicing renderers build a polygon per slice
+// (gl2d only with interpolated slices, else one per voxel layer); sampling.max_error chooses its own step.
+std::optional<UnsupportedSetting> unsupported_step(const Scene& scene, RendererKind kind) {
+    if (!scene.volume || scene.sampling_max_error) return std::nullopt;
+    const bool slices_per_step =
+        kind == RendererKind::gl3d || (kind == RendererKind::gl2d && scene.gl.interpolate_slices);
+    const auto problem = slices_per_step
+                             ? step_problem(*scene.volume, scene.sampling.step, max_slices_per_frame, "slices")
+                             : step_problem(*scene.volume, scene.sampling.step);
+    if (!problem) return std::nullopt;
+    return UnsupportedSetting{"sampling.step", *problem};
+}
+
+}  // namespace
+
+std::optional<UnsupportedSetting> unsupported_setting(const Scene& scene, RendererKind kind) {
+    if (auto anywhere = unsupported_anywhere(scene)) return anywhere;
+    if (auto max_error = unsupported_max_error(scene, kind)) return max_error;
+    if (auto renderer = unsupported_by(scene, kind)) return renderer;
+    return unsupported_step(scene, kind);
+}
+
+void require_supported(const Scene& scene, RendererKind kind) {
+    if (const auto unsupported = unsupported_setting(scene, kind)) throw Error(unsupported->message());
+}
+
+}  // namespace volren

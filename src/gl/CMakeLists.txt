@@ -44,6 +44,9 @@ add_library(volren_gl SHARED
   context_egl.cpp
   gl_context.cpp
   gl_renderer.cpp
+  slicing_renderer.cpp
+  stack_renderer.cpp
+  view_slice_renderer.cpp
   gl_raycaster.cpp
   gl_resources.cpp
   gl_program.cpp

@@ -1,5 +1,5 @@
 #pragma once
-// Internal: what the slicing renderers (gl_renderer.cpp) and the raycaster (gl_raycaster.cpp) share: loading the
+// Internal: what the slicing renderers (slicing_renderer.h) and the raycaster (gl_raycaster.cpp) share: loading the
 // GL functions of a context, GL error checks, textures, the framebuffer object rendered into and its read-back.
 
 #include <chrono>

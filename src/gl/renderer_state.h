@@ -1,6 +1,7 @@
 #pragma once
 // Internal: what GlRenderer (include/volren/gl/renderer.h) holds: one renderer of a scene in one context, the
-// slicing renderers (gl_renderer.cpp) or the raycaster (gl_raycaster.cpp). One virtual call per frame.
+// slicing renderers (slicing_renderer.h: gl2d in stack_renderer.cpp, gl3d in view_slice_renderer.cpp) or the
+// raycaster (gl_raycaster.cpp). One virtual call per frame.
 
 #include <memory>
 #include <optional>
@@ -22,7 +23,7 @@ public:
 };
 
 namespace gl {
-/// gl2d and gl3d (gl_renderer.cpp).
+/// gl2d and gl3d (slicing_renderer.cpp).
 std::unique_ptr<GlRendererState> make_slicing_renderer(const Scene& scene, GlContext& context);
 /// glray (gl_raycaster.cpp).
 std::unique_ptr<GlRendererState> make_raycaster(const Scene& scene, GlContext& context);

@@ -40,14 +40,14 @@ bool ViewerApp::change_scene(Scene candidate, const std::string& what) {
         return false;
     }
     if (candidate.renderer == RendererKind::cpu) {
-        gl_renderer_.reset();
+        gl_view_.renderer.reset();
         scene_ = std::move(candidate);
         progressive_.set_scene(std::make_shared<const Scene>(scene_));
         // The CPU raycaster is set up on the worker: a refusal arrives later (render_volume goes back then).
     } else {
         try {
             auto renderer = make_renderer(candidate, &window_);
-            gl_renderer_ = std::move(renderer);
+            gl_view_.renderer = std::move(renderer);
         } catch (const Error& e) {
             window_.make_current();
             show_error(what + ": " + e.what());
@@ -55,7 +55,7 @@ bool ViewerApp::change_scene(Scene candidate, const std::string& what) {
         }
         scene_ = std::move(candidate);
         good_scene_ = scene_;
-        gl_dirty_ = true;
+        gl_view_.dirty = true;
     }
     last_change_ = Clock::now();
     return true;
@@ -63,7 +63,7 @@ bool ViewerApp::change_scene(Scene candidate, const std::string& what) {
 
 bool ViewerApp::change_transfer_functions(Scene candidate, const std::string& what) {
     const bool same_kind = candidate.transfer_function_2d.has_value() == scene_.transfer_function_2d.has_value();
-    if (!same_kind || (candidate.renderer != RendererKind::cpu && !gl_renderer_))
+    if (!same_kind || (candidate.renderer != RendererKind::cpu && !gl_view_.renderer))
         return change_scene(std::move(candidate), what);
     if (const auto unsupported = unsupported_setting(candidate, candidate.renderer)) {
         show_error(unsupported->message());  // it names the key
@@ -74,7 +74,7 @@ bool ViewerApp::change_transfer_functions(Scene candidate, const std::string& wh
         progressive_.set_transfer_functions(std::make_shared<const Scene>(scene_));
     } else {
         try {
-            gl_renderer_->set_transfer_functions(candidate.transfer_function, candidate.transfer_function_2d);
+            gl_view_.renderer->set_transfer_functions(candidate.transfer_function, candidate.transfer_function_2d);
         } catch (const Error& e) {
             window_.make_current();
             show_error(what + ": " + e.what());
@@ -83,7 +83,7 @@ bool ViewerApp::change_transfer_functions(Scene candidate, const std::string& wh
         window_.make_current();
         scene_ = std::move(candidate);
         good_scene_ = scene_;
-        gl_dirty_ = true;
+        gl_view_.dirty = true;
     }
     last_change_ = Clock::now();
     return true;
@@ -102,18 +102,18 @@ Scene ViewerApp::scene_with_override(const std::string& key, const std::string& 
 }
 
 void ViewerApp::refresh_volume_facts() {
-    if (facts_volume_ == scene_.volume && facts_gradient_ == scene_.gradient) return;
-    histograms_ = compute_histograms(*scene_.volume, scene_.gradient);
-    time_frames_ = 1;
+    if (facts_.volume == scene_.volume && facts_.gradient == scene_.gradient) return;
+    facts_.histograms = compute_histograms(*scene_.volume, scene_.gradient);
+    facts_.time_frames = 1;
     if (const auto* file = std::get_if<VolumeFromFile>(&scene_.volume_source)) {
         try {
-            time_frames_ = time_frame_count(file->path);
+            facts_.time_frames = time_frame_count(file->path);
         } catch (const Error& e) {
             show_error(e.what());  // the file was read a moment ago: changed since, or gone
         }
     }
-    facts_volume_ = scene_.volume;
-    facts_gradient_ = scene_.gradient;
+    facts_.volume = scene_.volume;
+    facts_.gradient = scene_.gradient;
 }
 
 Scene ViewerApp::saved_scene() const {
@@ -209,7 +209,7 @@ void ViewerApp::export_preset(const std::filesystem::path& path, const std::stri
 
 void ViewerApp::screenshot_volume(const std::filesystem::path& path) {
     try {
-        write_image(shown_, path);
+        write_image(shown_.image, path);
     } catch (const Error& e) {
         show_error(std::string("screenshot: ") + e.what());
     }
@@ -309,15 +309,15 @@ void ViewerApp::render_volume(const Viewport& view) {
     if (scene_.renderer == RendererKind::cpu) {
         // Interacting: a mouse button held and the view or scene changed within the last 0.2 s.
         const bool interacting = ImGui::IsAnyMouseDown() && seconds_since(last_change_) < 0.2;
-        wanted_generation_ = progressive_.request(camera, settings, interacting);
+        shown_.wanted_generation = progressive_.request(camera, settings, interacting);
         if (auto frame = progressive_.take_frame()) {
-            shown_ = std::move(frame->image);
-            shown_divisor_ = frame->divisor;
-            shown_generation_ = frame->generation;
-            render_seconds_ = frame->seconds;
-            setup_seconds_ = frame->setup_seconds;
+            shown_.image = std::move(frame->image);
+            shown_.divisor = frame->divisor;
+            shown_.generation = frame->generation;
+            shown_.render_seconds = frame->seconds;
+            shown_.setup_seconds = frame->setup_seconds;
             good_scene_ = scene_;
-            presenter_.upload(shown_);
+            presenter_.upload(shown_.image);
         }
         if (auto failure = progressive_.error()) {
             // The CPU raycaster refused the scene: back to the last one that rendered.
@@ -328,18 +328,20 @@ void ViewerApp::render_volume(const Viewport& view) {
         }
         return;
     }
-    if (!gl_renderer_) return;
-    if (!gl_dirty_ && gl_camera_ == camera && gl_width_ == settings.width && gl_height_ == settings.height) return;
+    if (!gl_view_.renderer) return;
+    if (!gl_view_.dirty && gl_view_.camera == camera && gl_view_.width == settings.width &&
+        gl_view_.height == settings.height)
+        return;
     try {
         RenderStats stats;
-        shown_ = gl_renderer_->render(camera, settings, {}, &stats);
-        render_seconds_ = stats.seconds;
-        setup_seconds_ = gl_renderer_->setup_seconds();
-        shown_divisor_ = 1;
+        shown_.image = gl_view_.renderer->render(camera, settings, {}, &stats);
+        shown_.render_seconds = stats.seconds;
+        shown_.setup_seconds = gl_view_.renderer->setup_seconds();
+        shown_.divisor = 1;
     } catch (const Error& e) {
         // A renderer that fails to draw (e.g. out of GL memory) is dropped; the scene is shown with the CPU one.
         show_error(std::string(to_string(scene_.renderer)) + ": " + e.what() + " (switched to the cpu renderer)");
-        gl_renderer_.reset();
+        gl_view_.renderer.reset();
         window_.make_current();
         Scene candidate = scene_;
         candidate.renderer = RendererKind::cpu;
@@ -347,25 +349,25 @@ void ViewerApp::render_volume(const Viewport& view) {
         return;
     }
     window_.make_current();
-    gl_dirty_ = false;
-    gl_camera_ = camera;
-    gl_width_ = settings.width;
-    gl_height_ = settings.height;
-    presenter_.upload(shown_);
+    gl_view_.dirty = false;
+    gl_view_.camera = camera;
+    gl_view_.width = settings.width;
+    gl_view_.height = settings.height;
+    presenter_.upload(shown_.image);
 }
 
 bool ViewerApp::volume_ready(const Viewport& view) const {
-    if (shown_.width() != view.pixel_width || shown_.height() != view.pixel_height) return false;
+    if (shown_.image.width() != view.pixel_width || shown_.image.height() != view.pixel_height) return false;
     if (scene_.renderer == RendererKind::cpu)
-        return progressive_.finished() && shown_divisor_ == 1 && shown_generation_ == wanted_generation_;
-    return !gl_dirty_;
+        return progressive_.finished() && shown_.divisor == 1 && shown_.generation == shown_.wanted_generation;
+    return !gl_view_.dirty;
 }
 
 int ViewerApp::run() {
-    start_ = Clock::now();
+    playback_.start = Clock::now();
     while (!quit_ && !glfwWindowShouldClose(window_.window())) {
         // Idle without a script: wait for events instead of spinning, but wake to show refined frames.
-        if (script_.empty() || next_action_ >= script_.size()) glfwWaitEventsTimeout(0.03);
+        if (script_.empty() || playback_.next_action >= script_.size()) glfwWaitEventsTimeout(0.03);
         else glfwPollEvents();
         if (auto lost = presenter_.context_lost()) throw Error(*lost);
         int framebuffer_width = 0, framebuffer_height = 0;

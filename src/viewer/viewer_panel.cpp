@@ -45,16 +45,17 @@ void ViewerApp::draw_panel() {
 
     // What each setting costs: the UI's frame rate and the last frame's render time at its resolution.
     ImGui::Text("UI %.0f fps | %s frame %.1f ms at 1/%d res", ImGui::GetIO().Framerate,
-                std::string(to_string(scene_.renderer)).c_str(), render_seconds_ * 1e3, shown_divisor_);
-    ImGui::Text("image %dx%d | set-up %.0f ms%s", shown_.width(), shown_.height(), setup_seconds_ * 1e3,
+                std::string(to_string(scene_.renderer)).c_str(), shown_.render_seconds * 1e3, shown_.divisor);
+    ImGui::Text("image %dx%d | set-up %.0f ms%s", shown_.image.width(), shown_.image.height(),
+                shown_.setup_seconds * 1e3,
                 scene_.renderer == RendererKind::cpu && !progressive_.finished() ? " | refining" : "");
     // A time series: the frame shown (only that frame is read; everything else stays as it is).
     refresh_volume_facts();
-    if (time_frames_ > 1) {
+    if (facts_.time_frames > 1) {
         const auto* file = std::get_if<VolumeFromFile>(&scene_.volume_source);
         int frame = file ? std::max(0, file->time_frame) : 0;
-        const std::string format = "frame %d (0 to " + std::to_string(time_frames_ - 1) + ")";
-        if (ImGui::SliderInt("time", &frame, 0, time_frames_ - 1, format.c_str(), ImGuiSliderFlags_AlwaysClamp) &&
+        const std::string format = "frame %d (0 to " + std::to_string(facts_.time_frames - 1) + ")";
+        if (ImGui::SliderInt("time", &frame, 0, facts_.time_frames - 1, format.c_str(), ImGuiSliderFlags_AlwaysClamp) &&
             file && frame != file->time_frame)
             set_scene_key("volume.time", std::to_string(frame));
     }
@@ -73,8 +74,8 @@ void ViewerApp::draw_panel() {
         functions_changed |= slider("opacity unit distance", candidate.transfer_function.opacity_unit_distance, 0.01,
                                     100.0, "%.3f", true);
         if (candidate.transfer_function_2d)
-            functions_changed |= editor_.edit(*candidate.transfer_function_2d, histograms_);
-        else functions_changed |= editor_.edit(candidate.transfer_function, histograms_);
+            functions_changed |= editor_.edit(*candidate.transfer_function_2d, facts_.histograms);
+        else functions_changed |= editor_.edit(candidate.transfer_function, facts_.histograms);
         ImGui::InputText("preset file", &preset_path_);
         ImGui::InputText("preset name", &preset_name_);
         if (ImGui::Button("Import ParaView preset")) {

@@ -8,40 +8,41 @@ namespace volren::viewer {
 
 void ViewerApp::apply_synthetic_input() {
     ImGuiIO& io = ImGui::GetIO();
-    if (!synthetic_keys_.empty()) {
-        const KeyFrame frame = synthetic_keys_.front();
-        synthetic_keys_.erase(synthetic_keys_.begin());
+    if (!playback_.keys.empty()) {
+        const ScriptPlayback::KeyFrame frame = playback_.keys.front();
+        playback_.keys.erase(playback_.keys.begin());
         io.KeysDown[frame.key] = frame.down;
         io.KeyCtrl = frame.ctrl;
         io.KeyShift = frame.shift;
     }
-    if (synthetic_mouse_.empty()) return;
-    const MouseFrame frame = synthetic_mouse_.front();
-    synthetic_mouse_.erase(synthetic_mouse_.begin());
+    if (playback_.mouse.empty()) return;
+    const ScriptPlayback::MouseFrame frame = playback_.mouse.front();
+    playback_.mouse.erase(playback_.mouse.begin());
     io.MousePos = frame.position;
     for (bool& down : io.MouseDown)
         down = false;
-    io.MouseDown[synthetic_button_] = frame.down;
-    io.KeyShift = synthetic_shift_;
+    io.MouseDown[playback_.button] = frame.down;
+    io.KeyShift = playback_.shift;
 }
 
 void ViewerApp::step_script(const Viewport& view) {
-    if (next_action_ >= script_.size()) return;
-    if (!synthetic_mouse_.empty() || !synthetic_keys_.empty()) return;  // input still being played
-    const ScriptAction& action = script_[next_action_];
-    const std::string where = options_.script->string() + ": [" + std::to_string(next_action_) + "] " + action.action;
-    if (action.at && seconds_since(start_) < *action.at) return;
+    if (playback_.next_action >= script_.size()) return;
+    if (!playback_.mouse.empty() || !playback_.keys.empty()) return;  // input still being played
+    const ScriptAction& action = script_[playback_.next_action];
+    const std::string where =
+        options_.script->string() + ": [" + std::to_string(playback_.next_action) + "] " + action.action;
+    if (action.at && seconds_since(playback_.start) < *action.at) return;
     if (error_unconsumed_ && action.action != "expect_error")
         throw Error(where + ": an earlier action failed: " + error_.value_or("?"));
     if (action.action == "wait") {
-        if (!action_started_) action_started_ = Clock::now();
-        if (seconds_since(*action_started_) < action.a) return;
+        if (!playback_.action_started) playback_.action_started = Clock::now();
+        if (seconds_since(*playback_.action_started) < action.a) return;
     }
     if (action.action == "screenshot" || action.action == "screenshot_window" || action.action == "save_scene") {
         // Deterministic output: wait for the full-quality frame of the current view and size.
-        if (!action_started_) action_started_ = Clock::now();
+        if (!playback_.action_started) playback_.action_started = Clock::now();
         if (!volume_ready(view)) {
-            if (seconds_since(*action_started_) > screenshot_timeout_seconds)
+            if (seconds_since(*playback_.action_started) > screenshot_timeout_seconds)
                 throw Error(where + ": the full-quality frame did not arrive in " +
                             std::to_string(int(screenshot_timeout_seconds)) + " s");
             return;
@@ -49,11 +50,11 @@ void ViewerApp::step_script(const Viewport& view) {
     }
     if (action.action == "expect_error" && !error_unconsumed_) {
         // The CPU raycaster's refusals arrive from its worker thread: wait for the error a while.
-        if (!action_started_) action_started_ = Clock::now();
-        if (seconds_since(*action_started_) < error_timeout_seconds) return;
+        if (!playback_.action_started) playback_.action_started = Clock::now();
+        if (seconds_since(*playback_.action_started) < error_timeout_seconds) return;
     }
-    action_started_.reset();
-    ++next_action_;
+    playback_.action_started.reset();
+    ++playback_.next_action;
     run_action(action, view);
     if (action.action == "expect_error") {
         if (!error_ || error_->find(action.text) == std::string::npos)
@@ -120,26 +121,26 @@ void ViewerApp::run_action(const ScriptAction& a, const Viewport&) {
     else if (name == "save_scene") save_scene(a.text);
     else if (name == "quit") quit_ = true;
     else if (name == "key") {
-        synthetic_keys_ = {
+        playback_.keys = {
             {a.key, true, a.ctrl, a.shift}, {a.key, false, a.ctrl, a.shift}, {a.key, false, false, false}};
         return;  // what the key does is the change
     } else if (name == "drag" || name == "click") {
         // Frame by frame, as ImGui sees a hand on the mouse: hover, press, move (drag), release, then rest.
         const ImVec2 from(float(a.from.x), float(a.from.y)), to(float(a.to.x), float(a.to.y));
-        synthetic_button_ = a.button;
-        synthetic_shift_ = a.shift;
-        synthetic_mouse_ = {{from, false}, {from, true}};
+        playback_.button = a.button;
+        playback_.shift = a.shift;
+        playback_.mouse = {{from, false}, {from, true}};
         if (name == "drag") {
             for (int n = 1; n <= a.frames; ++n) {
                 const float t = float(n) / a.frames;
-                synthetic_mouse_.push_back({ImVec2(from.x + t * (to.x - from.x), from.y + t * (to.y - from.y)), true});
+                playback_.mouse.push_back({ImVec2(from.x + t * (to.x - from.x), from.y + t * (to.y - from.y)), true});
             }
-            synthetic_mouse_.push_back({to, false});
+            playback_.mouse.push_back({to, false});
         } else {
-            synthetic_mouse_.push_back({from, false});
-            if (a.double_click) synthetic_mouse_.insert(synthetic_mouse_.end(), {{from, true}, {from, false}});
+            playback_.mouse.push_back({from, false});
+            if (a.double_click) playback_.mouse.insert(playback_.mouse.end(), {{from, true}, {from, false}});
         }
-        synthetic_mouse_.push_back({name == "drag" ? to : from, false});
+        playback_.mouse.push_back({name == "drag" ? to : from, false});
         return;  // not a change by itself: what the mouse does is
     }
     last_change_ = Clock::now() - std::chrono::seconds(1);  // a scripted change is not a drag

@@ -80,7 +80,7 @@ public:
 
 private:
     void shutdown() {
-        gl_renderer_.reset();
+        gl_view_.renderer.reset();
         ImGui_ImplOpenGL3_Shutdown();
         ImGui_ImplGlfw_Shutdown();
         ImGui::DestroyContext();
@@ -137,26 +137,37 @@ private:
     GlfwContext window_;
     GlPresenter presenter_;
     ProgressiveRenderer progressive_;
-    std::unique_ptr<Renderer> gl_renderer_;  ///< the GL renderer when scene_'s is one (the CPU's is progressive_'s)
     std::vector<ScriptAction> script_;
 
     Scene scene_;       ///< what is shown (volume loaded)
     Scene good_scene_;  ///< the last scene a renderer accepted: a failing change goes back to it
     std::unique_ptr<CameraController> camera_;
-    Histograms histograms_;
-    int time_frames_ = 1;  ///< the volume file's time frames (time_frame_count); 1: no time slider
-    std::shared_ptr<const Volume> facts_volume_;  ///< the volume histograms_ and time_frames_ were made from
-    GradientOperator facts_gradient_ = GradientOperator::central;
     TransferFunctionEditor editor_;
 
-    // Display state.
-    Image shown_;  ///< the image in the texture
-    int shown_divisor_ = 1;
-    std::uint64_t shown_generation_ = 0, wanted_generation_ = 0;
-    double render_seconds_ = 0.0, setup_seconds_ = 0.0;
-    bool gl_dirty_ = true;  ///< the GL renderer must draw again (view, scene or size changed)
-    Camera gl_camera_;
-    int gl_width_ = 0, gl_height_ = 0;
+    /// What the panel shows of the volume, made again when the volume or the gradient operator changes.
+    struct VolumeFacts {
+        Histograms histograms;
+        int time_frames = 1;                   ///< the volume file's time frames (time_frame_count); 1: no time slider
+        std::shared_ptr<const Volume> volume;  ///< the volume they were made from
+        GradientOperator gradient = GradientOperator::central;
+    } facts_;
+
+    /// The image in the window's texture and how it was made.
+    struct ShownFrame {
+        Image image;
+        int divisor = 1;  ///< progressive refinement's level (1: full resolution)
+        std::uint64_t generation = 0, wanted_generation = 0;
+        double render_seconds = 0.0, setup_seconds = 0.0;
+    } shown_;
+
+    /// The GL renderer when scene_'s is one (the CPU's is progressive_'s), and the view it last drew.
+    struct GlView {
+        std::unique_ptr<Renderer> renderer;
+        bool dirty = true;  ///< must draw again (view, scene or size changed)
+        Camera camera;
+        int width = 0, height = 0;
+    } gl_view_;
+
     Clock::time_point last_change_ = Clock::now();
     float ui_scale_ = 1.0f;
     bool show_panel_ = true, show_help_ = false;
@@ -170,26 +181,28 @@ private:
     // Mouse drag on the volume: which button started it.
     int drag_button_ = -1;
 
-    // Script state.
-    Clock::time_point start_ = Clock::now();
-    std::size_t next_action_ = 0;
-    std::optional<Clock::time_point> action_started_;
+    /// The script being played.
+    struct ScriptPlayback {
+        Clock::time_point start = Clock::now();
+        std::size_t next_action = 0;
+        std::optional<Clock::time_point> action_started;
+        /// A scripted drag or click: the mouse state of each coming frame (position, button down), consumed one
+        /// per frame; the script waits until it is played.
+        struct MouseFrame {
+            ImVec2 position;
+            bool down;
+        };
+        std::vector<MouseFrame> mouse;
+        /// A scripted key press: down for one frame, then up (ImGui sees a press), with these modifiers.
+        struct KeyFrame {
+            int key;
+            bool down, ctrl, shift;
+        };
+        std::vector<KeyFrame> keys;
+        int button = 0;
+        bool shift = false;
+    } playback_;
     bool quit_ = false;
-    /// A scripted drag or click: the mouse state of each coming frame (position, button down), consumed one per
-    /// frame; the script waits until it is played.
-    struct MouseFrame {
-        ImVec2 position;
-        bool down;
-    };
-    std::vector<MouseFrame> synthetic_mouse_;
-    /// A scripted key press: down for one frame, then up (ImGui sees a press), with these modifiers.
-    struct KeyFrame {
-        int key;
-        bool down, ctrl, shift;
-    };
-    std::vector<KeyFrame> synthetic_keys_;
-    int synthetic_button_ = 0;
-    bool synthetic_shift_ = false;
 };
 
 }  // namespace volren::viewer

@@ -30,6 +30,7 @@ add_library(volren_core SHARED
   renderer.cpp
   ray_sampling.cpp
   classification_tables.cpp
+  prepared_volume.cpp
   scene.cpp
   scene_file.cpp
   scene_json.cpp

@@ -21,7 +21,7 @@ PreclassifiedVolume preclassify(const CpuRaycasterData& data, const ShadingTerms
                                   k = n / data.grid.slice;
                 light_transmittance = light->transmittance(glm::vec3(i, j, k));
             }
-            if (terms) colour = shade(colour, data.gradients[n], *terms, light_transmittance);
+            if (terms) colour = shade(colour, data.gradients()[n], *terms, light_transmittance);
             else colour *= light_transmittance;
             // Wittenbrink, Malzbender & Goss 1998: store opacity-weighted colours so that
             // interpolation does not bleed colour from transparent neighbours.

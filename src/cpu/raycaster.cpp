@@ -285,7 +285,7 @@ struct PostClassifier {
         glm::vec4 entry;
         glm::vec3 gradient(0.0f);
         if constexpr (two_dimensional) {
-            gradient = reconstruct<glm::vec3, filter>(data.gradients.data(), data.grid, footprint);
+            gradient = reconstruct<glm::vec3, filter>(data.gradients().data(), data.grid, footprint);
             entry = data.table_2d->lookup(value, glm::length(gradient));
         } else {
             entry = data.table_1d->lookup(value);
@@ -298,7 +298,7 @@ struct PostClassifier {
         if constexpr (shadowed) light_transmittance = light->transmittance(p);
         if constexpr (shaded) {
             if constexpr (!two_dimensional)
-                gradient = reconstruct<glm::vec3, filter>(data.gradients.data(), data.grid, footprint);
+                gradient = reconstruct<glm::vec3, filter>(data.gradients().data(), data.grid, footprint);
             colour = shade(colour, gradient, terms, light_transmittance);
         } else if constexpr (shadowed) {
             colour *= light_transmittance;
@@ -363,7 +363,7 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
         const auto footprint = locate<filter>(data.grid, p, data.cubic);
         End end{reconstruct<float, filter>(voxels, data.grid, footprint), glm::vec3(0.0f), 1.0f};
         if constexpr (shaded)
-            end.gradient = reconstruct<glm::vec3, filter>(data.gradients.data(), data.grid, footprint);
+            end.gradient = reconstruct<glm::vec3, filter>(data.gradients().data(), data.grid, footprint);
         if constexpr (shadowed) end.light_transmittance = light->transmittance(p);
         return end;
     };

@@ -34,7 +34,7 @@ cpu::CellRange widen_for_overshoot(cpu::CellRange range) {
 glm::vec4 CpuRaycasterData::base_classification(std::size_t n) const {
     const double value = volume->value(n);
     if (!std::isfinite(value)) return glm::vec4(0.0f);
-    if (base_table_2d) return base_table_2d->lookup(static_cast<float>(value), glm::length(gradients[n]));
+    if (base_table_2d) return base_table_2d->lookup(static_cast<float>(value), glm::length(gradients()[n]));
     return base_table_1d->lookup(static_cast<float>(value));
 }
 
@@ -112,30 +112,10 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene_to_render, const StageForc
 }
 
 void CpuRaycasterData::prepare_volume() {
-    auto stage = Clock::now();
-    auto record = [&](std::string name, std::uint64_t bytes) {
-        volume_stages.push_back({std::move(name), seconds_since(stage), bytes, false});
-        stage = Clock::now();
-    };
-    statistics = volume->statistics();
-    record("value_range", 0);
-    if (volume->type() == ScalarType::uint16 || volume->type() == ScalarType::int16) {
-        converted_voxels.resize(volume->voxel_count());
-        for (std::size_t n = 0; n < converted_voxels.size(); ++n)
-            converted_voxels[n] = static_cast<float>(volume->value(n));
-        record("float_conversion", converted_voxels.size() * sizeof(float));
-    }
-    if (plan.gradients) prepare_gradients();
-}
-
-void CpuRaycasterData::prepare_gradients() {
-    const auto stage = Clock::now();
-    gradients = compute_gradients(*volume, scene.gradient);
-    max_gradient_magnitude = 0.0f;
-    for (const glm::vec3& g : gradients)
-        max_gradient_magnitude = std::max(max_gradient_magnitude, glm::length(g));
-    setup_breakdown.gradients = seconds_since(stage);
-    volume_stages.push_back({"gradients", setup_breakdown.gradients, gradients.size() * sizeof(glm::vec3), false});
+    prepared.emplace(volume);
+    if (plan.gradients) prepared->prepare_gradients(scene.gradient);
+    setup_breakdown.gradients = prepared->gradient_seconds();
+    volume_stages = prepared->stages();
 }
 
 void CpuRaycasterData::point_at_tables() {
@@ -156,8 +136,8 @@ void CpuRaycasterData::prepare_classification() {
     };
     const ClassificationTableSpec spec{classification, optics, pre_classified() || plan.light_volume,
                                        scene.preintegration.resolution};
-    const ClassificationDomain domain{statistics.min, statistics.max, volume->type() != ScalarType::float32,
-                                      max_gradient_magnitude};
+    const ClassificationDomain domain{prepared->statistics().min, prepared->statistics().max,
+                                      volume->type() != ScalarType::float32, prepared->max_gradient_magnitude()};
     tables.emplace(function_1d, function_2d, spec, domain, step_world);
     point_at_tables();
     setup_breakdown.tables = seconds_since(stage);
@@ -191,7 +171,7 @@ void CpuRaycasterData::prepare_classification() {
             macrocells.classify([](const cpu::CellRange& range) { return !(range.value_max > 0.0f); });
         } else {
             const bool by_gradient = function_2d.has_value();
-            auto gradient_magnitude = [this](std::size_t n) { return glm::length(gradients[n]); };
+            auto gradient_magnitude = [this](std::size_t n) { return glm::length(gradients()[n]); };
             if (volume->type() == ScalarType::uint8) {
                 const std::uint8_t* voxels = volume->data<std::uint8_t>().data();
                 macrocells = cpu::MacrocellGrid(
@@ -234,7 +214,11 @@ void CpuRaycasterData::set_transfer_functions(const TransferFunction1D& function
     // range), the colour channels; the gradients only where a new plan needs them and the old had none.
     shading.reset();
     if (plan.shading && scene.shading) shading = scene.shading->in_frame_of(*volume);
-    if (plan.gradients && gradients.empty()) prepare_gradients();
+    if (plan.gradients && !prepared->has_gradients()) {
+        prepared->prepare_gradients(scene.gradient);
+        setup_breakdown.gradients = prepared->gradient_seconds();
+        volume_stages = prepared->stages();
+    }
     prepare_classification();
     setup_seconds += seconds_since(start);
 }

@@ -10,6 +10,7 @@
 #include <glm/vec3.hpp>
 
 #include <volren/core/classification_tables.h>
+#include <volren/core/prepared_volume.h>
 #include <volren/core/scene.h>
 #include <volren/core/transfer_function_2d.h>
 #include <volren/cpu/raycaster.h>
@@ -72,10 +73,8 @@ public:
     float early_termination = 0.99f;
     bool jitter = false;
 
-    VolumeStatistics statistics;
-    std::vector<float> converted_voxels;  ///< float copy of uint16/int16 data (uint8 and float32 are read directly)
-    std::vector<glm::vec3> gradients;     ///< when shading or classifying by gradient magnitude
-    float max_gradient_magnitude = 0.0f;
+    /// Value range, float copy of 16-bit data, gradients when the plan needs them (core/prepared_volume.h).
+    std::optional<PreparedVolume> prepared;
 
     TransferFunction1D function_1d;
     std::optional<TransferFunction2D> function_2d;
@@ -99,9 +98,9 @@ public:
     double setup_seconds = 0.0;
     SetupBreakdown setup_breakdown;
 
-    const float* float_voxels() const {
-        return volume->type() == ScalarType::float32 ? volume->data<float>().data() : converted_voxels.data();
-    }
+    const float* float_voxels() const { return prepared->float_voxels(); }
+    /// When shading or classifying by gradient magnitude.
+    const std::vector<glm::vec3>& gradients() const { return prepared->gradients(); }
     bool pre_classified() const {
         return classification == Classification::pre || classification == Classification::pre_grey;
     }
@@ -127,8 +126,6 @@ public:
 private:
     /// Value range, float copy and (when the plan needs them) gradients.
     void prepare_volume();
-    /// Gradients and their largest magnitude.
-    void prepare_gradients();
     /// Tables, light volume, pre-classified voxels and the macrocells' classification, for function_1d/2d.
     void prepare_classification();
     /// The kernels' pointers into tables.

@@ -24,6 +24,7 @@
 #include <volren/core/error.h>
 #include <volren/core/gradient.h>
 #include <volren/core/preintegration_table.h>
+#include <volren/core/prepared_volume.h>
 #include <volren/core/ray_sampling.h>
 #include <volren/core/render_plan.h>
 #include <volren/core/renderer_capabilities.h>
@@ -70,7 +71,7 @@ public:
                                 const std::optional<TransferFunction2D>& function_2d) override;
 
 private:
-    void upload_volume();
+    void upload_volume(const PreparedVolume& prepared);
     void build_macrocell_ranges();
     void upload_tables();
     void classify_macrocells();
@@ -121,7 +122,6 @@ private:
     TableIndex value_index_, gradient_index_;
     int value_entries_ = 0;  ///< row length of the 2D or pre-integration table
     GLuint vertex_array_ = 0, counters_ = 0;
-    GLint max_buffer_texels_ = 65536;
     double upload_seconds_ = 0.0, classify_seconds_ = 0.0;
     std::string gl_renderer_, gl_version_;
 };
@@ -167,14 +167,17 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     const glm::ivec3 dims = volume_->dims();
     GLint max_3d = 0;
     gl_.GetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max_3d);
-    gl_.GetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_buffer_texels_);
     const int largest = std::max({dims.x, dims.y, dims.z});
     if (largest > max_3d)
         throw Error("glray: the volume's " + std::to_string(largest) +
                     " voxels along an axis exceed GL_MAX_3D_TEXTURE_SIZE " + std::to_string(max_3d));
 
-    statistics_ = volume_->statistics();
+    // The prepared volume (core/prepared_volume.h): its range, float voxels and gradients are what is uploaded.
+    PreparedVolume prepared(volume_);
+    statistics_ = prepared.statistics();
     needs_gradients_ = shading_.has_value() || function_2d_.has_value();
+    if (needs_gradients_) prepared.prepare_gradients(gradient_operator_);
+    max_gradient_magnitude_ = prepared.max_gradient_magnitude();
     // Eq. 3.7's light is the shading's, as on the CPU: a headlight without shading.
     if (shadows_ && shading_ && !shading_->headlight) shadow_light_ = shading_->light_direction;  // in the frame
     const int filter_define = filter_ == Filter::nearest ? 0 : filter_ == Filter::trilinear ? 1 : 2;
@@ -189,7 +192,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
                                                    {"SHADOWS", shadows_ ? 1 : 0}});
     if (shadows_) light_volume_.emplace(gl_, dims, volume_->spacing(), shadows_->stride(), function_2d_.has_value());
     const auto start = Clock::now();
-    upload_volume();
+    upload_volume(prepared);
     upload_tables();
     if (sampling_.empty_space_skipping) {
         ranges_program_.emplace(gl_, std::vector<std::string_view>{"macrocell_ranges.comp.glsl"},
@@ -230,19 +233,20 @@ Raycaster::~Raycaster() {
     target_.reset();
 }
 
-void Raycaster::upload_volume() {
+void Raycaster::upload_volume(const PreparedVolume& prepared) {
     const glm::ivec3 dims = volume_->dims();
     const GLint filter =
         filter_ == Filter::nearest ? GL_NEAREST : GL_LINEAR;  // the B-spline is built on linear fetches
-    const std::vector<float> values = gl::float_values(*volume_);
+    // Float voxels as prepared; uint8 converted here, into the texture's format.
+    std::vector<float> converted;
+    const float* values = prepared.float_voxels();
+    if (!values) values = (converted = gl::float_values(*volume_)).data();
     gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
     gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
     value_texture_ = gl::make_texture(gl_, GL_TEXTURE_3D, filter);
-    gl_.TexImage3D(GL_TEXTURE_3D, 0, GL_R32F, dims.x, dims.y, dims.z, 0, GL_RED, GL_FLOAT, values.data());
+    gl_.TexImage3D(GL_TEXTURE_3D, 0, GL_R32F, dims.x, dims.y, dims.z, 0, GL_RED, GL_FLOAT, values);
     if (!needs_gradients_) return;
-    const std::vector<glm::vec3> gradients = compute_gradients(*volume_, gradient_operator_);
-    for (const glm::vec3& g : gradients)
-        max_gradient_magnitude_ = std::max(max_gradient_magnitude_, glm::length(g));
+    const std::vector<glm::vec3>& gradients = prepared.gradients();
     gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
     gradient_texture_ = gl::make_texture(gl_, GL_TEXTURE_3D, filter);
     gl_.TexImage3D(GL_TEXTURE_3D, 0, GL_RGB32F, dims.x, dims.y, dims.z, 0, GL_RGB, GL_FLOAT, gradients.data());
@@ -252,12 +256,10 @@ void Raycaster::upload_tables() {
     // The CPU raycaster's tables, entry for entry (src/cpu/raycaster_data.cpp), and their opaque-entry counts for
     // the macrocell pass. Index scales are computed as the tables compute them, in double, then rounded to float.
     if (!tables_) {
-        // The pre-integration table's size is known before it is built (it is a texture buffer too): refused first.
-        if (classification_ == Classification::preintegrated &&
-            preintegration_resolution_ * preintegration_resolution_ > static_cast<std::size_t>(max_buffer_texels_))
-            throw Error("preintegration.resolution: a table of " +
-                        std::to_string(preintegration_resolution_ * preintegration_resolution_) +
-                        " entries exceeds GL_MAX_TEXTURE_BUFFER_SIZE " + std::to_string(max_buffer_texels_));
+        // Each table is a texture buffer: one too large is refused before it is built.
+        gl::require_buffer_texels(
+            gl_, gl::table_texels(scene_, statistics_, volume_->type() != ScalarType::float32),
+            classification_ == Classification::preintegrated ? "preintegration.resolution" : "transfer_function");
         // After upload_volume: the 2D tables' gradient axis ends at the gradients' largest magnitude.
         const ClassificationTableSpec spec{classification_, Optics::emission_absorption, shadows_.has_value(),
                                            preintegration_resolution_};
@@ -265,16 +267,10 @@ void Raycaster::upload_tables() {
                                           max_gradient_magnitude_};
         tables_.emplace(function_1d_, function_2d_, spec, domain, step_world_);
     }
-    auto check_size = [&](std::size_t texels, const char* key) {
-        if (texels > static_cast<std::size_t>(max_buffer_texels_))
-            throw Error(std::string(key) + ": a table of " + std::to_string(texels) +
-                        " entries exceeds GL_MAX_TEXTURE_BUFFER_SIZE " + std::to_string(max_buffer_texels_));
-    };
     std::vector<glm::vec4> entries;
     std::vector<std::uint32_t> opaque;
     if (const auto& preintegration = tables_->preintegration()) {
         const PreintegrationTable& table = *preintegration;
-        check_size(table.resolution() * table.resolution(), "preintegration.resolution");
         entries = gl::preintegration_entries(table);  // the macrocells' classification reads the entries
         if (!preintegration_) preintegration_.emplace(gl_);
         preintegration_->upload(table, preintegration_integrals_unit, preintegration_correction_unit);
@@ -295,7 +291,6 @@ void Raycaster::upload_tables() {
         value_entries_ = int(nv);
     } else {
         const ClassificationTable& table = *tables_->table_1d();
-        check_size(table.size(), "transfer_function");
         entries.resize(table.size());
         opaque.assign(table.size() + 1, 0);
         for (std::size_t n = 0; n < entries.size(); ++n) {

@@ -181,4 +181,18 @@ GlFrameStats frame_stats(const GlFrameFacts& facts) {
     return stats;
 }
 
+void require_buffer_texels(const GladGLContext& gl, std::size_t texels, const std::string& key) {
+    GLint limit = 65536;  // the least GL 4.5 guarantees
+    gl.GetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &limit);
+    if (texels > static_cast<std::size_t>(limit))
+        throw Error(key + ": a table of " + std::to_string(texels) + " entries exceeds GL_MAX_TEXTURE_BUFFER_SIZE " +
+                    std::to_string(limit));
+}
+
+std::size_t table_texels(const Scene& scene, const VolumeStatistics& statistics, bool integer_data) {
+    if (scene.classification == Classification::preintegrated)
+        return scene.preintegration.resolution * scene.preintegration.resolution;
+    return ClassificationTable::recommended_entries(statistics.min, statistics.max, integer_data);
+}
+
 }  // namespace volren::gl

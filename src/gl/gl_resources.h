@@ -27,6 +27,14 @@ namespace volren::gl {
 /// when they cannot be loaded or the context gives an older version.
 GladGLContext load_functions(GlContext& context, const std::string& renderer_name);
 
+/// Throws volren::Error naming key when a table of texels entries would not fit a buffer texture
+/// (GL_MAX_TEXTURE_BUFFER_SIZE): every renderer refuses an oversized table before building it, never clamps it.
+void require_buffer_texels(const GladGLContext& gl, std::size_t texels, const std::string& key);
+
+/// The buffer-texture entries a scene's tables need: the 1D table's (ClassificationTable::recommended_entries),
+/// or the pre-integration table's resolution squared.
+std::size_t table_texels(const Scene& scene, const VolumeStatistics& statistics, bool integer_data);
+
 /// What every GL renderer reports of a frame (RenderStats::gl), beside its own figures (slices, light buffer).
 struct GlFrameFacts {
     const GlContext& context;

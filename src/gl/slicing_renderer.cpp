@@ -12,7 +12,7 @@
 #include <glm/geometric.hpp>
 
 #include <volren/core/error.h>
-#include <volren/core/gradient.h>
+#include <volren/core/prepared_volume.h>
 #include <volren/core/ray_sampling.h>
 #include <volren/core/renderer_capabilities.h>
 
@@ -43,7 +43,6 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context, bool st
     gl_.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_2d_texture_);
     gl_.GetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers_);
 
-    statistics_ = volume_->statistics();
     centre_ = 0.5 * (volume_->bounds_min() + volume_->bounds_max());
     // require_supported bounded the slices a step gives (renderer_capabilities.cpp, unsupported_step).
     step_world_ = checked_step_world(*volume_, scene.sampling.step);
@@ -72,16 +71,17 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context, bool st
 
 void SlicingRenderer::finish_setup() {
     const auto start = Clock::now();
-    // Values as 32-bit float (NaN kept, so the shader sees it), gradients as float RGB in world units.
-    const std::vector<float> values = float_values(*volume_);
-    std::vector<glm::vec3> gradients;
-    if (needs_gradients_) {
-        gradients = compute_gradients(*volume_, scene_.gradient);
-        for (const glm::vec3& g : gradients)
-            max_gradient_magnitude_ = std::max(max_gradient_magnitude_, glm::length(g));
-    }
+    // Values as 32-bit float (NaN kept, so the shader sees it), gradients as float RGB in world units: the
+    // prepared volume's (core/prepared_volume.h), uploaded.
+    PreparedVolume prepared(volume_);
+    statistics_ = prepared.statistics();
+    if (needs_gradients_) prepared.prepare_gradients(scene_.gradient);
+    max_gradient_magnitude_ = prepared.max_gradient_magnitude();
+    std::vector<float> converted;  // uint8, converted here into the texture's format
+    const float* values = prepared.float_voxels();
+    if (!values) values = (converted = float_values(*volume_)).data();
     gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    upload_volume_textures(values, gradients);
+    upload_volume_textures(values, prepared.gradients());
     upload_tables();
     gl_.GenVertexArrays(1, &vertex_array_);
     gl_.GenBuffers(1, &vertex_buffer_);
@@ -129,6 +129,10 @@ void SlicingRenderer::upload_tables() {
         return gl::make_texture(gl_, target, GL_NEAREST);  // nearest entries, as the CPU tables are read
     };
     if (!tables_) {
+        // The 1D and pre-integration tables are texture buffers: one too large is refused before it is built.
+        require_buffer_texels(
+            gl_, table_texels(scene_, statistics_, volume_->type() != ScalarType::float32),
+            classification_ == Classification::preintegrated ? "preintegration.resolution" : "transfer_function");
         // After upload_volume: the 2D tables' gradient axis ends at the gradients' largest magnitude.
         const ClassificationTableSpec spec{classification_, optics_, false, scene_.preintegration.resolution};
         const ClassificationDomain domain{statistics_.min, statistics_.max, volume_->type() != ScalarType::float32,

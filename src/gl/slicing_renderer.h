@@ -55,7 +55,7 @@ protected:
     void finish_setup();
 
     /// The volume as the derived renderer's textures: values (float, NaN kept) and, when given, gradients.
-    virtual void upload_volume_textures(const std::vector<float>& values, const std::vector<glm::vec3>& gradients) = 0;
+    virtual void upload_volume_textures(const float* values, const std::vector<glm::vec3>& gradients) = 0;
     /// Binds the program's value and gradient samplers to their units.
     virtual void set_sampler_uniforms(const Program& program) const = 0;
     /// Draws the frame's slices into the bound target; sets composited_under when they went front to back (the

@@ -34,14 +34,14 @@ public:
     }
 
 private:
-    void upload_volume_textures(const std::vector<float>& values, const std::vector<glm::vec3>& gradients) override {
+    void upload_volume_textures(const float* values, const std::vector<glm::vec3>& gradients) override {
         const glm::ivec3 dims = volume_->dims();
         // Three stacks: for axis a, layers along a, each layer an image over the other two axes (plane_axes).
         for (int axis = 0; axis < 3; ++axis) {
             const int u_axis = axis == 0 ? 1 : 0, v_axis = axis == 2 ? 1 : 2;
             const int width = dims[u_axis], height = dims[v_axis], layers = dims[axis];
-            std::vector<float> layer_values(values.size());
-            std::vector<glm::vec3> layer_gradients(needs_gradients_ ? values.size() : 0);
+            std::vector<float> layer_values(volume_->voxel_count());
+            std::vector<glm::vec3> layer_gradients(needs_gradients_ ? volume_->voxel_count() : 0);
             for (int layer = 0; layer < layers; ++layer)
                 for (int v = 0; v < height; ++v)
                     for (int u = 0; u < width; ++u) {

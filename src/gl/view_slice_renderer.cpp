@@ -75,11 +75,11 @@ public:
     }
 
 private:
-    void upload_volume_textures(const std::vector<float>& values, const std::vector<glm::vec3>& gradients) override {
+    void upload_volume_textures(const float* values, const std::vector<glm::vec3>& gradients) override {
         const glm::ivec3 dims = volume_->dims();
         gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
         value_texture_ = make_texture(GL_TEXTURE_3D);
-        gl_.TexImage3D(GL_TEXTURE_3D, 0, GL_R32F, dims.x, dims.y, dims.z, 0, GL_RED, GL_FLOAT, values.data());
+        gl_.TexImage3D(GL_TEXTURE_3D, 0, GL_R32F, dims.x, dims.y, dims.z, 0, GL_RED, GL_FLOAT, values);
         if (needs_gradients_) {
             gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
             gradient_texture_ = make_texture(GL_TEXTURE_3D);

@@ -52,5 +52,26 @@ TEST_F(GlCapabilities, WhatTheTableAllowsRendersAndTheRestIsRefusedWithItsMessag
     EXPECT_EQ(rendered, 8 + 28 + 18);  // renderer_capabilities_test.cpp counts them from the documented table
 }
 
+TEST_F(GlCapabilities, ATableBeyondTheTextureBufferLimitIsRefusedBeforeItIsBuilt) {
+    // 20000^2 = 4e8 entries: beyond any GL_MAX_TEXTURE_BUFFER_SIZE (the parser caps the resolution at 4096; a scene
+    // built in code does not go through it). Refused by name, and before the 6.4 GB table would be built.
+    for (RendererKind kind : {RendererKind::gl3d, RendererKind::glray}) {
+        Scene scene = test::capability_scene(
+            {Classification::preintegrated, Filter::trilinear, Optics::emission_absorption, false, false});
+        scene.renderer = kind;
+        scene.preintegration.resolution = 20000;
+        try {
+            GlRenderer renderer(scene, *context_);
+            ADD_FAILURE() << to_string(kind) << ": no refusal";
+        } catch (const Error& e) {
+            EXPECT_EQ(std::string(e.what()).rfind("preintegration.resolution: a table of 400000000 entries exceeds "
+                                                  "GL_MAX_TEXTURE_BUFFER_SIZE",
+                                                  0),
+                      0u)
+                << to_string(kind) << ": " << e.what();
+        }
+    }
+}
+
 }  // namespace
 }  // namespace volren

@@ -36,6 +36,7 @@
 #include <gdcmPhotometricInterpretation.h>
 #include <gdcmPixelFormat.h>
 #include <gdcmReader.h>
+#include <gdcmVR.h>
 #include <gdcmSequenceOfItems.h>
 #include <gdcmTrace.h>
 #include <gdcmTransferSyntax.h>
@@ -279,6 +280,43 @@ public:
         walk(size_, 0);
     }
 
+    // A file without the preamble and meta group (ACR-NEMA style), walked from its first byte in the encoding GDCM
+    // chooses for such a file (gdcm::FileMetaInformation::ReadCompat, GDCM 3.0: the first tag read little endian,
+    // and whether bytes 4-5 are a VR GDCM knows): group 0008 or a private creator (element 0010), little endian;
+    // group 0800, big endian; any other tag with a known VR, big endian when a part of the tag read little endian
+    // exceeds 0xff. Explicit VR when the VR is known. A file GDCM gives up on (no known VR for another tag, implicit
+    // big endian) or reads as a meta group (group 0002) is left to it. Returns false when an element reads past the
+    // file's end: the file is then not readable as DICOM (a fuzzed 21-byte file, read big endian by GDCM, declared
+    // 2.3 GB) and GDCM must not read it.
+    bool run_without_meta() {
+        unsigned char first[6];
+        if (!read(first, sizeof first)) return true;
+        const unsigned group = first[0] | first[1] << 8u, element = first[2] | first[3] << 8u;
+        const char vr_text[3] = {static_cast<char>(first[4]), static_cast<char>(first[5]), '\0'};
+        const bool known_vr = gdcm::VR::GetVRType(vr_text) != gdcm::VR::VR_END;
+        if (group == 0x0002) return true;
+        if (group == 0x0008 || element == 0x0010) {
+            big_ = false;
+            explicit_ = known_vr;
+        } else if (group == 0x0800 && known_vr) {
+            big_ = true;
+            explicit_ = true;
+        } else if (group != 0x0800 && known_vr) {
+            big_ = group > 0xff || element > 0xff;
+            explicit_ = true;
+        } else {
+            return true;
+        }
+        file_.clear();
+        file_.seekg(0);
+        try {
+            walk(size_, 0);
+        } catch (const Error&) {
+            return false;
+        }
+        return true;
+    }
+
 private:
     static constexpr std::uint64_t undefined = 0xffffffffu;
 
@@ -391,6 +429,9 @@ std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vec
     if (preamble == Preamble::truncated)
         fail(path, "a DICOM file (DICM at byte 128) cut inside its File Meta Information (PS3.10 7.1): truncated?");
     if (preamble == Preamble::complete) LengthWalk(path).run(meta);
+    // Without a preamble a file may be an ACR-NEMA data set, or not DICOM at all; one whose elements run past its
+    // end is not readable as either, and is passed over like any file that is not a DICOM image.
+    if (preamble == Preamble::none && !LengthWalk(path).run_without_meta()) return std::nullopt;
     gdcm::Reader reader;
     reader.SetFileName(path.c_str());
     // Pixel Data is skipped (GDCM seeks over its value): this pass reads headers only.

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include "../fuzz/fuzz_driver.h"
 
@@ -129,6 +130,23 @@ TEST(FuzzRegressions, DicomElementLengthBeyondTheFileIsRefusedBeforeGdcmAllocate
     EXPECT_NE(error_of("dicom", fuzz_dir / "regressions/dicom/element_length_beyond_file_oom.bin")
                   .find("more than the 136 left in the file"),
               std::string::npos);
+}
+
+TEST(FuzzRegressions, DicomWithoutAPreambleIsWalkedInTheEncodingGdcmReadsItIn) {
+    // A 21-byte file without preamble or meta group, which GDCM reads as explicit VR big endian (its first tag has
+    // parts above 0xff and a known VR, "OB"), declared a 2.3 GB element, and GDCM allocated it before reading (found
+    // by fuzz_dicom). The walk now follows GDCM's choice for such files and passes the file over before GDCM sees
+    // it. The message alone was the same before (the folder holds no readable image), so the test measures the
+    // process's peak memory: this test runs in its own process (gtest_discover_tests), and the load may raise the
+    // peak by far less than the 2.3 GB GDCM took (the threshold leaves 10x the ~50 MB a DICOM read costs here).
+    rusage before{};
+    getrusage(RUSAGE_SELF, &before);
+    EXPECT_NE(error_of("dicom", fuzz_dir / "regressions/dicom/no_preamble_big_endian_element_oom.bin")
+                  .find("no DICOM image files"),
+              std::string::npos);
+    rusage after{};
+    getrusage(RUSAGE_SELF, &after);
+    EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 500L * 1024) << "peak resident kB grew by this much";
 }
 
 TEST(FuzzRegressions, NiftiZeroExtraDimIsRefused) {

@@ -386,6 +386,19 @@ private:
                 char v[2];
                 if (!read(v, 2)) return;
                 vr.assign(v, 2);
+                // A VR that is none of PS3.5's sends GDCM down its fallback readings (a 16-bit VR, an implicit
+                // element inside an explicit data set, ...), which size the value from other bytes than this walk
+                // checked: a fuzzed file with "@N" for PN made it allocate 1.8 GB. Refused instead.
+                const gdcm::VR::VRType type = gdcm::VR::GetVRType(vr.c_str());
+                if (type == gdcm::VR::VR_END || type == gdcm::VR::INVALID) {
+                    char tag[16];
+                    std::snprintf(tag, sizeof tag, "(%04X,%04X)", group, element);
+                    std::string shown;
+                    for (char c : vr)
+                        shown += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+                    fail(path_, std::string("data element ") + tag + " at byte " + std::to_string(at) + " has VR '" +
+                                    shown + "', which is not a DICOM VR (PS3.5 6.2): corrupt");
+                }
                 length = read_length(vr, big_);
             } else {
                 unsigned char b[4];

@@ -127,8 +127,10 @@ TEST(FuzzRegressions, VtiWholeExtentBeyondAnIntIsRefused) {
 TEST(FuzzRegressions, DicomElementLengthBeyondTheFileIsRefusedBeforeGdcmAllocates) {
     // Two ~1 KiB files whose elements declare more bytes than the file holds made GDCM allocate 2.4 GB (found by
     // fuzz_dicom); every declared length is now checked against the bytes left before GDCM reads.
+    // Since the VR check (fix 10 in docs/robustness.md) the same element is refused one step earlier, for its
+    // corrupt VR ('D?' read as a short-form VR gave the 36751-byte length this test first pinned).
     EXPECT_NE(error_of("dicom", fuzz_dir / "regressions/dicom/element_length_beyond_file_oom.bin")
-                  .find("more than the 136 left in the file"),
+                  .find("data element (0028,1053) at byte 814 has VR 'D?'"),
               std::string::npos);
 }
 
@@ -143,6 +145,19 @@ TEST(FuzzRegressions, DicomWithoutAPreambleIsWalkedInTheEncodingGdcmReadsItIn) {
     getrusage(RUSAGE_SELF, &before);
     EXPECT_NE(error_of("dicom", fuzz_dir / "regressions/dicom/no_preamble_big_endian_element_oom.bin")
                   .find("no DICOM image files"),
+              std::string::npos);
+    rusage after{};
+    getrusage(RUSAGE_SELF, &after);
+    EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 500L * 1024) << "peak resident kB grew by this much";
+}
+
+TEST(FuzzRegressions, DicomElementWithAnInvalidVrIsRefusedBeforeGdcmsFallbackReadings) {
+    // A fuzzed pair of files, one with "@N" for PN's VR: GDCM fell back to other readings of the element and
+    // allocated 1.8 GB while reading (found by fuzz_dicom within seconds of the previous fix).
+    rusage before{};
+    getrusage(RUSAGE_SELF, &before);
+    EXPECT_NE(error_of("dicom", fuzz_dir / "regressions/dicom/invalid_vr_fallback_oom.bin")
+                  .find("has VR '@N', which is not a DICOM VR"),
               std::string::npos);
     rusage after{};
     getrusage(RUSAGE_SELF, &after);

@@ -400,6 +400,21 @@ private:
                                     shown + "', which is not a DICOM VR (PS3.5 6.2): corrupt");
                 }
                 length = read_length(vr, big_);
+                // What GDCM asserts (and Debian's GDCM keeps its assertions, so a failed one aborts the process):
+                // an undefined length only on a sequence, on UN, or on encapsulated Pixel Data as OB or OW; and no
+                // Pixel Data as a sequence (gdcm::ExplicitDataElement::ReadValue).
+                const bool pixel_data = group == 0x7fe0 && element == 0x0010;
+                const bool may_be_undefined =
+                    (vr == "SQ" && !pixel_data) || vr == "UN" || (pixel_data && (vr == "OB" || vr == "OW"));
+                if ((length == undefined && !may_be_undefined) || (pixel_data && vr == "SQ")) {
+                    char tag[16];
+                    std::snprintf(tag, sizeof tag, "(%04X,%04X)", group, element);
+                    fail(path_,
+                         std::string("data element ") + tag + " at byte " + std::to_string(at) + " has " +
+                             (pixel_data && vr == "SQ" ? std::string("VR SQ, which Pixel Data cannot have")
+                                                       : "an undefined length, which VR " + vr + " cannot have") +
+                             " (PS3.5 7.1.2, A.4): corrupt");
+                }
             } else {
                 unsigned char b[4];
                 if (!read(b, 4)) return;

@@ -164,6 +164,14 @@ TEST(FuzzRegressions, DicomElementWithAnInvalidVrIsRefusedBeforeGdcmsFallbackRea
     EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 500L * 1024) << "peak resident kB grew by this much";
 }
 
+TEST(FuzzRegressions, DicomUndefinedLengthGdcmWouldAssertOnIsRefused) {
+    // An element (E07F,0010) with VR OB and an undefined length: GDCM asserts that only UN may be so (its
+    // assertions are kept in Debian's build, so the process aborted; found by fuzz_dicom in a 300 s run).
+    EXPECT_NE(error_of("dicom", fuzz_dir / "regressions/dicom/undefined_length_on_ob_gdcm_assert.bin")
+                  .find("has an undefined length, which VR OB cannot have"),
+              std::string::npos);
+}
+
 TEST(FuzzRegressions, NiftiZeroExtraDimIsRefused) {
     // dim[0] = 7 with dim[5..7] = 0 crashed vtkNIFTIImageReader (SEGV in RequestData).
     EXPECT_NE(error_of("nifti", fuzz_dir / "regressions/nifti/dim5_zero_vtk_segv.nii").find("dim[5] = 0"),

@@ -483,6 +483,22 @@ std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vec
     file.frames = dims.size() > 2 && dims[2] > 0 ? dims[2] : 1;
     if (file.columns == 0 || file.rows == 0) fail(path, "DICOM image has no pixels (Rows or Columns is 0)");
     file.pixel_format = gdcm::ImageHelper::GetPixelFormatValue(gdcm_file);
+    // Debian's GDCM keeps its assertions, and PhotometricInterpretation::GetSamplesPerPixel asserts on a value
+    // GetPIType does not know (a fuzzed one aborted the process): the value GDCM would parse, parsed first.
+    const gdcm::Tag photometric_tag(0x0028, 0x0004);
+    if (data_set.FindDataElement(photometric_tag)) {
+        if (const gdcm::ByteValue* value = data_set.GetDataElement(photometric_tag).GetByteValue()) {
+            const std::string text(value->GetPointer(), value->GetLength());
+            if (text.empty() || text.find('\0') == 0 ||
+                gdcm::PhotometricInterpretation::GetPIType(text.c_str()) == gdcm::PhotometricInterpretation::PI_END) {
+                std::string shown;
+                for (char c : text.substr(0, 32))
+                    shown += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+                fail(path, "(0028,0004) Photometric Interpretation '" + shown +
+                               "' is not one DICOM defines (PS3.3 C.7.6.3.1.2)");
+            }
+        }
+    }
     file.photometric = gdcm::ImageHelper::GetPhotometricInterpretationValue(gdcm_file);
     // Native (uncompressed, not deflated) pixel data must lie whole in the file: GDCM reads a cut one without
     // complaint, leaving the missing voxels zero. The reader stopped where Pixel Data's values start (after its

@@ -172,6 +172,14 @@ TEST(FuzzRegressions, DicomUndefinedLengthGdcmWouldAssertOnIsRefused) {
               std::string::npos);
 }
 
+TEST(FuzzRegressions, DicomUnknownPhotometricInterpretationIsRefused) {
+    // "MON\x??\x??\x??\x??OME2 ": GDCM asserts on a Photometric Interpretation it does not know, which aborted the
+    // process (found by fuzz_dicom in a 240 s run).
+    EXPECT_NE(error_of("dicom", fuzz_dir / "regressions/dicom/unknown_photometric_gdcm_assert.bin")
+                  .find("Photometric Interpretation 'MON????OME2 ' is not one DICOM defines"),
+              std::string::npos);
+}
+
 TEST(FuzzRegressions, NiftiZeroExtraDimIsRefused) {
     // dim[0] = 7 with dim[5..7] = 0 crashed vtkNIFTIImageReader (SEGV in RequestData).
     EXPECT_NE(error_of("nifti", fuzz_dir / "regressions/nifti/dim5_zero_vtk_segv.nii").find("dim[5] = 0"),

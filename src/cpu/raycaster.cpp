@@ -583,7 +583,7 @@ CpuRaycaster::~CpuRaycaster() = default;
 
 void CpuRaycaster::set_transfer_functions(const TransferFunction1D& function,
                                           const std::optional<TransferFunction2D>& function_2d) {
-    require_same_transfer_function_kind(data_->function_2d.has_value(), function_2d, RendererKind::cpu);
+    require_same_transfer_function_kind(data_->scene.transfer_function_2d.has_value(), function_2d, RendererKind::cpu);
     if (data_->scene.sampling_max_error) {
         // The error budget's step and pilot depend on the transfer function: planned again from the start.
         Scene edited = data_->scene;

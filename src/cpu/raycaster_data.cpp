@@ -41,7 +41,7 @@ glm::vec4 CpuRaycasterData::base_classification(std::size_t n) const {
 cpu::LightVolume CpuRaycasterData::build_light_volume(const glm::dvec3& to_light) const {
     // Extinction per world unit from the opacity of a slab one opacity unit distance thick (Max 1995:
     // alpha = 1 - exp(-sigma * d)); an opaque voxel is capped so that its depth stays finite.
-    const float inverse_unit = static_cast<float>(1.0 / function_1d.opacity_unit_distance);
+    const float inverse_unit = static_cast<float>(1.0 / scene.transfer_function.opacity_unit_distance);
     auto extinction_of = [inverse_unit](float alpha) {
         return -std::log1p(-std::min(alpha, 1.0f - 1e-6f)) * inverse_unit;
     };
@@ -91,8 +91,6 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene_to_render, const StageForc
     if (plan.shading && scene.shading) shading = scene.shading->in_frame_of(*volume);  // rays march in the frame
     early_termination = termination_threshold(plan.early_termination);
     jitter = scene.sampling.jitter;
-    function_1d = scene.transfer_function;
-    function_2d = scene.transfer_function_2d;
     switch (scene.filter) {
     case Filter::nearest: filter_kind = cpu::FilterKind::nearest; break;
     case Filter::trilinear: filter_kind = cpu::FilterKind::trilinear; break;
@@ -138,7 +136,7 @@ void CpuRaycasterData::prepare_classification() {
                                        scene.preintegration.resolution};
     const ClassificationDomain domain{prepared->statistics().min, prepared->statistics().max,
                                       volume->type() != ScalarType::float32, prepared->max_gradient_magnitude()};
-    tables.emplace(function_1d, function_2d, spec, domain, step_world);
+    tables.emplace(scene.transfer_function, scene.transfer_function_2d, spec, domain, step_world);
     point_at_tables();
     setup_breakdown.tables = seconds_since(stage);
     record(preintegration ? "preintegration_table" : "classification_table", tables->bytes());
@@ -170,7 +168,7 @@ void CpuRaycasterData::prepare_classification() {
                 false, behind, reach);
             macrocells.classify([](const cpu::CellRange& range) { return !(range.value_max > 0.0f); });
         } else {
-            const bool by_gradient = function_2d.has_value();
+            const bool by_gradient = scene.transfer_function_2d.has_value();
             auto gradient_magnitude = [this](std::size_t n) { return glm::length(gradients()[n]); };
             if (volume->type() == ScalarType::uint8) {
                 const std::uint8_t* voxels = volume->data<std::uint8_t>().data();
@@ -208,8 +206,6 @@ void CpuRaycasterData::set_transfer_functions(const TransferFunction1D& function
     RenderPlan edited_plan = make_render_plan(edited, forcing);
     scene = std::move(edited);
     plan = std::move(edited_plan);
-    function_1d = function;
-    function_2d = function_2d_now;
     // What the plan decides from the transfer function: shading (an emissive model), macrocells (a transparent
     // range), the colour channels; the gradients only where a new plan needs them and the old had none.
     shading.reset();

@@ -76,8 +76,6 @@ public:
     /// Value range, float copy of 16-bit data, gradients when the plan needs them (core/prepared_volume.h).
     std::optional<PreparedVolume> prepared;
 
-    TransferFunction1D function_1d;
-    std::optional<TransferFunction2D> function_2d;
     /// The scene's tables (include/volren/core/classification_tables.h); the pointers below are into it, for the
     /// kernels (null where the pipeline reads no such table).
     std::optional<ClassificationTables> tables;

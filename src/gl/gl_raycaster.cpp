@@ -95,8 +95,6 @@ private:
     Filter filter_;
     GlOptions options_;
     Sampling sampling_;
-    TransferFunction1D function_1d_;
-    std::optional<TransferFunction2D> function_2d_;
     std::size_t preintegration_resolution_;
     std::shared_ptr<const Volume> volume_;
     VolumeStatistics statistics_;
@@ -148,8 +146,6 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
       filter_(scene.filter),
       options_(scene.gl),
       sampling_(scene.sampling),
-      function_1d_(scene.transfer_function),
-      function_2d_(scene.transfer_function_2d),
       preintegration_resolution_(scene.preintegration.resolution),
       volume_(scene.volume),
       variant_(variant_name(scene)),
@@ -175,7 +171,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     // The prepared volume (core/prepared_volume.h): its range, float voxels and gradients are what is uploaded.
     PreparedVolume prepared(volume_);
     statistics_ = prepared.statistics();
-    needs_gradients_ = shading_.has_value() || function_2d_.has_value();
+    needs_gradients_ = shading_.has_value() || scene_.transfer_function_2d.has_value();
     if (needs_gradients_) prepared.prepare_gradients(gradient_operator_);
     max_gradient_magnitude_ = prepared.max_gradient_magnitude();
     // Eq. 3.7's light is the shading's, as on the CPU: a headlight without shading.
@@ -186,11 +182,13 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
                      std::vector<std::string_view>{"table_index.glsl", "phong.glsl", "opacity.glsl",
                                                    "preintegration.glsl", "raycast.frag.glsl"},
                      std::vector<gl::ShaderDefine>{{"FILTER", filter_define},
-                                                   {"CLASSIFY_2D", function_2d_ ? 1 : 0},
+                                                   {"CLASSIFY_2D", scene_.transfer_function_2d ? 1 : 0},
                                                    {"PREINTEGRATED", preintegrated ? 1 : 0},
                                                    {"SHADING", shading_ ? 1 : 0},
                                                    {"SHADOWS", shadows_ ? 1 : 0}});
-    if (shadows_) light_volume_.emplace(gl_, dims, volume_->spacing(), shadows_->stride(), function_2d_.has_value());
+    if (shadows_)
+        light_volume_.emplace(gl_, dims, volume_->spacing(), shadows_->stride(),
+                              scene_.transfer_function_2d.has_value());
     const auto start = Clock::now();
     upload_volume(prepared);
     upload_tables();
@@ -199,7 +197,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
                                 std::vector<gl::ShaderDefine>{});
         classify_program_.emplace(gl_,
                                   std::vector<std::string_view>{"table_index.glsl", "macrocell_classify.comp.glsl"},
-                                  std::vector<gl::ShaderDefine>{{"CLASSIFY_2D", function_2d_ ? 1 : 0},
+                                  std::vector<gl::ShaderDefine>{{"CLASSIFY_2D", scene_.transfer_function_2d ? 1 : 0},
                                                                 {"PREINTEGRATED", preintegrated ? 1 : 0}});
         distance_program_.emplace(gl_, std::vector<std::string_view>{"macrocell_distance.comp.glsl"},
                                   std::vector<gl::ShaderDefine>{});
@@ -265,7 +263,7 @@ void Raycaster::upload_tables() {
                                            preintegration_resolution_};
         const ClassificationDomain domain{statistics_.min, statistics_.max, volume_->type() != ScalarType::float32,
                                           max_gradient_magnitude_};
-        tables_.emplace(function_1d_, function_2d_, spec, domain, step_world_);
+        tables_.emplace(scene_.transfer_function, scene_.transfer_function_2d, spec, domain, step_world_);
     }
     std::vector<glm::vec4> entries;
     std::vector<std::uint32_t> opaque;
@@ -325,7 +323,7 @@ void Raycaster::build_macrocell_ranges() {
     gl_.Uniform1i(ranges_program_->uniform("cell_size"), cell_size);
     gl_.Uniform1i(ranges_program_->uniform("filter_behind"), cubic ? 2 : 1);
     gl_.Uniform1i(ranges_program_->uniform("filter_reach"), cubic ? 3 : 2);
-    gl_.Uniform1i(ranges_program_->uniform("track_gradient"), function_2d_ ? 1 : 0);
+    gl_.Uniform1i(ranges_program_->uniform("track_gradient"), scene_.transfer_function_2d ? 1 : 0);
     gl_.ActiveTexture(GL_TEXTURE0 + value_unit);
     gl_.BindTexture(GL_TEXTURE_3D, value_texture_);
     gl_.ActiveTexture(GL_TEXTURE0 + gradient_unit);
@@ -372,7 +370,7 @@ void Raycaster::classify_macrocells() {
 
 void Raycaster::prepare_light_volume() {
     // The base table the CPU's light volume reads too: the transfer function for one opacity unit distance.
-    const double unit = function_1d_.opacity_unit_distance;
+    const double unit = scene_.transfer_function.opacity_unit_distance;
     if (const auto& base_2d = tables_->base_table_2d()) {
         const ClassificationTable2D& table = *base_2d;
         light_volume_->set_table(gl::table_2d_entries(table), table.value_mapping(), table.gradient_mapping(),
@@ -397,8 +395,6 @@ void Raycaster::prepare_light_volume() {
 void Raycaster::set_transfer_functions(const TransferFunction1D& function,
                                        const std::optional<TransferFunction2D>& function_2d) {
     context_.make_current();
-    function_1d_ = function;
-    function_2d_ = function_2d;
     Scene edited = scene_;
     edited.transfer_function = function;
     edited.transfer_function_2d = function_2d;
@@ -490,7 +486,7 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
     gl_.Uniform1i(program.uniform("value_texture"), value_unit);
     gl_.Uniform1i(program.uniform("gradient_texture"), gradient_unit);
     if (preintegrated) preintegration_->bind(program, preintegration_integrals_unit, preintegration_correction_unit);
-    else gl_.Uniform1i(program.uniform(function_2d_ ? "table_2d" : "table_1d"), table_unit);
+    else gl_.Uniform1i(program.uniform(scene_.transfer_function_2d ? "table_2d" : "table_1d"), table_unit);
     gl_.Uniform1i(program.uniform("cell_radius"), cell_radius_unit);
     if (light_volume_) {
         gl_.Uniform1i(program.uniform("light_volume"), light_volume_unit);

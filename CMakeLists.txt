@@ -43,6 +43,7 @@ target_compile_options(volren_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 find_package(glm REQUIRED)
 find_package(TBB REQUIRED)
+find_package(hwy 1.0 REQUIRED)  # Google Highway: the CPU packet kernel's SIMD, dispatched at run time
 find_package(nlohmann_json REQUIRED)
 # OpenImageIO through pkg-config: Debian's CMake config for it names /usr/include/opencv4 even without OpenCV.
 find_package(PkgConfig REQUIRED)

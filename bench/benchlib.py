@@ -35,9 +35,11 @@ class Volren:
         if not os.access(self.binary, os.X_OK):
             sys.exit(f"bench: {self.binary} not found (build first: ./run build)")
 
-    def render(self, scene, output, sets=(), repeat=3, threads=None, gl_context=None, timeout=3600):
-        """Renders scene with the overrides in sets ("key.path=value"); returns the --stats dict."""
-        command = [self.binary, "render", scene, "-o", output, "--stats", "--quiet", "--repeat", str(repeat)]
+    def render(self, scene, output, sets=(), repeat=3, threads=None, gl_context=None, timeout=3600, options=()):
+        """Renders scene with the overrides in sets ("key.path=value") and further CLI options; returns the --stats
+        dict."""
+        command = [self.binary, "render", scene, "-o", output, "--stats", "--quiet", "--repeat", str(repeat),
+                   *options]
         for override in sets:
             command += ["--set", override]
         if threads:

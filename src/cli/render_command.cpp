@@ -38,6 +38,7 @@ struct RenderArguments {
     int repeat = 1;
     std::string max_memory;
     std::string gl_context;
+    std::string cpu_kernel = "packets";
 };
 
 /// Renders `repeat` frames with one prepared renderer and keeps the median frame's statistics: one frame's time
@@ -83,6 +84,11 @@ int run_render(const RenderArguments& arguments) {
         throw Error(arguments.output + ": unsupported image format (use .png or .exr)");
     const Scene scene = load_scene(arguments.scene, overrides, load_options);
     const double load_seconds = seconds_since(load_start);
+    StageForcing cpu_forcing;
+    cpu_forcing.scalar_kernel = arguments.cpu_kernel == "scalar";
+    if (cpu_forcing.scalar_kernel && scene.renderer != RendererKind::cpu)
+        throw Error("--cpu-kernel: the " + std::string(to_string(scene.renderer)) +
+                    " renderer has no CPU kernels (only the cpu renderer has)");
 
     ProgressBar progress(!arguments.quiet);
     RenderOptions options;
@@ -98,9 +104,9 @@ int run_render(const RenderArguments& arguments) {
         // The GL renderers draw into a headless context (EGL, else OSMesa), made before the renderer and outliving it.
         std::unique_ptr<GlContext> context;
         if (needs_gl_context(scene.renderer)) context = create_gl_context(context_kind);
-        const std::unique_ptr<Renderer> renderer = make_renderer(scene, context.get());
+        const std::unique_ptr<Renderer> renderer = make_renderer(scene, context.get(), cpu_forcing);
 #else
-        const std::unique_ptr<Renderer> renderer = make_renderer(scene);
+        const std::unique_ptr<Renderer> renderer = make_renderer(scene, nullptr, cpu_forcing);
 #endif
         const RenderPlan& plan = renderer->plan();
         sampling_fields = plan.sampling_choice
@@ -147,6 +153,10 @@ int run_render(const RenderArguments& arguments) {
                                      {"threads", stats.threads},
                                      {"output", arguments.output}};
         nlohmann::json full = line;
+        if (!stats.kernel.empty()) {
+            full["kernel"] = stats.kernel;
+            full["lanes"] = stats.lanes;
+        }
         full["optics"] = std::string(to_string(scene.optics));
         nlohmann::json stages = nlohmann::json::array();
         for (const StageMeasurement& stage : stats.stages)
@@ -180,6 +190,7 @@ Action add_render_command(CLI::App& app) {
         "Print one JSON line: renderer, classification, seconds, frame_seconds, load_seconds, setup_seconds, "
         "classify_seconds, "
         "setup (split), rays, samples, samples_skipped, rays_terminated_early, width, height, threads, output, "
+        "kernel and lanes (cpu), "
         "optics, stages (each plan stage that ran: name, seconds, bytes, per_frame), "
         "and for GL renderers gl (slices, framebuffer, context, gl_renderer, gl_version, upload_seconds, variant, "
         "light_buffer)");
@@ -190,6 +201,11 @@ Action add_render_command(CLI::App& app) {
                      "Render the frame this many times with one prepared renderer; --stats reports the median frame "
                      "(seconds) and every frame's time (frame_seconds)")
         ->check(CLI::Range(1, 1000));
+    command
+        ->add_option("--cpu-kernel", arguments->cpu_kernel,
+                     "cpu renderer: packets (the SIMD packet kernel wherever it renders the scene, the default) or "
+                     "scalar (the reference kernel, for comparisons; the image is the same)")
+        ->check(CLI::IsMember({"packets", "scalar"}));
     command->add_flag("-q,--quiet", arguments->quiet, "No progress bar");
     command->add_option("--max-memory", arguments->max_memory,
                         "Largest volume to load, bytes or with a K/M/G suffix (default: half of physical memory)");

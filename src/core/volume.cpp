@@ -188,27 +188,40 @@ void Volume::set_value(int i, int j, int k, double v) {
 
 VolumeStatistics Volume::statistics() const {
     VolumeStatistics stats;
-    double lo = std::numeric_limits<double>::infinity();
-    double hi = -std::numeric_limits<double>::infinity();
-    auto scan = [&](auto span) {
-        for (auto raw : span) {
-            const double v = static_cast<double>(raw);
-            if (std::isnan(v)) {
-                ++stats.nan_count;
-            } else if (std::isinf(v)) {
-                ++stats.inf_count;
-            } else {
-                ++stats.finite_count;
+    if (type_ != ScalarType::float32) {
+        // Integer voxels are all finite: a plain min-max reduction, which the compiler vectorises (it was a fifth of
+        // the set-up before the first image, at 17 instructions a voxel through double and isnan/isinf).
+        auto range = [&](auto span) {
+            using T = typename decltype(span)::value_type;
+            T lo = std::numeric_limits<T>::max(), hi = std::numeric_limits<T>::lowest();
+            for (const T v : span) {
                 lo = std::min(lo, v);
                 hi = std::max(hi, v);
             }
+            stats.finite_count = span.size();
+            if (!span.empty()) {
+                stats.min = lo;
+                stats.max = hi;
+            }
+        };
+        if (type_ == ScalarType::uint8) range(data<std::uint8_t>());
+        else if (type_ == ScalarType::uint16) range(data<std::uint16_t>());
+        else range(data<std::int16_t>());
+        return stats;
+    }
+    double lo = std::numeric_limits<double>::infinity();
+    double hi = -std::numeric_limits<double>::infinity();
+    for (const float raw : data<float>()) {
+        const double v = static_cast<double>(raw);
+        if (std::isnan(v)) {
+            ++stats.nan_count;
+        } else if (std::isinf(v)) {
+            ++stats.inf_count;
+        } else {
+            ++stats.finite_count;
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
         }
-    };
-    switch (type_) {
-    case ScalarType::uint8: scan(data<std::uint8_t>()); break;
-    case ScalarType::uint16: scan(data<std::uint16_t>()); break;
-    case ScalarType::int16: scan(data<std::int16_t>()); break;
-    case ScalarType::float32: scan(data<float>()); break;
     }
     if (stats.finite_count > 0) {
         stats.min = lo;

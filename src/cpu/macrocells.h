@@ -61,21 +61,6 @@ public:
     int empty_radius(const glm::ivec3& cell) const { return cells_[index(cell.x, cell.y, cell.z)]; }
     bool is_empty(const glm::ivec3& cell) const { return empty_radius(cell) != 0; }
 
-    /// The parameter t at which a ray leaves the empty block of `radius` around the cell: the box
-    /// [8(a - radius + 1), 8(a + radius)) x ... in index space. origin and inverse_direction are the index-space
-    /// ray's (inverse_direction components are +-inf for zero direction components).
-    double exit_t(const glm::ivec3& cell, int radius, const glm::dvec3& origin,
-                  const glm::dvec3& inverse_direction) const {
-        double t_exit = std::numeric_limits<double>::infinity();
-        for (int axis = 0; axis < 3; ++axis) {
-            const double inverse = inverse_direction[axis];
-            if (std::isinf(inverse)) continue;
-            const int bound = inverse > 0.0 ? cell[axis] + radius : cell[axis] - radius + 1;
-            t_exit = std::min(t_exit, (bound * double(cell_size) - origin[axis]) * inverse);
-        }
-        return t_exit;
-    }
-
 private:
     std::size_t index(int a, int b, int c) const {
         return static_cast<std::size_t>(a) +

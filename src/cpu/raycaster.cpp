@@ -19,6 +19,8 @@
 
 #include "light_volume.h"
 #include "macrocells.h"
+#include "packet_march.h"
+#include "ray_march.h"
 #include "parallel.h"
 #include "preclassification.h"
 #include "raycaster_data.h"
@@ -33,167 +35,6 @@ using namespace cpu;
 namespace {
 
 constexpr int tile_size = 32;
-
-/// A classified sample: associated (opacity-weighted) colour and the opacity for one full step. The colour is
-/// RGB, or one float where every colour is grey (the render plan's one composited channel).
-template <class Colour>
-struct BasicSample {
-    Colour colour;
-    float alpha;
-};
-using Sample = BasicSample<glm::vec3>;
-
-/// Accumulates samples along a ray by the scene's optical model, a template parameter so that the inner loops
-/// carry no choice. Each gives the ray's (colour, opacity): the pixel is colour + (1 - opacity) * background.
-template <Optics model, class Colour>
-struct Accumulator;
-
-/// Emission-absorption front to back (thesis eq. 3.6 discretised, eq. 3.10-3.11; Porter & Duff 1984 "over"):
-/// C += (1 - A) * c_assoc, A += (1 - A) * alpha.
-template <class Colour>
-struct Accumulator<Optics::emission_absorption, Colour> {
-    Colour colour{0.0f};
-    float opacity = 0.0f;
-    void add(const Colour& associated_colour, float alpha) {
-        const float transparency = 1.0f - opacity;
-        colour += transparency * associated_colour;
-        opacity += transparency * alpha;
-    }
-    glm::vec4 rgba() const { return glm::vec4(glm::vec3(colour), opacity); }
-};
-
-/// Absorption only (thesis eq. 3.2): the transmittance is the product of the samples' (1 - alpha), i.e.
-/// exp(-integral of extinction); colour plays no part, the pixel is background * transmittance.
-template <class Colour>
-struct Accumulator<Optics::absorption, Colour> {
-    float opacity = 0.0f;
-    void add(const Colour&, float alpha) { opacity += (1.0f - opacity) * alpha; }
-    glm::vec4 rgba() const { return glm::vec4(0.0f, 0.0f, 0.0f, opacity); }
-};
-
-/// Emission only (thesis eq. 3.4): the integral of colour * extinction, nothing attenuated. A sample of opacity
-/// alpha over its segment has optical depth -ln(1 - alpha) (the extinction integral), so it adds
-/// colour * depth; alpha is kept below 1 so that the depth of an opaque sample stays finite (at most 16.6).
-/// Opacity stays 0: the background shows through unattenuated.
-template <class Colour>
-struct Accumulator<Optics::emission, Colour> {
-    static constexpr float max_alpha = 1.0f - 1.0f / 16777216.0f;
-    Colour colour{0.0f};
-    float opacity = 0.0f;  ///< stays 0: nothing is attenuated, so early termination never fires
-    void add(const Colour& associated_colour, float alpha) {
-        if (!(alpha > 0.0f)) return;  // a transparent (or zero-length) segment emits nothing, and depth / alpha is 0/0
-        const float depth = -std::log1p(-std::min(alpha, max_alpha));
-        colour += associated_colour * (depth / alpha);
-    }
-    glm::vec4 rgba() const { return glm::vec4(glm::vec3(colour), 0.0f); }
-};
-
-/// A segment shorter than the step: its opacity is 1 - (1 - alpha_step)^fraction (exact for a homogeneous
-/// segment) and its associated colour scales with the opacity. A segment of length 0 contributes nothing, whatever
-/// its opacity: for alpha_step = 1 the product log1p(-1) * 0 would be -inf * 0 = NaN, so it is decided first.
-template <class Colour>
-BasicSample<Colour> shorten(const BasicSample<Colour>& full, float fraction) {
-    if (!(fraction > 0.0f) || !(full.alpha > 0.0f)) return {Colour(0.0f), 0.0f};
-    if (full.alpha >= 1.0f) return full;  // opaque over any positive length
-    const float alpha = -std::expm1(std::log1p(-full.alpha) * fraction);
-    return {full.colour * (alpha / full.alpha), alpha};
-}
-
-struct RayOutcome {
-    glm::vec4 rgba{0.0f};
-    std::uint64_t samples = 0;
-    std::uint64_t skipped = 0;
-    bool entered = false;
-    bool terminated = false;
-};
-
-/// The lattice of one ray: samples at t_first + n*step (n < count), plus a leading sample at t_enter for the part
-/// of the chord before t_first when the lattice is jittered. Segment lengths add up to the chord exactly.
-struct RayLattice {
-    Ray index_ray;  ///< index space; t measures world distance
-    double t_enter = 0.0;
-    double t_first = 0.0;
-    double lead_length = 0.0;  ///< world length before t_first (0 without jitter)
-    int count = 0;
-    float last_fraction = 1.0f;         ///< length of the last lattice segment over the step
-    glm::vec3 start{0.0f};              ///< index-space position of t_first
-    glm::vec3 delta{0.0f};              ///< index-space step
-    glm::dvec3 inverse_direction{0.0};  ///< 1 / index_ray.direction (inf where a component is 0)
-};
-
-std::optional<RayLattice> make_lattice(const CpuRaycasterData& data, const Ray& world_ray, float jitter) {
-    RayLattice lattice;
-    lattice.index_ray = Ray{(world_ray.origin - data.origin) / data.spacing, world_ray.direction / data.spacing};
-    const auto interval = intersect_box(lattice.index_ray, glm::dvec3(0.0), glm::dvec3(data.grid.dims - 1));
-    if (!interval) return std::nullopt;
-    const double chord = interval->t_exit - interval->t_enter;
-    if (!(chord > 0.0)) return std::nullopt;
-    const double step = data.step_world;
-    lattice.t_enter = interval->t_enter;
-    lattice.lead_length = std::min(static_cast<double>(jitter) * step, chord);
-    lattice.t_first = lattice.t_enter + lattice.lead_length;
-    const double remaining = chord - lattice.lead_length;
-    // The constructor bounds chord / step by max_samples_per_ray, so the count fits an int.
-    lattice.count = remaining > 0.0 ? static_cast<int>(std::max(1.0, std::ceil(remaining / step))) : 0;
-    double last_length = remaining - static_cast<double>(lattice.count - 1) * step;
-    // Where the chord is (within rounding) a whole number of steps, the quotient can round up past it and leave a
-    // last segment of length 0 or a few ulps (or even below 0): no such segment is marched, its sliver of length
-    // goes to the segment before it (a relative change below 1e-9 of that segment).
-    if (lattice.count > 1 && last_length <= 1e-9 * step) {
-        --lattice.count;
-        last_length += step;
-    }
-    lattice.last_fraction = static_cast<float>(std::clamp(last_length / step, 0.0, 1.0));
-    lattice.start = glm::vec3(lattice.index_ray.origin + lattice.index_ray.direction * lattice.t_first);
-    lattice.delta = glm::vec3(lattice.index_ray.direction * step);
-    for (int axis = 0; axis < 3; ++axis) {
-        const double d = lattice.index_ray.direction[axis];
-        lattice.inverse_direction[axis] = d != 0.0 ? 1.0 / d : std::numeric_limits<double>::infinity();
-    }
-    return lattice;
-}
-
-/// Where the ray leaves the block of `radius` macrocells around `cell` (the cell alone for radius 1), as a lattice
-/// coordinate: samples n < result lie inside the block (in exact arithmetic).
-inline double block_exit(const CpuRaycasterData& data, const RayLattice& lattice, const glm::ivec3& cell, int radius) {
-    const double t_exit = data.macrocells.exit_t(cell, radius, lattice.index_ray.origin, lattice.inverse_direction);
-    return (t_exit - lattice.t_first) / data.step_world;
-}
-
-/// Empty-space skipping along one ray, looking a macrocell up once per cell the ray crosses rather than once per
-/// sample: after a sample in a non-empty cell, the samples before the ray leaves that cell are taken unchecked.
-/// (Were rounding to put the last of them just across the face in an empty cell, it would still classify as
-/// transparent: an empty cell's recorded range covers every reconstruction within a voxel of it. The image is the
-/// same as with a look-up per sample.)
-class CellWalk {
-public:
-    CellWalk(const CpuRaycasterData& data, const RayLattice& lattice)
-        : data_(data), lattice_(lattice), skipping_(!data.macrocells.empty()) {}
-    /// The lattice index from which to go on after sample n at p: n itself when n is to be taken, else the first
-    /// sample past the empty block holding p (at most lattice.count).
-    [[gnu::always_inline]] int next_sample(int n, const glm::vec3& p) {
-        return !skipping_ || n < checked_until_ ? n : enter_cell(n, p);
-    }
-
-private:
-    [[gnu::noinline]] int enter_cell(int n, const glm::vec3& p) {
-        const glm::ivec3 cell = data_.macrocells.cell_of(p);
-        const int radius = data_.macrocells.empty_radius(cell);
-        if (radius == 0) {
-            checked_until_ = std::max(n + 1, static_cast<int>(std::ceil(block_exit(data_, lattice_, cell, 1))));
-            return n;
-        }
-        // Skipped samples must lie in the empty block with a step of margin: those in [n, last_inside] do.
-        const double last_inside = std::ceil(block_exit(data_, lattice_, cell, radius)) - 2.0;
-        const int next = last_inside >= n ? static_cast<int>(last_inside) + 1 : n + 1;
-        return std::min(next, lattice_.count);
-    }
-
-    const CpuRaycasterData& data_;
-    const RayLattice& lattice_;
-    bool skipping_;
-    int checked_until_ = 0;  ///< samples before it lie in a cell already found not empty
-};
 
 // Marches one ray with a point-sampling classifier (pre, pre_grey, post): classify(p, sample) returns false for a
 // transparent sample. Sample n stands for the segment up to sample n+1; the last for what is left of the chord.
@@ -265,48 +106,6 @@ RayOutcome march_maximum(const CpuRaycasterData& data, const Voxel* voxels, cons
     }
     return outcome;
 }
-
-// Post-classification: reconstruct the scalar (and gradient), look the table up, shade.
-// grey: every colour of the (1D) transfer function is grey, so one channel is classified, shaded and composited.
-template <class Voxel, FilterKind filter, bool shaded, bool two_dimensional, bool shadowed, bool grey>
-struct PostClassifier {
-    using Colour = std::conditional_t<grey, float, glm::vec3>;
-    const CpuRaycasterData& data;
-    const Voxel* voxels;
-    ShadingTerms terms;
-    const LightVolume* light;  ///< shadowed: the transmittance towards the light (eq. 3.7)
-
-    [[gnu::always_inline]] bool operator()(const glm::vec3& p, BasicSample<Colour>& sample) const {
-        const auto footprint = locate<filter>(data.grid, p, data.cubic);
-        const float value = reconstruct<float, filter>(voxels, data.grid, footprint);
-        // A reconstruction touching a NaN or Inf voxel is not finite: such a sample is transparent.
-        if constexpr (std::is_floating_point_v<Voxel>)
-            if (!std::isfinite(value)) return false;
-        glm::vec4 entry;
-        glm::vec3 gradient(0.0f);
-        if constexpr (two_dimensional) {
-            gradient = reconstruct<glm::vec3, filter>(data.gradients().data(), data.grid, footprint);
-            entry = data.table_2d->lookup(value, glm::length(gradient));
-        } else {
-            entry = data.table_1d->lookup(value);
-        }
-        if (entry.a <= 0.0f) return false;
-        Colour colour;
-        if constexpr (grey) colour = entry.r;
-        else colour = glm::vec3(entry);
-        float light_transmittance = 1.0f;
-        if constexpr (shadowed) light_transmittance = light->transmittance(p);
-        if constexpr (shaded) {
-            if constexpr (!two_dimensional)
-                gradient = reconstruct<glm::vec3, filter>(data.gradients().data(), data.grid, footprint);
-            colour = shade(colour, gradient, terms, light_transmittance);
-        } else if constexpr (shadowed) {
-            colour *= light_transmittance;
-        }
-        sample = {colour * entry.a, entry.a};
-        return true;
-    }
-};
 
 // Pre-classification (Levoy 1988 with Wittenbrink et al. 1998): interpolate associated colour and opacity, then
 // correct the opacity for the step; the associated colour scales by the same factor.
@@ -407,7 +206,8 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
             outcome.terminated = true;
             break;
         }
-        if (const int past = cells.next_sample(n, lattice.start + lattice.delta * static_cast<float>(n)); past != n) {
+        if (const int past = cells.next_sample<true>(n, lattice.start + lattice.delta * static_cast<float>(n));
+            past != n) {
             // Segments with both ends inside an empty cell contribute exactly nothing.
             const int next = past - 1;
             if (next > n) {
@@ -426,26 +226,14 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
     return outcome;
 }
 
-// A stratified offset of each ray's lattice in [0,1), fixed per pixel (a hash, not a random generator) so that
-// frames are reproducible and thread counts do not matter.
-inline float pixel_jitter(int x, int y) {
-    std::uint32_t h = static_cast<std::uint32_t>(x) * 0x8da6b343u ^ static_cast<std::uint32_t>(y) * 0xd8163841u;
-    h ^= h >> 16;
-    h *= 0x7feb352du;
-    h ^= h >> 15;
-    h *= 0x846ca68bu;
-    h ^= h >> 16;
-    return static_cast<float>(h >> 8) * (1.0f / 16777216.0f);
-}
-
 struct FrameCounters {
     std::atomic<std::uint64_t> rays{0}, samples{0}, skipped{0}, terminated{0};
 };
 
-template <class MarchRay>
-void render_tiles(const CameraRays& rays, const ImageSettings& settings, const RenderOptions& options, bool jitter,
-                  const MarchRay& march_ray, Image& image, FrameCounters& counters) {
-    const glm::vec3 background(settings.background);
+/// Runs march_tile(PixelRect, TileCounts&) over the image's tiles on the worker threads, with cancel and progress.
+template <class MarchTile>
+void render_tiles(const ImageSettings& settings, const RenderOptions& options, const MarchTile& march_tile,
+                  FrameCounters& counters) {
     const int tiles_x = (settings.width + tile_size - 1) / tile_size;
     const int tiles_y = (settings.height + tile_size - 1) / tile_size;
     const int tile_count = tiles_x * tiles_y;
@@ -454,26 +242,30 @@ void render_tiles(const CameraRays& rays, const ImageSettings& settings, const R
         for (int tile = first_tile; tile != end_tile; ++tile) {
             if (options.cancel && options.cancel->load(std::memory_order_relaxed)) return;  // frame abandoned
             const int x0 = (tile % tiles_x) * tile_size, y0 = (tile / tiles_x) * tile_size;
-            const int x1 = std::min(x0 + tile_size, settings.width), y1 = std::min(y0 + tile_size, settings.height);
-            std::uint64_t tile_rays = 0, tile_samples = 0, tile_skipped = 0, tile_terminated = 0;
-            for (int y = y0; y < y1; ++y)
-                for (int x = x0; x < x1; ++x) {
-                    const RayOutcome outcome = march_ray(rays.pixel_ray(x, y), jitter ? pixel_jitter(x, y) : 0.0f);
-                    tile_rays += outcome.entered;
-                    tile_samples += outcome.samples;
-                    tile_skipped += outcome.skipped;
-                    tile_terminated += outcome.terminated;
-                    const float transparency = 1.0f - outcome.rgba.a;
-                    image.at(x, y) = glm::vec4(glm::vec3(outcome.rgba) + transparency * background, outcome.rgba.a);
-                }
-            counters.rays += tile_rays;
-            counters.samples += tile_samples;
-            counters.skipped += tile_skipped;
-            counters.terminated += tile_terminated;
+            const PixelRect rect{x0, y0, std::min(x0 + tile_size, settings.width),
+                                 std::min(y0 + tile_size, settings.height)};
+            TileCounts tile_counts;
+            march_tile(rect, tile_counts);
+            counters.rays += tile_counts.rays;
+            counters.samples += tile_counts.samples;
+            counters.skipped += tile_counts.skipped;
+            counters.terminated += tile_counts.terminated;
             const int done = ++tiles_done;
             if (options.progress) options.progress(static_cast<double>(done) / tile_count);
         }
     });
+}
+
+/// The scalar kernel's tile: one ray after another.
+template <class MarchRay>
+void march_tile_rays(const CameraRays& rays, const glm::vec3& background, bool jitter, const MarchRay& march_ray,
+                     const PixelRect& rect, Image& image, TileCounts& counts) {
+    for (int y = rect.y0; y < rect.y1; ++y)
+        for (int x = rect.x0; x < rect.x1; ++x) {
+            const RayOutcome outcome = march_ray(rays.pixel_ray(x, y), jitter ? pixel_jitter(x, y) : 0.0f);
+            counts.add(outcome);
+            image.at(x, y) = pixel_colour(outcome.rgba, background);
+        }
 }
 
 /// Calls f with std::true_type or std::false_type: a runtime choice made once, a constant in the kernel.
@@ -498,7 +290,13 @@ struct Frame {
 
     template <class MarchRay>
     void tiles(const MarchRay& march_ray) const {
-        render_tiles(rays, settings, options, data.jitter, march_ray, image, counters);
+        const glm::vec3 background(settings.background);
+        render_tiles(
+            settings, options,
+            [&](const PixelRect& rect, TileCounts& counts) {
+                march_tile_rays(rays, background, data.jitter, march_ray, rect, image, counts);
+            },
+            counters);
     }
 
     template <Optics model, class Classifier>
@@ -567,6 +365,14 @@ struct Frame {
     }
 
     void run() const {
+        if (data.kernel.packets) {
+            const PacketFrame frame{data, terms, rays, glm::vec3(settings.background)};
+            render_tiles(
+                settings, options,
+                [&](const PixelRect& rect, TileCounts& counts) { march_tile_packets(frame, rect, image, counts); },
+                counters);
+            return;
+        }
         if (data.volume->type() == ScalarType::uint8) with_voxels(data.volume->data<std::uint8_t>().data());
         else with_voxels(data.float_voxels());
     }
@@ -654,6 +460,8 @@ Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, 
         stats->samples_skipped = counters.skipped;
         stats->rays_terminated_early = counters.terminated;
         stats->threads = threads;
+        stats->kernel = data_->kernel.description;
+        stats->lanes = data_->kernel.lanes;
         stats->stages = data_->stages;
         stats->stages.insert(stats->stages.end(), frame_stages.begin(), frame_stages.end());
     }

@@ -1,5 +1,7 @@
 #include "raycaster_data.h"
 
+#include "packet_march.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -106,6 +108,7 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene_to_render, const StageForc
     step_world = checked_step_world(*volume, plan.step);
     prepare_volume();
     prepare_classification();
+    kernel = cpu::choose_kernel(*this, shadows, forcing.scalar_kernel);
     setup_seconds = seconds_since(start);
 }
 

@@ -15,6 +15,7 @@
 #include <volren/core/transfer_function_2d.h>
 #include <volren/cpu/raycaster.h>
 
+#include "kernel_choice.h"
 #include "light_volume.h"
 #include "macrocells.h"
 #include "reconstruction.h"
@@ -92,6 +93,8 @@ public:
     std::vector<StageMeasurement> volume_stages;          ///< the set-up stages of the volume that ran
     std::vector<StageMeasurement> classification_stages;  ///< those of the latest classification
     std::vector<StageMeasurement> stages;                 ///< both, in order
+
+    cpu::KernelChoice kernel;  ///< the packet kernel or the scalar one (packet_march.h)
 
     double setup_seconds = 0.0;
     SetupBreakdown setup_breakdown;

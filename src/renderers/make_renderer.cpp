@@ -15,9 +15,9 @@ bool has_gl_renderers() {
     return VOLREN_WITH_GL != 0;
 }
 
-std::unique_ptr<Renderer> make_renderer(const Scene& scene, GlContext* gl_context) {
+std::unique_ptr<Renderer> make_renderer(const Scene& scene, GlContext* gl_context, const StageForcing& cpu_forcing) {
     require_supported(scene, scene.renderer);
-    if (!needs_gl_context(scene.renderer)) return std::make_unique<CpuRaycaster>(scene);
+    if (!needs_gl_context(scene.renderer)) return std::make_unique<CpuRaycaster>(scene, cpu_forcing);
     const std::string name(to_string(scene.renderer));
 #if VOLREN_WITH_GL
     if (!gl_context) throw Error("renderer " + name + ": needs an OpenGL context");

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -52,6 +53,26 @@ TEST(Volume, StatisticsSkipNanAndInf) {
     EXPECT_EQ(stats.finite_count, 2u);
     EXPECT_FLOAT_EQ(stats.min, 1e-30f);
     EXPECT_FLOAT_EQ(stats.max, 1e30f);
+}
+
+// Integer volumes take a vectorised min-max: checked against values placed at chosen voxels (the extremes of the
+// type among them, and away from the first and last voxel, where a reduction's remainder loop runs).
+TEST(Volume, IntegerStatisticsFindTheExtremes) {
+    for (const ScalarType type : {ScalarType::uint8, ScalarType::uint16, ScalarType::int16}) {
+        SCOPED_TRACE(std::string(to_string(type)));
+        Volume volume({37, 5, 3}, type);
+        for (std::size_t n = 0; n < volume.voxel_count(); ++n)
+            volume.set_value(static_cast<int>(n % 37), static_cast<int>(n / 37 % 5), static_cast<int>(n / 185), 100.0);
+        const double lowest = type == ScalarType::int16 ? -32768.0 : 0.0;
+        const double highest = type == ScalarType::uint8 ? 255.0 : type == ScalarType::uint16 ? 65535.0 : 32767.0;
+        volume.set_value(13, 2, 1, lowest);
+        volume.set_value(36, 4, 1, highest);
+        const VolumeStatistics stats = volume.statistics();
+        EXPECT_EQ(stats.min, lowest);
+        EXPECT_EQ(stats.max, highest);
+        EXPECT_EQ(stats.finite_count, volume.voxel_count());
+        EXPECT_EQ(stats.nan_count + stats.inf_count, 0u);
+    }
 }
 
 TEST(Volume, ScalarTypeNamesRoundTrip) {

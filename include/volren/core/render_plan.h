@@ -31,6 +31,9 @@ struct StageForcing {
     bool light_volume = false;     ///< build one (headlight, or the shading's light) even without shadows
     bool shading = false;          ///< shade samples although the optical model has no emission
     bool colour_channels = false;  ///< composite three channels although every colour is grey
+    /// Not a stage: march with the CPU's scalar reference kernel where its SIMD packet kernel would (tests compare
+    /// the two).
+    bool scalar_kernel = false;
 };
 
 struct RenderPlan {

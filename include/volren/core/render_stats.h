@@ -50,6 +50,10 @@ struct RenderStats {
     std::uint64_t samples_skipped = 0;  ///< lattice samples passed over by empty-space skipping
     std::uint64_t rays_terminated_early = 0;  ///< rays stopped by the early-termination threshold
     int threads = 0;
+    /// cpu: the kernel that marched the rays, e.g. "packets of 8 rays (AVX2)" or "scalar (<why>)", and its lanes
+    /// (rays per packet; 1 for the scalar kernel).
+    std::string kernel;
+    int lanes = 1;
     /// Every stage of the plan that ran: the renderer's set-up ones, then this frame's (per_frame), in order.
     std::vector<StageMeasurement> stages;
     std::optional<GlFrameStats> gl;  ///< set by the OpenGL renderers

@@ -26,6 +26,7 @@
 #include <system_error>
 #include <vector>
 
+#include <gdcmAttribute.h>
 #include <gdcmDataSet.h>
 #include <gdcmDictEntry.h>
 #include <gdcmDicts.h>
@@ -194,6 +195,14 @@ void read_plane(const std::filesystem::path& path, const gdcm::DataSet* position
 
 enum class Preamble { none, complete, truncated };
 
+// Whether an explicit VR's length takes PS3.5 7.1.2's long form (2 reserved bytes, then 4), as GDCM reads it: the
+// VRs of Table 7.1-1, SV and UV among them (a list without them read a fuzzed SV element's length from its reserved
+// bytes, and GDCM, reading 2.6 MB for it, then asserted), and any other two printable characters, which GDCM reads
+// as UN.
+bool has_long_length(const std::string& vr) {
+    return vr.size() == 2 && (gdcm::VR::GetVRTypeFromFile(vr.c_str()) & gdcm::VR::VL32) != 0;
+}
+
 // What read_preamble learns of the File Meta Information.
 struct MetaGroup {
     Preamble state = Preamble::none;
@@ -225,8 +234,7 @@ MetaGroup read_preamble(const std::filesystem::path& path) {
         }
         const std::string vr(reinterpret_cast<const char*>(head + 4), 2);
         std::uint64_t length = head[6] | head[7] << 8u;
-        if (vr == "OB" || vr == "OD" || vr == "OF" || vr == "OL" || vr == "OV" || vr == "OW" || vr == "SQ" ||
-            vr == "UC" || vr == "UN" || vr == "UR" || vr == "UT") {
+        if (has_long_length(vr)) {
             unsigned char length_bytes[4];
             if (!file.read(reinterpret_cast<char*>(length_bytes), sizeof length_bytes)) return meta;
             length = length_bytes[0] | length_bytes[1] << 8u | length_bytes[2] << 16u |
@@ -249,6 +257,92 @@ MetaGroup read_preamble(const std::filesystem::path& path) {
     }
 }
 
+struct MetaGroupWalk {
+    std::string problem;               ///< what GDCM would assert on, or empty
+    std::uint64_t data_set_start = 0;  ///< where the data set begins (the first element past group 0002)
+    std::string transfer_syntax;       ///< (0002,0010), padding removed
+};
+
+// What GDCM 3.0 would assert on -- and Debian's GDCM keeps its assertions, so the process would abort -- while
+// reading the File Meta Information (group 0002) from `start` (byte 132 after the preamble, or 0 for a file without
+// one that begins with group 0002), or an empty string. GDCM reads the group with ReadExplicitDataElement or
+// ReadImplicitDataElement (gdcmFileMetaInformation.cxx), explicit when bytes 4-5 of the first element are a VR it
+// knows (FileMetaInformation::ReadCompatInternal; FileMetaInformation::Read, which needs (0002,0000) UL first,
+// decides the same), and each asserts on: a tag, length or value cut by the file's end (the tag of the element
+// after the group's last one included: a file that ends with its meta group), a sequence, or an undefined length.
+// An explicit VR GDCM cannot read (two bytes that are not printable) throws inside GDCM and sends it back over the
+// group in other ways that end on the same assertions: refused too. Found by fuzz_dicom (docs/robustness.md).
+std::string meta_group_problem(std::istream& file, std::uint64_t size, std::uint64_t start, MetaGroupWalk& walk) {
+    file.clear();
+    auto bytes_at = [&](std::uint64_t at, unsigned char* out, std::size_t count) {
+        if (at + count > size) return false;
+        file.seekg(static_cast<std::streamoff>(at));
+        return static_cast<bool>(file.read(reinterpret_cast<char*>(out), static_cast<std::streamsize>(count)));
+    };
+    auto at_offset = [](std::uint64_t at) { return " at byte " + std::to_string(at); };
+    // A little-endian length of `count` (2 or 4) bytes at `offset`; false when the file ends first.
+    auto length_at = [&](std::uint64_t offset, std::size_t count, std::uint64_t& length) {
+        unsigned char bytes[4];
+        if (!bytes_at(offset, bytes, count)) return false;
+        length = 0;
+        for (std::size_t n = 0; n < count; ++n)
+            length |= std::uint64_t(bytes[n]) << (8 * n);
+        return true;
+    };
+    unsigned char first[6];
+    if (!bytes_at(start, first, sizeof first)) return "ends inside its first element" + at_offset(start);
+    const char first_vr[3] = {static_cast<char>(first[4]), static_cast<char>(first[5]), '\0'};
+    const bool explicit_vr = gdcm::VR::IsValid(first_vr);
+    std::uint64_t at = start;
+    for (;;) {
+        unsigned char tag[4];
+        if (!bytes_at(at, tag, sizeof tag))
+            return "ends " + std::string(at == size ? "right after" : "inside") + " the group (no data set follows)" +
+                   at_offset(at);
+        if ((tag[0] | tag[1] << 8u) != 0x0002) {  // the data set begins
+            walk.data_set_start = at;
+            return {};
+        }
+        std::uint64_t length = 0;
+        std::uint64_t value_at = 0;
+        if (explicit_vr) {
+            unsigned char vr_bytes[2];
+            if (!bytes_at(at + 4, vr_bytes, sizeof vr_bytes)) return "ends inside an element's VR" + at_offset(at);
+            const char vr_text[2] = {static_cast<char>(vr_bytes[0]), static_cast<char>(vr_bytes[1])};
+            const gdcm::VR::VRType vr = gdcm::VR::GetVRTypeFromFile(vr_text);
+            if (vr == gdcm::VR::INVALID || vr == gdcm::VR::VR_END)
+                return "has an element whose VR is not two printable characters" + at_offset(at);
+            if (vr == gdcm::VR::SQ) return "has a sequence (SQ), which PS3.10 7.1 does not allow there" + at_offset(at);
+            // PS3.5 7.1.2: 2 reserved bytes and a 4-byte length for the long-form VRs, else a 2-byte length.
+            const bool long_form = (vr & gdcm::VR::VL32) != 0;
+            value_at = at + (long_form ? 12 : 8);
+            if (!length_at(at + (long_form ? 8 : 6), long_form ? 4 : 2, length))
+                return "ends inside an element's length" + at_offset(at);
+        } else {
+            value_at = at + 8;
+            if (!length_at(at + 4, 4, length)) return "ends inside an element's length" + at_offset(at);
+        }
+        if (length == 0xffffffffu) return "has an element of undefined length" + at_offset(at);
+        if (value_at + length > size)
+            return "has an element of " + std::to_string(length) + " bytes that runs past the file's end" +
+                   at_offset(at);
+        if ((tag[2] | tag[3] << 8u) == 0x0010 && length <= 64) {
+            walk.transfer_syntax.resize(static_cast<std::size_t>(length));
+            bytes_at(value_at, reinterpret_cast<unsigned char*>(walk.transfer_syntax.data()), length);
+            while (!walk.transfer_syntax.empty() &&
+                   (walk.transfer_syntax.back() == '\0' || walk.transfer_syntax.back() == ' '))
+                walk.transfer_syntax.pop_back();
+        }
+        at = value_at + length;
+    }
+}
+
+MetaGroupWalk walk_meta_group(std::istream& file, std::uint64_t size, std::uint64_t start) {
+    MetaGroupWalk walk;
+    walk.problem = meta_group_problem(file, size, start, walk);
+    return walk;
+}
+
 // Every data element's declared length, checked against the bytes the file has left, before GDCM reads it: GDCM
 // allocates a value's declared length before reading it, so a few corrupt bytes could ask for gigabytes (a
 // fuzzed ~1 KiB file made it allocate 2.4 GB). Walks the data set as PS3.5 7.1 encodes it (explicit or implicit
@@ -268,6 +362,7 @@ public:
         const std::string& syntax = meta.transfer_syntax;
         file_.seekg(static_cast<std::streamoff>(meta.data_set_start));
         if (syntax == "1.2.840.10008.1.2.1.99") return;  // deflated
+        rle_ = syntax == "1.2.840.10008.1.2.5";
         // The byte order GDCM reads with comes from the transfer syntax (explicit VR big endian swaps); the VR
         // form as the first element shows it, as GDCM and pydicom fall back to (files in the wild do not always
         // match their syntax, e.g. GE's private 1.2.840.113619.5.2 written implicit little endian).
@@ -285,16 +380,42 @@ public:
     // and whether bytes 4-5 are a VR GDCM knows): group 0008 or a private creator (element 0010), little endian;
     // group 0800, big endian; any other tag with a known VR, big endian when a part of the tag read little endian
     // exceeds 0xff. Explicit VR when the VR is known. A file GDCM gives up on (no known VR for another tag, implicit
-    // big endian) or reads as a meta group (group 0002) is left to it. Returns false when an element reads past the
-    // file's end: the file is then not readable as DICOM (a fuzzed 21-byte file, read big endian by GDCM, declared
-    // 2.3 GB) and GDCM must not read it.
+    // big endian) is left to it; one it reads as a meta group (group 0002) is checked as meta_group_problem says.
+    // Returns false when an element reads past the file's end: the file is then not readable as DICOM (a fuzzed 21-byte
+    // file, read big endian by GDCM, declared 2.3 GB) and GDCM must not read it.
     bool run_without_meta() {
+        try {
+            run_compat(0);
+        } catch (const Error&) {
+            return false;
+        }
+        return true;
+    }
+
+    // The elements from `start` as GDCM reads a file whose File Meta Information does not begin with
+    // (0002,0000) UL (gdcm::FileMetaInformation::ReadCompat; byte 132 after a preamble, 0 without one). Group 0002
+    // first: a meta group (meta_group_problem), then the data set in its transfer syntax. Otherwise the encoding
+    // ReadCompat chooses as above. Throws volren::Error for what the walk refuses.
+    void run_compat(std::uint64_t start) {
+        file_.clear();
+        file_.seekg(static_cast<std::streamoff>(start));
         unsigned char first[6];
-        if (!read(first, sizeof first)) return true;
+        if (!read(first, sizeof first)) return;
         const unsigned group = first[0] | first[1] << 8u, element = first[2] | first[3] << 8u;
         const char vr_text[3] = {static_cast<char>(first[4]), static_cast<char>(first[5]), '\0'};
         const bool known_vr = gdcm::VR::GetVRType(vr_text) != gdcm::VR::VR_END;
-        if (group == 0x0002) return true;
+        if (group == 0x0002) {
+            const MetaGroupWalk meta_walk = walk_meta_group(file_, size_, start);
+            if (!meta_walk.problem.empty())
+                fail(path_, "a DICOM file whose File Meta Information (group 0002) " + meta_walk.problem);
+            MetaGroup meta;
+            meta.state = Preamble::complete;
+            meta.data_set_start = meta_walk.data_set_start;
+            meta.transfer_syntax = meta_walk.transfer_syntax;
+            file_.clear();
+            run(meta);
+            return;
+        }
         if (group == 0x0008 || element == 0x0010) {
             big_ = false;
             explicit_ = known_vr;
@@ -305,16 +426,11 @@ public:
             big_ = group > 0xff || element > 0xff;
             explicit_ = true;
         } else {
-            return true;
+            return;
         }
         file_.clear();
-        file_.seekg(0);
-        try {
-            walk(size_, 0);
-        } catch (const Error&) {
-            return false;
-        }
-        return true;
+        file_.seekg(static_cast<std::streamoff>(start));
+        walk(size_, 0);
     }
 
 private:
@@ -336,8 +452,7 @@ private:
         big_ = big;
         unsigned char b[6];
         std::uint64_t length = undefined;
-        if (vr == "OB" || vr == "OD" || vr == "OF" || vr == "OL" || vr == "OV" || vr == "OW" || vr == "SQ" ||
-            vr == "UC" || vr == "UN" || vr == "UR" || vr == "UT") {
+        if (has_long_length(vr)) {
             if (read(b, 6)) length = word(b + 2, 4);
         } else if (read(b, 2)) {
             length = word(b, 2);
@@ -361,6 +476,7 @@ private:
     void walk(std::uint64_t end, int depth, bool fragments = false) {
         if (depth > 32) fail(path_, "DICOM sequences nested more than 32 deep");
         const bool delimited = end == 0;
+        int fragment_count = 0;
         while (delimited || position() < end) {
             const std::uint64_t at = position();
             unsigned char head[4];
@@ -368,14 +484,31 @@ private:
             const auto group = static_cast<std::uint16_t>(word(head, 2));
             const auto element = static_cast<std::uint16_t>(word(head + 2, 2));
             if (group == 0xfffe) {
+                // Group FFFE holds only the item, item delimiter and sequence delimiter tags (PS3.5 7.5); GDCM reads
+                // another (a fuzzed (FFFE,6000) fragment) in ways this walk cannot follow (1.9 GB allocated).
+                if (element != 0xe000 && element != 0xe00d && element != 0xe0dd) {
+                    char tag[16];
+                    std::snprintf(tag, sizeof tag, "(%04X,%04X)", group, element);
+                    fail(path_, std::string("data element ") + tag + " at byte " + std::to_string(at) +
+                                    " is in group FFFE but not an item or delimiter (PS3.5 7.5): corrupt");
+                }
                 unsigned char b[4];
-                if (!read(b, 4)) return;
+                if (!read(b, 4)) cut(at, group, element);
                 const std::uint64_t length = word(b, 4);
                 at_value_ = position();
-                if (element == 0xe00d || element == 0xe0dd) return;  // item or sequence delimiter
+                // An item or sequence delimiter has length 0 (PS3.5 7.5); GDCM reads one with another length as
+                // declared (a fuzzed 0xFF000000 on an encapsulated pixel data's delimiter took it to 4.4 GB), so
+                // it is checked like any length.
+                if (element == 0xe00d || element == 0xe0dd) {
+                    check(at, length, group, element);
+                    return;
+                }
                 check(at, length, group, element);
-                if (fragments && length != undefined) file_.seekg(static_cast<std::streamoff>(at_value_ + length));
-                else if (length == undefined) walk(0, depth + 1);
+                if (fragments && length != undefined) {
+                    // After the Basic Offset Table, each RLE fragment is one frame (PS3.5 A.4.2).
+                    if (rle_ && fragment_count++ > 0) check_rle_header(at, length);
+                    file_.seekg(static_cast<std::streamoff>(at_value_ + length));
+                } else if (length == undefined) walk(0, depth + 1);
                 else walk(at_value_ + length, depth + 1);  // an item's elements
                 if (!file_) return;
                 continue;
@@ -384,7 +517,7 @@ private:
             std::uint64_t length = undefined;
             if (explicit_) {
                 char v[2];
-                if (!read(v, 2)) return;
+                if (!read(v, 2)) cut(at, group, element);
                 vr.assign(v, 2);
                 // A VR that is none of PS3.5's sends GDCM down its fallback readings (a 16-bit VR, an implicit
                 // element inside an explicit data set, ...), which size the value from other bytes than this walk
@@ -399,7 +532,9 @@ private:
                     fail(path_, std::string("data element ") + tag + " at byte " + std::to_string(at) + " has VR '" +
                                     shown + "', which is not a DICOM VR (PS3.5 6.2): corrupt");
                 }
+                require_compatible_vr(at, group, element, type);
                 length = read_length(vr, big_);
+                if (!file_) cut(at, group, element);
                 // What GDCM asserts (and Debian's GDCM keeps its assertions, so a failed one aborts the process):
                 // an undefined length only on a sequence, on UN, or on encapsulated Pixel Data as OB or OW; and no
                 // Pixel Data as a sequence (gdcm::ExplicitDataElement::ReadValue).
@@ -417,7 +552,7 @@ private:
                 }
             } else {
                 unsigned char b[4];
-                if (!read(b, 4)) return;
+                if (!read(b, 4)) cut(at, group, element);
                 length = word(b, 4);
                 at_value_ = position();
             }
@@ -434,6 +569,60 @@ private:
             if (!file_) return;
         }
     }
+    // A complete tag whose VR or length the file's end cuts off: GDCM asserts on it (ExplicitDataElement,
+    // VR16ExplicitDataElement and ExplicitImplicitDataElement::ReadPreValue: a fuzzed file aborted the process),
+    // where a file that ends inside a tag is read as ending before it.
+    [[noreturn]] void cut(std::uint64_t at, std::uint16_t group, std::uint16_t element) {
+        char tag[16];
+        std::snprintf(tag, sizeof tag, "(%04X,%04X)", group, element);
+        fail(path_, std::string("the file ends inside the header of data element ") + tag + " at byte " +
+                        std::to_string(at) + ": truncated");
+    }
+    // gdcm::Attribute<group, element>::SetFromDataElement asserts that the element's VR is compatible with the
+    // dictionary's, and GDCM's ImageHelper reads the image's geometry and pixel format through it (a fuzzed US
+    // Samples per Pixel written as DS aborted the process). Checked for the elements it reads that way
+    // (gdcmImageHelper.cxx, GDCM 3.0.21), wherever they are (functional groups included).
+    void require_compatible_vr(std::uint64_t at, std::uint16_t group, std::uint16_t element,
+                               gdcm::VR::VRType file_vr) const {
+        static constexpr std::uint32_t read_by_attribute[] = {
+            0x00080100, 0x00080104, 0x00180050, 0x00180088, 0x00181063, 0x0018602c, 0x0018602e, 0x00200032,
+            0x00200037, 0x00280002, 0x00280005, 0x00280006, 0x00280008, 0x00280009, 0x00280010, 0x00280011,
+            0x00280012, 0x00280030, 0x00280100, 0x00280101, 0x00280102, 0x00280103, 0x00281052, 0x00281053,
+            0x00281054, 0x00409224, 0x00409225, 0x00480006, 0x00480007, 0x3004000c, 0x3004000e};
+        const std::uint32_t tag = std::uint32_t(group) << 16u | element;
+        if (std::find(std::begin(read_by_attribute), std::end(read_by_attribute), tag) == std::end(read_by_attribute))
+            return;
+        const gdcm::DictEntry& entry = gdcm::Global::GetInstance().GetDicts().GetDictEntry(gdcm::Tag(group, element));
+        if (entry.GetVR().Compatible(gdcm::VR(file_vr))) return;
+        char text[16];
+        std::snprintf(text, sizeof text, "(%04X,%04X)", group, element);
+        fail(path_, std::string("data element ") + text + " at byte " + std::to_string(at) + " has VR " +
+                        gdcm::VR::GetVRString(file_vr) + ", but DICOM defines it as " +
+                        gdcm::VR::GetVRString(entry.GetVR()) + " (PS3.6): corrupt");
+    }
+    // The RLE header of a fragment of `length` bytes whose value starts at at_value_ (PS3.5 G.5: the number of
+    // segments, 1 to 15, then 15 offsets, the first 64, none past the fragment). GDCM's RLECodec::DecodeByStreams
+    // divides by the segment count and reads at the offsets unchecked: fuzzed headers with 0 segments and with
+    // offsets past the fragment stopped the process (SIGFPE, SIGSEGV).
+    void check_rle_header(std::uint64_t at, std::uint64_t length) {
+        auto refuse = [&](const std::string& problem) {
+            fail(path_, "RLE fragment at byte " + std::to_string(at) + " " + problem + " (PS3.5 G.5): corrupt");
+        };
+        if (length < 64) refuse("is " + std::to_string(length) + " bytes, shorter than its 64-byte header");
+        unsigned char header[64];
+        if (!read(header, sizeof header)) refuse("is cut by the file's end");
+        std::uint32_t fields[16];
+        for (int n = 0; n < 16; ++n)
+            fields[n] = header[4 * n] | header[4 * n + 1] << 8u | header[4 * n + 2] << 16u |
+                        std::uint32_t(header[4 * n + 3]) << 24u;
+        const std::uint32_t segments = fields[0];
+        if (segments < 1 || segments > 15) refuse("has " + std::to_string(segments) + " segments, not 1 to 15");
+        if (fields[1] != 64) refuse("has its first segment at offset " + std::to_string(fields[1]) + ", not 64");
+        for (std::uint32_t n = 1; n <= segments; ++n)
+            if (fields[n] > length || (n > 1 && fields[n] < fields[n - 1]))
+                refuse("has segment " + std::to_string(n) + " at offset " + std::to_string(fields[n]) +
+                       ", outside the fragment or before the segment before it");
+    }
     static bool is_sequence(std::uint16_t group, std::uint16_t element) {
         const gdcm::DictEntry& entry = gdcm::Global::GetInstance().GetDicts().GetDictEntry(gdcm::Tag(group, element));
         return entry.GetVR() == gdcm::VR::SQ;
@@ -445,6 +634,7 @@ private:
     std::uint64_t at_value_ = 0;
     bool explicit_ = true;
     bool big_ = false;
+    bool rle_ = false;  ///< RLE Lossless: each frame's fragment header is checked
 };
 
 // Reads one file's header; std::nullopt for a file that is not a DICOM image (not DICOM at all, or a DICOMDIR,
@@ -456,7 +646,9 @@ std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vec
     const Preamble preamble = meta.state;
     if (preamble == Preamble::truncated)
         fail(path, "a DICOM file (DICM at byte 128) cut inside its File Meta Information (PS3.10 7.1): truncated?");
-    if (preamble == Preamble::complete) LengthWalk(path).run(meta);
+    // GDCM reads the meta group as FileMetaInformation::Read when it begins with (0002,0000) UL, else as
+    // ReadCompat from byte 132; both read the same elements the same way up to what they assert on.
+    if (preamble == Preamble::complete) LengthWalk(path).run_compat(132);
     // Without a preamble a file may be an ACR-NEMA data set, or not DICOM at all; one whose elements run past its
     // end is not readable as either, and is passed over like any file that is not a DICOM image.
     if (preamble == Preamble::none && !LengthWalk(path).run_without_meta()) return std::nullopt;
@@ -482,6 +674,16 @@ std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vec
     file.rows = dims.size() > 1 ? dims[1] : 0;
     file.frames = dims.size() > 2 && dims[2] > 0 ? dims[2] : 1;
     if (file.columns == 0 || file.rows == 0) fail(path, "DICOM image has no pixels (Rows or Columns is 0)");
+    // PixelFormat::SetSamplesPerPixel asserts that Samples per Pixel is 1, 3 or 4, and GetPixelFormatValue hands it
+    // the file's value unchecked (a fuzzed one aborted the process): read as GetPixelFormatValue reads it, first.
+    {
+        gdcm::Attribute<0x0028, 0x0002> samples = {1};
+        samples.SetFromDataSet(data_set);
+        const unsigned value = samples.GetValue();
+        if (value != 1 && value != 3 && value != 4)
+            fail(path, "(0028,0002) Samples per Pixel is " + std::to_string(value) +
+                           ", not 1 or 3 (PS3.3 C.7.6.3.1.1; 4 for retired colour models)");
+    }
     file.pixel_format = gdcm::ImageHelper::GetPixelFormatValue(gdcm_file);
     // Debian's GDCM keeps its assertions, and PhotometricInterpretation::GetSamplesPerPixel asserts on a value
     // GetPIType does not know (a fuzzed one aborted the process): the value GDCM would parse, parsed first.

@@ -180,6 +180,66 @@ TEST(FuzzRegressions, DicomUnknownPhotometricInterpretationIsRefused) {
               std::string::npos);
 }
 
+// What Debian's GDCM (3.0.21, assertions kept) asserted on, so that the process aborted, in a 1238 s fuzz_dicom run
+// (200,887 executions, 440 crashing inputs in 14 assertion sites): each input now ends in a clean one-line error
+// before GDCM reads it, or (a file without a preamble that is not readable) is passed over like any file that is not
+// a DICOM image. The expected text is the reader's message for the file at fault.
+struct GdcmAssertCase {
+    const char* file;
+    const char* expected;
+};
+
+class DicomGdcmAssertions : public testing::TestWithParam<GdcmAssertCase> {};
+
+TEST_P(DicomGdcmAssertions, EndInAnErrorBeforeGdcmReads) {
+    const std::string error = error_of("dicom", fuzz_dir / "regressions/dicom" / GetParam().file);
+    EXPECT_NE(error.find(GetParam().expected), std::string::npos) << error;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    FuzzRegressions, DicomGdcmAssertions,
+    testing::Values(
+        // File Meta Information (gdcmFileMetaInformation.cxx: Read{Explicit,Implicit}DataElement).
+        GdcmAssertCase{"meta_group_sequence_gdcm_assert.bin", "has a sequence (SQ)"},
+        GdcmAssertCase{"meta_group_undefined_length_gdcm_assert.bin", "has an element of undefined length"},
+        GdcmAssertCase{"meta_group_value_past_end_gdcm_assert.bin", "cut inside its File Meta Information"},
+        // Files without a preamble that GDCM reads as a meta group: not readable, passed over.
+        GdcmAssertCase{"meta_group_no_preamble_tag_cut_gdcm_assert.bin", "no DICOM image files"},
+        GdcmAssertCase{"meta_group_implicit_tag_cut_gdcm_assert.bin", "no DICOM image files"},
+        GdcmAssertCase{"meta_group_implicit_length_cut_gdcm_assert.bin", "no DICOM image files"},
+        GdcmAssertCase{"meta_group_implicit_value_past_end_gdcm_assert.bin", "no DICOM image files"},
+        // SV has a 4-byte length (PS3.5 Table 7.1-1): read as 2 bytes, the walk missed the 2.6 MB GDCM read (now
+        // refused a step earlier: Samples per Pixel must be US, gdcm::Attribute asserts so).
+        GdcmAssertCase{"sv_long_length_read_short_gdcm_assert.bin", "has VR SV, but DICOM defines it as US"},
+        // gdcmPixelFormat.h: SetSamplesPerPixel asserts 1, 3 or 4.
+        GdcmAssertCase{"samples_per_pixel_33_gdcm_assert.bin", "Samples per Pixel is 33"},
+        GdcmAssertCase{"samples_per_pixel_0_gdcm_assert.bin", "Samples per Pixel is 0"},
+        // *DataElement::ReadPreValue: a complete tag whose VR or length the file's end cuts off.
+        GdcmAssertCase{"header_cut_after_tag_gdcm_assert.bin", "ends inside the header of data element (3300,0000)"},
+        GdcmAssertCase{"header_cut_after_tag_2_gdcm_assert.bin", "ends inside the header of data element (008C,008F)"},
+        GdcmAssertCase{"implicit_length_cut_gdcm_assert.bin", "ends inside the header of data element (0000,0055)"},
+        // Not an assertion but an out-of-memory of the same run (2.97 GB peak): a preamble, then no group 0002;
+        // GDCM reads such a file in ReadCompat's encoding (big endian for this first tag), which the walk did not
+        // follow after a preamble, only without one.
+        GdcmAssertCase{"preamble_then_compat_big_endian_oom.bin", "declares 2852126720 bytes"},
+        // A second 900 s run after these fixes (2,100 executions/s): gdcm::Attribute asserts that an element's VR
+        // is compatible with the dictionary's (36 inputs); two more out-of-memory inputs, 4.4 and 1.9 GB.
+        GdcmAssertCase{"attribute_vr_incompatible_gdcm_assert.bin",
+                       "(0028,0103) at byte 686 has VR UL, but DICOM defines it as US"},
+        GdcmAssertCase{"delimiter_length_oom.bin", "(FFFE,E0DD) at byte 984 declares 4278190080 bytes"},
+        GdcmAssertCase{"fragment_tag_not_item_oom.bin", "(FFFE,6000) at byte 852 is in group FFFE but not an item"},
+        // And two crashes in GDCM's RLE decoder (SIGFPE: it divides by the segment count; SIGSEGV).
+        GdcmAssertCase{"rle_zero_segments_sigfpe.bin", "RLE fragment at byte 852 has 0 segments, not 1 to 15"},
+        GdcmAssertCase{"rle_segment_count_sigsegv.bin", "RLE fragment at byte 854 has 21250 segments"}));
+
+TEST(FuzzRegressions, DicomDataSetAfterAMetaGroupWithoutPreambleIsWalked) {
+    // A file without a preamble that begins with group 0002 (read by GDCM as a meta group, then a data set): its
+    // data set was left to GDCM unwalked, and an element cut by the file's end made GDCM assert. The series' other
+    // files are readable: the fuzzed one is passed over and the volume loads.
+    EXPECT_EQ(error_of("dicom", fuzz_dir / "regressions/dicom/no_preamble_meta_then_data_set_cut_gdcm_assert.bin"),
+              "(no error)");
+}
+
 TEST(FuzzRegressions, NiftiZeroExtraDimIsRefused) {
     // dim[0] = 7 with dim[5..7] = 0 crashed vtkNIFTIImageReader (SEGV in RequestData).
     EXPECT_NE(error_of("nifti", fuzz_dir / "regressions/nifti/dim5_zero_vtk_segv.nii").find("dim[5] = 0"),

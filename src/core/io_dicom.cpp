@@ -26,6 +26,8 @@
 #include <system_error>
 #include <vector>
 
+#include <zlib.h>
+
 #include <gdcmAttribute.h>
 #include <gdcmDataSet.h>
 #include <gdcmDictEntry.h>
@@ -347,10 +349,12 @@ MetaGroupWalk walk_meta_group(std::istream& file, std::uint64_t size, std::uint6
 // allocates a value's declared length before reading it, so a few corrupt bytes could ask for gigabytes (a
 // fuzzed ~1 KiB file made it allocate 2.4 GB). Walks the data set as PS3.5 7.1 encodes it (explicit or implicit
 // VR, little or big endian), into sequences and items of defined or undefined length (7.5) and encapsulated
-// pixel data (A.4). A deflated data set (A.5) cannot be walked without inflating it and is left to GDCM.
+// pixel data (A.4). A deflated data set (A.5) is inflated (within the memory budget) and walked.
 class LengthWalk {
 public:
-    LengthWalk(const std::filesystem::path& path) : path_(path), file_(path, std::ios::binary) {
+    /// max_inflated_bytes: the most a deflated data set may inflate to (the memory budget).
+    LengthWalk(const std::filesystem::path& path, std::uint64_t max_inflated_bytes)
+        : path_(path), max_inflated_bytes_(max_inflated_bytes), disk_(path, std::ios::binary) {
         std::error_code error;
         size_ = std::filesystem::file_size(path, error);
         if (error) fail(path, "cannot read its size");
@@ -360,18 +364,33 @@ public:
     void run(const MetaGroup& meta) {
         if (meta.data_set_start == 0) return;
         const std::string& syntax = meta.transfer_syntax;
-        file_.seekg(static_cast<std::streamoff>(meta.data_set_start));
-        if (syntax == "1.2.840.10008.1.2.1.99") return;  // deflated
+        file_->seekg(static_cast<std::streamoff>(meta.data_set_start));
+        if (syntax == "1.2.840.10008.1.2.1.99") {
+            // Deflated (PS3.5 A.5): GDCM inflates the data set and reads it from memory, so the walk does the same
+            // and walks the inflated bytes (a fuzzed one with corrupt elements made GDCM allocate 2.2 GB).
+            inflated_.str(inflate_data_set(meta.data_set_start));
+            file_ = &inflated_;
+            size_ = inflated_.str().size();
+            file_->clear();
+            file_->seekg(0);
+            big_ = false;
+            explicit_ = true;
+            walk(size_, 0);
+            return;
+        }
         rle_ = syntax == "1.2.840.10008.1.2.5";
         // The byte order GDCM reads with comes from the transfer syntax (explicit VR big endian swaps); the VR
         // form as the first element shows it, as GDCM and pydicom fall back to (files in the wild do not always
         // match their syntax, e.g. GE's private 1.2.840.113619.5.2 written implicit little endian).
         const std::uint64_t start = position();
         unsigned char first[6];
-        if (!read(first, sizeof first)) return;
+        if (!read(first, sizeof first)) {
+            if (start < size_) cut(start, 0, 0);  // a data set of fewer than 6 bytes: GDCM asserts on it
+            return;
+        }
         big_ = syntax == "1.2.840.10008.1.2.2";
         explicit_ = std::isupper(first[4]) && std::isupper(first[5]);
-        file_.seekg(static_cast<std::streamoff>(start));
+        file_->seekg(static_cast<std::streamoff>(start));
         walk(size_, 0);
     }
 
@@ -397,22 +416,26 @@ public:
     // first: a meta group (meta_group_problem), then the data set in its transfer syntax. Otherwise the encoding
     // ReadCompat chooses as above. Throws volren::Error for what the walk refuses.
     void run_compat(std::uint64_t start) {
-        file_.clear();
-        file_.seekg(static_cast<std::streamoff>(start));
+        file_->clear();
+        file_->seekg(static_cast<std::streamoff>(start));
         unsigned char first[6];
-        if (!read(first, sizeof first)) return;
+        // Fewer than 6 bytes: not even a tag and a VR, and GDCM asserts on such a file (its stream fails while it
+        // guesses the encoding).
+        if (!read(first, sizeof first))
+            fail(path_, "the file has " + std::to_string(size_ - std::min(size_, start)) + " bytes from byte " +
+                            std::to_string(start) + ", too few for a data element");
         const unsigned group = first[0] | first[1] << 8u, element = first[2] | first[3] << 8u;
         const char vr_text[3] = {static_cast<char>(first[4]), static_cast<char>(first[5]), '\0'};
         const bool known_vr = gdcm::VR::GetVRType(vr_text) != gdcm::VR::VR_END;
         if (group == 0x0002) {
-            const MetaGroupWalk meta_walk = walk_meta_group(file_, size_, start);
+            const MetaGroupWalk meta_walk = walk_meta_group(*file_, size_, start);
             if (!meta_walk.problem.empty())
                 fail(path_, "a DICOM file whose File Meta Information (group 0002) " + meta_walk.problem);
             MetaGroup meta;
             meta.state = Preamble::complete;
             meta.data_set_start = meta_walk.data_set_start;
             meta.transfer_syntax = meta_walk.transfer_syntax;
-            file_.clear();
+            file_->clear();
             run(meta);
             return;
         }
@@ -428,17 +451,17 @@ public:
         } else {
             return;
         }
-        file_.clear();
-        file_.seekg(static_cast<std::streamoff>(start));
+        file_->clear();
+        file_->seekg(static_cast<std::streamoff>(start));
         walk(size_, 0);
     }
 
 private:
     static constexpr std::uint64_t undefined = 0xffffffffu;
 
-    std::uint64_t position() { return static_cast<std::uint64_t>(file_.tellg()); }
+    std::uint64_t position() { return static_cast<std::uint64_t>(file_->tellg()); }
     bool read(void* out, std::size_t bytes) {
-        return static_cast<bool>(file_.read(static_cast<char*>(out), static_cast<std::streamsize>(bytes)));
+        return static_cast<bool>(file_->read(static_cast<char*>(out), static_cast<std::streamsize>(bytes)));
     }
     std::uint32_t word(const unsigned char* b, int bytes) const {
         std::uint32_t value = 0;
@@ -480,7 +503,15 @@ private:
         while (delimited || position() < end) {
             const std::uint64_t at = position();
             unsigned char head[4];
-            if (!read(head, sizeof head)) return;  // the end of the file: GDCM reports what is missing
+            if (!read(head, sizeof head)) {
+                // The end of the file. One to three bytes more are a cut tag, which leaves GDCM's stream failed and
+                // sends it to an assertion (gdcmFileMetaInformation.cxx ReadCompat, gdcmReader.cxx): refused.
+                if (at < size_)
+                    fail(path_, "the file ends with " + std::to_string(size_ - at) +
+                                    (size_ - at == 1 ? " byte" : " bytes") + " after its last data element at byte " +
+                                    std::to_string(at) + ", a cut tag: truncated");
+                return;
+            }
             const auto group = static_cast<std::uint16_t>(word(head, 2));
             const auto element = static_cast<std::uint16_t>(word(head + 2, 2));
             if (group == 0xfffe) {
@@ -504,13 +535,14 @@ private:
                     return;
                 }
                 check(at, length, group, element);
+                check_within(at, length, group, element, delimited ? 0 : end);
                 if (fragments && length != undefined) {
                     // After the Basic Offset Table, each RLE fragment is one frame (PS3.5 A.4.2).
                     if (rle_ && fragment_count++ > 0) check_rle_header(at, length);
-                    file_.seekg(static_cast<std::streamoff>(at_value_ + length));
+                    file_->seekg(static_cast<std::streamoff>(at_value_ + length));
                 } else if (length == undefined) walk(0, depth + 1);
                 else walk(at_value_ + length, depth + 1);  // an item's elements
-                if (!file_) return;
+                if (!*file_) return;
                 continue;
             }
             std::string vr;
@@ -534,7 +566,7 @@ private:
                 }
                 require_compatible_vr(at, group, element, type);
                 length = read_length(vr, big_);
-                if (!file_) cut(at, group, element);
+                if (!*file_) cut(at, group, element);
                 // What GDCM asserts (and Debian's GDCM keeps its assertions, so a failed one aborts the process):
                 // an undefined length only on a sequence, on UN, or on encapsulated Pixel Data as OB or OW; and no
                 // Pixel Data as a sequence (gdcm::ExplicitDataElement::ReadValue).
@@ -557,6 +589,7 @@ private:
                 at_value_ = position();
             }
             check(at, length, group, element);
+            check_within(at, length, group, element, delimited ? 0 : end);
             if (length == undefined) {
                 // A sequence, or encapsulated pixel data (OB/OW, PS3.5 A.4): items up to a delimiter.
                 const bool encapsulated = vr == "OB" || vr == "OW" || (group == 0x7fe0 && element == 0x0010);
@@ -564,10 +597,23 @@ private:
             } else if (vr == "SQ" || (!explicit_ && is_sequence(group, element))) {
                 walk(at_value_ + length, depth + 1);
             } else {
-                file_.seekg(static_cast<std::streamoff>(at_value_ + length));
+                file_->seekg(static_cast<std::streamoff>(at_value_ + length));
             }
-            if (!file_) return;
+            if (!*file_) return;
         }
+    }
+    // An element or item of a defined-length sequence or item must end inside it (PS3.5 7.5): GDCM reads one that
+    // runs past its parent's end by other rules than this walk (fuzzed items 1 byte longer than their sequence sent
+    // it to assertions in gdcmItem.txx and ReadCompat). end == 0: the parent's length is undefined.
+    void check_within(std::uint64_t at, std::uint64_t length, std::uint16_t group, std::uint16_t element,
+                      std::uint64_t end) const {
+        if (end == 0 || end >= size_ || length == undefined || at_value_ + length <= end) return;
+        char tag[16];
+        std::snprintf(tag, sizeof tag, "(%04X,%04X)", group, element);
+        fail(path_, std::string("data element ") + tag + " at byte " + std::to_string(at) + " ends at byte " +
+                        std::to_string(at_value_ + length) +
+                        ", past the end of the sequence or item holding it (byte " + std::to_string(end) +
+                        "): corrupt");
     }
     // A complete tag whose VR or length the file's end cuts off: GDCM asserts on it (ExplicitDataElement,
     // VR16ExplicitDataElement and ExplicitImplicitDataElement::ReadPreValue: a fuzzed file aborted the process),
@@ -628,8 +674,43 @@ private:
         return entry.GetVR() == gdcm::VR::SQ;
     }
 
+    // The raw deflate stream (RFC 1951, no zlib header: PS3.5 A.5) from `offset` to the file's end, inflated; as
+    // much as inflates cleanly (GDCM reads no further either), refused when it passes max_inflated_bytes_.
+    std::string inflate_data_set(std::uint64_t offset) {
+        std::string inflated;
+        z_stream stream{};
+        if (inflateInit2(&stream, -15) != Z_OK) fail(path_, "cannot initialise zlib");
+        struct Guard {
+            z_stream* stream;
+            ~Guard() { inflateEnd(stream); }
+        } guard{&stream};
+        disk_.clear();
+        disk_.seekg(static_cast<std::streamoff>(offset));
+        std::vector<unsigned char> input(1 << 16), output(1 << 16);
+        int status = Z_OK;
+        while (status == Z_OK) {
+            if (stream.avail_in == 0) {
+                disk_.read(reinterpret_cast<char*>(input.data()), static_cast<std::streamsize>(input.size()));
+                stream.avail_in = static_cast<uInt>(disk_.gcount());
+                stream.next_in = input.data();
+                if (stream.avail_in == 0) break;
+            }
+            stream.next_out = output.data();
+            stream.avail_out = static_cast<uInt>(output.size());
+            status = inflate(&stream, Z_NO_FLUSH);
+            inflated.append(reinterpret_cast<const char*>(output.data()), output.size() - stream.avail_out);
+            if (inflated.size() > max_inflated_bytes_)
+                fail(path_, "its deflated data set inflates to more than the memory budget of " +
+                                std::to_string(max_inflated_bytes_) + " bytes");
+        }
+        return inflated;
+    }
+
     std::filesystem::path path_;
-    std::ifstream file_;
+    std::uint64_t max_inflated_bytes_ = 0;
+    std::ifstream disk_;
+    std::istringstream inflated_;
+    std::istream* file_ = &disk_;  ///< the file, or its inflated data set
     std::uint64_t size_ = 0;
     std::uint64_t at_value_ = 0;
     bool explicit_ = true;
@@ -639,7 +720,8 @@ private:
 
 // Reads one file's header; std::nullopt for a file that is not a DICOM image (not DICOM at all, or a DICOMDIR,
 // report or presentation state without pixels), which the directory may hold beside the series.
-std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vector<Slice>& slices) {
+std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vector<Slice>& slices,
+                                     std::uint64_t max_memory_bytes) {
     // A file with the DICOM magic is meant to be DICOM: say that it is broken rather than skip it (which would
     // surface, if at all, as a missing slice).
     const MetaGroup meta = read_preamble(path);
@@ -648,10 +730,10 @@ std::optional<DicomFile> read_header(const std::filesystem::path& path, std::vec
         fail(path, "a DICOM file (DICM at byte 128) cut inside its File Meta Information (PS3.10 7.1): truncated?");
     // GDCM reads the meta group as FileMetaInformation::Read when it begins with (0002,0000) UL, else as
     // ReadCompat from byte 132; both read the same elements the same way up to what they assert on.
-    if (preamble == Preamble::complete) LengthWalk(path).run_compat(132);
+    if (preamble == Preamble::complete) LengthWalk(path, max_memory_bytes).run_compat(132);
     // Without a preamble a file may be an ACR-NEMA data set, or not DICOM at all; one whose elements run past its
     // end is not readable as either, and is passed over like any file that is not a DICOM image.
-    if (preamble == Preamble::none && !LengthWalk(path).run_without_meta()) return std::nullopt;
+    if (preamble == Preamble::none && !LengthWalk(path, max_memory_bytes).run_without_meta()) return std::nullopt;
     gdcm::Reader reader;
     reader.SetFileName(path.c_str());
     // Pixel Data is skipped (GDCM seeks over its value): this pass reads headers only.
@@ -1007,7 +1089,7 @@ Volume load_dicom_series(const std::filesystem::path& directory, const LoadOptio
     std::map<std::string, Series> all_series;
     for (const auto& path : paths) {
         std::vector<Slice> slices;
-        std::optional<DicomFile> file = read_header(path, slices);
+        std::optional<DicomFile> file = read_header(path, slices, options.max_memory_bytes);
         if (!file) continue;  // not a DICOM image: other files may share the directory
         Series& series = all_series[file->series_uid];
         series.uid = file->series_uid;

@@ -230,7 +230,22 @@ INSTANTIATE_TEST_SUITE_P(
         GdcmAssertCase{"fragment_tag_not_item_oom.bin", "(FFFE,6000) at byte 852 is in group FFFE but not an item"},
         // And two crashes in GDCM's RLE decoder (SIGFPE: it divides by the segment count; SIGSEGV).
         GdcmAssertCase{"rle_zero_segments_sigfpe.bin", "RLE fragment at byte 852 has 0 segments, not 1 to 15"},
-        GdcmAssertCase{"rle_segment_count_sigsegv.bin", "RLE fragment at byte 854 has 21250 segments"}));
+        GdcmAssertCase{"rle_segment_count_sigsegv.bin", "RLE fragment at byte 854 has 21250 segments"},
+        // A deflated data set (PS3.5 A.5) with corrupt elements: GDCM inflated it and allocated 2.2 GB; the walk now
+        // inflates it too and walks what it holds.
+        GdcmAssertCase{"deflated_data_set_corrupt_oom.bin", "has VR 'xx', which is not a DICOM VR"},
+        // A third run (with the fixes above): GDCM's stream left failed by a file too short for an element, by a
+        // cut tag after the last element, or by an item that runs past its sequence, then asserted on.
+        GdcmAssertCase{"four_byte_file_gdcm_assert.bin", "no DICOM image files"},
+        GdcmAssertCase{"meta_group_then_five_bytes_gdcm_assert.bin", "no DICOM image files"},
+        GdcmAssertCase{"trailing_cut_tag_gdcm_assert.bin", "ends with 1 byte after its last data element"},
+        GdcmAssertCase{"item_past_sequence_end_gdcm_assert.bin", "past the end of the sequence or item holding it"},
+        GdcmAssertCase{"element_past_item_end_gdcm_assert.bin", "past the end of the sequence or item holding it"}));
+
+TEST(FuzzRegressions, DicomValidDeflatedDataSetStillLoads) {
+    // The inflating walk must not refuse a good deflated file (the seed written by pydicom, 7 x 6 int16).
+    EXPECT_EQ(error_of("dicom", fuzz_dir / "corpus/dicom/valid_deflate_1.bin"), "(no error)");
+}
 
 TEST(FuzzRegressions, DicomDataSetAfterAMetaGroupWithoutPreambleIsWalked) {
     // A file without a preamble that begins with group 0002 (read by GDCM as a meta group, then a data set): its

@@ -1144,8 +1144,20 @@ Volume load_dicom_series(const std::filesystem::path& directory, const LoadOptio
                                 std::to_string(file.rows) + "x" + std::to_string(file.frames) + " frames need " +
                                 std::to_string(expected));
         decoded[f].resize(expected);
-        if (!image.GetBuffer(decoded[f].data()))
+        if (!image.GetBuffer(decoded[f].data())) {
+            // GDCM 3.0 has codecs for RLE, JPEG (baseline, extended, lossless), JPEG-LS and JPEG 2000; a failure
+            // there is corrupt data, elsewhere (video, HTJ2K, JPEG XL, ...) a compression it does not decode.
+            using TS = gdcm::TransferSyntax;
+            const TS::TSType ts = TS::GetTSType(file.transfer_syntax.c_str());
+            const bool has_codec = ts == TS::RLELossless || ts == TS::JPEGBaselineProcess1 ||
+                                   ts == TS::JPEGExtendedProcess2_4 || ts == TS::JPEGLosslessProcess14 ||
+                                   ts == TS::JPEGLosslessProcess14_1 || ts == TS::JPEGLSLossless ||
+                                   ts == TS::JPEGLSNearLossless || ts == TS::JPEG2000Lossless || ts == TS::JPEG2000;
+            if (has_codec)
+                fail(file.path, "cannot decode the pixel data: GDCM's decoder for " + syntax_text +
+                                    " failed on it (corrupt compressed data?)");
             fail(file.path, "cannot decode the pixel data: " + syntax_text + " is not one GDCM decodes");
+        }
     }
 
     // The rescale (PS3.3 C.11.1.1.2 for single frames, C.7.6.16.2.9 Pixel Value Transformation for enhanced ones)

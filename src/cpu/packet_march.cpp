@@ -10,7 +10,7 @@
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "packet_march.cpp"
-// SSSE3 adds nothing the kernel uses over the baseline's emulation that SSE4 does not have: not compiled.
+// Not compiled for SSSE3 (a CPU with SSSE3 but not SSE4 takes the scalar kernel): one target less to build.
 #ifndef HWY_DISABLED_TARGETS
 #define HWY_DISABLED_TARGETS HWY_SSSE3
 #endif

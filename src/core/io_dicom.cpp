@@ -439,6 +439,27 @@ public:
             run(meta);
             return;
         }
+        if (group == 0x0000 && element == 0x0000 && !known_vr) {
+            // ReadCompat reads a leading (0000,0000) of length 4 (a command group length, PS3.7 E.1), decides
+            // again from the element after it, and asserts unless that one is implicit little endian (group 0008
+            // or a private creator, without a VR it knows): anything else is refused here.
+            unsigned char length_high[2];
+            if (read(length_high, sizeof length_high) &&
+                (first[4] | first[5] << 8u | length_high[0] << 16u | std::uint32_t(length_high[1]) << 24u) == 4) {
+                unsigned char next[6] = {};
+                file_->seekg(static_cast<std::streamoff>(start + 12));
+                const bool has_next = read(next, sizeof next);
+                const char next_vr[3] = {static_cast<char>(next[4]), static_cast<char>(next[5]), '\0'};
+                const bool implicit_next =
+                    has_next && ((next[0] | next[1] << 8u) == 0x0008 || (next[2] | next[3] << 8u) == 0x0010) &&
+                    gdcm::VR::GetVRType(next_vr) == gdcm::VR::VR_END;
+                if (!implicit_next)
+                    fail(path_,
+                         "it begins with a command group length (0000,0000) followed by an element GDCM "
+                         "cannot read after one (it needs an implicit little-endian data set): corrupt");
+            }
+            return;  // GDCM's own reading of such a file: it gives up, or reads it implicit little endian
+        }
         if (group == 0x0008 || element == 0x0010) {
             big_ = false;
             explicit_ = known_vr;

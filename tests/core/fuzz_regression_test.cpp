@@ -240,7 +240,11 @@ INSTANTIATE_TEST_SUITE_P(
         GdcmAssertCase{"meta_group_then_five_bytes_gdcm_assert.bin", "no DICOM image files"},
         GdcmAssertCase{"trailing_cut_tag_gdcm_assert.bin", "ends with 1 byte after its last data element"},
         GdcmAssertCase{"item_past_sequence_end_gdcm_assert.bin", "past the end of the sequence or item holding it"},
-        GdcmAssertCase{"element_past_item_end_gdcm_assert.bin", "past the end of the sequence or item holding it"}));
+        GdcmAssertCase{"element_past_item_end_gdcm_assert.bin", "past the end of the sequence or item holding it"},
+        // Run 4: a file that begins with (0000,0000) of length 4 and then an element ReadCompat does not read as
+        // implicit little endian (gdcmFileMetaInformation.cxx:694 asserts that it does); without a preamble it is
+        // passed over.
+        GdcmAssertCase{"command_group_length_first_gdcm_assert.bin", "no DICOM image files"}));
 
 TEST(FuzzRegressions, DicomValidDeflatedDataSetStillLoads) {
     // The inflating walk must not refuse a good deflated file (the seed written by pydicom, 7 x 6 int16).

@@ -517,22 +517,17 @@ private:
     }
     // Elements up to `end` (a defined length) or up to the delimiter (undefined: end == 0 means "until one").
     // fragments: the items of encapsulated pixel data, whose values are compressed bytes, not elements.
-    void walk(std::uint64_t end, int depth, bool fragments = false) {
+    // Returns the number of items (FFFE,E000) among the elements it walked.
+    int walk(std::uint64_t end, int depth, bool fragments = false) {
         if (depth > 32) fail(path_, "DICOM sequences nested more than 32 deep");
         const bool delimited = end == 0;
         int fragment_count = 0;
+        int items = 0;
         while (delimited || position() < end) {
             const std::uint64_t at = position();
             unsigned char head[4];
-            if (!read(head, sizeof head)) {
-                // The end of the file. One to three bytes more are a cut tag, which leaves GDCM's stream failed and
-                // sends it to an assertion (gdcmFileMetaInformation.cxx ReadCompat, gdcmReader.cxx): refused.
-                if (at < size_)
-                    fail(path_, "the file ends with " + std::to_string(size_ - at) +
-                                    (size_ - at == 1 ? " byte" : " bytes") + " after its last data element at byte " +
-                                    std::to_string(at) + ", a cut tag: truncated");
-                return;
-            }
+            // The end of the file (one to three stray bytes after the last element are read by GDCM as the end too).
+            if (!read(head, sizeof head)) return items;
             const auto group = static_cast<std::uint16_t>(word(head, 2));
             const auto element = static_cast<std::uint16_t>(word(head + 2, 2));
             if (group == 0xfffe) {
@@ -553,17 +548,18 @@ private:
                 // it is checked like any length.
                 if (element == 0xe00d || element == 0xe0dd) {
                     check(at, length, group, element);
-                    return;
+                    return items;
                 }
                 check(at, length, group, element);
                 check_within(at, length, group, element, delimited ? 0 : end);
+                ++items;
                 if (fragments && length != undefined) {
                     // After the Basic Offset Table, each RLE fragment is one frame (PS3.5 A.4.2).
                     if (rle_ && fragment_count++ > 0) check_rle_header(at, length);
                     file_->seekg(static_cast<std::streamoff>(at_value_ + length));
                 } else if (length == undefined) walk(0, depth + 1);
                 else walk(at_value_ + length, depth + 1);  // an item's elements
-                if (!*file_) return;
+                if (!*file_) return items;
                 continue;
             }
             std::string vr;
@@ -611,17 +607,38 @@ private:
             }
             check(at, length, group, element);
             check_within(at, length, group, element, delimited ? 0 : end);
+            const bool read_as_sequence = is_read_as_sequence(group, element);
+            if (read_as_sequence && explicit_ && vr != "SQ") refuse_sequence(at, group, element, "has VR " + vr);
+            int sequence_items = -1;  // -1: not walked as a sequence
             if (length == undefined) {
                 // A sequence, or encapsulated pixel data (OB/OW, PS3.5 A.4): items up to a delimiter.
                 const bool encapsulated = vr == "OB" || vr == "OW" || (group == 0x7fe0 && element == 0x0010);
-                walk(0, depth + 1, encapsulated);
+                sequence_items = walk(0, depth + 1, encapsulated);
             } else if (vr == "SQ" || (!explicit_ && is_sequence(group, element))) {
-                walk(at_value_ + length, depth + 1);
+                sequence_items = walk(at_value_ + length, depth + 1);
             } else {
                 file_->seekg(static_cast<std::streamoff>(at_value_ + length));
             }
-            if (!*file_) return;
+            if (read_as_sequence && sequence_items == 0) refuse_sequence(at, group, element, "holds no item");
+            if (!*file_) return items;
         }
+        return items;
+    }
+    // The sequences GDCM's ImageHelper takes as a sequence and whose first item it reads unchecked
+    // (gdcmImageHelper.cxx: assert(sqi), then GetItem(1)): the functional groups, plane position and orientation,
+    // pixel measures, pixel value transformation and ultrasound regions. An empty one (a fuzzed (0028,9145) of
+    // length 0) or one with another VR aborted the process.
+    static bool is_read_as_sequence(std::uint16_t group, std::uint16_t element) {
+        const std::uint32_t tag = std::uint32_t(group) << 16u | element;
+        return tag == 0x52009229 || tag == 0x52009230 || tag == 0x00209113 || tag == 0x00209116 || tag == 0x00289145 ||
+               tag == 0x00289110 || tag == 0x00186011;
+    }
+    [[noreturn]] void refuse_sequence(std::uint64_t at, std::uint16_t group, std::uint16_t element,
+                                      const std::string& problem) const {
+        char tag[16];
+        std::snprintf(tag, sizeof tag, "(%04X,%04X)", group, element);
+        fail(path_, std::string("data element ") + tag + " at byte " + std::to_string(at) + " " + problem +
+                        ", but GDCM reads it as a sequence of at least one item (PS3.3 C.7.6.16): corrupt");
     }
     // An element or item of a defined-length sequence or item must end inside it (PS3.5 7.5): GDCM reads one that
     // runs past its parent's end by other rules than this walk (fuzzed items 1 byte longer than their sequence sent

@@ -238,13 +238,18 @@ INSTANTIATE_TEST_SUITE_P(
         // cut tag after the last element, or by an item that runs past its sequence, then asserted on.
         GdcmAssertCase{"four_byte_file_gdcm_assert.bin", "no DICOM image files"},
         GdcmAssertCase{"meta_group_then_five_bytes_gdcm_assert.bin", "no DICOM image files"},
-        GdcmAssertCase{"trailing_cut_tag_gdcm_assert.bin", "ends with 1 byte after its last data element"},
+        // A stray byte after the last element is no problem for GDCM (what looked like one was an empty
+        // functional-group sequence, below): a valid file with one still loads.
+        GdcmAssertCase{"valid_with_a_stray_trailing_byte.bin", "(no error)"},
         GdcmAssertCase{"item_past_sequence_end_gdcm_assert.bin", "past the end of the sequence or item holding it"},
         GdcmAssertCase{"element_past_item_end_gdcm_assert.bin", "past the end of the sequence or item holding it"},
         // Run 4: a file that begins with (0000,0000) of length 4 and then an element ReadCompat does not read as
         // implicit little endian (gdcmFileMetaInformation.cxx:694 asserts that it does); without a preamble it is
         // passed over.
-        GdcmAssertCase{"command_group_length_first_gdcm_assert.bin", "no DICOM image files"}));
+        GdcmAssertCase{"command_group_length_first_gdcm_assert.bin", "no DICOM image files"},
+        // Run 4: (0028,9145) of length 0 in the shared functional groups; GDCM's ImageHelper asserts that it is a
+        // sequence and reads its first item unchecked.
+        GdcmAssertCase{"empty_functional_group_sequence_gdcm_assert.bin", "(0028,9145) at byte 828 holds no item"}));
 
 TEST(FuzzRegressions, DicomValidDeflatedDataSetStillLoads) {
     // The inflating walk must not refuse a good deflated file (the seed written by pydicom, 7 x 6 int16).

@@ -80,15 +80,19 @@ void silence_gdcm() {
     });
 }
 
-// The value of a string-valued element (UI, LO, CS, DS) without its padding: PS3.5 6.2 pads values to an even
-// length with a space (a NUL for UI).
+// Removes a value's trailing padding: PS3.5 6.2 pads values to an even length with a space (a NUL for UI).
+void remove_padding(std::string& text) {
+    while (!text.empty() && (text.back() == ' ' || text.back() == '\0'))
+        text.pop_back();
+}
+
+// The value of a string-valued element (UI, LO, CS, DS) without its padding.
 std::optional<std::string> element_text(const gdcm::DataSet& data_set, const gdcm::Tag& tag) {
     if (!data_set.FindDataElement(tag)) return std::nullopt;
     const gdcm::ByteValue* value = data_set.GetDataElement(tag).GetByteValue();
     if (!value) return std::nullopt;
     std::string text(value->GetPointer(), value->GetLength());
-    while (!text.empty() && (text.back() == ' ' || text.back() == '\0'))
-        text.pop_back();
+    remove_padding(text);
     return std::string(trim(text));
 }
 
@@ -249,9 +253,7 @@ MetaGroup read_preamble(const std::filesystem::path& path) {
         if (element == 0x0010 && length <= 64) {
             meta.transfer_syntax.resize(static_cast<std::size_t>(length));
             if (!file.read(meta.transfer_syntax.data(), static_cast<std::streamsize>(length))) return meta;
-            while (!meta.transfer_syntax.empty() &&
-                   (meta.transfer_syntax.back() == '\0' || meta.transfer_syntax.back() == ' '))
-                meta.transfer_syntax.pop_back();
+            remove_padding(meta.transfer_syntax);
             if (file.peek() == EOF) return meta;
         } else if (!file.seekg(static_cast<std::streamoff>(length), std::ios::cur) || file.peek() == EOF) {
             return meta;
@@ -331,9 +333,7 @@ std::string meta_group_problem(std::istream& file, std::uint64_t size, std::uint
         if ((tag[2] | tag[3] << 8u) == 0x0010 && length <= 64) {
             walk.transfer_syntax.resize(static_cast<std::size_t>(length));
             bytes_at(value_at, reinterpret_cast<unsigned char*>(walk.transfer_syntax.data()), length);
-            while (!walk.transfer_syntax.empty() &&
-                   (walk.transfer_syntax.back() == '\0' || walk.transfer_syntax.back() == ' '))
-                walk.transfer_syntax.pop_back();
+            remove_padding(walk.transfer_syntax);
         }
         at = value_at + length;
     }

@@ -6,7 +6,10 @@ target_link_libraries(volren_vtk_io PRIVATE volren_warnings glm::glm VTK::IOXML 
 
 add_library(volren_core SHARED
   volume.cpp
+  volume_grid.cpp
   volume_io.cpp
+  voxel_file.cpp
+  bricked_volume.cpp
   io_common.cpp
   io_raw.cpp
   io_nrrd.cpp

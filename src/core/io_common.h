@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -14,6 +15,7 @@
 
 #include <volren/core/volume.h>
 #include <volren/core/volume_io.h>
+#include <volren/core/voxel_file.h>
 
 namespace volren::io {
 
@@ -92,6 +94,15 @@ Volume load_metaimage(const std::filesystem::path& path, const LoadOptions& opti
 Volume load_vti(const std::filesystem::path& path, const LoadOptions& options);
 Volume load_nifti(const std::filesystem::path& path, const LoadOptions& options);
 Volume load_dicom_series(const std::filesystem::path& directory, const LoadOptions& options);
+
+/// The layout of voxels that lie uncompressed in data_path from offset.
+VoxelFileLayout voxel_file_layout(const std::filesystem::path& path, const std::filesystem::path& data_path,
+                                  std::uint64_t offset, glm::ivec3 dims, ScalarType type, Endian endian,
+                                  const GridPlacement& placement);
+
+// The layout of a file whose voxels lie uncompressed (voxel_file.h's in_place_layout), or std::nullopt.
+std::optional<VoxelFileLayout> nrrd_in_place_layout(const std::filesystem::path& path, const LoadOptions& options);
+std::optional<VoxelFileLayout> metaimage_in_place_layout(const std::filesystem::path& path, const LoadOptions& options);
 
 // Time series (a 4D NIfTI or NRRD): how many frames a file holds, from its header alone (1 for a 3D file).
 int nifti_time_frames(const std::filesystem::path& path);

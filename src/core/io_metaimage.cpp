@@ -155,33 +155,47 @@ MetaHeader parse_header(const std::filesystem::path& path) {
     return header;
 }
 
-}  // namespace
+// What the header says about where the voxels are, checked against the data file's size before anything is
+// allocated. check_budget false: the memory budget is not checked (a volume read in place need not fit in memory).
+struct MetaData {
+    MetaHeader header;
+    glm::ivec3 dims{0};
+    glm::dvec3 spacing{1.0};
+    std::filesystem::path data_path;
+    std::uint64_t offset = 0;     // the data's first byte in data_path
+    std::uint64_t available = 0;  // bytes from offset to the end of data_path
+};
 
-Volume load_metaimage(const std::filesystem::path& path, const LoadOptions& options) {
+MetaData describe(const std::filesystem::path& path, const LoadOptions& options, bool check_budget) {
     checked_file_size(path);
-    const MetaHeader header = parse_header(path);
+    MetaData data;
+    data.header = parse_header(path);
+    const MetaHeader& header = data.header;
     if (header.ndims == 0) fail(path, "missing NDims");
     if (header.dim_size.size() != 3) fail(path, "DimSize must list 3 values for NDims = 3");
     if (!header.type) fail(path, "missing ElementType");
-    glm::ivec3 dims;
+    glm::ivec3& dims = data.dims;
     for (int axis = 0; axis < 3; ++axis) {
         if (header.dim_size[axis] <= 0 || header.dim_size[axis] > INT_MAX)
             fail(path, "DimSize must be positive and below 2^31, got " + std::to_string(header.dim_size[axis]));
         dims[axis] = static_cast<int>(header.dim_size[axis]);
     }
-    const glm::dvec3 spacing = header.spacing.value_or(header.element_size.value_or(glm::dvec3(1.0)));
-    const std::uint64_t data_bytes = check_volume_size(path, dims, *header.type, options);
+    data.spacing = header.spacing.value_or(header.element_size.value_or(glm::dvec3(1.0)));
+    LoadOptions budget = options;
+    if (!check_budget) budget.max_memory_bytes = std::numeric_limits<std::uint64_t>::max();
+    const std::uint64_t data_bytes = check_volume_size(path, dims, *header.type, budget);
 
     const bool local = lower(header.data_file) == "local";
-    const std::filesystem::path data_path = local ? path : path.parent_path() / header.data_file;
+    data.data_path = local ? path : path.parent_path() / header.data_file;
+    const std::filesystem::path& data_path = data.data_path;
     std::uint64_t data_file_bytes = 0;
     try {
         data_file_bytes = checked_file_size(data_path);
     } catch (const Error& error) {
         fail(path, std::string("data file ") + error.what());
     }
-    std::uint64_t offset =
-        (local ? header.header_bytes : 0) + static_cast<std::uint64_t>(std::max(header.header_size, 0LL));
+    std::uint64_t& offset = data.offset;
+    offset = (local ? header.header_bytes : 0) + static_cast<std::uint64_t>(std::max(header.header_size, 0LL));
     if (header.header_size == -1) {
         // MetaIO: HeaderSize = -1 means the data is the last bytes of the file.
         if (header.compressed) fail(path, "HeaderSize = -1 needs uncompressed data");
@@ -192,7 +206,8 @@ Volume load_metaimage(const std::filesystem::path& path, const LoadOptions& opti
     }
     if (offset > data_file_bytes)
         fail(data_path, "data offset " + std::to_string(offset) + " is past the end of the file");
-    const std::uint64_t available = data_file_bytes - offset;
+    data.available = data_file_bytes - offset;
+    const std::uint64_t available = data.available;
     if (!header.compressed) {
         // Exact: fewer bytes is a truncated file, more means DimSize or ElementType is wrong.
         if (available < data_bytes)
@@ -206,11 +221,27 @@ Volume load_metaimage(const std::filesystem::path& path, const LoadOptions& opti
         fail(data_path, "truncated: CompressedDataSize is " + std::to_string(*header.compressed_size) + " but only " +
                             std::to_string(available) + " bytes follow the header");
     }
+    return data;
+}
 
-    Volume volume = make_volume(path, dims, *header.type, GridPlacement{spacing, header.origin, header.direction});
+}  // namespace
+
+std::optional<VoxelFileLayout> metaimage_in_place_layout(const std::filesystem::path& path,
+                                                         const LoadOptions& options) {
+    const MetaData data = describe(path, options, false);
+    if (data.header.compressed) return std::nullopt;
+    return voxel_file_layout(path, data.data_path, data.offset, data.dims, *data.header.type, data.header.endian,
+                             GridPlacement{data.spacing, data.header.origin, data.header.direction});
+}
+
+Volume load_metaimage(const std::filesystem::path& path, const LoadOptions& options) {
+    const MetaData data = describe(path, options, true);
+    const MetaHeader& header = data.header;
+    Volume volume =
+        make_volume(path, data.dims, *header.type, GridPlacement{data.spacing, header.origin, header.direction});
     if (header.compressed)  // MetaIO compresses with zlib's deflate (zlib stream format)
-        inflate_exact(data_path, offset, header.compressed_size.value_or(available), 0, volume.bytes());
-    else read_exact(data_path, offset, volume.bytes());
+        inflate_exact(data.data_path, data.offset, header.compressed_size.value_or(data.available), 0, volume.bytes());
+    else read_exact(data.data_path, data.offset, volume.bytes());
     to_native(volume.bytes(), scalar_size(*header.type), header.endian);
     return volume;
 }

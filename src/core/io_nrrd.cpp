@@ -319,16 +319,36 @@ int nrrd_time_frames(const std::filesystem::path& path) {
     return static_cast<int>(read_grid(path, parse_header(path)).frames);
 }
 
-Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) {
+namespace {
+
+// Everything the header says about where the chosen frame's voxels are, checked against the data file's size
+// (raw encoding) before anything is allocated. check_budget false: the memory budget is not checked (a volume
+// read in place, brick by brick, need not fit in memory).
+struct NrrdData {
+    NrrdHeader header;
+    glm::ivec3 dims{0};
+    GridPlacement placement;
+    std::uint64_t frame = 0, frames = 1;
+    std::uint64_t frame_bytes = 0;    // one frame's voxel bytes
+    std::filesystem::path data_path;  // the file holding the data (path itself or the detached data file)
+    std::uint64_t data_file_bytes = 0;
+    std::uint64_t start = 0;       // the data's first byte, after the line skip
+    std::uint64_t raw_offset = 0;  // raw encoding: the first byte of frame 0's voxels
+};
+
+NrrdData describe(const std::filesystem::path& path, const LoadOptions& options, bool check_budget) {
     checked_file_size(path);  // "no such file" before anything else
-    const NrrdHeader header = parse_header(path);
+    NrrdData data;
+    data.header = parse_header(path);
+    const NrrdHeader& header = data.header;
 
     // Validate the header's required fields ("Basic field specifications" of the spec).
     if (!header.type) fail(path, "missing field 'type'");
     if (header.dimension == 0) fail(path, "missing field 'dimension'");
     const Grid grid = read_grid(path, header);
     const glm::ivec3 dims = grid.dims;
-    const auto frame = static_cast<std::uint64_t>(select_time_frame(path, grid.frames, options));
+    data.dims = dims;
+    data.frame = static_cast<std::uint64_t>(select_time_frame(path, grid.frames, options));
     const std::size_t type_size = scalar_size(*header.type);
     if (type_size > 1 && header.encoding != "ascii" && !header.endian)
         fail(path, "missing field 'endian' (required for multi-byte types)");
@@ -337,7 +357,7 @@ Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) 
     // `spacings`, as in the NRRD spec. The named spaces are turned into volren's LPS world (docs/formats.md):
     // RAS and LAS flip the axes they name opposite; LPS and the spaces without anatomy (scanner-xyz,
     // 3D-right-handed, ...) are taken as they are.
-    GridPlacement placement;
+    GridPlacement& placement = data.placement;
     placement.origin = header.origin;
     if (header.space_directions) {
         split_axis_steps(path, "space directions", *header.space_directions, placement);
@@ -355,28 +375,30 @@ Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) 
             placement.direction[axis] *= to_lps;
     }
 
-    const std::uint64_t frame_bytes = check_volume_size(path, dims, *header.type, options);
+    LoadOptions budget = options;
+    if (!check_budget) budget.max_memory_bytes = std::numeric_limits<std::uint64_t>::max();
+    data.frame_bytes = check_volume_size(path, dims, *header.type, budget);
     // The file holds every frame (data_bytes), one after the other; the volume is the chosen one, frame_offset
     // bytes into the data.
-    const auto frames = static_cast<std::uint64_t>(grid.frames);
+    data.frames = static_cast<std::uint64_t>(grid.frames);
     // Half the 64-bit range at most, leaving room for the header offset added to it.
-    if (frame_bytes > std::numeric_limits<std::uint64_t>::max() / 2 / frames)
-        fail(path, "the data size (" + std::to_string(frames) + " frames of " + format_dims(dims) +
+    if (data.frame_bytes > std::numeric_limits<std::uint64_t>::max() / 2 / data.frames)
+        fail(path, "the data size (" + std::to_string(data.frames) + " frames of " + format_dims(dims) +
                        ") overflows a 64-bit size");
-    const std::uint64_t data_bytes = frames * frame_bytes;
-    const std::uint64_t frame_offset = frame * frame_bytes;
-    const std::filesystem::path data_path = header.data_file ? path.parent_path() / *header.data_file : path;
+    const std::uint64_t data_bytes = data.frames * data.frame_bytes;
+    data.data_path = header.data_file ? path.parent_path() / *header.data_file : path;
+    const std::filesystem::path& data_path = data.data_path;
     try {
-        const std::uint64_t data_file_bytes = checked_file_size(data_path);
-        std::uint64_t start = header.data_file ? 0 : header.header_bytes;
-        start = skip_lines(data_path, start, header.line_skip);
+        data.data_file_bytes = checked_file_size(data_path);
+        const std::uint64_t data_file_bytes = data.data_file_bytes;
+        data.start = skip_lines(data_path, header.data_file ? 0 : header.header_bytes, header.line_skip);
         if (header.encoding == "raw") {
             // The data must fill the rest of the file exactly: a short file is truncated, a longer one means
             // the sizes or type are wrong (both would otherwise load garbage silently).
-            std::uint64_t offset = start + static_cast<std::uint64_t>(std::max(header.byte_skip, 0LL));
+            std::uint64_t offset = data.start + static_cast<std::uint64_t>(std::max(header.byte_skip, 0LL));
             if (header.byte_skip == -1) {
-                if (data_file_bytes < start + data_bytes)
-                    fail(data_path, "truncated: " + std::to_string(data_file_bytes - start) +
+                if (data_file_bytes < data.start + data_bytes)
+                    fail(data_path, "truncated: " + std::to_string(data_file_bytes - data.start) +
                                         " data bytes, the "
                                         "header needs " +
                                         std::to_string(data_bytes));
@@ -391,24 +413,44 @@ Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) 
                 fail(data_path, "holds " + std::to_string(data_file_bytes - offset - data_bytes) +
                                     " bytes more than the header's " + format_dims(dims) + " " +
                                     std::string(to_string(*header.type)) + " data");
+            data.raw_offset = offset;
         }
-        Volume volume = make_volume(path, dims, *header.type, placement);
+    } catch (const Error& error) {
+        if (!header.data_file) throw;
+        fail(path, std::string("data file ") + error.what());
+    }
+    return data;
+}
+
+}  // namespace
+
+std::optional<VoxelFileLayout> nrrd_in_place_layout(const std::filesystem::path& path, const LoadOptions& options) {
+    const NrrdData data = describe(path, options, false);
+    if (data.header.encoding != "raw") return std::nullopt;
+    return voxel_file_layout(path, data.data_path, data.raw_offset + data.frame * data.frame_bytes, data.dims,
+                             *data.header.type, data.header.endian.value_or(Endian::little), data.placement);
+}
+
+Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) {
+    const NrrdData data = describe(path, options, true);
+    const NrrdHeader& header = data.header;
+    const std::uint64_t frame_offset = data.frame * data.frame_bytes;
+    try {
+        Volume volume = make_volume(path, data.dims, *header.type, data.placement);
         if (header.encoding == "raw") {
-            const std::uint64_t offset = header.byte_skip == -1 ? data_file_bytes - data_bytes
-                                                                : start + static_cast<std::uint64_t>(header.byte_skip);
-            read_exact(data_path, offset + frame_offset, volume.bytes());
+            read_exact(data.data_path, data.raw_offset + frame_offset, volume.bytes());
         } else if (header.encoding == "gzip") {
             // Spec: for compressed encodings the byte skip counts decompressed bytes. Frames after the chosen one
             // are not inflated (so not checked either).
-            inflate_exact(data_path, start, std::numeric_limits<std::uint64_t>::max(),
+            inflate_exact(data.data_path, data.start, std::numeric_limits<std::uint64_t>::max(),
                           static_cast<std::uint64_t>(header.byte_skip) + frame_offset, volume.bytes(),
-                          frame + 1 < frames);
+                          data.frame + 1 < data.frames);
         } else {
-            read_ascii(data_path, start + static_cast<std::uint64_t>(header.byte_skip), volume,
-                       frame * volume.voxel_count(), frames * volume.voxel_count());
+            read_ascii(data.data_path, data.start + static_cast<std::uint64_t>(header.byte_skip), volume,
+                       data.frame * volume.voxel_count(), data.frames * volume.voxel_count());
             return volume;
         }
-        to_native(volume.bytes(), type_size, header.endian.value_or(Endian::little));
+        to_native(volume.bytes(), scalar_size(*header.type), header.endian.value_or(Endian::little));
         return volume;
     } catch (const Error& error) {
         if (!header.data_file) throw;

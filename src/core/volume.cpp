@@ -57,17 +57,6 @@ std::string format_dims(glm::ivec3 dims) {
     return std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" + std::to_string(dims.z);
 }
 
-void check_spacing(glm::dvec3 spacing) {
-    for (int axis = 0; axis < 3; ++axis)
-        if (!(spacing[axis] > 0.0) || !std::isfinite(spacing[axis]))
-            throw Error("volume spacing must be positive and finite, got " + std::to_string(spacing[axis]));
-}
-
-void check_origin(glm::dvec3 origin) {
-    for (int axis = 0; axis < 3; ++axis)
-        if (!std::isfinite(origin[axis])) throw Error("volume origin must be finite");
-}
-
 template <class T>
 double typed_value(const std::byte* storage, std::size_t n) {
     return static_cast<double>(reinterpret_cast<const T*>(storage)[n]);
@@ -83,72 +72,23 @@ void store_integer(std::byte* storage, std::size_t n, double v) {
 }  // namespace
 
 Volume::Volume(glm::ivec3 dims, ScalarType type, glm::dvec3 spacing, glm::dvec3 origin)
-    : dims_(dims), type_(type), spacing_(spacing), origin_(origin) {
+    : VolumeGrid(dims, spacing, origin), type_(type) {
     const auto bytes = volume_size_bytes(dims, type);
-    if (dims.x <= 0 || dims.y <= 0 || dims.z <= 0)
-        throw Error("volume dims must be positive, got " + format_dims(dims));
     if (!bytes || *bytes > std::numeric_limits<std::size_t>::max() / 2)
         throw Error("volume of " + format_dims(dims) + " " + std::string(to_string(type)) + " overflows");
-    check_spacing(spacing);
-    check_origin(origin);
-    voxel_count_ = static_cast<std::size_t>(*bytes / scalar_size(type));
     // Padded to a multiple of 4 bytes so typed access through reinterpret_cast stays aligned.
     storage_.resize((static_cast<std::size_t>(*bytes) + 3) / 4 * 4);
-}
-
-void Volume::set_spacing(glm::dvec3 spacing) {
-    check_spacing(spacing);
-    spacing_ = spacing;
-}
-
-void Volume::set_origin(glm::dvec3 origin) {
-    check_origin(origin);
-    origin_ = origin;
-}
-
-void Volume::set_direction(const glm::dmat3& direction) {
-    for (int a = 0; a < 3; ++a) {
-        for (int b = 0; b < 3; ++b)
-            if (!std::isfinite(direction[a][b])) throw Error("volume direction must be finite");
-        for (int b = a; b < 3; ++b) {
-            const double expected = a == b ? 1.0 : 0.0;
-            if (std::abs(glm::dot(direction[a], direction[b]) - expected) > 1e-6)
-                throw Error(a == b ? "volume direction's axis " + std::to_string(a) + " is not of unit length"
-                                   : "volume direction's axes " + std::to_string(a) + " and " + std::to_string(b) +
-                                         " are not orthogonal (a sheared grid)");
-        }
-    }
-    direction_ = direction;
-    axis_aligned_ = direction == glm::dmat3(1.0);
-}
-
-glm::dvec3 Volume::world_bounds_min() const {
-    glm::dvec3 lo(std::numeric_limits<double>::infinity());
-    for (int corner = 0; corner < 8; ++corner) {
-        const glm::dvec3 pick((corner & 1) ? 1.0 : 0.0, (corner & 2) ? 1.0 : 0.0, (corner & 4) ? 1.0 : 0.0);
-        lo = glm::min(lo, to_world(bounds_min() + pick * (bounds_max() - bounds_min())));
-    }
-    return lo;
-}
-
-glm::dvec3 Volume::world_bounds_max() const {
-    glm::dvec3 hi(-std::numeric_limits<double>::infinity());
-    for (int corner = 0; corner < 8; ++corner) {
-        const glm::dvec3 pick((corner & 1) ? 1.0 : 0.0, (corner & 2) ? 1.0 : 0.0, (corner & 4) ? 1.0 : 0.0);
-        hi = glm::max(hi, to_world(bounds_min() + pick * (bounds_max() - bounds_min())));
-    }
-    return hi;
 }
 
 template <class T>
 std::span<T> Volume::data() {
     assert(sizeof(T) == scalar_size(type_));
-    return {reinterpret_cast<T*>(storage_.data()), voxel_count_};
+    return {reinterpret_cast<T*>(storage_.data()), voxel_count()};
 }
 template <class T>
 std::span<const T> Volume::data() const {
     assert(sizeof(T) == scalar_size(type_));
-    return {reinterpret_cast<const T*>(storage_.data()), voxel_count_};
+    return {reinterpret_cast<const T*>(storage_.data()), voxel_count()};
 }
 template std::span<std::uint8_t> Volume::data<std::uint8_t>();
 template std::span<std::uint16_t> Volume::data<std::uint16_t>();
@@ -160,7 +100,7 @@ template std::span<const std::int16_t> Volume::data<std::int16_t>() const;
 template std::span<const float> Volume::data<float>() const;
 
 double Volume::value(std::size_t n) const {
-    assert(n < voxel_count_);
+    assert(n < voxel_count());
     switch (type_) {
     case ScalarType::uint8: return typed_value<std::uint8_t>(storage_.data(), n);
     case ScalarType::uint16: return typed_value<std::uint16_t>(storage_.data(), n);
@@ -171,12 +111,12 @@ double Volume::value(std::size_t n) const {
 }
 
 double Volume::value(int i, int j, int k) const {
-    assert(i >= 0 && j >= 0 && k >= 0 && i < dims_.x && j < dims_.y && k < dims_.z);
+    assert(i >= 0 && j >= 0 && k >= 0 && i < dims().x && j < dims().y && k < dims().z);
     return value(index(i, j, k));
 }
 
 void Volume::set_value(int i, int j, int k, double v) {
-    assert(i >= 0 && j >= 0 && k >= 0 && i < dims_.x && j < dims_.y && k < dims_.z);
+    assert(i >= 0 && j >= 0 && k >= 0 && i < dims().x && j < dims().y && k < dims().z);
     const std::size_t n = index(i, j, k);
     switch (type_) {
     case ScalarType::uint8: store_integer<std::uint8_t>(storage_.data(), n, v); break;

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <volren/core/error.h>
+#include <volren/core/voxel_file.h>
 
 #include "io_common.h"
 
@@ -130,16 +131,23 @@ int time_frame_count(const std::filesystem::path& path) {
     }
 }
 
-void save_nrrd(const Volume& volume, const std::filesystem::path& path) {
+std::optional<VoxelFileLayout> in_place_layout(const std::filesystem::path& path, const LoadOptions& options) {
+    const Format format = format_of(path);
+    if (format == Format::nrrd) return io::nrrd_in_place_layout(path, options);
+    if (format == Format::metaimage) {
+        io::select_time_frame(path, 1, options);
+        return io::metaimage_in_place_layout(path, options);
+    }
+    return std::nullopt;
+}
+
+std::string nrrd_header(glm::ivec3 dims, ScalarType type, glm::dvec3 s, glm::dvec3 o, const glm::dmat3& direction) {
     // NRRD format spec (teem.sourceforge.net/nrrd/format.html), version 4 for `space dimension`.
-    const glm::ivec3 dims = volume.dims();
-    const glm::dvec3 s = volume.spacing();
-    const glm::dvec3 o = volume.origin();
     std::string header = "NRRD0004\n# written by volren\n";
-    header += "type: " + std::string(nrrd_type(volume.type())) + "\n";
+    header += "type: " + std::string(nrrd_type(type)) + "\n";
     header += "dimension: 3\n";
     header += "sizes: " + std::to_string(dims.x) + " " + std::to_string(dims.y) + " " + std::to_string(dims.z) + "\n";
-    if (volume.axis_aligned()) {
+    if (direction == glm::dmat3(1.0)) {
         // Exact: the reader's step lengths are the spacings themselves.
         header += "space dimension: 3\nspace directions: (" + format_number(s.x) + ",0,0) (0," + format_number(s.y) +
                   ",0) (0,0," + format_number(s.z) + ")\n";
@@ -147,14 +155,20 @@ void save_nrrd(const Volume& volume, const std::filesystem::path& path) {
         // volren's world is LPS; each axis's step is spacing * direction (read back to rounding).
         header += "space: left-posterior-superior\nspace directions:";
         for (int axis = 0; axis < 3; ++axis) {
-            const glm::dvec3 step = volume.direction()[axis] * s[axis];
+            const glm::dvec3 step = direction[axis] * s[axis];
             header += " (" + format_number(step.x) + "," + format_number(step.y) + "," + format_number(step.z) + ")";
         }
         header += "\n";
     }
     header += "space origin: (" + format_number(o.x) + "," + format_number(o.y) + "," + format_number(o.z) + ")\n";
     header += "endian: little\nencoding: raw\n\n";
-    write_little_endian(volume, path, header);
+    return header;
+}
+
+void save_nrrd(const Volume& volume, const std::filesystem::path& path) {
+    write_little_endian(volume, path,
+                        nrrd_header(volume.dims(), volume.type(), volume.spacing(), volume.origin(),
+                                    volume.axis_aligned() ? glm::dmat3(1.0) : volume.direction()));
 }
 
 void save_raw(const Volume& volume, const std::filesystem::path& path) {

@@ -26,4 +26,12 @@ std::optional<GradientOperator> parse_gradient_operator(std::string_view name);
 /// Voxels whose stencil touches a NaN or Inf voxel get a zero gradient, so gradients are always finite.
 std::vector<glm::vec3> compute_gradients(const Volume& volume, GradientOperator op);
 
+/// The gradients compute_gradients gives at the voxels [first, first + count) of a volume of `dims` (every one
+/// inside it), bit for bit, computed from a box of its values only: box_values (as float, x fastest) hold the
+/// voxels [box_first, box_first + box_size), which must include every voxel the operator reads around those
+/// voxels (one voxel each way, clamped into the volume). out: count.x * count.y * count.z gradients, x fastest.
+/// What a brick's gradients are computed with (bricked_volume.h).
+void compute_gradient_box(const float* box_values, glm::ivec3 box_first, glm::ivec3 box_size, glm::ivec3 dims,
+                          glm::dvec3 spacing, GradientOperator op, glm::ivec3 first, glm::ivec3 count, glm::vec3* out);
+
 }  // namespace volren

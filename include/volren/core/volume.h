@@ -11,6 +11,8 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
+#include <volren/core/volume_grid.h>
+
 namespace volren {
 
 enum class ScalarType { uint8, uint16, int16, float32 };
@@ -31,42 +33,22 @@ struct VolumeStatistics {
     std::uint64_t inf_count = 0;
 };
 
-/// Voxel values in contiguous x-fastest order (index i + nx*(j + ny*k)).
-///
-/// Placement (ITK's and DICOM's index-to-physical convention, in volren's world frame, LPS: docs/formats.md):
-/// voxel (i,j,k) sits at world position origin + D * (i*sx, j*sy, k*sz), where D, the direction matrix, has the
-/// world direction of index axis a as its column a and is orthonormal (a rotation, or a rotation and a reflection).
-/// Spacing is positive on every axis.
-///
-/// The renderers work in the volume's own frame: the world turned by D^T about the origin, in which the volume is
-/// the axis-aligned box bounds_min() .. bounds_max() = origin .. origin + (dims-1)*spacing. Cameras and lights go
-/// into that frame through to_frame() and to_frame_direction(); with D the identity the frame is the world.
-class Volume {
+/// A voxel grid (volume_grid.h: dims and placement) with its values in memory, in contiguous x-fastest order
+/// (index i + nx*(j + ny*k)).
+class Volume : public VolumeGrid {
 public:
     /// A zero-filled volume. Throws volren::Error for non-positive dims or spacing, or a size that overflows.
     Volume(glm::ivec3 dims, ScalarType type, glm::dvec3 spacing = glm::dvec3(1.0), glm::dvec3 origin = glm::dvec3(0.0));
 
-    glm::ivec3 dims() const { return dims_; }
     ScalarType type() const { return type_; }
-    glm::dvec3 spacing() const { return spacing_; }
-    glm::dvec3 origin() const { return origin_; }
-    void set_spacing(glm::dvec3 spacing);
-    void set_origin(glm::dvec3 origin);
-    glm::dmat3 direction() const { return direction_; }
-    /// Throws volren::Error unless the columns are unit length and mutually orthogonal within 1e-6
-    /// (a sheared grid is not a rotation and must be resampled before it becomes a Volume).
-    void set_direction(const glm::dmat3& direction);
-    /// True when D is the identity (every reader's default): the frame is the world.
-    bool axis_aligned() const { return axis_aligned_; }
-
-    std::size_t voxel_count() const { return voxel_count_; }
-    std::size_t size_bytes() const { return voxel_count_ * scalar_size(type_); }
+    std::size_t size_bytes() const { return voxel_count() * scalar_size(type_); }
 
     /// Linear index of voxel (i,j,k); no bounds check.
     std::size_t index(int i, int j, int k) const {
+        const glm::ivec3 d = dims();
         return static_cast<std::size_t>(i) +
-               static_cast<std::size_t>(dims_.x) *
-                   (static_cast<std::size_t>(j) + static_cast<std::size_t>(dims_.y) * static_cast<std::size_t>(k));
+               static_cast<std::size_t>(d.x) *
+                   (static_cast<std::size_t>(j) + static_cast<std::size_t>(d.y) * static_cast<std::size_t>(k));
     }
     /// The value of voxel (i,j,k) converted to double; asserts the index is inside.
     double value(int i, int j, int k) const;
@@ -74,30 +56,6 @@ public:
     double value(std::size_t n) const;
     /// Stores v (rounded and clamped to the type's range for integer types) into voxel (i,j,k).
     void set_value(int i, int j, int k, double v);
-
-    /// Voxel (i,j,k)'s position in the volume's frame (origin + ijk * spacing) and in the world.
-    glm::dvec3 frame_position(int i, int j, int k) const { return origin_ + glm::dvec3(i, j, k) * spacing_; }
-    glm::dvec3 world_position(int i, int j, int k) const { return to_world(frame_position(i, j, k)); }
-    /// The volume's box in its own frame.
-    glm::dvec3 bounds_min() const { return origin_; }
-    glm::dvec3 bounds_max() const { return origin_ + glm::dvec3(dims_ - 1) * spacing_; }
-    /// The box's centre in the world, and the world's axis-aligned box around the (possibly turned) volume.
-    glm::dvec3 world_centre() const { return to_world(0.5 * (bounds_min() + bounds_max())); }
-    glm::dvec3 world_bounds_min() const;
-    glm::dvec3 world_bounds_max() const;
-
-    /// World <-> frame: p_world = origin + D (p_frame - origin). Directions turn by D and D^T. With D the
-    /// identity each returns its argument unchanged, bit for bit (so an axis-aligned volume renders as before).
-    glm::dvec3 to_frame(const glm::dvec3& world) const {
-        return axis_aligned_ ? world : origin_ + to_frame_direction(world - origin_);
-    }
-    glm::dvec3 to_world(const glm::dvec3& frame) const {
-        return axis_aligned_ ? frame : origin_ + to_world_direction(frame - origin_);
-    }
-    glm::dvec3 to_frame_direction(const glm::dvec3& world) const {
-        return axis_aligned_ ? world : glm::transpose(direction_) * world;
-    }
-    glm::dvec3 to_world_direction(const glm::dvec3& frame) const { return axis_aligned_ ? frame : direction_ * frame; }
 
     /// Raw storage, native byte order.
     std::span<std::byte> bytes() { return {storage_.data(), size_bytes()}; }
@@ -112,13 +70,7 @@ public:
     VolumeStatistics statistics() const;
 
 private:
-    glm::ivec3 dims_;
     ScalarType type_;
-    glm::dvec3 spacing_;
-    glm::dvec3 origin_;
-    glm::dmat3 direction_{1.0};
-    bool axis_aligned_ = true;
-    std::size_t voxel_count_ = 0;
     std::vector<std::byte> storage_;
 };
 

@@ -1,0 +1,395 @@
+// Bricks with ghost voxels and the least-recently-used brick cache behind them (bricked_volume.h).
+
+#include <volren/core/bricked_volume.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+#include <type_traits>
+#include <utility>
+#include <cmath>
+#include <limits>
+#include <new>
+#include <span>
+#include <string>
+
+#include <volren/core/error.h>
+
+#include <volren/core/ray_sampling.h>
+
+#include "io_common.h"
+#include "parallel.h"
+
+namespace volren {
+
+GhostWidth filter_support(Filter filter) {
+    const bool cubic = filter == Filter::tricubic_bspline || filter == Filter::catmull_rom;
+    return {cubic ? 1 : 0, cubic ? 2 : 1};
+}
+
+GhostWidth ghost_width(Filter filter, bool gradients) {
+    const GhostWidth support = filter_support(filter);
+    const int stencil = gradients ? 1 : 0;  // 3x3x3 gradient operators
+    return {support.before + stencil, support.after + stencil};
+}
+
+BrickLayout::BrickLayout(glm::ivec3 dims, int size, GhostWidth ghost_width)
+    : volume_dims(dims), brick_size(size), ghost(ghost_width) {
+    if (size < 8 || size > 512 || !std::has_single_bit(static_cast<unsigned>(size)))
+        throw Error("brick size must be a power of two from 8 to 512, got " + std::to_string(size));
+    if (ghost.before < 0 || ghost.after < 0 || ghost.before > size || ghost.after > size)
+        throw Error("ghost widths must lie in 0.." + std::to_string(size) + ", got " + std::to_string(ghost.before) +
+                    " and " + std::to_string(ghost.after));
+    if (dims.x <= 0 || dims.y <= 0 || dims.z <= 0) throw Error("bricked volume dims must be positive");
+    brick_counts = (dims + size - 1) / size;
+}
+
+glm::ivec3 BrickLayout::brick_at(std::size_t index) const {
+    const auto nx = static_cast<std::size_t>(brick_counts.x), ny = static_cast<std::size_t>(brick_counts.y);
+    return {static_cast<int>(index % nx), static_cast<int>(index / nx % ny), static_cast<int>(index / (nx * ny))};
+}
+
+glm::ivec3 BrickLayout::brick_of(glm::ivec3 voxel) const {
+    return glm::clamp(voxel, glm::ivec3(0), volume_dims - 1) / brick_size;
+}
+
+struct BrickedVolume::Slot {
+    std::unique_ptr<std::byte[]> voxels;
+    int pins = 0;
+    bool loading = false;
+    bool listed = false;  // in unpinned_
+    std::list<std::size_t>::iterator position;
+};
+
+namespace {
+VolumeGrid grid_of(const VoxelFileLayout& layout) {
+    VolumeGrid grid(layout.dims, layout.spacing, layout.origin);
+    grid.set_direction(layout.direction);
+    return grid;
+}
+}  // namespace
+
+BrickedVolume::BrickedVolume(const BrickSpec& spec, glm::ivec3 dims, ScalarType type, std::uint64_t cache_budget_bytes,
+                             VolumeGrid grid)
+    : spec_(spec),
+      grid_(std::move(grid)),
+      type_(type),
+      layout_(dims, spec.brick_size, ghost_width(spec.filter, spec.gradients.has_value())),
+      budget_bytes_(cache_budget_bytes) {}
+
+BrickedVolume::BrickedVolume(std::shared_ptr<const Volume> volume, const BrickSpec& spec,
+                             std::uint64_t cache_budget_bytes)
+    : BrickedVolume(spec, volume->dims(), volume->type(), cache_budget_bytes, volume->grid()) {
+    volume_ = std::move(volume);
+    voxels_ = volume_->bytes().data();
+    order_ = std::endian::native == std::endian::little ? Endian::little : Endian::big;
+    check_budget();
+    measure();
+}
+
+BrickedVolume::BrickedVolume(std::shared_ptr<const MappedVoxelFile> file, const BrickSpec& spec,
+                             std::uint64_t cache_budget_bytes)
+    : BrickedVolume(spec, file->layout().dims, file->layout().type, cache_budget_bytes, grid_of(file->layout())) {
+    file_ = std::move(file);
+    voxels_ = file_->voxels();
+    order_ = file_->layout().endian;
+    check_budget();
+    measure();
+}
+
+BrickedVolume::~BrickedVolume() = default;
+
+void BrickedVolume::check_budget() const {
+    if (budget_bytes_ < brick_bytes()) {
+        const std::string what = "a brick of " + std::to_string(layout_.brick_size) + "^3 voxels with ghosts (" +
+                                 std::to_string(layout_.padded_size()) + "^3 " + std::string(to_string(type_)) + ", " +
+                                 io::format_bytes(brick_bytes()) + ")";
+        throw Error("memory budget of " + io::format_bytes(budget_bytes_) + " cannot hold " + what);
+    }
+    if (spec_.gradients && budget_bytes_ < brick_bytes() + gradient_brick_bytes())
+        throw Error("memory budget of " + io::format_bytes(budget_bytes_) + " cannot hold a brick of " +
+                    std::to_string(layout_.brick_size) + "^3 voxels with its ghosts and gradients (" +
+                    io::format_bytes(brick_bytes() + gradient_brick_bytes()) + ")");
+    slots_.resize(2 * layout_.brick_count());
+    stats_.capacity_bytes = budget_bytes_;
+}
+
+namespace {
+
+// The finite range of a box of voxels [first, first + size) clamped into the grid, read straight from the source
+// (no copy). With owned set, the statistics of the voxels [owned_first, owned_first + owned_size) are added to it
+// too (each voxel is owned by one brick, so the volume's statistics count it once).
+template <class T>
+BrickRange box_range(const std::byte* voxels, glm::ivec3 dims, bool swap, glm::ivec3 first, glm::ivec3 size,
+                     VolumeStatistics* owned = nullptr, glm::ivec3 owned_first = {}, int owned_size = 0) {
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    const glm::ivec3 begin = glm::max(first, glm::ivec3(0)), end = glm::min(first + size, dims);
+    const glm::ivec3 owned_end = glm::min(owned_first + owned_size, dims);
+    for (int k = begin.z; k < end.z; ++k)
+        for (int j = begin.y; j < end.y; ++j) {
+            const std::byte* row =
+                voxels +
+                (static_cast<std::size_t>(dims.x) *
+                 (static_cast<std::size_t>(j) + static_cast<std::size_t>(dims.y) * static_cast<std::size_t>(k))) *
+                    sizeof(T);
+            const bool owned_row =
+                owned && k >= owned_first.z && k < owned_end.z && j >= owned_first.y && j < owned_end.y;
+            for (int i = begin.x; i < end.x; ++i) {
+                std::byte bytes[sizeof(T)];
+                std::memcpy(bytes, row + static_cast<std::size_t>(i) * sizeof(T), sizeof(T));
+                if (swap) std::reverse(bytes, bytes + sizeof(T));
+                T value;
+                std::memcpy(&value, bytes, sizeof(T));
+                const float v = static_cast<float>(value);  // as the renderers read it (exact for every type)
+                const bool counted = owned_row && i >= owned_first.x && i < owned_end.x;
+                if (!std::isfinite(v)) {
+                    if (counted) ++(std::isnan(v) ? owned->nan_count : owned->inf_count);
+                    continue;  // a sample touching a NaN or Inf voxel is transparent: no range to record
+                }
+                lo = std::min(lo, v);
+                hi = std::max(hi, v);
+                if (counted) {
+                    owned->min = owned->finite_count ? std::min(owned->min, static_cast<double>(v)) : v;
+                    owned->max = owned->finite_count ? std::max(owned->max, static_cast<double>(v)) : v;
+                    ++owned->finite_count;
+                }
+            }
+        }
+    if (!(lo <= hi)) return {};
+    return {lo, hi};
+}
+
+template <class F>
+BrickRange with_type(ScalarType type, const F& f) {
+    switch (type) {
+    case ScalarType::uint8: return f(std::uint8_t{});
+    case ScalarType::uint16: return f(std::uint16_t{});
+    case ScalarType::int16: return f(std::int16_t{});
+    case ScalarType::float32: return f(float{});
+    }
+    return {};
+}
+
+}  // namespace
+
+void BrickedVolume::measure() {
+    ranges_.resize(layout_.brick_count());
+    const bool swap = (order_ == Endian::little) != (std::endian::native == std::endian::little);
+    const glm::ivec3 counts = layout_.brick_counts;
+    const int cells_per_brick = layout_.brick_size / macrocell_size;
+    macrocell_counts_ = (dims() + macrocell_size - 1) / macrocell_size;
+    macrocell_ranges_.resize(static_cast<std::size_t>(macrocell_counts_.x) * macrocell_counts_.y * macrocell_counts_.z);
+    // A macrocell records every voxel a filter reads from a sample in it, and one more each side (as
+    // src/cpu/macrocells.h does, so that the skipping decisions are the same as on a volume in memory).
+    const GhostWidth support = filter_support(spec_.filter);
+    const int cell_before = support.before + 1;
+    const glm::ivec3 cell_box(macrocell_size + support.before + support.after + 2);
+    // One layer of bricks (a z range of slices) at a time, its bricks in parallel; a mapped file's pages are
+    // released after each layer, so the pass never holds more than a layer's slices.
+    for (int c = 0; c < counts.z; ++c) {
+        std::vector<VolumeStatistics> brick_statistics(static_cast<std::size_t>(counts.x) * counts.y);
+        detail::parallel_for(0, counts.x * counts.y, 1, [&](int first, int end) {
+            for (int n = first; n != end; ++n) {
+                const glm::ivec3 brick(n % counts.x, n / counts.x, c);
+                const glm::ivec3 owned_first = brick * layout_.brick_size;
+                VolumeStatistics* owned = &brick_statistics[static_cast<std::size_t>(n)];
+                ranges_[layout_.brick_index(brick)] = with_type(type_, [&](auto zero) {
+                    return box_range<decltype(zero)>(voxels_, dims(), swap, layout_.stored_origin(brick),
+                                                     glm::ivec3(layout_.padded_size()), owned, owned_first,
+                                                     layout_.brick_size);
+                });
+                const glm::ivec3 first_cell = brick * cells_per_brick;
+                const glm::ivec3 end_cell = glm::min(first_cell + cells_per_brick, macrocell_counts_);
+                for (int cz = first_cell.z; cz < end_cell.z; ++cz)
+                    for (int cy = first_cell.y; cy < end_cell.y; ++cy)
+                        for (int cx = first_cell.x; cx < end_cell.x; ++cx) {
+                            const glm::ivec3 cell(cx, cy, cz);
+                            macrocell_ranges_[static_cast<std::size_t>(cx) +
+                                              static_cast<std::size_t>(macrocell_counts_.x) *
+                                                  (static_cast<std::size_t>(cy) +
+                                                   static_cast<std::size_t>(macrocell_counts_.y) * cz)] =
+                                with_type(type_, [&](auto zero) {
+                                    return box_range<decltype(zero)>(voxels_, dims(), swap,
+                                                                     cell * macrocell_size - cell_before, cell_box);
+                                });
+                        }
+            }
+        });
+        if (file_) file_->release_pages();
+        for (const VolumeStatistics& s : brick_statistics) {
+            if (s.finite_count) {
+                statistics_.min = statistics_.finite_count ? std::min(statistics_.min, s.min) : s.min;
+                statistics_.max = statistics_.finite_count ? std::max(statistics_.max, s.max) : s.max;
+            }
+            statistics_.finite_count += s.finite_count;
+            statistics_.nan_count += s.nan_count;
+            statistics_.inf_count += s.inf_count;
+        }
+    }
+}
+
+void BrickedVolume::read_brick(std::size_t index, std::byte* out) const {
+    const glm::ivec3 brick = layout_.brick_at(index);
+    const glm::ivec3 first = layout_.stored_origin(brick);
+    const int size = layout_.padded_size();
+    if (file_) {
+        // The bytes the box spans in the file: a file truncated since it was opened is an error, not a SIGBUS.
+        const std::size_t element = scalar_size(type_);
+        const glm::ivec3 lo = glm::max(first, glm::ivec3(0)), hi = glm::min(first + size, dims()) - 1;
+        auto offset = [&](glm::ivec3 v) {
+            return file_->layout().data_offset +
+                   (static_cast<std::uint64_t>(v.x) +
+                    static_cast<std::uint64_t>(dims().x) *
+                        (static_cast<std::uint64_t>(v.y) + static_cast<std::uint64_t>(dims().y) * v.z)) *
+                       element;
+        };
+        file_->check_holds(offset(lo), offset(hi) + element);
+    }
+    copy_voxel_box(voxels_, dims(), type_, order_, first, glm::ivec3(size), {out, brick_bytes()});
+    if (file_) file_->release_pages();
+}
+
+std::size_t BrickedVolume::slot_bytes(std::size_t slot) const {
+    return slot < layout_.brick_count() ? brick_bytes() : gradient_brick_bytes();
+}
+
+void BrickedVolume::read_slot(std::size_t slot, std::byte* out) const {
+    if (slot < layout_.brick_count()) read_brick(slot, out);
+    else compute_gradient_brick(slot - layout_.brick_count(), out);
+}
+
+void BrickedVolume::compute_gradient_brick(std::size_t index, std::byte* out) const {
+    const glm::ivec3 brick = layout_.brick_at(index);
+    const Pin values = pin_slot(index);
+    // The stored values as float, the type compute_gradients differences in.
+    const std::size_t count = layout_.padded_voxels();
+    std::vector<float> box(count);
+    switch (type_) {
+    case ScalarType::uint8: std::copy_n(values.data<std::uint8_t>(), count, box.begin()); break;
+    case ScalarType::uint16: std::copy_n(values.data<std::uint16_t>(), count, box.begin()); break;
+    case ScalarType::int16: std::copy_n(values.data<std::int16_t>(), count, box.begin()); break;
+    case ScalarType::float32: std::copy_n(values.data<float>(), count, box.begin()); break;
+    }
+    // Gradients at the stored voxels inside the volume, less the outermost layer (whose stencils would leave the
+    // box; no filter reads it: ghost_width).
+    const int size = layout_.padded_size();
+    const glm::ivec3 stored = layout_.stored_origin(brick);
+    const glm::ivec3 first = glm::max(stored + 1, glm::ivec3(0));
+    const glm::ivec3 end = glm::min(stored + size - 1, dims());
+    auto* gradients = reinterpret_cast<glm::vec3*>(out);
+    std::fill_n(gradients, count, glm::vec3(0.0f));
+    if (!(first.x < end.x && first.y < end.y && first.z < end.z)) return;
+    const glm::ivec3 inner = end - first;
+    std::vector<glm::vec3> computed(static_cast<std::size_t>(inner.x) * inner.y * inner.z);
+    compute_gradient_box(box.data(), stored, glm::ivec3(size), dims(), grid_.spacing(), *spec_.gradients, first, inner,
+                         computed.data());
+    for (int k = 0; k < inner.z; ++k)
+        for (int j = 0; j < inner.y; ++j) {
+            const glm::ivec3 local = first + glm::ivec3(0, j, k) - stored;
+            std::copy_n(&computed[static_cast<std::size_t>(inner.x) *
+                                  (static_cast<std::size_t>(j) + static_cast<std::size_t>(inner.y) * k)],
+                        inner.x,
+                        gradients + static_cast<std::size_t>(local.x) +
+                            static_cast<std::size_t>(size) *
+                                (static_cast<std::size_t>(local.y) + static_cast<std::size_t>(size) * local.z));
+        }
+}
+
+BrickedVolume::Pin BrickedVolume::pin(glm::ivec3 brick) const {
+    return pin_slot(layout_.brick_index(brick));
+}
+
+BrickedVolume::Pin BrickedVolume::pin_gradients(glm::ivec3 brick) const {
+    if (!spec_.gradients) throw Error("bricked volume: gradients were not asked for (BrickSpec::gradients)");
+    return pin_slot(layout_.brick_count() + layout_.brick_index(brick));
+}
+
+BrickedVolume::Pin BrickedVolume::pin_slot(std::size_t index) const {
+    std::unique_lock lock(mutex_);
+    Slot& slot = slots_[index];
+    while (slot.loading)
+        loaded_.wait(lock);
+    if (slot.voxels) {
+        if (slot.pins++ == 0 && slot.listed) {
+            unpinned_.erase(slot.position);
+            slot.listed = false;
+        }
+        ++stats_.hits;
+        return Pin(this, index, slot.voxels.get());
+    }
+    const std::uint64_t bytes = slot_bytes(index);
+    while (resident_bytes_ + bytes > stats_.capacity_bytes) {
+        if (unpinned_.empty())
+            throw Error("memory budget of " + io::format_bytes(budget_bytes_) +
+                        " is full of bricks in use by the "
+                        "render at once (bricks of " +
+                        io::format_bytes(brick_bytes()) +
+                        (spec_.gradients ? " and gradient bricks of " + io::format_bytes(gradient_brick_bytes()) : "") +
+                        "): raise --max-memory or use fewer --threads");
+        const std::size_t evicted = unpinned_.front();
+        Slot& victim = slots_[evicted];
+        unpinned_.pop_front();
+        victim.listed = false;
+        victim.voxels.reset();
+        resident_bytes_ -= slot_bytes(evicted);
+        ++stats_.evictions;
+    }
+    slot.loading = true;
+    resident_bytes_ += bytes;
+    stats_.peak_resident_bytes = std::max(stats_.peak_resident_bytes, resident_bytes_);
+    lock.unlock();
+    std::unique_ptr<std::byte[]> voxels;
+    try {
+        // 16-byte aligned (operator new's guarantee) for the float and vec3 reads.
+        voxels.reset(new std::byte[bytes]);
+        read_slot(index, voxels.get());
+    } catch (...) {
+        lock.lock();
+        slot.loading = false;
+        resident_bytes_ -= bytes;
+        loaded_.notify_all();
+        throw;
+    }
+    lock.lock();
+    slot.voxels = std::move(voxels);
+    slot.loading = false;
+    slot.pins = 1;
+    ++stats_.loads;
+    loaded_.notify_all();
+    return Pin(this, index, slot.voxels.get());
+}
+
+void BrickedVolume::unpin(std::size_t index) const {
+    std::lock_guard lock(mutex_);
+    Slot& slot = slots_[index];
+    if (--slot.pins == 0) {
+        slot.position = unpinned_.insert(unpinned_.end(), index);
+        slot.listed = true;
+    }
+}
+
+BrickCacheStats BrickedVolume::cache_stats() const {
+    std::lock_guard lock(mutex_);
+    return stats_;
+}
+
+BrickedVolume::Pin::Pin(Pin&& other) noexcept
+    : owner_(std::exchange(other.owner_, nullptr)),
+      index_(other.index_),
+      voxels_(std::exchange(other.voxels_, nullptr)) {}
+
+BrickedVolume::Pin& BrickedVolume::Pin::operator=(Pin&& other) noexcept {
+    if (this != &other) {
+        if (owner_) owner_->unpin(index_);
+        owner_ = std::exchange(other.owner_, nullptr);
+        index_ = other.index_;
+        voxels_ = std::exchange(other.voxels_, nullptr);
+    }
+    return *this;
+}
+
+BrickedVolume::Pin::~Pin() {
+    if (owner_) owner_->unpin(index_);
+}
+
+}  // namespace volren

@@ -31,6 +31,6 @@ for classification in post pre; do
     done
 done
 kb=$(peak "$volren" render "$work/big.json" -o "$work/out.png" --quiet --max-memory 100M || true)
-echo "| refused: --max-memory 100M | - | $((kb / 1024)) |"
+echo "| read in place: --max-memory 100M | phong | $((kb / 1024)) |"
 kb=$(peak "$volren" --help)
 echo "| baseline: volren --help | - | $((kb / 1024)) |"

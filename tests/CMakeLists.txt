@@ -38,6 +38,8 @@ volren_add_unit_test(renderer_capabilities_test core/renderer_capabilities_test.
 volren_add_unit_test(classification_tables_test core/classification_tables_test.cpp)
 volren_add_unit_test(prepared_volume_test core/prepared_volume_test.cpp)
 volren_add_unit_test(bricked_volume_test core/bricked_volume_test.cpp)
+volren_add_unit_test(volume_convert_test core/volume_convert_test.cpp)
+target_link_libraries(volume_convert_test PRIVATE ZLIB::ZLIB)
 volren_add_unit_test(paraview_preset_test core/paraview_preset_test.cpp)
 volren_add_unit_test(scene_writer_test core/scene_writer_test.cpp)
 target_link_libraries(scene_writer_test PRIVATE volren::cpu)
@@ -48,6 +50,9 @@ target_link_libraries(renderer_interface_test PRIVATE volren::cpu volren::render
 # The SIMD packet kernel against the scalar one, bit for bit, on each width the CPU runs.
 volren_add_unit_test(packet_kernel_test cpu/packet_kernel_test.cpp)
 target_link_libraries(packet_kernel_test PRIVATE volren::cpu hwy::hwy)
+# A volume read in place, in bricks, against the same volume in memory, bit for bit (issue 17).
+volren_add_unit_test(bricked_render_test cpu/bricked_render_test.cpp)
+target_link_libraries(bricked_render_test PRIVATE volren::cpu)
 volren_add_unit_test(raycaster_test cpu/raycaster_test.cpp)
 target_link_libraries(raycaster_test PRIVATE volren::cpu)
 volren_add_unit_test(effects_test cpu/effects_test.cpp)

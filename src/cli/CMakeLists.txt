@@ -1,5 +1,5 @@
 find_package(CLI11 REQUIRED)
-add_executable(volren main.cpp render_command.cpp info_command.cpp generate_command.cpp plan_command.cpp progress_bar.cpp)
+add_executable(volren main.cpp render_command.cpp info_command.cpp generate_command.cpp plan_command.cpp convert_command.cpp progress_bar.cpp)
 target_link_libraries(volren PRIVATE volren::core volren::cpu volren::renderers volren_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(VOLREN_WITH_GL)
   target_link_libraries(volren PRIVATE volren::gl)

@@ -5,8 +5,10 @@
 #include <volren/core/error.h>
 #include <volren/core/generators.h>
 #include <volren/core/volume_io.h>
+#include <volren/core/voxel_file.h>
 
 #include "commands.h"
+#include "memory_option.h"
 
 namespace volren::cli {
 
@@ -20,6 +22,7 @@ struct GenerateArguments {
     std::vector<double> origin;
     double value = 100.0;
     int axis = 0;
+    std::string max_memory;
 };
 
 int run_generate(const GenerateArguments& arguments) {
@@ -34,10 +37,20 @@ int run_generate(const GenerateArguments& arguments) {
     options.value = arguments.value;
     options.axis = arguments.axis;
     const std::filesystem::path output(arguments.output);
+    if (output.extension() == ".nrrd") {
+        // Slab by slab: a volume larger than memory is written within the budget's buffer (256 MiB by default).
+        const std::uint64_t buffer =
+            arguments.max_memory.empty() ? std::uint64_t{256} << 20 : parse_memory_size(arguments.max_memory);
+        generate_to_nrrd(arguments.name, options, output, buffer);
+        const auto layout = in_place_layout(output);
+        std::cout << "wrote " << output.string() << " (" << layout->dims.x << "x" << layout->dims.y << "x"
+                  << layout->dims.z << " " << to_string(layout->type) << ")\n";
+        return 0;
+    }
+    if (output.extension() != ".raw")
+        throw Error(output.string() + ": unsupported output format (use .nrrd, or .raw for headerless data)");
     const Volume volume = generate(arguments.name, options);
-    if (output.extension() == ".nrrd") save_nrrd(volume, output);
-    else if (output.extension() == ".raw") save_raw(volume, output);
-    else throw Error(output.string() + ": unsupported output format (use .nrrd, or .raw for headerless data)");
+    save_raw(volume, output);
     std::cout << "wrote " << output.string() << " (" << volume.dims().x << "x" << volume.dims().y << "x"
               << volume.dims().z << " " << to_string(volume.type()) << ")\n";
     return 0;
@@ -60,6 +73,9 @@ Action add_generate_command(CLI::App& app) {
     command->add_option("--origin", arguments->origin, "World position of voxel (0,0,0)")->expected(3);
     command->add_option("--value", arguments->value, "The value of 'constant' (default 100)");
     command->add_option("--axis", arguments->axis, "The axis 'ramp' rises along: 0, 1 or 2")->check(CLI::Range(0, 2));
+    command->add_option("--max-memory", arguments->max_memory,
+                        "The largest slab of voxels held while writing a .nrrd, bytes or K/M/G (default 256M; at "
+                        "least one slice is held)");
     return [arguments] { return run_generate(*arguments); };
 }
 

@@ -58,22 +58,24 @@ int run_info(const InfoArguments& arguments) {
     // nothing is hidden). A scene file names its volume and its frame (volume.time), and is the way to inspect a
     // raw file, whose layout only a scene can give.
     int frames = 1, frame = 0;
-    const Volume volume = [&] {
-        if (path.extension() != ".json") {
-            frames = time_frame_count(path);
-            frame = std::max(arguments.time, 0);
-            if (frames > 1 || arguments.time >= 0) options.time_frame = frame;
-            return load_volume(path, options);
-        }
+    // A volume file is loaded whole; a scene's volume may be read in place (over the budget: scene.h).
+    Scene scene;
+    if (path.extension() != ".json") {
+        frames = time_frame_count(path);
+        frame = std::max(arguments.time, 0);
+        if (frames > 1 || arguments.time >= 0) options.time_frame = frame;
+        scene.volume = std::make_shared<const Volume>(load_volume(path, options));
+    } else {
         if (arguments.time >= 0) throw Error("--time: a scene picks its frame with volume.time");
-        const Scene scene = load_scene(path, {}, options);
+        scene = load_scene(path, {}, options);
         if (const auto* file = std::get_if<VolumeFromFile>(&scene.volume_source)) {
             frames = time_frame_count(file->path);
             frame = std::max(file->time_frame, 0);
         }
-        return Volume(*scene.volume);
-    }();
-    const VolumeStatistics stats = volume.statistics();
+    }
+    const VolumeGrid& volume = volume_grid(scene);
+    const ScalarType type = volume_type(scene);
+    const VolumeStatistics stats = volume_statistics(scene);
     const glm::ivec3 dims = volume.dims();
     const glm::dmat3 direction = volume.direction();
     const glm::dvec3 world_min = volume.world_bounds_min(), world_max = volume.world_bounds_max();
@@ -81,7 +83,7 @@ int run_info(const InfoArguments& arguments) {
         const nlohmann::json line = {
             {"path", arguments.path},
             {"dims", {dims.x, dims.y, dims.z}},
-            {"type", std::string(to_string(volume.type()))},
+            {"type", std::string(to_string(type))},
             {"spacing", {volume.spacing().x, volume.spacing().y, volume.spacing().z}},
             {"origin", {volume.origin().x, volume.origin().y, volume.origin().z}},
             // Column a: the world (LPS) direction of index axis a, as in ITK's and NRRD's "space directions".
@@ -102,7 +104,7 @@ int run_info(const InfoArguments& arguments) {
     std::cout << "path:        " << arguments.path << "\n"
               << "dims:        " << dims.x << " x " << dims.y << " x " << dims.z << " (" << volume.voxel_count()
               << " voxels)\n"
-              << "type:        " << to_string(volume.type()) << "\n";
+              << "type:        " << to_string(type) << "\n";
     if (frames > 1) std::cout << "frames:      " << frames << " (a time series; showing frame " << frame << ")\n";
     std::cout << "spacing:     " << vec3_text(volume.spacing()) << "\n"
               << "origin:      " << vec3_text(volume.origin()) << "\n"

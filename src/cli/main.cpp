@@ -1,4 +1,4 @@
-// volren: render volumes to images, inspect and generate volumes.
+// volren: render volumes to images, inspect, generate and convert volumes.
 //
 // Errors from the library arrive as volren::Error with a one-line message; here they become that line on stderr
 // and exit status 1. Usage errors are one line too and exit with CLI11's code (106 and up).
@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
     const auto info = volren::cli::add_info_command(app);
     const auto generate = volren::cli::add_generate_command(app);
     const auto plan = volren::cli::add_plan_command(app);
+    const auto convert = volren::cli::add_convert_command(app);
 #if VOLREN_WITH_VIEWER
     const auto view = volren::cli::add_view_command(app);
 #endif
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("info")) return info();
         if (app.got_subcommand("generate")) return generate();
         if (app.got_subcommand("plan")) return plan();
+        if (app.got_subcommand("convert")) return convert();
 #if VOLREN_WITH_VIEWER
         if (app.got_subcommand("view")) return view();
 #endif

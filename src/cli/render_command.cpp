@@ -39,6 +39,8 @@ struct RenderArguments {
     std::string max_memory;
     std::string gl_context;
     std::string cpu_kernel = "packets";
+    bool read_in_place = false;
+    int brick_size = 32;
 };
 
 /// Renders `repeat` frames with one prepared renderer and keeps the median frame's statistics: one frame's time
@@ -66,7 +68,9 @@ int run_render(const RenderArguments& arguments) {
     if (!arguments.renderer.empty()) overrides.push_back("renderer=" + arguments.renderer);
     LoadOptions load_options;
     if (!arguments.max_memory.empty()) load_options.max_memory_bytes = parse_memory_size(arguments.max_memory);
-        // Checked before any work: a typo in the output name or an option should not cost a load and a render.
+    load_options.read_in_place = arguments.read_in_place;
+    load_options.brick_size = arguments.brick_size;
+    // Checked before any work: a typo in the output name or an option should not cost a load and a render.
 #if VOLREN_WITH_GL
     std::optional<GlContextKind> context_kind;
     if (!arguments.gl_context.empty()) {
@@ -157,6 +161,15 @@ int run_render(const RenderArguments& arguments) {
             full["kernel"] = stats.kernel;
             full["lanes"] = stats.lanes;
         }
+        if (stats.bricks) {
+            const BrickFrameStats& bricks = *stats.bricks;
+            full["bricks"] = {{"brick_size", bricks.brick_size},
+                              {"loads", bricks.loads},
+                              {"hits", bricks.hits},
+                              {"evictions", bricks.evictions},
+                              {"peak_resident_bytes", bricks.peak_resident_bytes},
+                              {"budget_bytes", bricks.budget_bytes}};
+        }
         full["optics"] = std::string(to_string(scene.optics));
         nlohmann::json stages = nlohmann::json::array();
         for (const StageMeasurement& stage : stats.stages)
@@ -208,7 +221,16 @@ Action add_render_command(CLI::App& app) {
         ->check(CLI::IsMember({"packets", "scalar"}));
     command->add_flag("-q,--quiet", arguments->quiet, "No progress bar");
     command->add_option("--max-memory", arguments->max_memory,
-                        "Largest volume to load, bytes or with a K/M/G suffix (default: half of physical memory)");
+                        "Memory budget, bytes or with a K/M/G suffix (default: half of physical memory): a larger "
+                        "volume is read in place, brick by brick, when its file is uncompressed (raw, NRRD, "
+                        "MetaImage), else refused");
+    command->add_flag("--read-in-place", arguments->read_in_place,
+                      "Read an uncompressed volume file in place, in bricks cached within --max-memory, even when "
+                      "it fits (the image is the same as loading it whole)");
+    command
+        ->add_option("--brick-size", arguments->brick_size,
+                     "Voxels per axis of a brick of a volume read in place (a power of two, 8 to 512; default 32)")
+        ->check(CLI::Range(8, 512));
     return [arguments] { return run_render(*arguments); };
 }
 

@@ -9,6 +9,7 @@ add_library(volren_core SHARED
   volume_grid.cpp
   volume_io.cpp
   voxel_file.cpp
+  volume_convert.cpp
   bricked_volume.cpp
   io_common.cpp
   io_raw.cpp

@@ -106,10 +106,6 @@ void BrickedVolume::check_budget() const {
                                  io::format_bytes(brick_bytes()) + ")";
         throw Error("memory budget of " + io::format_bytes(budget_bytes_) + " cannot hold " + what);
     }
-    if (spec_.gradients && budget_bytes_ < brick_bytes() + gradient_brick_bytes())
-        throw Error("memory budget of " + io::format_bytes(budget_bytes_) + " cannot hold a brick of " +
-                    std::to_string(layout_.brick_size) + "^3 voxels with its ghosts and gradients (" +
-                    io::format_bytes(brick_bytes() + gradient_brick_bytes()) + ")");
     slots_.resize(2 * layout_.brick_count());
     stats_.capacity_bytes = budget_bytes_;
 }

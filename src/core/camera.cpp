@@ -38,7 +38,7 @@ Camera orbit_camera(const OrbitView& view, const glm::dvec3& bounds_min, const g
     return camera;
 }
 
-Camera orbit_camera(const OrbitView& view, const Volume& volume) {
+Camera orbit_camera(const OrbitView& view, const VolumeGrid& volume) {
     if (volume.axis_aligned()) return orbit_camera(view, volume.bounds_min(), volume.bounds_max());
     const glm::dvec3 half_diagonal = 0.5 * (volume.bounds_max() - volume.bounds_min());
     const glm::dvec3 centre = volume.world_centre();
@@ -75,7 +75,7 @@ CameraRays::CameraRays(const Camera& camera, int width, int height) : projection
     inverse_height_ = 1.0 / height;
 }
 
-CameraRays CameraRays::in_frame_of(const Volume& volume) const {
+CameraRays CameraRays::in_frame_of(const VolumeGrid& volume) const {
     if (volume.axis_aligned()) return *this;
     CameraRays turned = *this;
     turned.position_ = volume.to_frame(position_);

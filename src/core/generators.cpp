@@ -6,6 +6,7 @@
 #include <string>
 
 #include <volren/core/error.h>
+#include <volren/core/voxel_file.h>
 
 #include "parallel.h"
 
@@ -85,7 +86,9 @@ std::span<const std::string_view> generator_names() {
     return names;
 }
 
-Volume generate(std::string_view name, const GeneratorOptions& options) {
+namespace {
+
+void check_generator(std::string_view name, const GeneratorOptions& options) {
     if (std::find(names.begin(), names.end(), name) == names.end()) {
         std::string known;
         for (auto n : names)
@@ -93,24 +96,57 @@ Volume generate(std::string_view name, const GeneratorOptions& options) {
         throw Error("unknown generator '" + std::string(name) + "' (known: " + known + ")");
     }
     if (options.axis < 0 || options.axis > 2) throw Error("generator axis must be 0, 1 or 2");
+}
+
+// Voxel (i, j, k) of the named volume of `dims`; the noise is keyed to the voxel's linear index in the whole grid,
+// so a slab of it holds the same values as the whole.
+double generated_value(std::string_view name, const GeneratorOptions& options, glm::ivec3 dims, int i, int j, int k) {
+    const double x = normalised(i, dims.x), y = normalised(j, dims.y), z = normalised(k, dims.z);
+    if (name == "marschner_lobb") return marschner_lobb(x, y, z);
+    if (name == "sphere") return sphere(x, y, z);
+    if (name == "constant") return options.value;
+    if (name == "ramp") return 255.0 * 0.5 * (normalised(glm::ivec3(i, j, k)[options.axis], dims[options.axis]) + 1.0);
+    const std::uint64_t voxel =
+        static_cast<std::uint64_t>(i) +
+        static_cast<std::uint64_t>(dims.x) * (static_cast<std::uint64_t>(j) + static_cast<std::uint64_t>(dims.y) * k);
+    return engine_like(x, y, z, voxel);
+}
+
+// Slices [first_slice, first_slice + slab.dims().z) of the volume of `dims` into slab.
+void fill_slab(std::string_view name, const GeneratorOptions& options, glm::ivec3 dims, int first_slice, Volume& slab) {
+    detail::parallel_for(0, slab.dims().z, 1, [&](int first, int end) {
+        for (int k = first; k != end; ++k)
+            for (int j = 0; j < dims.y; ++j)
+                for (int i = 0; i < dims.x; ++i)
+                    slab.set_value(i, j, k, generated_value(name, options, dims, i, j, first_slice + k));
+    });
+}
+
+}  // namespace
+
+Volume generate(std::string_view name, const GeneratorOptions& options) {
+    check_generator(name, options);
     const glm::ivec3 dims = options.dims == glm::ivec3(0) ? default_dims(name) : options.dims;
     Volume volume(dims, options.type, options.spacing, options.origin);
-    detail::parallel_for(0, dims.z, 1, [&](int first_slice, int end_slice) {
-        for (int k = first_slice; k != end_slice; ++k)
-            for (int j = 0; j < dims.y; ++j)
-                for (int i = 0; i < dims.x; ++i) {
-                    const double x = normalised(i, dims.x), y = normalised(j, dims.y), z = normalised(k, dims.z);
-                    double v = 0.0;
-                    if (name == "marschner_lobb") v = marschner_lobb(x, y, z);
-                    else if (name == "sphere") v = sphere(x, y, z);
-                    else if (name == "constant") v = options.value;
-                    else if (name == "ramp")
-                        v = 255.0 * 0.5 * (normalised(glm::ivec3(i, j, k)[options.axis], dims[options.axis]) + 1.0);
-                    else v = engine_like(x, y, z, volume.index(i, j, k));
-                    volume.set_value(i, j, k, v);
-                }
-    });
+    fill_slab(name, options, dims, 0, volume);
     return volume;
+}
+
+std::uint64_t generate_to_nrrd(std::string_view name, const GeneratorOptions& options,
+                               const std::filesystem::path& path, std::uint64_t max_buffer_bytes) {
+    check_generator(name, options);
+    const glm::ivec3 dims = options.dims == glm::ivec3(0) ? default_dims(name) : options.dims;
+    const VolumeGrid grid(dims, options.spacing, options.origin);  // checks dims, spacing and origin
+    const std::uint64_t slice_bytes = static_cast<std::uint64_t>(dims.x) * dims.y * scalar_size(options.type);
+    const int slices = static_cast<int>(std::clamp<std::uint64_t>(max_buffer_bytes / slice_bytes, 1, dims.z));
+    NrrdStreamWriter writer(path, dims, options.type, options.spacing, options.origin, glm::dmat3(1.0));
+    for (int k = 0; k < dims.z; k += slices) {
+        Volume slab({dims.x, dims.y, std::min(slices, dims.z - k)}, options.type, options.spacing, options.origin);
+        fill_slab(name, options, dims, k, slab);
+        writer.append(slab.bytes());
+    }
+    writer.finish();
+    return slice_bytes * static_cast<std::uint64_t>(slices);
 }
 
 }  // namespace volren

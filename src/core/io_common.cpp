@@ -1,6 +1,7 @@
 #include "io_common.h"
 
 #include <algorithm>
+#include <functional>
 #include <bit>
 #include <cctype>
 #include <cstdio>
@@ -91,8 +92,9 @@ void check_budget(const std::filesystem::path& path, glm::ivec3 dims, std::uint6
         total *= n;
     }
     if (total > options.max_memory_bytes)
-        fail(path, "volume of " + format_dims(dims) + " voxels needs " + format_bytes(total) +
-                       ", more than the memory budget of " + format_bytes(options.max_memory_bytes));
+        throw OverBudget(message(path, "volume of " + format_dims(dims) + " voxels needs " + format_bytes(total) +
+                                           ", more than the memory budget of " +
+                                           format_bytes(options.max_memory_bytes)));
 }
 
 std::uint64_t check_volume_size(const std::filesystem::path& path, glm::ivec3 dims, ScalarType type,
@@ -195,6 +197,15 @@ void read_exact(const std::filesystem::path& path, std::uint64_t offset, std::sp
 
 void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std::uint64_t compressed_bytes,
                    std::uint64_t skip_bytes, std::span<std::byte> out, bool more_follows) {
+    // The whole of out is the window: it fills once, and there is nothing more to hand on.
+    inflate_stream(
+        path, offset, compressed_bytes, skip_bytes, out.size(), out, [](std::span<const std::byte>) {}, more_follows);
+}
+
+void inflate_stream(const std::filesystem::path& path, std::uint64_t offset, std::uint64_t compressed_bytes,
+                    std::uint64_t skip_bytes, std::uint64_t total_bytes, std::span<std::byte> window,
+                    const std::function<void(std::span<const std::byte>)>& sink, bool more_follows) {
+    if (window.empty()) fail(path, "inflate: no window to inflate into");
     std::ifstream file(path, std::ios::binary);
     if (!file) fail(path, "cannot open for reading");
     file.seekg(static_cast<std::streamoff>(offset));
@@ -210,12 +221,18 @@ void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std:
 
     std::vector<unsigned char> input(1 << 16);
     std::vector<unsigned char> scratch(1 << 16);
-    const std::uint64_t wanted = skip_bytes + out.size();
+    const std::uint64_t wanted = skip_bytes + total_bytes;
     std::uint64_t produced = 0;  // decompressed bytes so far, skipped ones included
+    std::uint64_t filled = 0;    // bytes in the window not yet handed to sink
     std::uint64_t input_left = compressed_bytes;
     bool stream_ended = false;
+    auto hand_on = [&] {
+        if (filled == 0) return;
+        sink(window.first(static_cast<std::size_t>(filled)));
+        filled = 0;
+    };
     for (;;) {
-        if (more_follows && produced == wanted) return;
+        if (more_follows && produced == wanted) break;
         if (stream.avail_in == 0 && input_left > 0 && file) {
             const auto chunk = static_cast<std::streamsize>(std::min<std::uint64_t>(input.size(), input_left));
             file.read(reinterpret_cast<char*>(input.data()), chunk);
@@ -231,12 +248,16 @@ void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std:
             if (inflateReset(&stream) != Z_OK) fail(path, "corrupt compressed data");
             stream_ended = false;
         }
-        // Decompress into out directly once the skipped prefix is behind us; anything past `wanted` (or the
-        // skipped prefix) goes to scratch so that an oversize stream is detected without growing memory.
+        // Decompress into the window once the skipped prefix is behind us; anything past `wanted` (or the skipped
+        // prefix) goes to scratch so that an oversize stream is detected without growing memory.
+        bool into_window = false;
         if (produced >= skip_bytes && produced < wanted) {
-            const std::uint64_t room = std::min<std::uint64_t>(wanted - produced, std::numeric_limits<uInt>::max());
-            stream.next_out = reinterpret_cast<Bytef*>(out.data() + (produced - skip_bytes));
+            if (filled == window.size()) hand_on();
+            const std::uint64_t room =
+                std::min<std::uint64_t>({wanted - produced, window.size() - filled, std::numeric_limits<uInt>::max()});
+            stream.next_out = reinterpret_cast<Bytef*>(window.data() + filled);
             stream.avail_out = static_cast<uInt>(room);
+            into_window = true;
         } else {
             std::uint64_t room = scratch.size();
             if (produced < skip_bytes) room = std::min<std::uint64_t>(room, skip_bytes - produced);
@@ -245,7 +266,9 @@ void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std:
         }
         const uInt before = stream.avail_out;
         const int status = inflate(&stream, Z_NO_FLUSH);
-        produced += before - stream.avail_out;
+        const uInt got = before - stream.avail_out;
+        produced += got;
+        if (into_window) filled += got;
         if (produced > wanted)
             fail(path, "compressed data holds more than the " + std::to_string(wanted) + " bytes the header describes");
         if (status == Z_STREAM_END) {
@@ -259,6 +282,7 @@ void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std:
     if (produced < wanted)
         fail(path, "truncated: compressed data holds " + std::to_string(produced) + " bytes, the header needs " +
                        std::to_string(wanted));
+    hand_on();
 }
 
 void swap_bytes(std::span<std::byte> data, std::size_t element_size) {

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -13,11 +14,18 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
+#include <volren/core/error.h>
 #include <volren/core/volume.h>
 #include <volren/core/volume_io.h>
 #include <volren/core/voxel_file.h>
 
 namespace volren::io {
+
+/// A volume larger than LoadOptions::max_memory_bytes (check_budget): load_volume adds what the user can do.
+class OverBudget : public Error {
+public:
+    using Error::Error;
+};
 
 /// "PATH: problem" with the path as the user typed it.
 std::string message(const std::filesystem::path& path, std::string_view problem);
@@ -78,6 +86,12 @@ void read_exact(const std::filesystem::path& path, std::uint64_t offset, std::sp
 void inflate_exact(const std::filesystem::path& path, std::uint64_t offset, std::uint64_t compressed_bytes,
                    std::uint64_t skip_bytes, std::span<std::byte> out, bool more_follows = false);
 
+/// inflate_exact's stream without holding it: the total_bytes after skip_bytes are inflated into window, and
+/// sink receives each full window (and the last part one) in order, so at most window.size() bytes are held.
+void inflate_stream(const std::filesystem::path& path, std::uint64_t offset, std::uint64_t compressed_bytes,
+                    std::uint64_t skip_bytes, std::uint64_t total_bytes, std::span<std::byte> window,
+                    const std::function<void(std::span<const std::byte>)>& sink, bool more_follows = false);
+
 /// Reverses the byte order of every element of element_size bytes (1: nothing to do).
 void swap_bytes(std::span<std::byte> data, std::size_t element_size);
 /// Swaps when the data's byte order differs from this machine's.
@@ -103,6 +117,17 @@ VoxelFileLayout voxel_file_layout(const std::filesystem::path& path, const std::
 // The layout of a file whose voxels lie uncompressed (voxel_file.h's in_place_layout), or std::nullopt.
 std::optional<VoxelFileLayout> nrrd_in_place_layout(const std::filesystem::path& path, const LoadOptions& options);
 std::optional<VoxelFileLayout> metaimage_in_place_layout(const std::filesystem::path& path, const LoadOptions& options);
+
+// A compressed NRRD's (gzip) or MetaImage's voxels inflated as a stream: begin gets the layout (data_offset
+// unused) and returns the window to inflate into, sink the voxel bytes in order, in the file's byte order, a
+// window at a time. False, calling neither, for a file that is not compressed. Every check load_volume makes but
+// the memory budget's.
+bool nrrd_inflate_stream(const std::filesystem::path& path, const LoadOptions& options,
+                         const std::function<std::span<std::byte>(const VoxelFileLayout&)>& begin,
+                         const std::function<void(std::span<const std::byte>)>& sink);
+bool metaimage_inflate_stream(const std::filesystem::path& path, const LoadOptions& options,
+                              const std::function<std::span<std::byte>(const VoxelFileLayout&)>& begin,
+                              const std::function<void(std::span<const std::byte>)>& sink);
 
 // Time series (a 4D NIfTI or NRRD): how many frames a file holds, from its header alone (1 for a 3D file).
 int nifti_time_frames(const std::filesystem::path& path);

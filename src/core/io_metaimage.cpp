@@ -234,6 +234,20 @@ std::optional<VoxelFileLayout> metaimage_in_place_layout(const std::filesystem::
                              GridPlacement{data.spacing, data.header.origin, data.header.direction});
 }
 
+bool metaimage_inflate_stream(const std::filesystem::path& path, const LoadOptions& options,
+                              const std::function<std::span<std::byte>(const VoxelFileLayout&)>& begin,
+                              const std::function<void(std::span<const std::byte>)>& sink) {
+    const MetaData data = describe(path, options, false);
+    if (!data.header.compressed) return false;
+    const MetaHeader& header = data.header;
+    const std::span<std::byte> window =
+        begin(voxel_file_layout(path, data.data_path, 0, data.dims, *header.type, header.endian,
+                                GridPlacement{data.spacing, header.origin, header.direction}));
+    inflate_stream(data.data_path, data.offset, header.compressed_size.value_or(data.available), 0,
+                   *volume_size_bytes(data.dims, *header.type), window, sink);
+    return true;
+}
+
 Volume load_metaimage(const std::filesystem::path& path, const LoadOptions& options) {
     const MetaData data = describe(path, options, true);
     const MetaHeader& header = data.header;

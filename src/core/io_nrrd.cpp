@@ -431,6 +431,25 @@ std::optional<VoxelFileLayout> nrrd_in_place_layout(const std::filesystem::path&
                              *data.header.type, data.header.endian.value_or(Endian::little), data.placement);
 }
 
+bool nrrd_inflate_stream(const std::filesystem::path& path, const LoadOptions& options,
+                         const std::function<std::span<std::byte>(const VoxelFileLayout&)>& begin,
+                         const std::function<void(std::span<const std::byte>)>& sink) {
+    const NrrdData data = describe(path, options, false);
+    if (data.header.encoding != "gzip") return false;
+    const NrrdHeader& header = data.header;
+    const std::span<std::byte> window = begin(voxel_file_layout(
+        path, data.data_path, 0, data.dims, *header.type, header.endian.value_or(Endian::little), data.placement));
+    try {
+        inflate_stream(data.data_path, data.start, std::numeric_limits<std::uint64_t>::max(),
+                       static_cast<std::uint64_t>(header.byte_skip) + data.frame * data.frame_bytes, data.frame_bytes,
+                       window, sink, data.frame + 1 < data.frames);
+    } catch (const Error& error) {
+        if (!header.data_file) throw;
+        fail(path, std::string("data file ") + error.what());
+    }
+    return true;
+}
+
 Volume load_nrrd(const std::filesystem::path& path, const LoadOptions& options) {
     const NrrdData data = describe(path, options, true);
     const NrrdHeader& header = data.header;

@@ -12,7 +12,7 @@
 
 namespace volren {
 
-std::optional<std::string> step_problem(const Volume& volume, double step_voxels, double max_samples,
+std::optional<std::string> step_problem(const VolumeGrid& volume, double step_voxels, double max_samples,
                                         std::string_view counted) {
     const glm::dvec3 spacing = volume.spacing();
     const double world = step_voxels * std::min({spacing.x, spacing.y, spacing.z});
@@ -25,7 +25,7 @@ std::optional<std::string> step_problem(const Volume& volume, double step_voxels
     return message.str();
 }
 
-double checked_step_world(const Volume& volume, double step_voxels, double max_samples, std::string_view counted) {
+double checked_step_world(const VolumeGrid& volume, double step_voxels, double max_samples, std::string_view counted) {
     if (const auto problem = step_problem(volume, step_voxels, max_samples, counted))
         throw Error("sampling.step: " + *problem);
     const glm::dvec3 spacing = volume.spacing();

@@ -25,14 +25,10 @@ std::string unlit_reason(Optics optics) {
                                                : std::string(to_string(optics)) + " has no emission to shade";
 }
 
-std::uint64_t voxel_count(const Volume& volume) {
-    return volume.voxel_count();
-}
-
 /// True when some data value in the volume's range maps to zero opacity (so a macrocell can be empty).
 bool has_transparent_range(const Scene& scene, const VolumeStatistics& statistics) {
     if (scene.transfer_function_2d) return true;  // widgets and contours leave most of the 2D domain transparent
-    const bool integer_data = scene.volume->type() != ScalarType::float32;
+    const bool integer_data = volume_type(scene) != ScalarType::float32;
     const std::size_t entries = ClassificationTable::recommended_entries(statistics.min, statistics.max, integer_data);
     const ClassificationTable table(scene.transfer_function, statistics.min, statistics.max,
                                     scene.transfer_function.opacity_unit_distance, entries);
@@ -71,10 +67,12 @@ const PlannedStage* RenderPlan::stage(std::string_view name) const {
 }
 
 RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
-    if (!scene.volume) throw Error("render plan: the scene's volume is not loaded");
-    const Volume& volume = *scene.volume;
-    const std::uint64_t voxels = voxel_count(volume);
-    const VolumeStatistics statistics = volume.statistics();
+    if (!scene.volume && !scene.bricked_volume) throw Error("render plan: the scene's volume is not loaded");
+    const VolumeGrid& volume = volume_grid(scene);
+    const ScalarType type = volume_type(scene);
+    const BrickedVolume* bricks = scene.bricked_volume.get();
+    const std::uint64_t voxels = volume.voxel_count();
+    const VolumeStatistics statistics = volume_statistics(scene);
     RenderPlan plan;
     plan.classification = scene.classification;
     plan.step = scene.sampling.step;
@@ -93,11 +91,22 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
         plan.stages.push_back({std::move(name), runs, per_frame && runs, std::move(why), runs ? bytes : 0});
     };
 
-    add("load", true, "the volume (" + std::string(to_string(volume.type())) + ")", volume.size_bytes());
-    add("value_range", true, "the classification tables span the data range", 0);
-    const bool converted = volume.type() == ScalarType::uint16 || volume.type() == ScalarType::int16;
-    add("float_conversion", converted,
-        converted ? "16-bit voxels are read as float" : "uint8 and float32 voxels are read directly", 4 * voxels);
+    if (bricks) {
+        const BrickLayout& layout = bricks->layout();
+        add("load", true,
+            "read in place (" + std::string(to_string(type)) + "), in bricks of " + std::to_string(layout.brick_size) +
+                "^3 voxels and ghosts " + std::to_string(layout.ghost.before) + "/" +
+                std::to_string(layout.ghost.after) + ", cached within the memory budget",
+            bricks->budget_bytes());
+        add("value_range", true, "measured when the file was opened, with the bricks' and macrocells' ranges", 0);
+        add("float_conversion", false, "bricks keep the file's type", 0);
+    } else {
+        add("load", true, "the volume (" + std::string(to_string(type)) + ")", voxels * scalar_size(type));
+        add("value_range", true, "the classification tables span the data range", 0);
+        const bool converted = type == ScalarType::uint16 || type == ScalarType::int16;
+        add("float_conversion", converted,
+            converted ? "16-bit voxels are read as float" : "uint8 and float32 voxels are read directly", 4 * voxels);
+    }
 
     // Gradients: for lighting (an emissive model with shading) and for a 2D transfer function.
     const bool lit = scene.shading.has_value() && emissive(scene.optics);
@@ -110,10 +119,11 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
     else if (scene.shading) gradient_why = "not needed: " + unlit_reason(scene.optics);
     else gradient_why = "not needed: unshaded, 1D transfer function";
     if (plan.gradients) gradient_why += " (" + std::string(to_string(scene.gradient)) + " operator)";
-    add("gradients", plan.gradients, gradient_why, 12 * voxels);
+    if (plan.gradients && bricks) gradient_why += ", per brick when a ray first reaches it, cached with the bricks";
+    add("gradients", plan.gradients, gradient_why, bricks ? 0 : 12 * voxels);
 
     // The classification table for the step (post), for a unit step (pre, MIP), or the pre-integration table.
-    const bool integer_data = volume.type() != ScalarType::float32;
+    const bool integer_data = type != ScalarType::float32;
     const std::uint64_t entries =
         ClassificationTable::recommended_entries(statistics.min, statistics.max, integer_data);
     if (plan.classification == Classification::preintegrated) {

@@ -112,15 +112,39 @@ std::optional<UnsupportedSetting> unsupported_by(const Scene& scene, RendererKin
     return std::nullopt;
 }
 
+// A volume read in place (larger than the memory budget: scene.h) renders on the CPU, which reads it brick by
+// brick; what needs a per-voxel array of the whole volume (pre-classified colours, the light volume, the
+// gradient-magnitude ranges of a 2D transfer function, the error budget's probe) is not in the bricked path yet.
+std::optional<UnsupportedSetting> unsupported_in_place(const Scene& scene, RendererKind kind) {
+    if (!scene.bricked_volume) return std::nullopt;
+    const std::string why = "a volume read in place (over the memory budget) ";
+    if (kind != RendererKind::cpu)
+        return UnsupportedSetting{"renderer", why + "renders on renderer cpu only, not " +
+                                                  std::string(to_string(kind)) + " (or raise --max-memory)"};
+    if (scene.classification == Classification::pre || scene.classification == Classification::pre_grey)
+        return UnsupportedSetting{"classification", why +
+                                                        "is classified per sample: use post or preintegrated, "
+                                                        "not " +
+                                                        std::string(to_string(scene.classification))};
+    if (scene.transfer_function_2d)
+        return UnsupportedSetting{"transfer_function", why + "takes a 1d transfer function"};
+    if (scene.shadows) return UnsupportedSetting{"shadows", why + "has no light volume yet (or raise --max-memory)"};
+    if (scene.sampling_max_error)
+        return UnsupportedSetting{"sampling.max_error", why +
+                                                            "takes a 'step' (the error model probes the whole "
+                                                            "volume)"};
+    return std::nullopt;
+}
+
 // With the volume loaded, the step against it (ray_sampling.h): the slicing renderers build a polygon per slice
 // (gl2d only with interpolated slices, else one per voxel layer); sampling.max_error chooses its own step.
 std::optional<UnsupportedSetting> unsupported_step(const Scene& scene, RendererKind kind) {
-    if (!scene.volume || scene.sampling_max_error) return std::nullopt;
+    if ((!scene.volume && !scene.bricked_volume) || scene.sampling_max_error) return std::nullopt;
     const bool slices_per_step =
         kind == RendererKind::gl3d || (kind == RendererKind::gl2d && scene.gl.interpolate_slices);
-    const auto problem = slices_per_step
-                             ? step_problem(*scene.volume, scene.sampling.step, max_slices_per_frame, "slices")
-                             : step_problem(*scene.volume, scene.sampling.step);
+    const VolumeGrid& grid = volume_grid(scene);
+    const auto problem = slices_per_step ? step_problem(grid, scene.sampling.step, max_slices_per_frame, "slices")
+                                         : step_problem(grid, scene.sampling.step);
     if (!problem) return std::nullopt;
     return UnsupportedSetting{"sampling.step", *problem};
 }
@@ -131,6 +155,7 @@ std::optional<UnsupportedSetting> unsupported_setting(const Scene& scene, Render
     if (auto anywhere = unsupported_anywhere(scene)) return anywhere;
     if (auto max_error = unsupported_max_error(scene, kind)) return max_error;
     if (auto renderer = unsupported_by(scene, kind)) return renderer;
+    if (auto in_place = unsupported_in_place(scene, kind)) return in_place;
     return unsupported_step(scene, kind);
 }
 

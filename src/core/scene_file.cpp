@@ -433,7 +433,7 @@ Scene load_scene(const std::filesystem::path& scene_path, std::span<const std::s
     text << file.rdbuf();
     Scene scene = parse_scene(text.str(), scene_path, overrides);
     try {
-        scene.volume = std::make_shared<const Volume>(load_scene_volume(scene.volume_source, load_options));
+        load_scene_volume_into(scene, load_options);
     } catch (const Error& e) {
         // The loader names the volume file; say which scene asked for it too.
         throw Error(scene_path.string() + ": volume: " + e.what());

@@ -117,6 +117,20 @@ void write_little_endian(const Volume& volume, const std::filesystem::path& path
 Volume load_volume(const std::filesystem::path& path, const LoadOptions& options) {
     try {
         return dispatch(path, options);
+    } catch (const io::OverBudget& error) {
+        // What to do instead: a file whose voxels lie uncompressed renders read in place; any other is converted
+        // to one first, by streaming where its format allows (volume_convert.h).
+        std::optional<VoxelFileLayout> layout;
+        try {
+            layout = in_place_layout(path, options);
+        } catch (const Error&) {
+        }
+        if (layout)
+            throw Error(std::string(error.what()) +
+                        " (volren render reads it in place, brick by brick, within the "
+                        "budget)");
+        throw Error(std::string(error.what()) + " (volren convert " + io::one_line(path.string()) +
+                    " OUT.nrrd writes it uncompressed, which volren render reads in place within the budget)");
     } catch (const std::bad_alloc&) {
         // A reader's own buffers (VTK's) can still run out after the budget check passed.
         throw Error(io::message(path, "out of memory while reading"));

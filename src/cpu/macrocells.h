@@ -18,6 +18,7 @@
 
 #include "parallel.h"
 
+#include <volren/core/bricked_volume.h>
 #include <volren/core/ray.h>
 #include <volren/core/ray_sampling.h>
 
@@ -43,6 +44,16 @@ public:
     template <class Value, class GradientMagnitude>
     MacrocellGrid(const SampleGrid& grid, const Value& value, const GradientMagnitude& gradient_magnitude,
                   bool track_gradient, int filter_behind, int filter_reach);
+
+    /// The cells of a bricked volume, whose value ranges it measured when it was opened over the same support
+    /// (BrickedVolume::macrocell_ranges); gradients are not tracked.
+    MacrocellGrid(const SampleGrid& grid, const BrickedVolume& bricks)
+        : cell_dims_(bricks.macrocell_counts()), max_position_(grid.max_position) {
+        ranges_.reserve(bricks.macrocell_ranges().size());
+        for (const BrickRange& range : bricks.macrocell_ranges())
+            ranges_.push_back({range.min, range.max, 0.0f});
+        cells_.assign(ranges_.size(), 0);
+    }
 
     /// Marks each cell empty or not with predicate(range); cheap (one call per cell).
     void classify(const std::function<bool(const CellRange&)>& is_empty);

@@ -39,7 +39,7 @@ class PacketMarcher {
     using DU = hn::RebindToUnsigned<D>;
     using V = hn::Vec<D>;
     using VI = hn::Vec<DI>;
-    using Classifier = PostClassifier<Voxel, FilterKind::trilinear, shaded, false, false, grey>;
+    using Classifier = PostClassifier<FlatSampler<Voxel>, FilterKind::trilinear, shaded, false, false, grey>;
     using Colour = typename Classifier::Colour;
 
 public:
@@ -48,7 +48,10 @@ public:
         : frame_(frame),
           data_(frame.data),
           voxels_(voxels),
-          classify_{frame.data, voxels, frame.terms, nullptr},
+          classify_{frame.data,
+                    FlatSampler<Voxel>{voxels, frame.data.plan.gradients ? frame.data.gradients().data() : nullptr,
+                                       &frame.data.grid, frame.data.cubic},
+                    frame.terms, nullptr},
           rect_(rect),
           image_(image),
           counts_(counts),
@@ -406,6 +409,7 @@ std::string scalar_reason(const CpuRaycasterData& data, bool shadowed) {
     if (data.classification != Classification::post) return "the classification is not post";
     if (data.table_2d) return "the transfer function is two-dimensional";
     if (data.filter_kind != FilterKind::trilinear) return "the filter is not trilinear";
+    if (data.bricks) return "the volume is read in place, in bricks: the packet kernel reads a volume in memory";
     if (shadowed) return "shadows are not in the packet kernel";
     if (data.shading && data.shading->shininess > specular_table_max_shininess)
         return "the shininess is above the specular table's 256";

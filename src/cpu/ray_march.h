@@ -20,6 +20,7 @@
 #include "raycaster_data.h"
 #include "reconstruction.h"
 #include "shading.h"
+#include "voxel_sampler.h"
 
 namespace volren::cpu {
 
@@ -241,24 +242,26 @@ private:
 
 // Post-classification: reconstruct the scalar (and gradient), look the table up, shade.
 // grey: every colour of the (1D) transfer function is grey, so one channel is classified, shaded and composited.
-template <class Voxel, FilterKind filter, bool shaded, bool two_dimensional, bool shadowed, bool grey>
+// Sampler: where the voxels come from (voxel_sampler.h).
+template <class Sampler, FilterKind filter, bool shaded, bool two_dimensional, bool shadowed, bool grey>
 struct PostClassifier {
     using Colour = std::conditional_t<grey, float, glm::vec3>;
+    using Voxel = typename Sampler::voxel_type;
     const CpuRaycasterData& data;
-    const Voxel* voxels;
+    Sampler sampler;
     ShadingTerms terms;
     const LightVolume* light;  ///< shadowed: the transmittance towards the light (eq. 3.7)
 
     [[gnu::always_inline]] bool operator()(const glm::vec3& p, BasicSample<Colour>& sample) const {
-        const auto footprint = locate<filter>(data.grid, p, data.cubic);
-        const float value = reconstruct<float, filter>(voxels, data.grid, footprint);
+        const auto footprint = sampler.template locate<filter>(p);
+        const float value = sampler.template value<filter>(footprint);
         // A reconstruction touching a NaN or Inf voxel is not finite: such a sample is transparent.
         if constexpr (std::is_floating_point_v<Voxel>)
             if (!std::isfinite(value)) return false;
         glm::vec4 entry;
         glm::vec3 gradient(0.0f);
         if constexpr (two_dimensional) {
-            gradient = reconstruct<glm::vec3, filter>(data.gradients().data(), data.grid, footprint);
+            gradient = sampler.template gradient<filter>(footprint);
             entry = data.table_2d->lookup(value, glm::length(gradient));
         } else {
             entry = data.table_1d->lookup(value);
@@ -270,8 +273,7 @@ struct PostClassifier {
         float light_transmittance = 1.0f;
         if constexpr (shadowed) light_transmittance = light->transmittance(p);
         if constexpr (shaded) {
-            if constexpr (!two_dimensional)
-                gradient = reconstruct<glm::vec3, filter>(data.gradients().data(), data.grid, footprint);
+            if constexpr (!two_dimensional) gradient = sampler.template gradient<filter>(footprint);
             colour = shade(colour, gradient, terms, light_transmittance);
         } else if constexpr (shadowed) {
             colour *= light_transmittance;

@@ -82,8 +82,8 @@ RayOutcome march_points(const CpuRaycasterData& data, const Classifier& classify
 // Maximum intensity projection: the largest reconstructed scalar on the ray, classified once with the transfer
 // function's own (unit-distance) opacity. Every lattice sample is read: neither early termination nor empty-space
 // skipping applies (a transparent cell may still hold the maximum).
-template <class Voxel, FilterKind filter>
-RayOutcome march_maximum(const CpuRaycasterData& data, const Voxel* voxels, const Ray& world_ray, float jitter) {
+template <class Sampler, FilterKind filter>
+RayOutcome march_maximum(const CpuRaycasterData& data, const Sampler& sampler, const Ray& world_ray, float jitter) {
     RayOutcome outcome;
     const auto lattice_or_miss = make_lattice(data, world_ray, jitter);
     if (!lattice_or_miss) return outcome;
@@ -92,7 +92,7 @@ RayOutcome march_maximum(const CpuRaycasterData& data, const Voxel* voxels, cons
     float maximum = -std::numeric_limits<float>::infinity();
     auto visit = [&](const glm::vec3& p) {
         ++outcome.samples;
-        const float value = reconstruct<float, filter>(voxels, data.grid, locate<filter>(data.grid, p, data.cubic));
+        const float value = sampler.template value<filter>(sampler.template locate<filter>(p));
         // A non-finite reconstruction (NaN or Inf voxels) is no sample; std::max would let NaN through.
         if (std::isfinite(value) && value > maximum) maximum = value;
     };
@@ -141,9 +141,10 @@ struct PreClassifier {
 // Pre-integrated classification (Engel, Kraus & Ertl 2001): per segment, the integral for the scalar at its
 // front and back (PreintegrationTable::segment: exact opacity from the extinction's antiderivative). Shading uses
 // the mean of the gradients at both ends (see docs/pipelines.md).
-template <Optics model, class Voxel, FilterKind filter, bool shaded, bool shadowed>
-RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, const ShadingTerms& terms,
+template <Optics model, class Sampler, FilterKind filter, bool shaded, bool shadowed>
+RayOutcome march_segments(const CpuRaycasterData& data, const Sampler& sampler, const ShadingTerms& terms,
                           const LightVolume* light, const Ray& world_ray, float jitter) {
+    using Voxel = typename Sampler::voxel_type;
     RayOutcome outcome;
     const auto lattice_or_miss = make_lattice(data, world_ray, jitter);
     if (!lattice_or_miss) return outcome;
@@ -159,10 +160,9 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Voxel* voxels, con
         float light_transmittance;
     };
     auto read = [&](const glm::vec3& p) {
-        const auto footprint = locate<filter>(data.grid, p, data.cubic);
-        End end{reconstruct<float, filter>(voxels, data.grid, footprint), glm::vec3(0.0f), 1.0f};
-        if constexpr (shaded)
-            end.gradient = reconstruct<glm::vec3, filter>(data.gradients().data(), data.grid, footprint);
+        const auto footprint = sampler.template locate<filter>(p);
+        End end{sampler.template value<filter>(footprint), glm::vec3(0.0f), 1.0f};
+        if constexpr (shaded) end.gradient = sampler.template gradient<filter>(footprint);
         if constexpr (shadowed) end.light_transmittance = light->transmittance(p);
         return end;
     };
@@ -287,13 +287,17 @@ struct Frame {
     const LightVolume* light;  ///< null without shadows (or, pre-classified, baked into the voxels already)
     Image& image;
     FrameCounters& counters;
+    int bricks_per_tile = 1;  ///< a volume read in place: the bricks each tile may hold pinned (BrickSampler)
 
-    template <class MarchRay>
-    void tiles(const MarchRay& march_ray) const {
+    /// make_march_ray() is called once per tile: the marcher it returns (with its copy of the classifier or
+    /// sampler, whose brick pins are the tile's own) marches that tile's rays.
+    template <class MakeMarchRay>
+    void tiles(const MakeMarchRay& make_march_ray) const {
         const glm::vec3 background(settings.background);
         render_tiles(
             settings, options,
             [&](const PixelRect& rect, TileCounts& counts) {
+                const auto march_ray = make_march_ray();
                 march_tile_rays(rays, background, data.jitter, march_ray, rect, image, counts);
             },
             counters);
@@ -301,67 +305,97 @@ struct Frame {
 
     template <Optics model, class Classifier>
     void points(const Classifier& classifier) const {
-        tiles([&](const Ray& ray, float jitter) { return march_points<model>(data, classifier, ray, jitter); });
+        tiles([&] {
+            return [this, classifier](const Ray& ray, float jitter) {
+                return march_points<model>(data, classifier, ray, jitter);
+            };
+        });
     }
 
-    template <Optics model, class Voxel, FilterKind filter, bool shaded, bool shadowed>
-    void with_lighting(const Voxel* voxels) const {
+    template <Optics model, class Sampler, FilterKind filter, bool shaded, bool shadowed>
+    void with_lighting(const Sampler& sampler) const {
         if (data.classification == Classification::preintegrated) {
             // The table integrates emission with absorption: emission-only scenes are rejected when parsed.
             if constexpr (model != Optics::emission)
-                tiles([&](const Ray& ray, float jitter) {
-                    return march_segments<model, Voxel, filter, shaded, shadowed>(data, voxels, terms, light, ray,
-                                                                                  jitter);
+                tiles([&] {
+                    return [this, sampler](const Ray& ray, float jitter) {
+                        return march_segments<model, Sampler, filter, shaded, shadowed>(data, sampler, terms, light,
+                                                                                        ray, jitter);
+                    };
                 });
             return;
         }
         if (data.table_2d) {
-            points<model>(PostClassifier<Voxel, filter, shaded, true, shadowed, false>{data, voxels, terms, light});
+            // A bricked volume takes 1D transfer functions only (renderer_capabilities.cpp).
+            if constexpr (!Sampler::bricked)
+                points<model>(
+                    PostClassifier<Sampler, filter, shaded, true, shadowed, false>{data, sampler, terms, light});
             return;
         }
         with_constant(data.plan.colour_channels == 1, [&](auto grey) {
-            points<model>(PostClassifier<Voxel, filter, shaded, false, shadowed, decltype(grey)::value>{data, voxels,
-                                                                                                        terms, light});
+            points<model>(PostClassifier<Sampler, filter, shaded, false, shadowed, decltype(grey)::value>{
+                data, sampler, terms, light});
         });
     }
 
-    template <Optics model, class Voxel, FilterKind filter>
-    void with_model(const Voxel* voxels) const {
-        if (data.classification == Classification::pre)
-            return points<model>(PreClassifier<filter, false>{data, *preclassified});
-        if (data.classification == Classification::pre_grey)
-            return points<model>(PreClassifier<filter, true>{data, *preclassified});
+    template <Optics model, class Sampler, FilterKind filter>
+    void with_model(const Sampler& sampler) const {
+        if constexpr (!Sampler::bricked) {  // pre-classification and shadows read whole-volume arrays
+            if (data.classification == Classification::pre)
+                return points<model>(PreClassifier<filter, false>{data, *preclassified});
+            if (data.classification == Classification::pre_grey)
+                return points<model>(PreClassifier<filter, true>{data, *preclassified});
+        }
         if constexpr (model == Optics::absorption) {
-            with_lighting<model, Voxel, filter, false, false>(voxels);  // no emission: nothing to light or shadow
+            with_lighting<model, Sampler, filter, false, false>(sampler);  // no emission: nothing to light or shadow
+        } else if constexpr (Sampler::bricked) {
+            with_constant(data.shading.has_value(), [&](auto shaded) {
+                with_lighting<model, Sampler, filter, decltype(shaded)::value, false>(sampler);
+            });
         } else {
             with_constant(data.shading.has_value(), [&](auto shaded) {
                 with_constant(light != nullptr, [&](auto shadowed) {
-                    with_lighting<model, Voxel, filter, decltype(shaded)::value, decltype(shadowed)::value>(voxels);
+                    with_lighting<model, Sampler, filter, decltype(shaded)::value, decltype(shadowed)::value>(sampler);
                 });
             });
         }
     }
 
-    template <class Voxel, FilterKind filter>
-    void with_filter(const Voxel* voxels) const {
+    template <class Sampler, FilterKind filter>
+    void with_filter(const Sampler& sampler) const {
         switch (data.optics) {
-        case Optics::emission_absorption: with_model<Optics::emission_absorption, Voxel, filter>(voxels); break;
-        case Optics::absorption: with_model<Optics::absorption, Voxel, filter>(voxels); break;
-        case Optics::emission: with_model<Optics::emission, Voxel, filter>(voxels); break;
+        case Optics::emission_absorption: with_model<Optics::emission_absorption, Sampler, filter>(sampler); break;
+        case Optics::absorption: with_model<Optics::absorption, Sampler, filter>(sampler); break;
+        case Optics::emission: with_model<Optics::emission, Sampler, filter>(sampler); break;
         case Optics::maximum_intensity:
-            tiles(
-                [&](const Ray& ray, float jitter) { return march_maximum<Voxel, filter>(data, voxels, ray, jitter); });
+            tiles([&] {
+                return [this, sampler](const Ray& ray, float jitter) {
+                    return march_maximum<Sampler, filter>(data, sampler, ray, jitter);
+                };
+            });
             break;
+        }
+    }
+
+    template <class Sampler>
+    void with_sampler(const Sampler& sampler) const {
+        switch (data.filter_kind) {
+        case FilterKind::nearest: with_filter<Sampler, FilterKind::nearest>(sampler); break;
+        case FilterKind::trilinear: with_filter<Sampler, FilterKind::trilinear>(sampler); break;
+        case FilterKind::cubic: with_filter<Sampler, FilterKind::cubic>(sampler); break;
         }
     }
 
     template <class Voxel>
     void with_voxels(const Voxel* voxels) const {
-        switch (data.filter_kind) {
-        case FilterKind::nearest: with_filter<Voxel, FilterKind::nearest>(voxels); break;
-        case FilterKind::trilinear: with_filter<Voxel, FilterKind::trilinear>(voxels); break;
-        case FilterKind::cubic: with_filter<Voxel, FilterKind::cubic>(voxels); break;
-        }
+        const glm::vec3* gradients = data.prepared->has_gradients() ? data.gradients().data() : nullptr;
+        with_sampler(FlatSampler<Voxel>{voxels, gradients, &data.grid, data.cubic});
+    }
+
+    template <class Voxel>
+    void with_bricks() const {
+        with_sampler(
+            BrickSampler<Voxel>(*data.bricks, data.grid.dims, data.cubic, data.plan.gradients, bricks_per_tile));
     }
 
     void run() const {
@@ -371,6 +405,15 @@ struct Frame {
                 settings, options,
                 [&](const PixelRect& rect, TileCounts& counts) { march_tile_packets(frame, rect, image, counts); },
                 counters);
+            return;
+        }
+        if (data.bricks) {
+            switch (data.bricks->type()) {
+            case ScalarType::uint8: with_bricks<std::uint8_t>(); break;
+            case ScalarType::uint16: with_bricks<std::uint16_t>(); break;
+            case ScalarType::int16: with_bricks<std::int16_t>(); break;
+            case ScalarType::float32: with_bricks<float>(); break;
+            }
             return;
         }
         if (data.volume->type() == ScalarType::uint8) with_voxels(data.volume->data<std::uint8_t>().data());
@@ -413,10 +456,27 @@ const RenderPlan& CpuRaycaster::plan() const {
 Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, const RenderOptions& options,
                            RenderStats* stats) const {
     // Every ray marches in the volume's frame (Volume::to_frame), where the volume is an axis-aligned box.
-    const CameraRays rays = CameraRays(camera, settings.width, settings.height).in_frame_of(*data_->volume);
+    const CameraRays rays = CameraRays(camera, settings.width, settings.height).in_frame_of(*data_->volume_grid);
     Image image(settings.width, settings.height);
     FrameCounters counters;
     const int threads = options.threads > 0 ? options.threads : detail::max_concurrency();
+    int bricks_per_tile = 1;
+    if (data_->bricks) {
+        // Each thread's tile holds one brick of values (and one of gradients) at a time: the cache must hold as
+        // many at once, or a tile would wait for a brick no tile lets go of.
+        const BrickedVolume& bricks = *data_->bricks;
+        const std::uint64_t per_thread =
+            bricks.brick_bytes() + (data_->plan.gradients ? bricks.gradient_brick_bytes() : 0);
+        if (per_thread * static_cast<std::uint64_t>(threads) > bricks.budget_bytes())
+            throw Error("memory budget of " + std::to_string(bricks.budget_bytes() >> 10) + " KiB holds fewer bricks " +
+                        "than " + std::to_string(threads) + " threads use at once (" +
+                        std::to_string(per_thread >> 10) + " KiB each): raise --max-memory or lower --threads");
+        // Up to half the budget pinned by the tiles (each keeps the bricks its rays last crossed), the rest for the
+        // cache to keep bricks that tiles let go of.
+        bricks_per_tile = static_cast<int>(
+            std::clamp<std::uint64_t>(bricks.budget_bytes() / 2 / (per_thread * static_cast<std::uint64_t>(threads)), 1,
+                                      BrickSampler<std::uint8_t>::max_pinned));
+    }
     const auto start = Clock::now();
     ShadingTerms terms;
     if (data_->shading) terms = make_shading_terms(*data_->shading, rays.view_direction());
@@ -446,8 +506,9 @@ Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, 
                  per_frame->rgba.size() * sizeof(glm::vec4) + per_frame->grey.size() * sizeof(glm::vec2), true});
         }
         // Pre-classified voxels carry their shadows already.
-        Frame{*data_, rays,    settings, options, terms, preclassified, data_->pre_classified() ? nullptr : light,
-              image,  counters}
+        Frame{
+            *data_, rays,     settings,       options, terms, preclassified, data_->pre_classified() ? nullptr : light,
+            image,  counters, bricks_per_tile}
             .run();
     });
     if (stats) {
@@ -463,6 +524,12 @@ Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, 
         stats->kernel = data_->kernel.description;
         stats->lanes = data_->kernel.lanes;
         stats->stages = data_->stages;
+        if (data_->bricks) {
+            const BrickCacheStats cache = data_->bricks->cache_stats();
+            stats->bricks = BrickFrameStats{
+                data_->bricks->layout().brick_size, cache.loads, cache.hits, cache.evictions, cache.peak_resident_bytes,
+                data_->bricks->budget_bytes()};
+        }
         stats->stages.insert(stats->stages.end(), frame_stages.begin(), frame_stages.end());
     }
     return image;

@@ -67,7 +67,7 @@ cpu::LightVolume CpuRaycasterData::build_light_volume(const glm::dvec3& to_light
 void CpuRaycasterData::set_sampling(double step_voxels, double early_termination_threshold) {
     if (classification != Classification::post || optics == Optics::maximum_intensity)
         throw Error("sampling: only a post-classified emissive or absorbing scene can be re-sampled");
-    step_world = checked_step_world(*volume, step_voxels);
+    step_world = checked_step_world(*volume_grid, step_voxels);
     early_termination = termination_threshold(early_termination_threshold);
     tables->set_step(step_world);
     point_at_tables();
@@ -78,7 +78,7 @@ void CpuRaycasterData::set_sampling(double step_voxels, double early_termination
 CpuRaycasterData::CpuRaycasterData(const Scene& scene_to_render, const StageForcing& stage_forcing)
     : scene(scene_to_render), forcing(stage_forcing) {
     const auto start = Clock::now();
-    if (!scene.volume) throw Error("cpu renderer: the scene's volume is not loaded");
+    if (!scene.volume && !scene.bricked_volume) throw Error("cpu renderer: the scene's volume is not loaded");
     // Scenes built in code skip the parser, which refuses what the kernels cannot render.
     require_supported(scene, RendererKind::cpu);
     plan = make_render_plan(scene, forcing);
@@ -86,11 +86,14 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene_to_render, const StageForc
     shadows = scene.shadows.has_value();
     light_stride = scene.shadows ? scene.shadows->stride() : 1;
     volume = scene.volume;
-    grid = cpu::SampleGrid(volume->dims());
-    spacing = volume->spacing();
-    origin = volume->origin();
+    bricks = scene.bricked_volume;
+    volume_grid = &volren::volume_grid(scene);
+    grid = cpu::SampleGrid(volume_grid->dims());
+    spacing = volume_grid->spacing();
+    origin = volume_grid->origin();
     classification = plan.classification;
-    if (plan.shading && scene.shading) shading = scene.shading->in_frame_of(*volume);  // rays march in the frame
+    // Rays march in the grid's frame.
+    if (plan.shading && scene.shading) shading = scene.shading->in_frame_of(*volume_grid);
     early_termination = termination_threshold(plan.early_termination);
     jitter = scene.sampling.jitter;
     switch (scene.filter) {
@@ -105,7 +108,7 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene_to_render, const StageForc
         cubic = &cpu::catmull_rom_kernel;
         break;
     }
-    step_world = checked_step_world(*volume, plan.step);
+    step_world = checked_step_world(*volume_grid, plan.step);
     prepare_volume();
     prepare_classification();
     kernel = cpu::choose_kernel(*this, shadows, forcing.scalar_kernel);
@@ -113,6 +116,22 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene_to_render, const StageForc
 }
 
 void CpuRaycasterData::prepare_volume() {
+    if (bricks) {
+        // The scene's bricks were made for its filter and gradient operator; a forced filter or operator (the
+        // sampling pilot, a test) needs its own ghosts: bricks of the same file for them.
+        const BrickSpec& spec = bricks->spec();
+        const bool fits = spec.filter == scene.filter && (!plan.gradients || spec.gradients == scene.gradient);
+        if (!fits) {
+            if (!bricks->file())
+                throw Error("cpu renderer: the scene's bricks were made for another filter or gradient operator");
+            const auto start = Clock::now();
+            bricks = std::make_shared<const BrickedVolume>(
+                bricks->file(), BrickSpec{spec.brick_size, scene.filter, scene.gradient}, bricks->budget_bytes());
+            volume_stages = {{"bricks", seconds_since(start), 0, false}};
+        }
+        volume_grid = &bricks->grid();
+        return;
+    }
     prepared.emplace(volume);
     if (plan.gradients) prepared->prepare_gradients(scene.gradient);
     setup_breakdown.gradients = prepared->gradient_seconds();
@@ -137,8 +156,12 @@ void CpuRaycasterData::prepare_classification() {
     };
     const ClassificationTableSpec spec{classification, optics, pre_classified() || plan.light_volume,
                                        scene.preintegration.resolution};
-    const ClassificationDomain domain{prepared->statistics().min, prepared->statistics().max,
-                                      volume->type() != ScalarType::float32, prepared->max_gradient_magnitude()};
+    // A bricked volume's range was measured when it was opened; it takes 1D transfer functions only, so no
+    // gradient magnitude bounds a table.
+    const VolumeStatistics& statistics = bricks ? bricks->statistics() : prepared->statistics();
+    const ClassificationDomain domain{statistics.min, statistics.max,
+                                      (bricks ? bricks->type() : volume->type()) != ScalarType::float32,
+                                      bricks ? 0.0f : prepared->max_gradient_magnitude()};
     tables.emplace(scene.transfer_function, scene.transfer_function_2d, spec, domain, step_world);
     point_at_tables();
     setup_breakdown.tables = seconds_since(stage);
@@ -146,7 +169,7 @@ void CpuRaycasterData::prepare_classification() {
 
     light_volume.reset();
     if (plan.light_volume && !plan.light_volume_per_frame) {
-        light_volume = build_light_volume(scene.shading->in_frame_of(*volume).light_direction);
+        light_volume = build_light_volume(scene.shading->in_frame_of(*volume_grid).light_direction);
         record("light_volume", light_volume->bytes());
     }
     preclassified.reset();
@@ -164,7 +187,14 @@ void CpuRaycasterData::prepare_classification() {
         const int behind = filter_kind == cpu::FilterKind::cubic ? 1 : 0;
         const int reach = filter_kind == cpu::FilterKind::cubic ? 2 : 1;
         const bool overshoot = cubic == &cpu::catmull_rom_kernel;
-        if (pre_classified()) {
+        if (bricks) {
+            macrocells = cpu::MacrocellGrid(grid, *bricks);
+            macrocells.classify([&](cpu::CellRange range) {
+                if (overshoot) range = widen_for_overshoot(range);
+                if (preintegration) return preintegration->transparent_over(range.value_min, range.value_max);
+                return table_1d->transparent_over(range.value_min, range.value_max);
+            });
+        } else if (pre_classified()) {
             // Opacity is fixed per voxel: a cell is empty when every voxel its samples can read is transparent.
             macrocells = cpu::MacrocellGrid(
                 grid, [this](std::size_t n) { return base_classification(n).a; }, [](std::size_t) { return 0.0f; },
@@ -212,8 +242,9 @@ void CpuRaycasterData::set_transfer_functions(const TransferFunction1D& function
     // What the plan decides from the transfer function: shading (an emissive model), macrocells (a transparent
     // range), the colour channels; the gradients only where a new plan needs them and the old had none.
     shading.reset();
-    if (plan.shading && scene.shading) shading = scene.shading->in_frame_of(*volume);
-    if (plan.gradients && !prepared->has_gradients()) {
+    if (plan.shading && scene.shading) shading = scene.shading->in_frame_of(*volume_grid);
+    if (bricks && plan.gradients && !bricks->spec().gradients) prepare_volume();  // bricks with gradient ghosts
+    if (!bricks && plan.gradients && !prepared->has_gradients()) {
         prepared->prepare_gradients(scene.gradient);
         setup_breakdown.gradients = prepared->gradient_seconds();
         volume_stages = prepared->stages();

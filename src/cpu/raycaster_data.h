@@ -62,7 +62,11 @@ public:
     Optics optics = Optics::emission_absorption;
     bool shadows = false;  ///< samples read the light volume (a forced light volume alone is built, not read)
 
-    std::shared_ptr<const Volume> volume;
+    std::shared_ptr<const Volume> volume;  ///< null for a volume read in place (bricks)
+    /// Set instead of volume for a volume read in place: the scene's bricks, or this renderer's own when it needs
+    /// other ghosts (a filter or gradient operator the scene's bricks were not made for).
+    std::shared_ptr<const BrickedVolume> bricks;
+    const VolumeGrid* volume_grid = nullptr;  ///< the grid of volume or bricks
     cpu::SampleGrid grid;
     glm::dvec3 spacing{1.0};
     glm::dvec3 origin{0.0};

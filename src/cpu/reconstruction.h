@@ -29,6 +29,9 @@ struct SampleGrid {
     std::size_t slice = 0;  ///< dims.x * dims.y
 
     explicit SampleGrid(glm::ivec3 grid_dims = glm::ivec3(1));
+    /// The grid of a volume of grid_dims (the clamps above), addressed in a brick of padded^3 stored voxels: what a
+    /// footprint located relative to the brick's first stored voxel indexes (bricked_volume.h).
+    SampleGrid(glm::ivec3 grid_dims, int padded);
     std::size_t index(int i, int j, int k) const {
         return static_cast<std::size_t>(i) + row * static_cast<std::size_t>(j) + slice * static_cast<std::size_t>(k);
     }
@@ -41,6 +44,13 @@ inline SampleGrid::SampleGrid(glm::ivec3 grid_dims)
       stride_x(grid_dims.x > 1 ? 1 : 0),
       row(static_cast<std::size_t>(grid_dims.x)),
       slice(static_cast<std::size_t>(grid_dims.x) * static_cast<std::size_t>(grid_dims.y)) {
+    stride_y = grid_dims.y > 1 ? row : 0;
+    stride_z = grid_dims.z > 1 ? slice : 0;
+}
+
+inline SampleGrid::SampleGrid(glm::ivec3 grid_dims, int padded) : SampleGrid(grid_dims) {
+    row = static_cast<std::size_t>(padded);
+    slice = row * row;
     stride_y = grid_dims.y > 1 ? row : 0;
     stride_z = grid_dims.z > 1 ? slice : 0;
 }
@@ -84,17 +94,21 @@ struct Footprint<FilterKind::cubic> {
 // itself in the raycaster's large kernels, calls some of them out of line (spilling every vector register around
 // the call) and flips that choice with unrelated edits, moving a frame's cost by 10% (docs/vtk-race.md).
 
-/// The footprint of position p (index space, clamped into the grid).
+/// The footprint of position p (index space, clamped into the grid). Its voxel offsets count from voxel `origin`
+/// (the first stored voxel of a brick; 0 for a whole volume in memory), in the grid's strides; the weights do not
+/// depend on it.
 template <FilterKind kind>
 [[gnu::always_inline]] inline Footprint<kind> locate(const SampleGrid& grid, glm::vec3 p,
-                                                     const CubicKernel* cubic = nullptr) {
+                                                     const CubicKernel* cubic = nullptr,
+                                                     const glm::ivec3& origin = glm::ivec3(0)) {
     p = glm::clamp(p, glm::vec3(0.0f), grid.max_position);
     if constexpr (kind == FilterKind::nearest) {
-        const glm::ivec3 n = glm::min(glm::ivec3(p + 0.5f), grid.dims - 1);
+        const glm::ivec3 n = glm::min(glm::ivec3(p + 0.5f), grid.dims - 1) - origin;
         return {grid.index(n.x, n.y, n.z)};
     } else if constexpr (kind == FilterKind::trilinear) {
         const glm::ivec3 lower = glm::min(glm::ivec3(p), grid.max_base);
-        return {grid.index(lower.x, lower.y, lower.z), p - glm::vec3(lower)};
+        const glm::ivec3 base = lower - origin;
+        return {grid.index(base.x, base.y, base.z), p - glm::vec3(lower)};
     } else {
         Footprint<FilterKind::cubic> footprint;
         const glm::ivec3 lower = glm::min(glm::ivec3(p), grid.max_base);
@@ -107,7 +121,7 @@ template <FilterKind kind>
             const float powers[4] = {s * s * s, s * s, s, 1.0f};
             for (int n = 0; n < 4; ++n) {
                 // Border voxels are replicated: indices clamp into the grid.
-                const int index = std::clamp(lower[axis] - 1 + n, 0, grid.dims[axis] - 1);
+                const int index = std::clamp(lower[axis] - 1 + n, 0, grid.dims[axis] - 1) - origin[axis];
                 (*offsets[axis])[n] = static_cast<std::size_t>(index) * strides[axis];
                 float w = 0.0f;
                 for (int m = 0; m < 4; ++m)

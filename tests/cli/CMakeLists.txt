@@ -21,7 +21,7 @@ function(volren_cli_test name expect match)
   set_tests_properties(cli.${name} PROPERTIES LABELS cli TIMEOUT 180)
 endfunction()
 
-foreach(sub render info generate plan)
+foreach(sub render info generate plan convert)
   volren_cli_test(help_${sub} success "Usage" COMMAND ${cli} ${sub} --help)
 endforeach()
 volren_cli_test(help success "render.*info.*generate" COMMAND ${cli} --help)
@@ -83,10 +83,25 @@ volren_cli_test(memory_budget error "memory budget"
 volren_cli_test(render_memory_budget_generated error "volume: generate: sphere.*exceeds the memory budget"
                 COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 100M
                         "--set" "volume.dims=[512,512,512]" --set volume.type=uint16)
-volren_cli_test(render_memory_budget_file error "budget64.nrrd.*memory budget"
+# A volume over --max-memory (issue 17): an uncompressed file renders read in place, in bricks cached within the
+# budget (--stats says so); a compressed one is refused naming the budget and the command that converts it; a
+# budget below the bricks two threads hold at once is refused before the frame.
+volren_cli_test(render_memory_budget_file success "\"bricks\":\\{.*\"budget_bytes\":409600.*\"evictions\""
                 SETUP ${cli} generate sphere -o ${work}/budget64.nrrd --dims 64 64 64 --type uint16
-                COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 100K
+                COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 400K --brick-size 16
+                        --threads 2 --stats -q "--set" "volume={\"path\":\"${work}/budget64.nrrd\"}")
+volren_cli_test(render_memory_budget_compressed error
+                "mni152_t1_1mm.nii.gz: volume of 197x233x189 voxels needs 8.3 MiB, more than the memory budget of 1.0 MiB \\(volren convert .*OUT.nrrd"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 1M
+                        "--set" "volume={\"path\":\"${PROJECT_SOURCE_DIR}/datasets/mni152_t1_1mm.nii.gz\"}")
+volren_cli_test(render_memory_budget_too_small_for_bricks error "memory budget of 100 KiB holds fewer bricks than 2 threads"
+                SETUP ${cli} generate sphere -o ${work}/budget64.nrrd --dims 64 64 64 --type uint16
+                COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 100K --threads 2
                         "--set" "volume={\"path\":\"${work}/budget64.nrrd\"}")
+volren_cli_test(convert_compressed success "wrote .*head.nrrd \\(197x233x189 uint8, loaded whole"
+                COMMAND ${cli} convert ${PROJECT_SOURCE_DIR}/datasets/mni152_t1_1mm.nii.gz ${work}/head.nrrd)
+volren_cli_test(convert_needs_nrrd error "out.png: the output must be a .nrrd file"
+                COMMAND ${cli} convert ${PROJECT_SOURCE_DIR}/datasets/mni152_t1_1mm.nii.gz ${work}/out.png)
 
 # glray through the CLI, on each headless context: --stats carries what a benchmark needs (frame seconds, samples,
 # the shader variant); settings it cannot honour are one-line errors naming the key. Skipped without a context.

@@ -122,6 +122,8 @@ public:
     std::size_t brick_bytes() const { return layout_.padded_voxels() * scalar_size(type_); }
     std::size_t gradient_brick_bytes() const { return layout_.padded_voxels() * sizeof(glm::vec3); }
     std::uint64_t budget_bytes() const { return budget_bytes_; }
+    /// The file the bricks are read from; null for bricks of a volume in memory.
+    const std::shared_ptr<const MappedVoxelFile>& file() const { return file_; }
     /// Of the owned voxels, each counted once.
     const VolumeStatistics& statistics() const { return statistics_; }
     const BrickRange& range(glm::ivec3 brick) const { return ranges_[layout_.brick_index(brick)]; }

@@ -4,7 +4,7 @@
 #include <glm/vec3.hpp>
 
 #include <volren/core/ray.h>
-#include <volren/core/volume.h>
+#include <volren/core/volume_grid.h>
 
 namespace volren {
 
@@ -38,7 +38,7 @@ Camera orbit_camera(const OrbitView& view, const glm::dvec3& bounds_min, const g
 
 /// The same, for a volume that may be turned in the world: the orbit circles its world centre (the bounding sphere
 /// does not depend on the turn), with azimuth and elevation about the world's axes.
-Camera orbit_camera(const OrbitView& view, const Volume& volume);
+Camera orbit_camera(const OrbitView& view, const VolumeGrid& volume);
 
 /// The rays of a W x H image. Pixel (i, j), i from the left and j from the top, takes its ray through the pixel
 /// centre ((i + 0.5) / W, (j + 0.5) / H) of the view plane. Orthographic rays all share the direction
@@ -60,7 +60,7 @@ public:
     /// The same rays in the frame of a volume (Volume::to_frame): every renderer marches there. The basis turns
     /// as vectors, so a direction matrix with a reflection keeps the image unmirrored; for an axis-aligned
     /// volume the rays are bit-identical.
-    CameraRays in_frame_of(const Volume& volume) const;
+    CameraRays in_frame_of(const VolumeGrid& volume) const;
 
 private:
     Projection projection_;

@@ -1,6 +1,8 @@
 #pragma once
 // Deterministic synthetic volumes for tests, demos and benchmarks.
 
+#include <cstdint>
+#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
@@ -32,5 +34,11 @@ std::span<const std::string_view> generator_names();
 ///  - ramp: 0 at the first slice to 255 at the last along options.axis.
 ///  - engine_like: a CSG mechanical part of two materials (housing ~110, liners and shaft ~220) with mild noise.
 Volume generate(std::string_view name, const GeneratorOptions& options = {});
+
+/// The same volume written to a raw-encoded NRRD at path slab by slab, holding at most max_buffer_bytes of voxels
+/// (at least one slice) at a time, so a volume larger than memory can be generated: its voxels equal generate()'s.
+/// Returns the slab buffer's bytes. Throws volren::Error as generate() does, or naming path when writing fails.
+std::uint64_t generate_to_nrrd(std::string_view name, const GeneratorOptions& options,
+                               const std::filesystem::path& path, std::uint64_t max_buffer_bytes);
 
 }  // namespace volren

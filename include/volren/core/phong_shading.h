@@ -3,7 +3,7 @@
 
 #include <glm/vec3.hpp>
 
-#include <volren/core/volume.h>
+#include <volren/core/volume_grid.h>
 
 namespace volren {
 
@@ -19,7 +19,7 @@ struct PhongShading {
 
     /// The same shading with the light direction turned into a volume's frame (Volume::to_frame_direction), where
     /// the renderers shade: a gradient g in the frame is D g in the world, and dot(D g, l) = dot(g, D^T l).
-    PhongShading in_frame_of(const Volume& volume) const {
+    PhongShading in_frame_of(const VolumeGrid& volume) const {
         PhongShading turned = *this;
         turned.light_direction = volume.to_frame_direction(light_direction);
         return turned;

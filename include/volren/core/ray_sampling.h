@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include <volren/core/volume.h>
+#include <volren/core/volume_grid.h>
 
 namespace volren {
 
@@ -26,12 +26,12 @@ inline constexpr double max_slices_per_frame = 1e5;
 /// naming sampling.step when it is not a positive finite number, or when a ray along the volume's diagonal would
 /// take more than max_samples samples (max_samples_per_ray; the slicing renderers pass max_slices_per_frame and
 /// "slices" as what they count).
-double checked_step_world(const Volume& volume, double step_voxels, double max_samples = max_samples_per_ray,
+double checked_step_world(const VolumeGrid& volume, double step_voxels, double max_samples = max_samples_per_ray,
                           std::string_view counted = "samples per ray");
 
 /// What checked_step_world would refuse, without the key ("1e-07 voxels would take more than ..."); nullopt when
 /// the step is usable.
-std::optional<std::string> step_problem(const Volume& volume, double step_voxels,
+std::optional<std::string> step_problem(const VolumeGrid& volume, double step_voxels,
                                         double max_samples = max_samples_per_ray,
                                         std::string_view counted = "samples per ray");
 

@@ -40,6 +40,16 @@ struct GlFrameStats {
         0;  ///< channels read back as NaN or Inf (shown as 0 in the image): 0 unless a shader errs
 };
 
+/// A volume read in place (bricked_volume.h): what its brick cache did, in all so far (cpu).
+struct BrickFrameStats {
+    int brick_size = 0;
+    std::uint64_t loads = 0;      ///< bricks read (and gradient bricks computed)
+    std::uint64_t hits = 0;       ///< pins served by a resident brick
+    std::uint64_t evictions = 0;  ///< bricks dropped to stay within the budget
+    std::uint64_t peak_resident_bytes = 0;
+    std::uint64_t budget_bytes = 0;
+};
+
 struct RenderStats {
     double seconds = 0.0;        ///< the frame, excluding set-up (per-frame pre-classification included)
     double setup_seconds = 0.0;  ///< once per renderer: the sum of setup below and conversions (GL: uploads)
@@ -56,7 +66,8 @@ struct RenderStats {
     int lanes = 1;
     /// Every stage of the plan that ran: the renderer's set-up ones, then this frame's (per_frame), in order.
     std::vector<StageMeasurement> stages;
-    std::optional<GlFrameStats> gl;  ///< set by the OpenGL renderers
+    std::optional<GlFrameStats> gl;         ///< set by the OpenGL renderers
+    std::optional<BrickFrameStats> bricks;  ///< set by the CPU renderer for a volume read in place
 };
 
 }  // namespace volren

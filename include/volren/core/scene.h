@@ -8,6 +8,7 @@
 #include <string>
 #include <variant>
 
+#include <volren/core/bricked_volume.h>
 #include <volren/core/camera.h>
 #include <volren/core/generators.h>
 #include <volren/core/gradient.h>
@@ -38,7 +39,11 @@ using CameraSetting = std::variant<Camera, OrbitView>;
 struct Scene {
     std::filesystem::path source;  ///< the scene file ("" for a scene parsed from a string without one)
     VolumeSource volume_source;
-    std::shared_ptr<const Volume> volume;  ///< null until load_scene_volume()
+    std::shared_ptr<const Volume> volume;  ///< null until load_scene_volume(), and for a volume read in place
+    /// Set instead of volume for a volume read in place, brick by brick, from its file (bricked_volume.h): one
+    /// whose voxels exceed the memory budget (or LoadOptions::read_in_place asks for it) and whose file keeps them
+    /// uncompressed (voxel_file.h). The CPU renderer renders it within the budget.
+    std::shared_ptr<const BrickedVolume> bricked_volume;
     TransferFunction1D transfer_function;  ///< "type": "1d"
     /// "type": "isovalue_contours", "region_boundaries" or "2d"; when set it classifies instead of transfer_function.
     std::optional<TransferFunction2D> transfer_function_2d;
@@ -63,6 +68,16 @@ struct Scene {
 
 /// Loads (or generates) the volume a scene names.
 Volume load_scene_volume(const VolumeSource& source, const LoadOptions& load_options = {});
+/// Sets scene.volume, or scene.bricked_volume for a file whose uncompressed voxels exceed
+/// load_options.max_memory_bytes (or with load_options.read_in_place): bricks of brick_size voxels for the scene's
+/// filter and gradient operator, cached within the budget.
+void load_scene_volume_into(Scene& scene, const LoadOptions& load_options = {});
+
+/// The voxel grid of the scene's volume, in memory or read in place; throws volren::Error when neither is loaded.
+const VolumeGrid& volume_grid(const Scene& scene);
+ScalarType volume_type(const Scene& scene);
+/// Volume::statistics() of the volume in memory, or the bricked volume's (measured once, when it was opened).
+VolumeStatistics volume_statistics(const Scene& scene);
 
 /// The scene's camera as an explicit camera (the orbit form fitted to the loaded volume's bounds).
 /// Requires scene.volume for the orbit form.

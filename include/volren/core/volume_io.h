@@ -29,6 +29,12 @@ struct LoadOptions {
     /// "volume": {"series": UID}); empty: the directory must hold one series. Only a directory may be given one.
     std::string dicom_series;
 
+    /// Read a file whose voxels lie uncompressed in it (voxel_file.h) in place, brick by brick, even when it fits
+    /// the budget (load_scene_volume_into); otherwise only a file over the budget is.
+    bool read_in_place = false;
+    /// The brick size (voxels per axis, a power of two from 8 to 512) of a volume read in place.
+    int brick_size = 32;
+
     /// Half of the physical memory: a volume, its gradients and render buffers must fit together.
     static std::uint64_t default_memory_budget();
 };

@@ -63,7 +63,7 @@ for n in 256 512 1024; do
         if [[ ! ($n == 1024 && $shading == phong) ]]; then
             row "${n}^3 uint16" "$shading" "loaded whole" "default" "$json"
         fi
-        row "${n}^3 uint16" "$shading" "read in place" "512M" "$json" --max-memory 512M
+        row "${n}^3 uint16" "$shading" "read in place" "512M" "$json" --max-memory 512M --read-in-place
     done
 done
 if [[ ${BIG:-0} == 1 ]]; then

@@ -15,6 +15,8 @@
 
 #include <volren/core/error.h>
 
+#include <sys/mman.h>
+
 #include <volren/core/ray_sampling.h>
 
 #include "io_common.h"
@@ -53,8 +55,28 @@ glm::ivec3 BrickLayout::brick_of(glm::ivec3 voxel) const {
     return glm::clamp(voxel, glm::ivec3(0), volume_dims - 1) / brick_size;
 }
 
+namespace {
+
+// A brick's storage, mapped anonymously page by page rather than taken from the heap: an evicted brick's pages go
+// back to the system at once, so the process's resident memory follows the cache's bytes. (From malloc, bricks of
+// tens to hundreds of KiB land in the heap once glibc raises its mmap threshold, and freed ones fragment it: a
+// 512 MiB cache measured 741 MiB resident.)
+struct UnmapBrick {
+    std::size_t bytes = 0;
+    void operator()(std::byte* storage) const { ::munmap(storage, bytes); }
+};
+using BrickStorage = std::unique_ptr<std::byte[], UnmapBrick>;
+
+BrickStorage allocate_brick(std::size_t bytes) {
+    void* storage = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (storage == MAP_FAILED) throw std::bad_alloc();
+    return BrickStorage(static_cast<std::byte*>(storage), UnmapBrick{bytes});
+}
+
+}  // namespace
+
 struct BrickedVolume::Slot {
-    std::unique_ptr<std::byte[]> voxels;
+    BrickStorage voxels;
     int pins = 0;
     bool loading = false;
     bool listed = false;  // in unpinned_
@@ -275,19 +297,17 @@ void BrickedVolume::compute_gradient_brick(std::size_t index, std::byte* out) co
     auto* gradients = reinterpret_cast<glm::vec3*>(out);
     std::fill_n(gradients, count, glm::vec3(0.0f));
     if (!(first.x < end.x && first.y < end.y && first.z < end.z)) return;
+    // Row by row, straight into the brick's layout.
     const glm::ivec3 inner = end - first;
-    std::vector<glm::vec3> computed(static_cast<std::size_t>(inner.x) * inner.y * inner.z);
-    compute_gradient_box(box.data(), stored, glm::ivec3(size), dims(), grid_.spacing(), *spec_.gradients, first, inner,
-                         computed.data());
     for (int k = 0; k < inner.z; ++k)
         for (int j = 0; j < inner.y; ++j) {
-            const glm::ivec3 local = first + glm::ivec3(0, j, k) - stored;
-            std::copy_n(&computed[static_cast<std::size_t>(inner.x) *
-                                  (static_cast<std::size_t>(j) + static_cast<std::size_t>(inner.y) * k)],
-                        inner.x,
-                        gradients + static_cast<std::size_t>(local.x) +
-                            static_cast<std::size_t>(size) *
-                                (static_cast<std::size_t>(local.y) + static_cast<std::size_t>(size) * local.z));
+            const glm::ivec3 row = first + glm::ivec3(0, j, k);
+            const glm::ivec3 local = row - stored;
+            compute_gradient_box(
+                box.data(), stored, glm::ivec3(size), dims(), grid_.spacing(), *spec_.gradients, row, {inner.x, 1, 1},
+                gradients + static_cast<std::size_t>(local.x) +
+                    static_cast<std::size_t>(size) *
+                        (static_cast<std::size_t>(local.y) + static_cast<std::size_t>(size) * local.z));
         }
 }
 
@@ -334,10 +354,9 @@ BrickedVolume::Pin BrickedVolume::pin_slot(std::size_t index) const {
     resident_bytes_ += bytes;
     stats_.peak_resident_bytes = std::max(stats_.peak_resident_bytes, resident_bytes_);
     lock.unlock();
-    std::unique_ptr<std::byte[]> voxels;
+    BrickStorage voxels;
     try {
-        // 16-byte aligned (operator new's guarantee) for the float and vec3 reads.
-        voxels.reset(new std::byte[bytes]);
+        voxels = allocate_brick(bytes);  // page-aligned, for the float and vec3 reads
         read_slot(index, voxels.get());
     } catch (...) {
         lock.lock();

@@ -69,6 +69,9 @@ int run_render(const RenderArguments& arguments) {
     LoadOptions load_options;
     if (!arguments.max_memory.empty()) load_options.max_memory_bytes = parse_memory_size(arguments.max_memory);
     load_options.read_in_place = arguments.read_in_place;
+    if ((arguments.brick_size & (arguments.brick_size - 1)) != 0)
+        throw Error("--brick-size: " + std::to_string(arguments.brick_size) +
+                    " is not a power of two (8, 16, 32, ... 512)");
     load_options.brick_size = arguments.brick_size;
     // Checked before any work: a typo in the output name or an option should not cost a load and a render.
 #if VOLREN_WITH_GL

@@ -124,13 +124,19 @@ Volume load_volume(const std::filesystem::path& path, const LoadOptions& options
         try {
             layout = in_place_layout(path, options);
         } catch (const Error&) {
+            throw error;  // the file is bad beyond its size (e.g. truncated): neither remedy would read it
         }
         if (layout)
             throw Error(std::string(error.what()) +
                         " (volren render reads it in place, brick by brick, within the "
                         "budget)");
-        throw Error(std::string(error.what()) + " (volren convert " + io::one_line(path.string()) +
-                    " OUT.nrrd writes it uncompressed, which volren render reads in place within the budget)");
+        const Format format = format_of(path);
+        const std::string convert = "volren convert " + io::one_line(path.string()) + " OUT.nrrd";
+        if (format == Format::nrrd || format == Format::metaimage)  // compressed: convert inflates it as a stream
+            throw Error(std::string(error.what()) + " (" + convert +
+                        " writes it uncompressed within the budget, and volren render reads that in place)");
+        throw Error(std::string(error.what()) + " (this format is decoded whole: raise --max-memory, or " + convert +
+                    " where it fits, and volren render reads the NRRD in place within any budget)");
     } catch (const std::bad_alloc&) {
         // A reader's own buffers (VTK's) can still run out after the budget check passed.
         throw Error(io::message(path, "out of memory while reading"));

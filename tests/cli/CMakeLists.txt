@@ -91,13 +91,15 @@ volren_cli_test(render_memory_budget_file success "\"bricks\":\\{.*\"budget_byte
                 COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 400K --brick-size 16
                         --threads 2 --stats -q "--set" "volume={\"path\":\"${work}/budget64.nrrd\"}")
 volren_cli_test(render_memory_budget_compressed error
-                "mni152_t1_1mm.nii.gz: volume of 197x233x189 voxels needs 8.3 MiB, more than the memory budget of 1.0 MiB \\(volren convert .*OUT.nrrd"
+                "mni152_t1_1mm.nii.gz: volume of 197x233x189 voxels needs 8.3 MiB, more than the memory budget of 1.0 MiB \\(this format is decoded whole: raise --max-memory, or volren convert .*OUT.nrrd where it fits"
                 COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 1M
                         "--set" "volume={\"path\":\"${PROJECT_SOURCE_DIR}/datasets/mni152_t1_1mm.nii.gz\"}")
 volren_cli_test(render_memory_budget_too_small_for_bricks error "memory budget of 100 KiB holds fewer bricks than 2 threads"
                 SETUP ${cli} generate sphere -o ${work}/budget64.nrrd --dims 64 64 64 --type uint16
                 COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 100K --threads 2
                         "--set" "volume={\"path\":\"${work}/budget64.nrrd\"}")
+volren_cli_test(render_brick_size_not_a_power_of_two error "--brick-size: 12 is not a power of two"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --brick-size 12)
 volren_cli_test(convert_compressed success "wrote .*head.nrrd \\(197x233x189 uint8, loaded whole"
                 COMMAND ${cli} convert ${PROJECT_SOURCE_DIR}/datasets/mni152_t1_1mm.nii.gz ${work}/head.nrrd)
 volren_cli_test(convert_needs_nrrd error "out.png: the output must be a .nrrd file"

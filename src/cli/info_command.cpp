@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <volren/core/bricked_volume.h>
 #include <volren/core/error.h>
 #include <volren/core/scene.h>
 #include <volren/core/scene_file.h>

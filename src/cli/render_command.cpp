@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <volren/core/bricked_volume.h>
 #include <volren/core/error.h>
 #include <volren/core/image.h>
 #include <volren/core/renderer.h>

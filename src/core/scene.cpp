@@ -1,3 +1,4 @@
+#include <volren/core/bricked_volume.h>
 #include <volren/core/scene.h>
 
 #include <volren/core/error.h>

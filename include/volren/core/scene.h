@@ -8,7 +8,6 @@
 #include <string>
 #include <variant>
 
-#include <volren/core/bricked_volume.h>
 #include <volren/core/camera.h>
 #include <volren/core/generators.h>
 #include <volren/core/gradient.h>
@@ -21,6 +20,8 @@
 #include <volren/core/volume_io.h>
 
 namespace volren {
+
+class BrickedVolume;  // bricked_volume.h
 
 struct VolumeFromFile {
     std::filesystem::path path;

@@ -134,115 +134,189 @@ void BrickedVolume::check_budget() const {
 
 namespace {
 
-// The finite range of a box of voxels [first, first + size) clamped into the grid, read straight from the source
-// (no copy). With owned set, the statistics of the voxels [owned_first, owned_first + owned_size) are added to it
-// too (each voxel is owned by one brick, so the volume's statistics count it once).
+// A value range being gathered; empty (min > max) until a finite value is added.
+struct Range {
+    float min = std::numeric_limits<float>::infinity();
+    float max = -std::numeric_limits<float>::infinity();
+    void add(const Range& other) {
+        min = std::min(min, other.min);
+        max = std::max(max, other.max);
+    }
+    BrickRange finished() const { return min <= max ? BrickRange{min, max} : BrickRange{}; }
+};
+
+// The finite range of values[first, end) as the renderers read them (as float: exact for every type).
 template <class T>
-BrickRange box_range(const std::byte* voxels, glm::ivec3 dims, bool swap, glm::ivec3 first, glm::ivec3 size,
-                     VolumeStatistics* owned = nullptr, glm::ivec3 owned_first = {}, int owned_size = 0) {
-    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-    const glm::ivec3 begin = glm::max(first, glm::ivec3(0)), end = glm::min(first + size, dims);
-    const glm::ivec3 owned_end = glm::min(owned_first + owned_size, dims);
-    for (int k = begin.z; k < end.z; ++k)
-        for (int j = begin.y; j < end.y; ++j) {
-            const std::byte* row =
-                voxels +
-                (static_cast<std::size_t>(dims.x) *
-                 (static_cast<std::size_t>(j) + static_cast<std::size_t>(dims.y) * static_cast<std::size_t>(k))) *
-                    sizeof(T);
-            const bool owned_row =
-                owned && k >= owned_first.z && k < owned_end.z && j >= owned_first.y && j < owned_end.y;
-            for (int i = begin.x; i < end.x; ++i) {
-                std::byte bytes[sizeof(T)];
-                std::memcpy(bytes, row + static_cast<std::size_t>(i) * sizeof(T), sizeof(T));
-                if (swap) std::reverse(bytes, bytes + sizeof(T));
-                T value;
-                std::memcpy(&value, bytes, sizeof(T));
-                const float v = static_cast<float>(value);  // as the renderers read it (exact for every type)
-                const bool counted = owned_row && i >= owned_first.x && i < owned_end.x;
-                if (!std::isfinite(v)) {
-                    if (counted) ++(std::isnan(v) ? owned->nan_count : owned->inf_count);
-                    continue;  // a sample touching a NaN or Inf voxel is transparent: no range to record
+Range row_range(const T* values, int first, int end) {
+    if constexpr (std::is_integral_v<T>) {
+        if (first >= end) return {};
+        T lo = values[first], hi = values[first];
+        for (int i = first + 1; i < end; ++i) {
+            lo = std::min(lo, values[i]);
+            hi = std::max(hi, values[i]);
+        }
+        return {static_cast<float>(lo), static_cast<float>(hi)};
+    } else {
+        Range range;
+        for (int i = first; i < end; ++i)
+            if (std::isfinite(values[i])) {  // a sample touching a NaN or Inf voxel is transparent: no range
+                range.min = std::min(range.min, values[i]);
+                range.max = std::max(range.max, values[i]);
+            }
+        return range;
+    }
+}
+
+// Adds a row of owned voxels to the statistics (each voxel is owned by one layer, so it is counted once).
+template <class T>
+void add_to_statistics(const T* values, int count, VolumeStatistics& statistics) {
+    const Range range = row_range(values, 0, count);
+    std::uint64_t finite = static_cast<std::uint64_t>(count);
+    if constexpr (std::is_floating_point_v<T>) {
+        for (int i = 0; i < count; ++i)
+            if (!std::isfinite(values[i])) {
+                --finite;
+                ++(std::isnan(values[i]) ? statistics.nan_count : statistics.inf_count);
+            }
+    }
+    if (finite == 0) return;
+    statistics.min = statistics.finite_count ? std::min(statistics.min, static_cast<double>(range.min)) : range.min;
+    statistics.max = statistics.finite_count ? std::max(statistics.max, static_cast<double>(range.max)) : range.max;
+    statistics.finite_count += finite;
+}
+
+void add_statistics(VolumeStatistics& total, const VolumeStatistics& part) {
+    if (part.finite_count) {
+        total.min = total.finite_count ? std::min(total.min, part.min) : part.min;
+        total.max = total.finite_count ? std::max(total.max, part.max) : part.max;
+    }
+    total.finite_count += part.finite_count;
+    total.nan_count += part.nan_count;
+    total.inf_count += part.inf_count;
+}
+
+// One layer of bricks' macrocells (cells [first_cell_z, end_cell_z) along z, into layer_cells from the layer's
+// first) and the statistics of its owned slices
+// [owned_first, owned_end), straight from the source in one pass over the slices they need. A cell's range is the
+// finite range over its support box [8c - before, 8c - before + box) clamped into the grid; the box is separable,
+// so it is gathered along x per row, then along y per slice, then along z: each voxel is read about box / 8 times
+// (1.4 for trilinear) instead of (box / 8)^3.
+template <class T>
+void measure_layer(const std::byte* voxels, glm::ivec3 dims, bool swap, int before, int box, glm::ivec3 cells,
+                   int first_cell_z, int end_cell_z, int owned_first, int owned_end, std::vector<Range>& layer_cells,
+                   VolumeStatistics& statistics) {
+    const int first_slice = std::max(first_cell_z * macrocell_size - before, 0);
+    const int end_slice = std::min((end_cell_z - 1) * macrocell_size - before + box, dims.z);
+    const int slices = end_slice - first_slice;
+    const auto plane_cells = static_cast<std::size_t>(cells.x) * static_cast<std::size_t>(cells.y);
+    std::vector<Range> planes(static_cast<std::size_t>(slices) * plane_cells);  // per slice: gathered along x, y
+    std::vector<VolumeStatistics> slice_statistics(static_cast<std::size_t>(slices));
+    auto window = [&](int cell, int size) {
+        return std::pair{std::max(cell * macrocell_size - before, 0),
+                         std::min(cell * macrocell_size - before + box, size)};
+    };
+    detail::parallel_for(0, slices, 1, [&](int first, int end) {
+        std::vector<T> row(static_cast<std::size_t>(dims.x));
+        std::vector<Range> rows(static_cast<std::size_t>(dims.y) * static_cast<std::size_t>(cells.x));
+        for (int s = first; s != end; ++s) {
+            const int k = first_slice + s;
+            for (int j = 0; j < dims.y; ++j) {
+                // The row in native order: a copy (swapped for a file in the other byte order) that the loops
+                // below read as a plain array.
+                const std::byte* source =
+                    voxels + (static_cast<std::size_t>(dims.x) *
+                              (static_cast<std::size_t>(j) + static_cast<std::size_t>(dims.y) * k)) *
+                                 sizeof(T);
+                std::memcpy(row.data(), source, row.size() * sizeof(T));
+                if (swap) io::swap_bytes({reinterpret_cast<std::byte*>(row.data()), row.size() * sizeof(T)}, sizeof(T));
+                if (k >= owned_first && k < owned_end)
+                    add_to_statistics(row.data(), dims.x, slice_statistics[static_cast<std::size_t>(s)]);
+                for (int a = 0; a < cells.x; ++a) {
+                    const auto [x0, x1] = window(a, dims.x);
+                    rows[static_cast<std::size_t>(j) * cells.x + a] = row_range(row.data(), x0, x1);
                 }
-                lo = std::min(lo, v);
-                hi = std::max(hi, v);
-                if (counted) {
-                    owned->min = owned->finite_count ? std::min(owned->min, static_cast<double>(v)) : v;
-                    owned->max = owned->finite_count ? std::max(owned->max, static_cast<double>(v)) : v;
-                    ++owned->finite_count;
+            }
+            Range* plane = &planes[static_cast<std::size_t>(s) * plane_cells];
+            for (int b = 0; b < cells.y; ++b) {
+                const auto [y0, y1] = window(b, dims.y);
+                for (int a = 0; a < cells.x; ++a) {
+                    Range range;
+                    for (int j = y0; j < y1; ++j)
+                        range.add(rows[static_cast<std::size_t>(j) * cells.x + a]);
+                    plane[static_cast<std::size_t>(b) * cells.x + a] = range;
                 }
             }
         }
-    if (!(lo <= hi)) return {};
-    return {lo, hi};
-}
-
-template <class F>
-BrickRange with_type(ScalarType type, const F& f) {
-    switch (type) {
-    case ScalarType::uint8: return f(std::uint8_t{});
-    case ScalarType::uint16: return f(std::uint16_t{});
-    case ScalarType::int16: return f(std::int16_t{});
-    case ScalarType::float32: return f(float{});
-    }
-    return {};
+    });
+    for (const VolumeStatistics& part : slice_statistics)
+        add_statistics(statistics, part);
+    detail::parallel_for(first_cell_z, end_cell_z, 1, [&](int first, int end) {
+        for (int c = first; c != end; ++c) {
+            const auto [z0, z1] = window(c, dims.z);
+            for (std::size_t n = 0; n < plane_cells; ++n) {
+                Range range;
+                for (int k = z0; k < z1; ++k)
+                    range.add(planes[static_cast<std::size_t>(k - first_slice) * plane_cells + n]);
+                layer_cells[static_cast<std::size_t>(c - first_cell_z) * plane_cells + n] = range;
+            }
+        }
+    });
 }
 
 }  // namespace
 
 void BrickedVolume::measure() {
-    ranges_.resize(layout_.brick_count());
     const bool swap = (order_ == Endian::little) != (std::endian::native == std::endian::little);
     const glm::ivec3 counts = layout_.brick_counts;
     const int cells_per_brick = layout_.brick_size / macrocell_size;
     macrocell_counts_ = (dims() + macrocell_size - 1) / macrocell_size;
-    macrocell_ranges_.resize(static_cast<std::size_t>(macrocell_counts_.x) * macrocell_counts_.y * macrocell_counts_.z);
+    macrocell_ranges_.assign(static_cast<std::size_t>(macrocell_counts_.x) * macrocell_counts_.y * macrocell_counts_.z,
+                             BrickRange{});
     // A macrocell records every voxel a filter reads from a sample in it, and one more each side (as
     // src/cpu/macrocells.h does, so that the skipping decisions are the same as on a volume in memory).
     const GhostWidth support = filter_support(spec_.filter);
-    const int cell_before = support.before + 1;
-    const glm::ivec3 cell_box(macrocell_size + support.before + support.after + 2);
-    // One layer of bricks (a z range of slices) at a time, its bricks in parallel; a mapped file's pages are
-    // released after each layer, so the pass never holds more than a layer's slices.
+    const int before = support.before + 1;
+    const int box = macrocell_size + support.before + support.after + 2;
+    // One layer of bricks (a z range of slices) at a time; a mapped file's pages are released after each, so the
+    // pass never holds more than a layer's slices.
+    const auto plane_cells =
+        static_cast<std::size_t>(macrocell_counts_.x) * static_cast<std::size_t>(macrocell_counts_.y);
+    std::vector<Range> layer_cells(static_cast<std::size_t>(cells_per_brick) * plane_cells);
+    ranges_.assign(layout_.brick_count(), BrickRange{});
     for (int c = 0; c < counts.z; ++c) {
-        std::vector<VolumeStatistics> brick_statistics(static_cast<std::size_t>(counts.x) * counts.y);
-        detail::parallel_for(0, counts.x * counts.y, 1, [&](int first, int end) {
-            for (int n = first; n != end; ++n) {
-                const glm::ivec3 brick(n % counts.x, n / counts.x, c);
-                const glm::ivec3 owned_first = brick * layout_.brick_size;
-                VolumeStatistics* owned = &brick_statistics[static_cast<std::size_t>(n)];
-                ranges_[layout_.brick_index(brick)] = with_type(type_, [&](auto zero) {
-                    return box_range<decltype(zero)>(voxels_, dims(), swap, layout_.stored_origin(brick),
-                                                     glm::ivec3(layout_.padded_size()), owned, owned_first,
-                                                     layout_.brick_size);
-                });
-                const glm::ivec3 first_cell = brick * cells_per_brick;
-                const glm::ivec3 end_cell = glm::min(first_cell + cells_per_brick, macrocell_counts_);
-                for (int cz = first_cell.z; cz < end_cell.z; ++cz)
-                    for (int cy = first_cell.y; cy < end_cell.y; ++cy)
-                        for (int cx = first_cell.x; cx < end_cell.x; ++cx) {
-                            const glm::ivec3 cell(cx, cy, cz);
-                            macrocell_ranges_[static_cast<std::size_t>(cx) +
-                                              static_cast<std::size_t>(macrocell_counts_.x) *
-                                                  (static_cast<std::size_t>(cy) +
-                                                   static_cast<std::size_t>(macrocell_counts_.y) * cz)] =
-                                with_type(type_, [&](auto zero) {
-                                    return box_range<decltype(zero)>(voxels_, dims(), swap,
-                                                                     cell * macrocell_size - cell_before, cell_box);
-                                });
-                        }
-            }
-        });
-        if (file_) file_->release_pages();
-        for (const VolumeStatistics& s : brick_statistics) {
-            if (s.finite_count) {
-                statistics_.min = statistics_.finite_count ? std::min(statistics_.min, s.min) : s.min;
-                statistics_.max = statistics_.finite_count ? std::max(statistics_.max, s.max) : s.max;
-            }
-            statistics_.finite_count += s.finite_count;
-            statistics_.nan_count += s.nan_count;
-            statistics_.inf_count += s.inf_count;
+        const int first_cell = c * cells_per_brick;
+        const int end_cell = std::min(first_cell + cells_per_brick, macrocell_counts_.z);
+        const int owned_first = c * layout_.brick_size;
+        const int owned_end = std::min(owned_first + layout_.brick_size, dims().z);
+        auto layer = [&](auto zero) {
+            measure_layer<decltype(zero)>(voxels_, dims(), swap, before, box, macrocell_counts_, first_cell, end_cell,
+                                          owned_first, owned_end, layer_cells, statistics_);
+        };
+        switch (type_) {
+        case ScalarType::uint8: layer(std::uint8_t{}); break;
+        case ScalarType::uint16: layer(std::uint16_t{}); break;
+        case ScalarType::int16: layer(std::int16_t{}); break;
+        case ScalarType::float32: layer(float{}); break;
         }
+        if (file_) file_->release_pages();
+        for (int cz = first_cell; cz < end_cell; ++cz)
+            for (std::size_t n = 0; n < plane_cells; ++n)
+                macrocell_ranges_[static_cast<std::size_t>(cz) * plane_cells + n] =
+                    layer_cells[static_cast<std::size_t>(cz - first_cell) * plane_cells + n].finished();
+        // A brick's range: the union of its macrocells', whose supports cover its stored box (a cell's support
+        // reaches a voxel further each way than the filter, the brick's ghosts at most the gradient stencil's).
+        for (int by = 0; by < counts.y; ++by)
+            for (int bx = 0; bx < counts.x; ++bx) {
+                const glm::ivec3 first(bx * cells_per_brick, by * cells_per_brick, first_cell);
+                const glm::ivec3 end = glm::min(first + cells_per_brick, macrocell_counts_);
+                Range range;
+                for (int cz = first.z; cz < end.z; ++cz)
+                    for (int cy = first.y; cy < end.y; ++cy)
+                        for (int cx = first.x; cx < end.x; ++cx)
+                            range.add(layer_cells[static_cast<std::size_t>(cz - first_cell) * plane_cells +
+                                                  static_cast<std::size_t>(cy) * macrocell_counts_.x + cx]);
+                ranges_[layout_.brick_index({bx, by, c})] = range.finished();
+            }
     }
 }
 

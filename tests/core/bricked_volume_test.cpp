@@ -14,6 +14,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -133,35 +134,53 @@ TEST(BrickedVolume, StatisticsAndMacrocellRangesMatchABruteForceScan) {
     auto volume = hashed_volume(dims, ScalarType::float32);
     volume->set_value(3, 4, 5, std::numeric_limits<double>::quiet_NaN());
     volume->set_value(29, 16, 11, std::numeric_limits<double>::infinity());
-    const BrickedVolume bricks(volume, BrickSpec{16, Filter::trilinear, std::nullopt}, 1u << 26);
-    const VolumeStatistics want = volume->statistics();
-    EXPECT_EQ(bricks.statistics().min, want.min);
-    EXPECT_EQ(bricks.statistics().max, want.max);
-    EXPECT_EQ(bricks.statistics().finite_count, want.finite_count);
-    EXPECT_EQ(bricks.statistics().nan_count, 1u);
-    EXPECT_EQ(bricks.statistics().inf_count, 1u);
-    // Trilinear: a cell's samples read voxels 8c .. 8c + 8, recorded one voxel wider: 8c - 1 .. 8c + 9.
-    const glm::ivec3 cells = bricks.macrocell_counts();
-    ASSERT_EQ(cells, (dims + macrocell_size - 1) / macrocell_size);
-    for (int c = 0; c < cells.z; ++c)
-        for (int b = 0; b < cells.y; ++b)
-            for (int a = 0; a < cells.x; ++a) {
-                const glm::ivec3 cell(a, b, c);
-                const glm::ivec3 lo = glm::max(cell * 8 - 1, glm::ivec3(0)), hi = glm::min(cell * 8 + 9, dims - 1);
-                float vmin = std::numeric_limits<float>::infinity(), vmax = -vmin;
-                for (int k = lo.z; k <= hi.z; ++k)
-                    for (int j = lo.y; j <= hi.y; ++j)
-                        for (int i = lo.x; i <= hi.x; ++i) {
-                            const auto v = static_cast<float>(volume->value(i, j, k));
-                            if (!std::isfinite(v)) continue;
-                            vmin = std::min(vmin, v);
-                            vmax = std::max(vmax, v);
-                        }
-                const BrickRange& range =
-                    bricks.macrocell_ranges()[static_cast<std::size_t>(a + cells.x * (b + cells.y * c))];
-                EXPECT_EQ(range.min, vmin);
-                EXPECT_EQ(range.max, vmax);
+    // Trilinear: a cell's samples read voxels 8c .. 8c + 8, recorded one voxel wider: 8c - 1 .. 8c + 9. The
+    // cubics read one more before and after: 8c - 2 .. 8c + 10.
+    for (const auto& [filter, before, after] :
+         {std::tuple{Filter::trilinear, 1, 9}, std::tuple{Filter::catmull_rom, 2, 10}}) {
+        const BrickedVolume bricks(volume, BrickSpec{16, filter, std::nullopt}, 1u << 26);
+        const VolumeStatistics want = volume->statistics();
+        EXPECT_EQ(bricks.statistics().min, want.min);
+        EXPECT_EQ(bricks.statistics().max, want.max);
+        EXPECT_EQ(bricks.statistics().finite_count, want.finite_count);
+        EXPECT_EQ(bricks.statistics().nan_count, 1u);
+        EXPECT_EQ(bricks.statistics().inf_count, 1u);
+        const glm::ivec3 cells = bricks.macrocell_counts();
+        ASSERT_EQ(cells, (dims + macrocell_size - 1) / macrocell_size);
+        for (int c = 0; c < cells.z; ++c)
+            for (int b = 0; b < cells.y; ++b)
+                for (int a = 0; a < cells.x; ++a) {
+                    const glm::ivec3 cell(a, b, c);
+                    const glm::ivec3 lo = glm::max(cell * 8 - before, glm::ivec3(0));
+                    const glm::ivec3 hi = glm::min(cell * 8 + after, dims - 1);
+                    float vmin = std::numeric_limits<float>::infinity(), vmax = -vmin;
+                    for (int k = lo.z; k <= hi.z; ++k)
+                        for (int j = lo.y; j <= hi.y; ++j)
+                            for (int i = lo.x; i <= hi.x; ++i) {
+                                const auto v = static_cast<float>(volume->value(i, j, k));
+                                if (!std::isfinite(v)) continue;
+                                vmin = std::min(vmin, v);
+                                vmax = std::max(vmax, v);
+                            }
+                    const BrickRange& range =
+                        bricks.macrocell_ranges()[static_cast<std::size_t>(a + cells.x * (b + cells.y * c))];
+                    EXPECT_EQ(range.min, vmin);
+                    EXPECT_EQ(range.max, vmax);
+                }
+        // Each brick's range holds every finite value it stores.
+        const BrickLayout& layout = bricks.layout();
+        for (std::size_t index = 0; index < layout.brick_count(); ++index) {
+            const glm::ivec3 brick = layout.brick_at(index);
+            const auto pin = bricks.pin(brick);
+            const BrickRange& range = bricks.range(brick);
+            for (std::size_t n = 0; n < layout.padded_voxels(); ++n) {
+                const float v = pin.data<float>()[n];
+                if (!std::isfinite(v)) continue;
+                ASSERT_GE(v, range.min);
+                ASSERT_LE(v, range.max);
             }
+        }
+    }
 }
 
 TEST(BrickedVolume, FileBricksEqualTheLoadedVolumesInEitherByteOrder) {
@@ -196,6 +215,10 @@ TEST(BrickedVolume, FileBricksEqualTheLoadedVolumesInEitherByteOrder) {
     const BrickedVolume raw_bricks(std::make_shared<const MappedVoxelFile>(in_place_layout(raw)),
                                    BrickSpec{8, Filter::trilinear, std::nullopt}, 1u << 26);
     expect_bricks_match<std::int16_t>(raw_bricks, *volume);
+    // The opening pass read the swapped bytes as the values they are.
+    EXPECT_EQ(raw_bricks.statistics().min, volume->statistics().min);
+    EXPECT_EQ(raw_bricks.statistics().max, volume->statistics().max);
+    EXPECT_EQ(raw_bricks.macrocell_ranges(), bricks.macrocell_ranges());
     fs::remove_all(directory);
 }
 

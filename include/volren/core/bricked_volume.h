@@ -79,11 +79,13 @@ struct BrickLayout {
     glm::ivec3 brick_of(glm::ivec3 voxel) const;
 };
 
-/// The finite value range over a brick's stored voxels (ghosts included): what any sample in it can reconstruct
-/// with a filter that interpolates (nearest, trilinear); 0..0 when no stored voxel is finite.
+/// A finite value range holding every finite stored voxel of a brick (ghosts included; the union of its
+/// macrocells' ranges, which reach a little further): what any sample in it can reconstruct with a filter that
+/// interpolates (nearest, trilinear); 0..0 when no voxel it covers is finite.
 struct BrickRange {
     float min = 0.0f;
     float max = 0.0f;
+    bool operator==(const BrickRange&) const = default;
 };
 
 /// What a renderer asks of its bricks: their size, the filter (which sets the ghosts and the macrocells' support)

@@ -14,6 +14,18 @@
 
 namespace volren::viewer {
 
+namespace {
+// The viewer's histograms, editors and GL renderers need the volume in memory; one over the memory budget (read in
+// place, bricked_volume.h) renders with `volren render` only.
+Scene in_memory(Scene scene) {
+    if (scene.bricked_volume)
+        throw Error(scene.source.string() +
+                    ": volume: larger than the memory budget, so it would be read in place, which the viewer does not "
+                    "do yet (render it with volren render)");
+    return scene;
+}
+}  // namespace
+
 // ---------------------------------------------------------------------------------------------------------------
 // The scene and its renderer
 
@@ -217,7 +229,7 @@ void ViewerApp::screenshot_volume(const std::filesystem::path& path) {
 
 void ViewerApp::load_scene_file(const std::filesystem::path& path) {
     try {
-        install_scene(load_scene(path), false);
+        install_scene(in_memory(load_scene(path)), false);
     } catch (const Error& e) {
         // The previous scene stays.
         show_error(e.what());
@@ -411,7 +423,7 @@ int run_viewer(const ViewerOptions& options) {
     // Everything that can be checked before a window opens is: a bad scene or script is one line and exit 1.
     std::vector<ScriptAction> script;
     if (options.script) script = read_script(*options.script);
-    Scene scene = load_scene(options.scene, options.overrides);
+    Scene scene = in_memory(load_scene(options.scene, options.overrides));
     ViewerApp app(options, std::move(scene), std::move(script));
     return app.run();
 }

@@ -98,7 +98,8 @@ int run_info(const InfoArguments& arguments) {
             {"min", stats.min},
             {"max", stats.max},
             {"nan_count", stats.nan_count},
-            {"inf_count", stats.inf_count}};
+            {"inf_count", stats.inf_count},
+            {"read_in_place", scene.bricked_volume != nullptr}};
         std::cout << line.dump() << std::endl;
         return 0;
     }
@@ -116,6 +117,9 @@ int run_info(const InfoArguments& arguments) {
               << (stats.finite_count == 0 ? " (no finite voxel)" : "") << "\n"
               << "NaN voxels:  " << stats.nan_count << "\n"
               << "Inf voxels:  " << stats.inf_count << "\n";
+    if (scene.bricked_volume)
+        std::cout << "storage:     read in place (over the memory budget), bricks of "
+                  << scene.bricked_volume->layout().brick_size << "^3 voxels\n";
     return 0;
 }
 }  // namespace

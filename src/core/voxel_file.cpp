@@ -75,9 +75,6 @@ MappedVoxelFile::MappedVoxelFile(VoxelFileLayout layout) : layout_(std::move(lay
         io::fail(path, std::string("cannot map the voxels (") + std::strerror(error) + ")");
     }
     voxels_ = static_cast<const std::byte*>(mapping_) + (layout_.data_offset - start);
-    // Bricks read a few rows from each of many slices: without readahead and fault-around, a fault maps only the
-    // page it touches, which keeps the pages resident between release_pages() calls to the ones read.
-    ::madvise(mapping_, mapping_bytes_, MADV_RANDOM);
 }
 
 MappedVoxelFile::~MappedVoxelFile() {

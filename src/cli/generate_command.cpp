@@ -5,7 +5,6 @@
 #include <volren/core/error.h>
 #include <volren/core/generators.h>
 #include <volren/core/volume_io.h>
-#include <volren/core/voxel_file.h>
 
 #include "commands.h"
 #include "memory_option.h"
@@ -41,10 +40,9 @@ int run_generate(const GenerateArguments& arguments) {
         // Slab by slab: a volume larger than memory is written within the budget's buffer (256 MiB by default).
         const std::uint64_t buffer =
             arguments.max_memory.empty() ? std::uint64_t{256} << 20 : parse_memory_size(arguments.max_memory);
-        generate_to_nrrd(arguments.name, options, output, buffer);
-        const auto layout = in_place_layout(output);
-        std::cout << "wrote " << output.string() << " (" << layout->dims.x << "x" << layout->dims.y << "x"
-                  << layout->dims.z << " " << to_string(layout->type) << ")\n";
+        const glm::ivec3 dims = generate_to_nrrd(arguments.name, options, output, buffer).dims;
+        std::cout << "wrote " << output.string() << " (" << dims.x << "x" << dims.y << "x" << dims.z << " "
+                  << to_string(options.type) << ")\n";
         return 0;
     }
     if (output.extension() != ".raw")

@@ -166,7 +166,7 @@ int run_render(const RenderArguments& arguments) {
             full["lanes"] = stats.lanes;
         }
         if (stats.bricks) {
-            const BrickFrameStats& bricks = *stats.bricks;
+            const BrickCacheStats& bricks = *stats.bricks;
             full["bricks"] = {{"brick_size", bricks.brick_size},
                               {"loads", bricks.loads},
                               {"hits", bricks.hits},

@@ -51,10 +51,6 @@ glm::ivec3 BrickLayout::brick_at(std::size_t index) const {
     return {static_cast<int>(index % nx), static_cast<int>(index / nx % ny), static_cast<int>(index / (nx * ny))};
 }
 
-glm::ivec3 BrickLayout::brick_of(glm::ivec3 voxel) const {
-    return glm::clamp(voxel, glm::ivec3(0), volume_dims - 1) / brick_size;
-}
-
 namespace {
 
 // A brick's storage, mapped anonymously page by page rather than taken from the heap: an evicted brick's pages go
@@ -129,7 +125,8 @@ void BrickedVolume::check_budget() const {
         throw Error("memory budget of " + io::format_bytes(budget_bytes_) + " cannot hold " + what);
     }
     slots_.resize(2 * layout_.brick_count());
-    stats_.capacity_bytes = budget_bytes_;
+    stats_.brick_size = layout_.brick_size;
+    stats_.budget_bytes = budget_bytes_;
 }
 
 namespace {
@@ -408,7 +405,7 @@ BrickedVolume::Pin BrickedVolume::pin_slot(std::size_t index) const {
         return Pin(this, index, slot.voxels.get());
     }
     const std::uint64_t bytes = slot_bytes(index);
-    while (resident_bytes_ + bytes > stats_.capacity_bytes) {
+    while (resident_bytes_ + bytes > budget_bytes_) {
         if (unpinned_.empty())
             throw Error("memory budget of " + io::format_bytes(budget_bytes_) +
                         " is full of bricks in use by the "

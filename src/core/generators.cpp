@@ -132,7 +132,7 @@ Volume generate(std::string_view name, const GeneratorOptions& options) {
     return volume;
 }
 
-std::uint64_t generate_to_nrrd(std::string_view name, const GeneratorOptions& options,
+GeneratedFile generate_to_nrrd(std::string_view name, const GeneratorOptions& options,
                                const std::filesystem::path& path, std::uint64_t max_buffer_bytes) {
     check_generator(name, options);
     const glm::ivec3 dims = options.dims == glm::ivec3(0) ? default_dims(name) : options.dims;
@@ -146,7 +146,7 @@ std::uint64_t generate_to_nrrd(std::string_view name, const GeneratorOptions& op
         writer.append(slab.bytes());
     }
     writer.finish();
-    return slice_bytes * static_cast<std::uint64_t>(slices);
+    return {dims, slice_bytes * static_cast<std::uint64_t>(slices)};
 }
 
 }  // namespace volren

@@ -331,9 +331,8 @@ struct NrrdData {
     std::uint64_t frame = 0, frames = 1;
     std::uint64_t frame_bytes = 0;    // one frame's voxel bytes
     std::filesystem::path data_path;  // the file holding the data (path itself or the detached data file)
-    std::uint64_t data_file_bytes = 0;
-    std::uint64_t start = 0;       // the data's first byte, after the line skip
-    std::uint64_t raw_offset = 0;  // raw encoding: the first byte of frame 0's voxels
+    std::uint64_t start = 0;          // the data's first byte, after the line skip
+    std::uint64_t raw_offset = 0;     // raw encoding: the first byte of frame 0's voxels
 };
 
 NrrdData describe(const std::filesystem::path& path, const LoadOptions& options, bool check_budget) {
@@ -389,8 +388,7 @@ NrrdData describe(const std::filesystem::path& path, const LoadOptions& options,
     data.data_path = header.data_file ? path.parent_path() / *header.data_file : path;
     const std::filesystem::path& data_path = data.data_path;
     try {
-        data.data_file_bytes = checked_file_size(data_path);
-        const std::uint64_t data_file_bytes = data.data_file_bytes;
+        const std::uint64_t data_file_bytes = checked_file_size(data_path);
         data.start = skip_lines(data_path, header.data_file ? 0 : header.header_bytes, header.line_skip);
         if (header.encoding == "raw") {
             // The data must fill the rest of the file exactly: a short file is truncated, a longer one means

@@ -90,10 +90,7 @@ ConversionReport convert_to_nrrd(const std::filesystem::path& input, const std::
     }
     // Every other format is decoded whole by its reader (within the budget, which it checks).
     const Volume volume = load_volume(input, options);
-    NrrdStreamWriter writer(output, volume.dims(), volume.type(), volume.spacing(), volume.origin(),
-                            volume.direction());
-    writer.append(volume.bytes());
-    writer.finish();
+    save_nrrd(volume, output);
     return {volume.dims(), volume.type(), "loaded whole", volume.size_bytes()};
 }
 

@@ -186,9 +186,9 @@ std::string nrrd_header(glm::ivec3 dims, ScalarType type, glm::dvec3 s, glm::dve
 }
 
 void save_nrrd(const Volume& volume, const std::filesystem::path& path) {
-    write_little_endian(volume, path,
-                        nrrd_header(volume.dims(), volume.type(), volume.spacing(), volume.origin(),
-                                    volume.axis_aligned() ? glm::dmat3(1.0) : volume.direction()));
+    NrrdStreamWriter writer(path, volume.dims(), volume.type(), volume.spacing(), volume.origin(), volume.direction());
+    writer.append(volume.bytes());
+    writer.finish();
 }
 
 void save_raw(const Volume& volume, const std::filesystem::path& path) {

@@ -388,8 +388,7 @@ struct Frame {
 
     template <class Voxel>
     void with_voxels(const Voxel* voxels) const {
-        const glm::vec3* gradients = data.prepared->has_gradients() ? data.gradients().data() : nullptr;
-        with_sampler(FlatSampler<Voxel>{voxels, gradients, &data.grid, data.cubic});
+        with_sampler(FlatSampler<Voxel>{voxels, data.gradient_voxels(), &data.grid, data.cubic});
     }
 
     template <class Voxel>
@@ -462,8 +461,8 @@ Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, 
     const int threads = options.threads > 0 ? options.threads : detail::max_concurrency();
     int bricks_per_tile = 1;
     if (data_->bricks) {
-        // Each thread's tile holds one brick of values (and one of gradients) at a time: the cache must hold as
-        // many at once, or a tile would wait for a brick no tile lets go of.
+        // Each thread's tile holds at least one brick of values (and one of gradients) pinned: the cache must hold
+        // as many at once, or a tile would find no brick to evict.
         const BrickedVolume& bricks = *data_->bricks;
         const std::uint64_t per_thread =
             bricks.brick_bytes() + (data_->plan.gradients ? bricks.gradient_brick_bytes() : 0);
@@ -524,12 +523,7 @@ Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, 
         stats->kernel = data_->kernel.description;
         stats->lanes = data_->kernel.lanes;
         stats->stages = data_->stages;
-        if (data_->bricks) {
-            const BrickCacheStats cache = data_->bricks->cache_stats();
-            stats->bricks = BrickFrameStats{
-                data_->bricks->layout().brick_size, cache.loads, cache.hits, cache.evictions, cache.peak_resident_bytes,
-                data_->bricks->budget_bytes()};
-        }
+        if (data_->bricks) stats->bricks = data_->bricks->cache_stats();
         stats->stages.insert(stats->stages.end(), frame_stages.begin(), frame_stages.end());
     }
     return image;

@@ -184,35 +184,32 @@ void CpuRaycasterData::prepare_classification() {
     macrocells = cpu::MacrocellGrid();
     setup_breakdown.macrocells = 0.0;
     if (plan.macrocells) {
-        const int behind = filter_kind == cpu::FilterKind::cubic ? 1 : 0;
-        const int reach = filter_kind == cpu::FilterKind::cubic ? 2 : 1;
+        // The voxels a filter reads around a sample's lower corner (bricked_volume.h, the one definition).
+        const GhostWidth support = filter_support(scene.filter);
         const bool overshoot = cubic == &cpu::catmull_rom_kernel;
-        if (bricks) {
-            macrocells = cpu::MacrocellGrid(grid, *bricks);
-            macrocells.classify([&](cpu::CellRange range) {
-                if (overshoot) range = widen_for_overshoot(range);
-                if (preintegration) return preintegration->transparent_over(range.value_min, range.value_max);
-                return table_1d->transparent_over(range.value_min, range.value_max);
-            });
-        } else if (pre_classified()) {
+        if (pre_classified()) {
             // Opacity is fixed per voxel: a cell is empty when every voxel its samples can read is transparent.
             macrocells = cpu::MacrocellGrid(
                 grid, [this](std::size_t n) { return base_classification(n).a; }, [](std::size_t) { return 0.0f; },
-                false, behind, reach);
+                false, support.before, support.after);
             macrocells.classify([](const cpu::CellRange& range) { return !(range.value_max > 0.0f); });
         } else {
-            const bool by_gradient = scene.transfer_function_2d.has_value();
-            auto gradient_magnitude = [this](std::size_t n) { return glm::length(gradients()[n]); };
-            if (volume->type() == ScalarType::uint8) {
-                const std::uint8_t* voxels = volume->data<std::uint8_t>().data();
-                macrocells = cpu::MacrocellGrid(
-                    grid, [voxels](std::size_t n) { return float(voxels[n]); }, gradient_magnitude, by_gradient, behind,
-                    reach);
+            if (bricks) {
+                macrocells = cpu::MacrocellGrid(grid, *bricks);  // ranges measured when the file was opened
             } else {
-                const float* voxels = float_voxels();
-                macrocells = cpu::MacrocellGrid(
-                    grid, [voxels](std::size_t n) { return voxels[n]; }, gradient_magnitude, by_gradient, behind,
-                    reach);
+                const bool by_gradient = scene.transfer_function_2d.has_value();
+                auto gradient_magnitude = [this](std::size_t n) { return glm::length(gradients()[n]); };
+                if (volume->type() == ScalarType::uint8) {
+                    const std::uint8_t* voxels = volume->data<std::uint8_t>().data();
+                    macrocells = cpu::MacrocellGrid(
+                        grid, [voxels](std::size_t n) { return float(voxels[n]); }, gradient_magnitude, by_gradient,
+                        support.before, support.after);
+                } else {
+                    const float* voxels = float_voxels();
+                    macrocells = cpu::MacrocellGrid(
+                        grid, [voxels](std::size_t n) { return voxels[n]; }, gradient_magnitude, by_gradient,
+                        support.before, support.after);
+                }
             }
             macrocells.classify([&](cpu::CellRange range) {
                 if (overshoot) range = widen_for_overshoot(range);
@@ -243,7 +240,7 @@ void CpuRaycasterData::set_transfer_functions(const TransferFunction1D& function
     // range), the colour channels; the gradients only where a new plan needs them and the old had none.
     shading.reset();
     if (plan.shading && scene.shading) shading = scene.shading->in_frame_of(*volume_grid);
-    if (bricks && plan.gradients && !bricks->spec().gradients) prepare_volume();  // bricks with gradient ghosts
+    if (bricks) prepare_volume();  // bricks with the ghosts the new plan needs (kept when they fit)
     if (!bricks && plan.gradients && !prepared->has_gradients()) {
         prepared->prepare_gradients(scene.gradient);
         setup_breakdown.gradients = prepared->gradient_seconds();

@@ -106,6 +106,10 @@ public:
     const float* float_voxels() const { return prepared->float_voxels(); }
     /// When shading or classifying by gradient magnitude.
     const std::vector<glm::vec3>& gradients() const { return prepared->gradients(); }
+    /// The gradients as the kernels index them: null for a volume read in place or without gradients.
+    const glm::vec3* gradient_voxels() const {
+        return prepared && prepared->has_gradients() ? prepared->gradients().data() : nullptr;
+    }
     bool pre_classified() const {
         return classification == Classification::pre || classification == Classification::pre_grey;
     }

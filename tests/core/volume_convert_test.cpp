@@ -126,8 +126,9 @@ TEST(VolumeConvert, GeneratedSlabsEqualTheWholeGeneratedVolume) {
         options.type = ScalarType::float32;
         options.axis = 2;
         // One slice of 33x17 floats (2.2 KiB) per slab: 29 slabs.
-        const std::uint64_t buffer = generate_to_nrrd(name, options, directory / "slabs.nrrd", 3000);
-        EXPECT_EQ(buffer, 33u * 17u * 4u);
+        const GeneratedFile written = generate_to_nrrd(name, options, directory / "slabs.nrrd", 3000);
+        EXPECT_EQ(written.buffer_bytes, 33u * 17u * 4u);
+        EXPECT_EQ(written.dims, options.dims);
         expect_same_volume(load_volume(directory / "slabs.nrrd"), generate(name, options));
     }
     fs::remove_all(directory);

@@ -21,6 +21,7 @@
 
 #include <volren/core/gradient.h>
 #include <volren/core/render_settings.h>
+#include <volren/core/render_stats.h>
 #include <volren/core/volume.h>
 #include <volren/core/volume_grid.h>
 #include <volren/core/voxel_file.h>
@@ -75,8 +76,6 @@ struct BrickLayout {
     glm::ivec3 brick_at(std::size_t index) const;
     /// The first stored voxel of a brick (its owned origin less the ghost), which may lie outside the volume.
     glm::ivec3 stored_origin(glm::ivec3 brick) const { return brick * brick_size - ghost.before; }
-    /// The brick owning voxel v (clamped into the volume).
-    glm::ivec3 brick_of(glm::ivec3 voxel) const;
 };
 
 /// A finite value range holding every finite stored voxel of a brick (ghosts included; the union of its
@@ -94,15 +93,6 @@ struct BrickSpec {
     int brick_size = 32;
     Filter filter = Filter::trilinear;
     std::optional<GradientOperator> gradients;
-};
-
-/// What the brick cache did, for --stats.
-struct BrickCacheStats {
-    std::uint64_t loads = 0;      ///< bricks read from the file (or copied from the volume)
-    std::uint64_t hits = 0;       ///< pins served by a resident brick
-    std::uint64_t evictions = 0;  ///< bricks dropped to stay within the budget
-    std::uint64_t peak_resident_bytes = 0;
-    std::uint64_t capacity_bytes = 0;  ///< the part of the budget the bricks may fill
 };
 
 class BrickedVolume {
@@ -170,6 +160,7 @@ public:
     /// reads from a sample in the brick (the outermost stored layer, which no filter reads, holds zeros). Computed
     /// from the brick's values when first asked and cached within the same budget. Requires spec().gradients.
     Pin pin_gradients(glm::ivec3 brick) const;
+    /// What the cache did so far (RenderStats::bricks), with the brick size and budget.
     BrickCacheStats cache_stats() const;
 
 private:

@@ -37,8 +37,12 @@ Volume generate(std::string_view name, const GeneratorOptions& options = {});
 
 /// The same volume written to a raw-encoded NRRD at path slab by slab, holding at most max_buffer_bytes of voxels
 /// (at least one slice) at a time, so a volume larger than memory can be generated: its voxels equal generate()'s.
-/// Returns the slab buffer's bytes. Throws volren::Error as generate() does, or naming path when writing fails.
-std::uint64_t generate_to_nrrd(std::string_view name, const GeneratorOptions& options,
+/// Throws volren::Error as generate() does, or naming path when writing fails.
+struct GeneratedFile {
+    glm::ivec3 dims{0};              ///< the volume's (options.dims, or the generator's default)
+    std::uint64_t buffer_bytes = 0;  ///< the slab buffer held while writing
+};
+GeneratedFile generate_to_nrrd(std::string_view name, const GeneratorOptions& options,
                                const std::filesystem::path& path, std::uint64_t max_buffer_bytes);
 
 }  // namespace volren

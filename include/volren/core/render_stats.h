@@ -41,7 +41,7 @@ struct GlFrameStats {
 };
 
 /// A volume read in place (bricked_volume.h): what its brick cache did, in all so far (cpu).
-struct BrickFrameStats {
+struct BrickCacheStats {
     int brick_size = 0;
     std::uint64_t loads = 0;      ///< bricks read (and gradient bricks computed)
     std::uint64_t hits = 0;       ///< pins served by a resident brick
@@ -67,7 +67,7 @@ struct RenderStats {
     /// Every stage of the plan that ran: the renderer's set-up ones, then this frame's (per_frame), in order.
     std::vector<StageMeasurement> stages;
     std::optional<GlFrameStats> gl;         ///< set by the OpenGL renderers
-    std::optional<BrickFrameStats> bricks;  ///< set by the CPU renderer for a volume read in place
+    std::optional<BrickCacheStats> bricks;  ///< set by the CPU renderer for a volume read in place
 };
 
 }  // namespace volren

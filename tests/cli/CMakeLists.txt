@@ -85,7 +85,8 @@ volren_cli_test(render_memory_budget_generated error "volume: generate: sphere.*
                         "--set" "volume.dims=[512,512,512]" --set volume.type=uint16)
 # A volume over --max-memory (issue 17): an uncompressed file renders read in place, in bricks cached within the
 # budget (--stats says so); a compressed one is refused naming the budget and the command that converts it; a
-# budget below the bricks two threads hold at once is refused before the frame.
+# budget below the bricks two threads hold at once is refused before the frame. Each case writes files of its own:
+# ctest runs them side by side, and one case's generate truncating the file another is reading failed CI once.
 volren_cli_test(render_memory_budget_file success "\"bricks\":\\{.*\"budget_bytes\":409600.*\"evictions\""
                 SETUP ${cli} generate sphere -o ${work}/budget64.nrrd --dims 64 64 64 --type uint16
                 COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 400K --brick-size 16
@@ -95,9 +96,9 @@ volren_cli_test(render_memory_budget_compressed error
                 COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 1M
                         "--set" "volume={\"path\":\"${PROJECT_SOURCE_DIR}/datasets/mni152_t1_1mm.nii.gz\"}")
 volren_cli_test(render_memory_budget_too_small_for_bricks error "memory budget of 100 KiB holds fewer bricks than 2 threads"
-                SETUP ${cli} generate sphere -o ${work}/budget64.nrrd --dims 64 64 64 --type uint16
-                COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --max-memory 100K --threads 2
-                        "--set" "volume={\"path\":\"${work}/budget64.nrrd\"}")
+                SETUP ${cli} generate sphere -o ${work}/budget64_small.nrrd --dims 64 64 64 --type uint16
+                COMMAND ${cli} render ${data}/small.json -o ${work}/budget_small.png --max-memory 100K --threads 2
+                        "--set" "volume={\"path\":\"${work}/budget64_small.nrrd\"}")
 volren_cli_test(render_brick_size_not_a_power_of_two error "--brick-size: 12 is not a power of two"
                 COMMAND ${cli} render ${data}/small.json -o ${work}/budget.png --brick-size 12)
 volren_cli_test(convert_compressed success "wrote .*head.nrrd \\(197x233x189 uint8, loaded whole"

@@ -36,8 +36,9 @@ ivec3 cell_at(int s, int u, int v) {
 }
 
 // Sigma = -ln(1 - alpha) / unit (Max 1995) of a voxel; an opaque voxel capped so that its depth stays finite;
-// NaN and Inf voxels transparent.
+// NaN and Inf voxels transparent; voxels outside the scene's cut too.
 float voxel_extinction(ivec3 voxel) {
+    if (!inside_cut(vec3(voxel))) return 0.0;  // cut away (cut.glsl): it casts no shadow, as on the CPU
     float value = texelFetch(value_texture, voxel, 0).r;
     if (isnan(value) || isinf(value)) return 0.0;
 #if CLASSIFY_2D

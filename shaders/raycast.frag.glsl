@@ -184,11 +184,13 @@ bool intersect_box(vec3 origin, vec3 direction, out float t_enter, out float t_e
     return t_exit < 3.4e38;
 }
 
+// The CPU's RayLattice (src/cpu/ray_march.h): points t_first + n * step for first <= n < count, after a leading
+// segment from t_lead (the box's face, or where the cut begins) of lead_length.
 struct Lattice {
     vec3 origin, direction;  // index space; t measures world distance
     vec3 inverse_direction;
-    float t_enter, t_first, lead_length, last_fraction;
-    int count;
+    float t_enter, t_lead, t_first, lead_length, last_fraction;
+    int first, count;
     vec3 start, delta;
 };
 
@@ -242,20 +244,50 @@ void main() {
     uint samples = 0u, skipped = 0u;
     bool entered = false, terminated = false;
     float t_exit;
-    if (intersect_box(lattice.origin, lattice.direction, lattice.t_enter, t_exit) && t_exit - lattice.t_enter > 0.0) {
+    bool hit = intersect_box(lattice.origin, lattice.direction, lattice.t_enter, t_exit) && t_exit - lattice.t_enter > 0.0;
+    if (hit) {
         // Set up the lattice: samples at t_first + n * step, after a leading part of jitter * step.
-        entered = true;
         float chord = t_exit - lattice.t_enter;
         float fraction = jitter ? pixel_jitter(uint(i), uint(j)) : 0.0;
         lattice.lead_length = min(fraction * step_world, chord);
         lattice.t_first = lattice.t_enter + lattice.lead_length;
-        float remaining = chord - lattice.lead_length;
-        lattice.count = remaining > 0.0 ? int(max(1.0, ceil(remaining / step_world))) : 0;
-        lattice.last_fraction = clamp((remaining - float(lattice.count - 1) * step_world) / step_world, 0.0, 1.0);
+        lattice.t_lead = lattice.t_enter;
+        lattice.first = 0;
+        float last_length;
+        if (cut_count == 0) {
+            float remaining = chord - lattice.lead_length;
+            lattice.count = remaining > 0.0 ? int(max(1.0, ceil(remaining / step_world))) : 0;
+            last_length = remaining - float(lattice.count - 1) * step_world;
+        } else {
+            // The part [a, b] of the chord inside the cut, on the uncut lattice (the CPU's make_lattice).
+            float a = lattice.t_enter, b = t_exit;
+            hit = cut_interval(lattice.origin, lattice.direction, a, b) && b - a > 0.0;
+            float from_first = b - lattice.t_first;
+            lattice.count = from_first > 0.0 ? int(max(1.0, ceil(from_first / step_world))) : 0;
+            last_length = from_first - float(lattice.count - 1) * step_world;
+            lattice.first = a > lattice.t_first ? int(ceil((a - lattice.t_first) / step_world)) : 0;
+            lattice.t_lead = a;
+            if (lattice.first >= lattice.count) {
+                lattice.first = lattice.count;
+                lattice.lead_length = b - a;
+            } else {
+                // Rounding can put point `first` just before a: then there is no leading segment.
+                float to_first = lattice.t_first + float(lattice.first) * step_world - a;
+                lattice.lead_length = to_first > 1e-6 * step_world ? to_first : 0.0;
+            }
+        }
+        lattice.last_fraction = clamp(last_length / step_world, 0.0, 1.0);
+    }
+    if (hit) {
+        entered = true;
         lattice.start = lattice.origin + lattice.direction * lattice.t_first;
         lattice.delta = lattice.direction * step_world;
         lattice.inverse_direction = 1.0 / lattice.direction;  // +-inf where a component is 0
-        vec3 entry_point = lattice.origin + lattice.direction * lattice.t_enter;
+        vec3 entry_point = lattice.origin + lattice.direction * lattice.t_lead;
+        // Where the leading segment ends: lattice point `first`, or the end of the interval.
+        vec3 lead_end = lattice.first < lattice.count
+                            ? lattice_point(lattice, lattice.first)
+                            : lattice.origin + lattice.direction * (lattice.t_lead + lattice.lead_length);
         ivec3 cell;
         int radius;
 #if PREINTEGRATED
@@ -264,13 +296,14 @@ void main() {
                                            (lattice.t_first + (float(lattice.count - 1) + lattice.last_fraction) * step_world);
         vec3 front_point = entry_point;
         float front = sample_value(front_point);
-        int n = lattice.lead_length > 0.0 ? -1 : 0;  // -1: the leading part before t_first
+        // first - 1: the leading part before point `first`
+        int n = lattice.lead_length > 0.0 ? lattice.first - 1 : lattice.first;
         while (n < lattice.count) {
             if (accumulated.a >= termination) {
                 terminated = true;
                 break;
             }
-            if (skipping && n >= 0 && (radius = empty_radius(lattice_point(lattice, n), cell)) != 0) {
+            if (skipping && n >= lattice.first && (radius = empty_radius(lattice_point(lattice, n), cell)) != 0) {
                 // Segments with both ends inside an empty block contribute exactly nothing.
                 int next = min(skip_past(lattice, cell, radius, n) - 1, lattice.count - 1);
                 if (next > n) {
@@ -282,9 +315,10 @@ void main() {
                 }
             }
             bool last = n + 1 == lattice.count;
-            vec3 back_point = n < 0 ? lattice.start : last ? exit_point : lattice_point(lattice, n + 1);
+            bool lead = n < lattice.first;
+            vec3 back_point = lead ? lead_end : last ? exit_point : lattice_point(lattice, n + 1);
             float back = sample_value(back_point);
-            float segment = n < 0 ? lattice.lead_length / step_world : last ? lattice.last_fraction : 1.0;
+            float segment = lead ? lattice.lead_length / step_world : last ? lattice.last_fraction : 1.0;
             ++samples;
             if (!isnan(front) && !isinf(front) && !isnan(back) && !isinf(back)) {
                 // The CPU's PreintegrationTable::segment (preintegration.glsl): exact opacity for its own length.
@@ -318,7 +352,7 @@ void main() {
             if (classify_point(entry_point, sample_rgba))
                 composite(accumulated, shorten(sample_rgba, lattice.lead_length / step_world));
         }
-        int n = 0;
+        int n = lattice.first;
         while (n < lattice.count) {
             if (accumulated.a >= termination) {
                 terminated = true;  // samples n.. are not taken

@@ -65,9 +65,10 @@ float table_coordinate(float t, float n) { return (clamp(t, 0.0, 1.0) * (n - 1.0
 uniform vec3 box_min;  // texture coordinates of the first and the last voxel centres: the volume's box
 uniform vec3 box_max;
 
-// The fraction in [0, 1] of the segment from p to p + d (texture coordinates) that lies inside the box.
+// The fraction in [0, 1] of the segment from p to p + d (texture coordinates) that lies inside the box and the
+// scene's cut (cut.glsl: a cut weights its partial slabs as the box's faces do).
 float inside_fraction(vec3 p, vec3 d) {
-    float fraction = 1.0;
+    float fraction = cut_fraction(p, d);
     for (int axis = 0; axis < 3; ++axis) {
         if (d[axis] > 0.0) fraction = min(fraction, (box_max[axis] - p[axis]) / d[axis]);
         else if (d[axis] < 0.0) fraction = min(fraction, (box_min[axis] - p[axis]) / d[axis]);
@@ -126,6 +127,8 @@ float slab_fraction(SlabPath path) {
 #endif
 
 void main() {
+    // Cut away by the crop box or a clip plane (cut.glsl): no colour, and (light pass) no shadow.
+    if (!inside_cut(texcoord)) discard;
     float value = sample_value(texcoord);
     // NaN/Inf voxels reconstruct to NaN/Inf: transparent, as on the CPU.
     if (isnan(value) || isinf(value)) discard;

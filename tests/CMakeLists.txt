@@ -53,6 +53,9 @@ target_link_libraries(packet_kernel_test PRIVATE volren::cpu hwy::hwy)
 # A volume read in place, in bricks, against the same volume in memory, bit for bit (issue 17).
 volren_add_unit_test(bricked_render_test cpu/bricked_render_test.cpp)
 target_link_libraries(bricked_render_test PRIVATE volren::cpu)
+# Cropping and clipping: untouched rays bit-identical, skipping and threads, no shadow from cut-away voxels (issue 18).
+volren_add_unit_test(cut_test cpu/cut_test.cpp)
+target_link_libraries(cut_test PRIVATE volren::cpu)
 volren_add_unit_test(raycaster_test cpu/raycaster_test.cpp)
 target_link_libraries(raycaster_test PRIVATE volren::cpu)
 volren_add_unit_test(effects_test cpu/effects_test.cpp)

@@ -26,6 +26,7 @@ add_library(volren_core SHARED
   render_plan.cpp
   sampling_budget.cpp
   ray.cpp
+  cut_region.cpp
   camera.cpp
   image.cpp
   render_settings.cpp

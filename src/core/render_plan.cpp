@@ -205,6 +205,21 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
                     pilot_image.height * 16
               : 0);
 
+    // Cropping and clipping (cut_region.h): each ray's interval is narrowed to the cut, per ray and frame (a
+    // handful of multiply-adds per half-space); samples stay on the uncut lattice.
+    const std::size_t half_spaces = (scene.cut.crop ? 6 : 0) + scene.cut.clip_planes.size();
+    std::string cut_why = "not needed: no crop or clip_planes";
+    if (half_spaces) {
+        cut_why = scene.cut.crop ? std::string("crop box") : std::string();
+        if (!scene.cut.clip_planes.empty())
+            cut_why += (cut_why.empty() ? "" : " and ") + std::to_string(scene.cut.clip_planes.size()) +
+                       (scene.cut.clip_planes.size() == 1 ? " clip plane" : " clip planes");
+        cut_why += ": each ray's interval cut at " + std::to_string(half_spaces) +
+                   " half-spaces, samples on the uncut lattice";
+        if (plan.light_volume) cut_why += "; cut-away voxels cast no shadow";
+    }
+    add("cut", half_spaces > 0, cut_why, 0, true);
+
     // Shading per sample (post, preintegrated) or per voxel (folded into pre-classification).
     std::string shading_why;
     if (!scene.shading) shading_why = "shading none";

@@ -1,6 +1,8 @@
 #include <volren/core/bricked_volume.h>
 #include <volren/core/renderer_capabilities.h>
 
+#include <iomanip>
+#include <sstream>
 #include <string>
 
 #include <volren/core/error.h>
@@ -150,6 +152,21 @@ std::optional<UnsupportedSetting> unsupported_step(const Scene& scene, RendererK
     return UnsupportedSetting{"sampling.step", *problem};
 }
 
+// A crop box that misses the volume leaves nothing to render: an error, not an image of the background alone.
+std::optional<UnsupportedSetting> unsupported_cut(const Scene& scene) {
+    if (!scene.cut.crop || (!scene.volume && !scene.bricked_volume)) return std::nullopt;
+    if (crop_overlaps(*scene.cut.crop, volume_grid(scene))) return std::nullopt;
+    const VolumeGrid& grid = volume_grid(scene);
+    auto point = [](const glm::dvec3& p) {
+        std::ostringstream out;
+        out << std::setprecision(6) << "[" << p.x << ", " << p.y << ", " << p.z << "]";
+        return out.str();
+    };
+    return UnsupportedSetting{"crop", "the box " + point(scene.cut.crop->min) + " .. " + point(scene.cut.crop->max) +
+                                          " does not overlap the volume's bounds " + point(grid.world_bounds_min()) +
+                                          " .. " + point(grid.world_bounds_max())};
+}
+
 }  // namespace
 
 std::optional<UnsupportedSetting> unsupported_setting(const Scene& scene, RendererKind kind) {
@@ -157,6 +174,7 @@ std::optional<UnsupportedSetting> unsupported_setting(const Scene& scene, Render
     if (auto max_error = unsupported_max_error(scene, kind)) return max_error;
     if (auto renderer = unsupported_by(scene, kind)) return renderer;
     if (auto in_place = unsupported_in_place(scene, kind)) return in_place;
+    if (auto cut = unsupported_cut(scene)) return cut;
     return unsupported_step(scene, kind);
 }
 

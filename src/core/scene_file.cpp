@@ -327,6 +327,39 @@ Preintegration read_preintegration(const Reader& preintegration, const json& obj
     return settings;
 }
 
+CropBox read_crop(const Reader& crop, const json& object) {
+    crop.require_object(object);
+    crop.check_keys(object, {"min", "max"});
+    if (!object.contains("min")) crop.fail("min", "is required");
+    if (!object.contains("max")) crop.fail("max", "is required");
+    CropBox box{crop.vec3(object, "min", glm::dvec3(0.0)), crop.vec3(object, "max", glm::dvec3(0.0))};
+    for (int axis = 0; axis < 3; ++axis)
+        if (!(box.min[axis] < box.max[axis])) crop.fail("max", "must exceed 'min' on every axis");
+    return box;
+}
+
+std::vector<ClipPlane> read_clip_planes(const Reader& reader, const json& array) {
+    if (!array.is_array()) reader.fail("", "must be an array of {\"point\": [x, y, z], \"normal\": [nx, ny, nz]}");
+    if (array.size() > static_cast<std::size_t>(max_clip_planes))
+        reader.fail(
+            "", "at most " + std::to_string(max_clip_planes) + " planes (" + std::to_string(array.size()) + " given)");
+    std::vector<ClipPlane> planes;
+    for (std::size_t n = 0; n < array.size(); ++n) {
+        const Reader item = reader.child(std::to_string(n));
+        item.require_object(array[n]);
+        item.check_keys(array[n], {"point", "normal"});
+        if (!array[n].contains("point")) item.fail("point", "is required");
+        if (!array[n].contains("normal")) item.fail("normal", "is required");
+        ClipPlane plane{item.vec3(array[n], "point", glm::dvec3(0.0)), item.vec3(array[n], "normal", glm::dvec3(0.0))};
+        const double length = std::sqrt(plane.normal.x * plane.normal.x + plane.normal.y * plane.normal.y +
+                                        plane.normal.z * plane.normal.z);
+        if (!(length > 0.0) || !std::isfinite(length)) item.fail("normal", "must be non-zero");
+        plane.normal /= length;
+        planes.push_back(plane);
+    }
+    return planes;
+}
+
 ImageSettings read_image(const Reader& image, const json& object) {
     image.require_object(object);
     image.check_keys(object, {"width", "height", "background"});
@@ -373,9 +406,9 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     reader.require_object(document);
     if (document.contains("description") && !document["description"].is_string())
         reader.fail("description", "must be a string");
-    reader.check_keys(document,
-                      {"description", "volume", "transfer_function", "classification", "shading", "gradient", "filter",
-                       "sampling", "preintegration", "gl", "camera", "image", "renderer", "optics", "shadows"});
+    reader.check_keys(document, {"description", "volume", "transfer_function", "classification", "shading", "gradient",
+                                 "filter", "sampling", "preintegration", "gl", "camera", "image", "renderer", "optics",
+                                 "shadows", "crop", "clip_planes"});
     const std::filesystem::path base = scene_path.empty() ? std::filesystem::path(".") : scene_path.parent_path();
     Scene scene;
     scene.source = scene_path;
@@ -412,6 +445,9 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     if (document.contains("preintegration"))
         scene.preintegration = read_preintegration(reader.child("preintegration"), document["preintegration"]);
     if (document.contains("camera")) scene.camera = read_camera(reader.child("camera"), document["camera"]);
+    if (document.contains("crop")) scene.cut.crop = read_crop(reader.child("crop"), document["crop"]);
+    if (document.contains("clip_planes"))
+        scene.cut.clip_planes = read_clip_planes(reader.child("clip_planes"), document["clip_planes"]);
     if (document.contains("image")) scene.image = read_image(reader.child("image"), document["image"]);
     if (document.contains("gl")) scene.gl = read_gl_options(reader.child("gl"), document["gl"]);
     const std::string renderer = reader.string(document, "renderer", "cpu");

@@ -187,6 +187,14 @@ std::string scene_to_json(const Scene& scene, const std::filesystem::path& desti
     if (scene.sampling_max_error) document["sampling"]["max_error"] = *scene.sampling_max_error;
     else document["sampling"]["step"] = scene.sampling.step;
     document["preintegration"] = {{"resolution", scene.preintegration.resolution}};
+    // The cut only when there is one: a scene without it reads back the same either way.
+    if (scene.cut.crop) document["crop"] = {{"min", vec3(scene.cut.crop->min)}, {"max", vec3(scene.cut.crop->max)}};
+    if (!scene.cut.clip_planes.empty()) {
+        json planes = json::array();
+        for (const ClipPlane& plane : scene.cut.clip_planes)
+            planes.push_back({{"point", vec3(plane.point)}, {"normal", vec3(plane.normal)}});
+        document["clip_planes"] = planes;
+    }
     document["gl"] = {{"framebuffer", std::string(to_string(scene.gl.framebuffer))},
                       {"interpolate_slices", scene.gl.interpolate_slices}};
     document["camera"] = write_camera(scene.camera);

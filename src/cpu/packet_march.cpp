@@ -264,12 +264,13 @@ private:
             }
             const RayLattice& lattice = lattices_[lane];
             const int n = n_[lane];
-            if (opacity_[lane] >= data_.early_termination) {  // samples n.. are not taken
-                ++counts_.terminated;
+            // A ray whose last sample made it opaque ended, it was not stopped early (as march_points counts it).
+            if (n >= lattice.count) {
                 finish(lane);
                 continue;
             }
-            if (n >= lattice.count) {
+            if (opacity_[lane] >= data_.early_termination) {  // samples n.. are not taken
+                ++counts_.terminated;
                 finish(lane);
                 continue;
             }
@@ -307,15 +308,14 @@ private:
         y_[lane] = y;
         lattices_[lane] = *lattice;
         cells_[lane] = CellWalk(data_, lattices_[lane]);
-        n_[lane] = 0;
+        n_[lane] = lattice->first;
         start_x_[lane] = lattice->start.x, start_y_[lane] = lattice->start.y, start_z_[lane] = lattice->start.z;
         delta_x_[lane] = lattice->delta.x, delta_y_[lane] = lattice->delta.y, delta_z_[lane] = lattice->delta.z;
         red_[lane] = green_[lane] = blue_[lane] = opacity_[lane] = 0.0f;
-        if (lattice->lead_length > 0.0) {  // the jittered lattice's first, partial segment (march_points)
+        if (lattice->lead_length > 0.0) {  // the first, partial segment before point `first` (march_points)
             ++counts_.samples;
-            const glm::vec3 p(lattice->index_ray.origin + lattice->index_ray.direction * lattice->t_enter);
             BasicSample<Colour> sample;
-            if (classify_(p, sample))
+            if (classify_(lattice->lead_point(), sample))
                 add(lane, shorten(sample, static_cast<float>(lattice->lead_length / data_.step_world)));
         }
     }

@@ -12,6 +12,7 @@
 #include <glm/geometric.hpp>
 
 #include <volren/core/classification_table.h>
+#include <volren/core/cut_region.h>
 #include <volren/core/ray.h>
 #include <volren/core/transfer_function_2d.h>
 
@@ -97,19 +98,29 @@ struct RayOutcome {
     bool terminated = false;
 };
 
-/// The lattice of one ray: samples at t_first + n*step (n < count), plus a leading sample at t_enter for the part
-/// of the chord before t_first when the lattice is jittered. Segment lengths add up to the chord exactly.
+/// The lattice of one ray: samples at t_first + n*step (first <= n < count), plus a leading sample at t_lead for
+/// the part of the interval before the first of them (the jittered lattice's offset, or the part from a cut to the
+/// next lattice point). Segment lengths add up to the interval rendered exactly: the chord through the volume, or
+/// its part inside the scene's cut (cut_region.h). The lattice itself is the uncut one, anchored at the volume's
+/// face, so that a cut never moves a sample.
 struct RayLattice {
-    Ray index_ray;  ///< index space; t measures world distance
-    double t_enter = 0.0;
-    double t_first = 0.0;
-    double lead_length = 0.0;  ///< world length before t_first (0 without jitter)
-    int count = 0;
+    Ray index_ray;                      ///< index space; t measures world distance
+    double t_lead = 0.0;                ///< where the interval rendered begins, and its leading sample
+    double t_first = 0.0;               ///< lattice point 0
+    double lead_length = 0.0;           ///< world length from t_lead to lattice point `first` (or the interval's end)
+    int first = 0;                      ///< the first lattice point inside the interval (0 without a cut)
+    int count = 0;                      ///< lattice points first .. count - 1 are sampled
     float last_fraction = 1.0f;         ///< length of the last lattice segment over the step
-    glm::vec3 start{0.0f};              ///< index-space position of t_first
+    glm::vec3 start{0.0f};              ///< index-space position of t_first (lattice point 0)
     glm::vec3 delta{0.0f};              ///< index-space step
+    glm::vec3 lead_end{0.0f};           ///< where the leading segment ends: point `first`, or the interval's end
     glm::dvec3 inverse_direction{0.0};  ///< 1 / index_ray.direction (inf where a component is 0)
+
+    glm::vec3 lead_point() const { return glm::vec3(index_ray.origin + index_ray.direction * t_lead); }
 };
+
+/// A lattice's last segment shorter than 1e-9 steps is no segment: its sliver of length goes to the one before it.
+inline constexpr double lattice_sliver = 1e-9;
 
 inline std::optional<RayLattice> make_lattice(const CpuRaycasterData& data, const Ray& world_ray, float jitter) {
     RayLattice lattice;
@@ -119,23 +130,50 @@ inline std::optional<RayLattice> make_lattice(const CpuRaycasterData& data, cons
     const double chord = interval->t_exit - interval->t_enter;
     if (!(chord > 0.0)) return std::nullopt;
     const double step = data.step_world;
-    lattice.t_enter = interval->t_enter;
+    lattice.t_lead = interval->t_enter;
     lattice.lead_length = std::min(static_cast<double>(jitter) * step, chord);
-    lattice.t_first = lattice.t_enter + lattice.lead_length;
-    const double remaining = chord - lattice.lead_length;
-    // The constructor bounds chord / step by max_samples_per_ray, so the count fits an int.
-    lattice.count = remaining > 0.0 ? static_cast<int>(std::max(1.0, std::ceil(remaining / step))) : 0;
-    double last_length = remaining - static_cast<double>(lattice.count - 1) * step;
-    // Where the chord is (within rounding) a whole number of steps, the quotient can round up past it and leave a
-    // last segment of length 0 or a few ulps (or even below 0): no such segment is marched, its sliver of length
-    // goes to the segment before it (a relative change below 1e-9 of that segment).
-    if (lattice.count > 1 && last_length <= 1e-9 * step) {
+    lattice.t_first = lattice.t_lead + lattice.lead_length;
+    std::optional<RayInterval> kept;
+    if (!data.cut.empty()) {
+        kept = cut_interval(lattice.index_ray, *interval, data.cut);
+        if (!kept || !(kept->t_exit - kept->t_enter > 0.0)) return std::nullopt;
+        // A ray the cut does not shorten is marched exactly as without a cut (the same arithmetic, bit for bit).
+        if (kept->t_enter == interval->t_enter && kept->t_exit == interval->t_exit) kept.reset();
+    }
+    // The lattice points up to the interval's end, `beyond_first` past point 0, and the last segment's length. The
+    // constructor bounds chord / step by max_samples_per_ray, so the count fits an int. Where the interval is
+    // (within rounding) a whole number of steps, the quotient can round up past it and leave a last segment of
+    // length 0 or a few ulps (or even below 0): no such segment is marched, its sliver of length goes to the segment
+    // before it (a relative change below 1e-9 of that segment).
+    const double beyond_first = kept ? kept->t_exit - lattice.t_first : chord - lattice.lead_length;
+    lattice.count = beyond_first > 0.0 ? static_cast<int>(std::max(1.0, std::ceil(beyond_first / step))) : 0;
+    double last_length = beyond_first - static_cast<double>(lattice.count - 1) * step;
+    if (lattice.count > 1 && last_length <= lattice_sliver * step) {
         --lattice.count;
         last_length += step;
+    }
+    if (kept) {
+        // The part [a, b] of the chord inside the cut, on the uncut lattice: the first lattice point at or after a,
+        // a leading segment from a to it, and the last point before b with the segment up to b (as at the faces).
+        const double a = kept->t_enter, b = kept->t_exit;
+        lattice.first = a > lattice.t_first ? static_cast<int>(std::ceil((a - lattice.t_first) / step)) : 0;
+        lattice.t_lead = a;
+        if (lattice.first >= lattice.count) {  // no lattice point inside: one segment from a to b
+            lattice.first = lattice.count;
+            lattice.lead_length = b - a;
+        } else {
+            // Rounding can put point `first` an ulp before a: then there is no leading segment.
+            const double to_first = lattice.t_first + static_cast<double>(lattice.first) * step - a;
+            lattice.lead_length = to_first > lattice_sliver * step ? to_first : 0.0;
+        }
     }
     lattice.last_fraction = static_cast<float>(std::clamp(last_length / step, 0.0, 1.0));
     lattice.start = glm::vec3(lattice.index_ray.origin + lattice.index_ray.direction * lattice.t_first);
     lattice.delta = glm::vec3(lattice.index_ray.direction * step);
+    lattice.lead_end = lattice.first < lattice.count
+                           ? lattice.start + lattice.delta * static_cast<float>(lattice.first)
+                           : glm::vec3(lattice.index_ray.origin +
+                                       lattice.index_ray.direction * (lattice.t_lead + lattice.lead_length));
     for (int axis = 0; axis < 3; ++axis) {
         const double d = lattice.index_ray.direction[axis];
         lattice.inverse_direction[axis] = d != 0.0 ? 1.0 / d : std::numeric_limits<double>::infinity();

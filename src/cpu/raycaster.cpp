@@ -53,13 +53,12 @@ RayOutcome march_points(const CpuRaycasterData& data, const Classifier& classify
 
     if (lattice.lead_length > 0.0) {
         ++outcome.samples;
-        const glm::vec3 p(lattice.index_ray.origin + lattice.index_ray.direction * lattice.t_enter);
-        if (classify(p, sample)) {
+        if (classify(lattice.lead_point(), sample)) {
             sample = shorten(sample, static_cast<float>(lattice.lead_length / data.step_world));
             accumulator.add(sample.colour, sample.alpha);
         }
     }
-    for (int n = 0; n < lattice.count; ++n) {
+    for (int n = lattice.first; n < lattice.count; ++n) {
         if (accumulator.opacity >= termination) {
             outcome.terminated = true;  // samples n.. are not taken
             break;
@@ -96,9 +95,8 @@ RayOutcome march_maximum(const CpuRaycasterData& data, const Sampler& sampler, c
         // A non-finite reconstruction (NaN or Inf voxels) is no sample; std::max would let NaN through.
         if (std::isfinite(value) && value > maximum) maximum = value;
     };
-    if (lattice.lead_length > 0.0)
-        visit(glm::vec3(lattice.index_ray.origin + lattice.index_ray.direction * lattice.t_enter));
-    for (int n = 0; n < lattice.count; ++n)
+    if (lattice.lead_length > 0.0) visit(lattice.lead_point());
+    for (int n = lattice.first; n < lattice.count; ++n)
         visit(lattice.start + lattice.delta * static_cast<float>(n));
     if (maximum > -std::numeric_limits<float>::infinity()) {
         const glm::vec4& entry = data.table_1d->lookup(maximum);
@@ -190,10 +188,9 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Sampler& sampler, 
         accumulator.add(sample.colour, sample.alpha);
     };
 
-    const glm::vec3 entry_point(lattice.index_ray.origin + lattice.index_ray.direction * lattice.t_enter);
-    End front = read(entry_point);
+    End front = read(lattice.lead_point());
     if (lattice.lead_length > 0.0) {
-        const End back = read(lattice.start);
+        const End back = read(lattice.lead_end);
         composite(front, back, static_cast<float>(lattice.lead_length / data.step_world));
         front = back;
     }
@@ -201,7 +198,7 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Sampler& sampler, 
     const glm::vec3 exit_point(lattice.index_ray.origin +
                                lattice.index_ray.direction *
                                    (lattice.t_first + (lattice.count - 1 + lattice.last_fraction) * data.step_world));
-    for (int n = 0; n < lattice.count; ++n) {
+    for (int n = lattice.first; n < lattice.count; ++n) {
         if (accumulator.opacity >= termination) {
             outcome.terminated = true;
             break;

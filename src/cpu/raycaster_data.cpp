@@ -47,21 +47,33 @@ cpu::LightVolume CpuRaycasterData::build_light_volume(const glm::dvec3& to_light
     auto extinction_of = [inverse_unit](float alpha) {
         return -std::log1p(-std::min(alpha, 1.0f - 1e-6f)) * inverse_unit;
     };
+    // Cut-away material casts no shadow: a voxel outside the cut (tested at its centre, the light volume's
+    // resolution) has no extinction.
+    const glm::ivec3 dims = grid.dims;
+    auto inside_cut = [&](std::size_t n) {
+        const std::size_t row = static_cast<std::size_t>(dims.x);
+        const glm::dvec3 p(static_cast<double>(n % row), static_cast<double>((n / row) % dims.y),
+                           static_cast<double>(n / (row * dims.y)));
+        return std::all_of(cut.begin(), cut.end(), [&](const HalfSpace& h) { return h.signed_value(p) >= 0.0; });
+    };
+    auto build = [&](const auto& extinction) {
+        if (cut.empty()) return cpu::LightVolume(grid, spacing, to_light, light_stride, extinction);
+        return cpu::LightVolume(grid, spacing, to_light, light_stride,
+                                [&](std::size_t n) { return inside_cut(n) ? extinction(n) : 0.0f; });
+    };
     // 1D functions read the voxels directly (no per-voxel type switch); NaN/Inf voxels are transparent.
     if (base_table_1d && volume->type() == ScalarType::uint8) {
         const std::uint8_t* voxels = volume->data<std::uint8_t>().data();
-        return cpu::LightVolume(grid, spacing, to_light, light_stride, [&](std::size_t n) {
-            return extinction_of(base_table_1d->lookup(static_cast<float>(voxels[n])).a);
-        });
+        return build(
+            [&](std::size_t n) { return extinction_of(base_table_1d->lookup(static_cast<float>(voxels[n])).a); });
     }
     if (base_table_1d) {
         const float* voxels = float_voxels();
-        return cpu::LightVolume(grid, spacing, to_light, light_stride, [&](std::size_t n) {
+        return build([&](std::size_t n) {
             return std::isfinite(voxels[n]) ? extinction_of(base_table_1d->lookup(voxels[n]).a) : 0.0f;
         });
     }
-    return cpu::LightVolume(grid, spacing, to_light, light_stride,
-                            [&](std::size_t n) { return extinction_of(base_classification(n).a); });
+    return build([&](std::size_t n) { return extinction_of(base_classification(n).a); });
 }
 
 void CpuRaycasterData::set_sampling(double step_voxels, double early_termination_threshold) {
@@ -96,6 +108,7 @@ CpuRaycasterData::CpuRaycasterData(const Scene& scene_to_render, const StageForc
     if (plan.shading && scene.shading) shading = scene.shading->in_frame_of(*volume_grid);
     early_termination = termination_threshold(plan.early_termination);
     jitter = scene.sampling.jitter;
+    cut = index_space_half_spaces(scene.cut, *volume_grid);
     switch (scene.filter) {
     case Filter::nearest: filter_kind = cpu::FilterKind::nearest; break;
     case Filter::trilinear: filter_kind = cpu::FilterKind::trilinear; break;

@@ -10,6 +10,7 @@
 #include <glm/vec3.hpp>
 
 #include <volren/core/classification_tables.h>
+#include <volren/core/cut_region.h>
 #include <volren/core/prepared_volume.h>
 #include <volren/core/scene.h>
 #include <volren/core/transfer_function_2d.h>
@@ -77,6 +78,8 @@ public:
     double step_world = 0.0;
     float early_termination = 0.99f;
     bool jitter = false;
+    /// The scene's crop box and clip planes as index-space half-spaces (cut_region.h); empty: no cut.
+    std::vector<HalfSpace> cut;
 
     /// Value range, float copy of 16-bit data, gradients when the plan needs them (core/prepared_volume.h).
     std::optional<PreparedVolume> prepared;

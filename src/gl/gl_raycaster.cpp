@@ -180,7 +180,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     const bool preintegrated = classification_ == Classification::preintegrated;
     program_.emplace(gl_, "raycast.vert.glsl",
                      std::vector<std::string_view>{"table_index.glsl", "phong.glsl", "opacity.glsl",
-                                                   "preintegration.glsl", "raycast.frag.glsl"},
+                                                   "preintegration.glsl", "cut.glsl", "raycast.frag.glsl"},
                      std::vector<gl::ShaderDefine>{{"FILTER", filter_define},
                                                    {"CLASSIFY_2D", scene_.transfer_function_2d ? 1 : 0},
                                                    {"PREINTEGRATED", preintegrated ? 1 : 0},
@@ -188,7 +188,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
                                                    {"SHADOWS", shadows_ ? 1 : 0}});
     if (shadows_)
         light_volume_.emplace(gl_, dims, volume_->spacing(), shadows_->stride(),
-                              scene_.transfer_function_2d.has_value());
+                              scene_.transfer_function_2d.has_value(), index_space_half_spaces(scene_.cut, *volume_));
     const auto start = Clock::now();
     upload_volume(prepared);
     upload_tables();
@@ -481,6 +481,7 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
     gl_.Uniform3f(program.uniform("gradient_index"), gradient_index_.minimum, gradient_index_.scale,
                   gradient_index_.last);
     gl_.Uniform1i(program.uniform("value_entries"), value_entries_);
+    gl::set_cut_uniforms(gl_, program, index_space_half_spaces(scene_.cut, *volume_));
     if (shading_) gl::set_phong_uniforms(gl_, program, *shading_, forward);
     const bool preintegrated = classification_ == Classification::preintegrated;
     gl_.Uniform1i(program.uniform("value_texture"), value_unit);

@@ -96,6 +96,25 @@ std::vector<glm::vec4> table_2d_entries(const ClassificationTable2D& table) {
     return entries;
 }
 
+void set_cut_uniforms(const GladGLContext& gl, const Program& program, const std::vector<HalfSpace>& half_spaces,
+                      const std::optional<glm::dvec3>& texture_dims) {
+    // 6 crop faces + max_clip_planes: the size of cut.glsl's array.
+    constexpr std::size_t capacity = 6 + max_clip_planes;
+    if (half_spaces.size() > capacity) throw Error("gl: more than 12 cut half-spaces");
+    std::vector<glm::vec4> values;
+    for (const HalfSpace& h : half_spaces) {
+        if (!texture_dims) {
+            values.emplace_back(glm::vec3(h.normal), float(h.offset));
+            continue;
+        }
+        // n . (N t - 0.5) + c = (n N) . t + (c - 0.5 (n.x + n.y + n.z)).
+        const glm::dvec3 normal = h.normal * *texture_dims;
+        values.emplace_back(glm::vec3(normal), float(h.offset - 0.5 * (h.normal.x + h.normal.y + h.normal.z)));
+    }
+    gl.Uniform1i(program.uniform("cut_count"), GLint(values.size()));
+    if (!values.empty()) gl.Uniform4fv(program.uniform("cut_half_spaces"), GLsizei(values.size()), &values[0].x);
+}
+
 void set_phong_uniforms(const GladGLContext& gl, const Program& program, const PhongShading& shading,
                         const glm::dvec3& forward) {
     const glm::vec3 to_viewer(-forward);

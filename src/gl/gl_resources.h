@@ -80,6 +80,12 @@ class Program;
 void set_phong_uniforms(const GladGLContext& gl, const Program& program, const PhongShading& shading,
                         const glm::dvec3& forward);
 
+/// Sets cut.glsl's uniforms (cut_count, cut_half_spaces) of a program in use: the scene's cut as index-space
+/// half-spaces (index_space_half_spaces), or, with texture_dims, in the texture coordinates of a texture of those
+/// dims (voxel i at (i + 0.5) / n: the index is n t - 0.5).
+void set_cut_uniforms(const GladGLContext& gl, const Program& program, const std::vector<HalfSpace>& half_spaces,
+                      const std::optional<glm::dvec3>& texture_dims = std::nullopt);
+
 /// A colour-only framebuffer object of the scene's precision, resized on demand, read back into an Image.
 class RenderTarget {
 public:

@@ -9,10 +9,12 @@
 namespace volren::gl {
 
 LightVolume::LightVolume(const GladGLContext& gl, glm::ivec3 grid_dims, glm::dvec3 spacing, int stride,
-                         bool two_dimensional)
+                         bool two_dimensional, const std::vector<HalfSpace>& cut)
     : gl_(gl) {
-    program_.emplace(gl_, std::vector<std::string_view>{"table_index.glsl", "light_volume.comp.glsl"},
+    program_.emplace(gl_, std::vector<std::string_view>{"table_index.glsl", "cut.glsl", "light_volume.comp.glsl"},
                      std::vector<ShaderDefine>{{"CLASSIFY_2D", two_dimensional ? 1 : 0}});
+    gl_.UseProgram(program_->id());
+    set_cut_uniforms(gl_, *program_, cut);
     // The CPU's light_volume_dims and light_cell_spacing (src/cpu/light_volume.h): at most `stride` voxels between
     // cells, spaced evenly from face to face.
     for (int axis = 0; axis < 3; ++axis) {

@@ -11,6 +11,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include <volren/core/cut_region.h>
 #include <volren/core/table_index.h>
 
 #include "gl_program.h"
@@ -21,8 +22,10 @@ class LightVolume {
 public:
     /// grid_dims and spacing: the volume's; stride: at most this many voxels between light cells (1, 2 or 4);
     /// two_dimensional: the extinction comes from a 2D table over (value, gradient magnitude). Allocates the
-    /// texture; builds nothing yet.
-    LightVolume(const GladGLContext& gl, glm::ivec3 grid_dims, glm::dvec3 spacing, int stride, bool two_dimensional);
+    /// texture; builds nothing yet. cut: the scene's index-space half-spaces (cut_region.h): voxels outside them cast
+    /// no shadow, as on the CPU.
+    LightVolume(const GladGLContext& gl, glm::ivec3 grid_dims, glm::dvec3 spacing, int stride, bool two_dimensional,
+                const std::vector<HalfSpace>& cut);
     ~LightVolume();
     LightVolume(const LightVolume&) = delete;
     LightVolume& operator=(const LightVolume&) = delete;

@@ -64,9 +64,10 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context, bool st
     for (const ShaderDefine& define : defines)
         if (define.value) variant_ += (variant_.empty() ? "" : " ") + define.name;
     if (variant_.empty()) variant_ = "base";
-    program_.emplace(
-        gl_, "slice.vert.glsl",
-        std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "slice.frag.glsl"}, defines);
+    program_.emplace(gl_, "slice.vert.glsl",
+                     std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "cut.glsl",
+                                                   "slice.frag.glsl"},
+                     defines);
 }
 
 void SlicingRenderer::finish_setup() {
@@ -225,6 +226,7 @@ void SlicingRenderer::set_volume_uniforms(const Program& program, const glm::mat
     const glm::dvec3 box_min = 0.5 / dims, box_max = 1.0 - 0.5 / dims;
     gl_.Uniform3f(program.uniform("box_min"), float(box_min.x), float(box_min.y), float(box_min.z));
     gl_.Uniform3f(program.uniform("box_max"), float(box_max.x), float(box_max.y), float(box_max.z));
+    set_cut_uniforms(gl_, program, index_space_half_spaces(scene_.cut, *volume_), dims);
     set_sampler_uniforms(program);
     gl_.Uniform1i(program.uniform("transfer_1d"), transfer_1d_unit);
     gl_.Uniform1i(program.uniform("transfer_2d"), transfer_2d_unit);

@@ -53,10 +53,10 @@ public:
                 {"CLASSIFY_2D", scene.transfer_function_2d ? 1 : 0},
                 {"PREINTEGRATED", classification_ == Classification::preintegrated},
                 {"LIGHT_PASS", 1}};
-            light_program_.emplace(
-                gl_, "slice.vert.glsl",
-                std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "slice.frag.glsl"},
-                light_defines);
+            light_program_.emplace(gl_, "slice.vert.glsl",
+                                   std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl",
+                                                                 "cut.glsl", "slice.frag.glsl"},
+                                   light_defines);
             light_target_.emplace(gl_);
             // The CPU light volume's resolution: one light texel per shadows.stride() voxels.
             const glm::dvec3 spacing = volume_->spacing();

@@ -147,6 +147,7 @@ void ViewerApp::draw_panel() {
             }
         }
     }
+    if (ImGui::CollapsingHeader("Cut: crop box and clip planes")) changed |= edit_cut(candidate.cut);
     if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
         ImGui::InputText("save to", &save_path_);
         if (ImGui::Button("Save scene")) save_scene(save_path_);
@@ -169,6 +170,56 @@ void ViewerApp::draw_panel() {
     ImGui::End();
     if (changed) change_scene(std::move(candidate), "setting");
     else if (functions_changed) change_transfer_functions(std::move(candidate), "transfer function");
+}
+
+bool ViewerApp::edit_cut(CutRegion& cut) const {
+    // World coordinates, as the scene file has them (docs/scene-format.md section 21); each drag moves a face of the
+    // crop box or the plane, kept within the volume's world box (and a crop box's max above its min).
+    const VolumeGrid& grid = volume_grid(scene_);
+    const glm::dvec3 low = grid.world_bounds_min(), high = grid.world_bounds_max();
+    const float speed = float(glm::length(high - low) / 400.0);
+    bool changed = false;
+    bool cropped = cut.crop.has_value();
+    if (ImGui::Checkbox("crop", &cropped)) {
+        if (cropped) cut.crop = CropBox{low, high};
+        else cut.crop.reset();
+        changed = true;
+    }
+    auto drag3 = [&](const char* label, glm::dvec3& value, const glm::dvec3& lo, const glm::dvec3& hi) {
+        float v[3] = {float(value.x), float(value.y), float(value.z)};
+        if (!ImGui::DragFloat3(label, v, speed, 0.0f, 0.0f, "%.1f")) return false;
+        for (int axis = 0; axis < 3; ++axis)
+            value[axis] = std::clamp(double(v[axis]), lo[axis], hi[axis]);
+        return true;
+    };
+    if (cut.crop) {
+        const glm::dvec3 gap = (high - low) * 1e-3;  // a crop box keeps some thickness on every axis
+        changed |= drag3("crop min", cut.crop->min, low, cut.crop->max - gap);
+        changed |= drag3("crop max", cut.crop->max, cut.crop->min + gap, high);
+    }
+    int planes = static_cast<int>(cut.clip_planes.size());
+    if (ImGui::SliderInt("clip planes", &planes, 0, max_clip_planes)) {
+        const double z = grid.world_centre().z;
+        cut.clip_planes.resize(static_cast<std::size_t>(planes),
+                               ClipPlane{{grid.world_centre().x, grid.world_centre().y, z}, {0.0, 0.0, 1.0}});
+        changed = true;
+    }
+    for (std::size_t n = 0; n < cut.clip_planes.size(); ++n) {
+        ImGui::PushID(static_cast<int>(n));
+        ClipPlane& plane = cut.clip_planes[n];
+        changed |= drag3("point", plane.point, low, high);
+        float d[3] = {float(plane.normal.x), float(plane.normal.y), float(plane.normal.z)};
+        if (ImGui::SliderFloat3("normal", d, -1.0f, 1.0f)) {
+            const glm::dvec3 v(d[0], d[1], d[2]);
+            const double length = glm::length(v);
+            if (length > 1e-6) {
+                plane.normal = v / length;
+                changed = true;
+            }
+        }
+        ImGui::PopID();
+    }
+    return changed;
 }
 
 void ViewerApp::draw_help() {

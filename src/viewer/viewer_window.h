@@ -109,6 +109,8 @@ private:
     Viewport viewport() const;
     void handle_input(const Viewport& view);
     void draw_panel();
+    /// The panel's crop box and clip planes (world coordinates); true when the user changed them.
+    bool edit_cut(CutRegion& cut) const;
     void draw_help();
     void render_volume(const Viewport& view);
     bool volume_ready(const Viewport& view) const;

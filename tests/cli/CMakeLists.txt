@@ -106,6 +106,22 @@ volren_cli_test(convert_compressed success "wrote .*head.nrrd \\(197x233x189 uin
 volren_cli_test(convert_needs_nrrd error "out.png: the output must be a .nrrd file"
                 COMMAND ${cli} convert ${PROJECT_SOURCE_DIR}/datasets/mni152_t1_1mm.nii.gz ${work}/out.png)
 
+# Cropping and clipping (issue 18): the plan's cut stage runs when the scene asks for it and says what it cuts; a
+# crop box beside the volume is refused naming both boxes; the cut renders.
+volren_cli_test(plan_cut success "run   cut .*crop box and 1 clip plane: each ray's interval cut at 7 half-spaces"
+                COMMAND ${cli} plan ${data}/small.json "--set" "crop={\"min\":[2,2,2],\"max\":[12,13,14]}"
+                        "--set" "clip_planes=[{\"point\":[5,5,5],\"normal\":[1,1,0]}]")
+volren_cli_test(plan_no_cut success "skip  cut .*not needed: no crop or clip_planes" COMMAND ${cli} plan ${data}/small.json)
+volren_cli_test(render_crop_beside_the_volume error
+                "small.json: crop: the box \\[100, 100, 100\\] .. \\[200, 200, 200\\] does not overlap the volume's bounds \\[0, 0, 0\\] .. \\[15, 15, 15\\]"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/crop_beside.png
+                        "--set" "crop={\"min\":[100,100,100],\"max\":[200,200,200]}")
+volren_cli_test(render_cut success "\"rays\":[1-9]"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/cut.png --stats
+                        "--set" "crop={\"min\":[2,2,2],\"max\":[12,13,14]}"
+                        "--set" "clip_planes=[{\"point\":[5,5,5],\"normal\":[1,1,0]}]"
+                CHECK_FILE ${work}/cut.png)
+
 # glray through the CLI, on each headless context: --stats carries what a benchmark needs (frame seconds, samples,
 # the shader variant); settings it cannot honour are one-line errors naming the key. Skipped without a context.
 if(VOLREN_WITH_GL)

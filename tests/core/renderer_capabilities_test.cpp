@@ -82,6 +82,22 @@ TEST(RendererCapabilities, AStepTooSmallForTheVolumeIsRefusedOnceItIsLoaded) {
     EXPECT_FALSE(unsupported_setting(scene, RendererKind::gl3d)) << "judged only once the volume is loaded";
 }
 
+TEST(RendererCapabilities, ACropBoxBesideTheVolumeIsRefusedOnceItIsLoaded) {
+    Scene scene =
+        test::capability_scene({Classification::post, Filter::trilinear, Optics::emission_absorption, false, false});
+    const glm::dvec3 low = scene.volume->world_bounds_min(), high = scene.volume->world_bounds_max();
+    scene.cut.crop = CropBox{low + 0.25 * (high - low), high + glm::dvec3(5.0)};
+    for (const RendererKind kind : {RendererKind::cpu, RendererKind::gl2d, RendererKind::gl3d, RendererKind::glray})
+        EXPECT_FALSE(unsupported_setting(scene, kind)) << "a crop box overlapping the volume renders on every renderer";
+    scene.cut.crop = CropBox{high + glm::dvec3(1.0, -1.0, -1.0), high + glm::dvec3(9.0)};  // beside it along x
+    const auto beside = unsupported_setting(scene, RendererKind::cpu);
+    ASSERT_TRUE(beside);
+    EXPECT_EQ(beside->key, "crop");
+    EXPECT_NE(beside->reason.find("does not overlap the volume's bounds"), std::string::npos) << beside->reason;
+    scene.volume.reset();
+    EXPECT_FALSE(unsupported_setting(scene, RendererKind::cpu)) << "judged only once the volume is loaded";
+}
+
 TEST(RendererCapabilities, TheParserRefusesWhatTheScenesRendererCannotRender) {
     const std::string scene = R"({"volume": {"generate": "sphere"},
         "transfer_function": {"points": [{"value": 0, "alpha": 0}, {"value": 255, "alpha": 1}]},

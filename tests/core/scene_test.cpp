@@ -138,6 +138,35 @@ TEST(Scene, ErrorsNameTheFileAndKey) {
                                "points": [{"value": 0}]}})"),
                  "transfer_function.opacity_unit_distance"));
     EXPECT_TRUE(contains(error_of("{\"volume\": "), "dir/scene.json: invalid JSON"));
+    // Cropping and clipping (issue 18).
+    EXPECT_TRUE(contains(error_of(with(R"("crop": {"min": [0, 0, 0]})")), "crop.max: is required"));
+    EXPECT_TRUE(contains(error_of(with(R"("crop": {"min": [0, 5, 0], "max": [9, 5, 9]})")),
+                         "crop.max: must exceed 'min' on every axis"));
+    EXPECT_TRUE(
+        contains(error_of(with(R"("crop": {"min": [0, 0, 0], "max": [1, 1, 1], "lo": 0})")), "crop.lo: unknown key"));
+    EXPECT_TRUE(contains(error_of(with(R"("clip_planes": [{"point": [0, 0, 0], "normal": [0, 0, 0]}])")),
+                         "clip_planes.0.normal: must be non-zero"));
+    EXPECT_TRUE(
+        contains(error_of(with(R"("clip_planes": [{"normal": [0, 0, 1]}])")), "clip_planes.0.point: is required"));
+    EXPECT_TRUE(contains(error_of(with(R"("clip_planes": {"point": [0, 0, 0]})")), "clip_planes: must be an array"));
+    std::string seven = "[";
+    for (int n = 0; n < 7; ++n)
+        seven += std::string(n ? "," : "") + R"({"point": [0, 0, 0], "normal": [1, 0, 0]})";
+    EXPECT_TRUE(contains(error_of(with("\"clip_planes\": " + seven + "]")), "clip_planes: at most 6 planes (7 given)"));
+}
+
+TEST(Scene, CropAndClipPlanesAreReadWithUnitNormals) {
+    const Scene scene =
+        parse_scene(R"({"volume": {"generate": "sphere"}, "transfer_function": {"points": [{"value": 0}]},
+        "crop": {"min": [1, 2, 3], "max": [4, 5, 6]}, "clip_planes": [{"point": [7, 8, 9], "normal": [0, 3, 4]}]})",
+                    "scene.json", {});
+    ASSERT_TRUE(scene.cut.crop.has_value());
+    EXPECT_EQ(scene.cut.crop->min, glm::dvec3(1, 2, 3));
+    EXPECT_EQ(scene.cut.crop->max, glm::dvec3(4, 5, 6));
+    ASSERT_EQ(scene.cut.clip_planes.size(), 1u);
+    EXPECT_EQ(scene.cut.clip_planes[0].point, glm::dvec3(7, 8, 9));
+    EXPECT_NEAR(scene.cut.clip_planes[0].normal.y, 0.6, 1e-15);  // (0, 3, 4) / 5
+    EXPECT_NEAR(scene.cut.clip_planes[0].normal.z, 0.8, 1e-15);
 }
 
 // "time" picks a frame of a time series; only a file source takes it, and the loader (not the parser) knows the

@@ -42,6 +42,7 @@ struct BrickCase {
     bool skipping = true;
     int brick_size = 16;
     std::uint64_t budget = 1u << 30;  ///< bytes; small ones force evictions within the frame
+    bool cut = false;                 ///< a crop box and a clip plane (issue 18)
 };
 
 void PrintTo(const BrickCase& c, std::ostream* out) {
@@ -81,6 +82,10 @@ Scene scene_for(const BrickCase& c) {
     scene.sampling.jitter = c.jitter;
     scene.sampling.empty_space_skipping = c.skipping;
     scene.image = {56, 48, {0.1, 0.1, 0.1}};
+    if (c.cut) {
+        scene.cut.crop = CropBox{{2.3, 1.9, 3.1}, {35.2, 28.4, 31.0}};
+        scene.cut.clip_planes = {{{20.0, 15.0, 18.0}, glm::normalize(glm::dvec3(0.4, 0.6, -0.7))}};
+    }
     if (c.perspective_inside) {
         Camera camera;
         camera.projection = Projection::perspective;
@@ -155,7 +160,12 @@ INSTANTIATE_TEST_SUITE_P(
         BrickCase{"small_budget", ScalarType::uint16, Classification::post, Optics::emission_absorption,
                   Filter::trilinear, true, false, false, false, true, 16, 400u << 10},
         BrickCase{"small_budget_preintegrated", ScalarType::uint8, Classification::preintegrated,
-                  Optics::emission_absorption, Filter::trilinear, true, false, false, false, true, 16, 300u << 10}),
+                  Optics::emission_absorption, Filter::trilinear, true, false, false, false, true, 16, 300u << 10},
+        BrickCase{"cropped_and_clipped", ScalarType::uint16, Classification::post, Optics::emission_absorption,
+                  Filter::trilinear, true, false, false, true, true, 16, 1u << 30, true},
+        BrickCase{"cropped_and_clipped_preintegrated", ScalarType::uint8, Classification::preintegrated,
+                  Optics::emission_absorption, Filter::trilinear, true, false, false, false, true, 16, 300u << 10,
+                  true}),
     [](const ::testing::TestParamInfo<BrickCase>& info) { return std::string(info.param.name); });
 
 Scene loaded_in_place(Scene scene, std::uint64_t budget = 1u << 30) {

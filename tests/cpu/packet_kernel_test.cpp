@@ -2,7 +2,8 @@
 // and every counter (rays, samples, skipped samples, early terminations) equal, on each SIMD width this machine
 // can run (SSE4: 4 lanes, AVX2: 8, AVX-512: 16), for the cases that exercise the packet kernel's own code: colour
 // and grey transfer functions, shading, 8-bit and float voxels (16-bit data is read as its float copy), jitter,
-// empty-space skipping, early termination on and off, a perspective camera inside the volume, NaN voxels, a
+// empty-space skipping, early termination on and off, a crop box and a clip plane, a perspective camera inside
+// the volume, NaN voxels, a
 // 1-voxel-wide axis (no +x neighbour) and a volume of 4 voxels (the 32-bit read at the buffer's end).
 // The scalar kernel is the reference: its images are checked against closed forms elsewhere (raycaster_test,
 // stability_test); here the claim is only "the same image", so the threshold is 0.
@@ -108,6 +109,15 @@ std::vector<Case> cases() {
         Scene dense = engine(true);
         dense.transfer_function.points = {{0, {0.2, 0.6, 0.9}, 0.02}, {255, {1, 0.9, 0.8}, 0.6}};
         all.push_back({"nothing_skipped", dense});
+    }
+    {
+        // Cropped and clipped (issue 18): rays start at lattice point `first`, after a leading segment from the cut.
+        Scene cut = engine(true);
+        cut.sampling.jitter = true;
+        cut.cut.crop = CropBox{cut.volume->bounds_min() + glm::dvec3(3.3, 1.7, 0.6),
+                               cut.volume->bounds_max() - glm::dvec3(2.1, 4.9, 1.4)};
+        cut.cut.clip_planes = {{cut.volume->world_centre(), glm::normalize(glm::dvec3(0.5, -0.7, 0.4))}};
+        all.push_back({"cropped_and_clipped", cut});
     }
     {
         Scene inside = engine(true);

@@ -179,7 +179,18 @@ private:
     static double closed_form_error(const Scene& scene, const Image& image, glm::dvec3 colour, double alpha,
                                     bool footprint_only) {
         const CameraRays rays(resolve_camera(scene), scene.image.width, scene.image.height);
-        const glm::dvec3 lo = scene.volume->bounds_min(), hi = scene.volume->bounds_max();
+        glm::dvec3 lo = scene.volume->bounds_min(), hi = scene.volume->bounds_max();
+        // A cut (crop box, clip planes): the crop narrows the box, each plane is a half-space the chord must lie in.
+        if (scene.cut.crop) {
+            lo = glm::max(lo, scene.cut.crop->min);
+            hi = glm::min(hi, scene.cut.crop->max);
+        }
+        std::vector<test::KeptHalfSpace> planes;
+        for (const ClipPlane& plane : scene.cut.clip_planes)
+            planes.push_back({plane.point, plane.normal});
+        const auto chord_length = [&](glm::dvec3 origin, glm::dvec3 direction, glm::dvec3 box_lo, glm::dvec3 box_hi) {
+            return test::cut_chord_length(origin, direction, box_lo, box_hi, planes);
+        };
         const auto hits = [&](double x, double y) {
             const Ray ray = rays.ray(x, y);
             return chord_length(ray.origin, ray.direction, lo, hi) > 0.0;
@@ -280,6 +291,36 @@ TEST_P(Stability, ViewsAtExactAnglesAndEitherSideOfTheStackSwitch) {
             expect_constant_medium("azimuth " + std::to_string(azimuth) + " elevation " + std::to_string(elevation),
                                    scene, {orange, 0.05});
         }
+}
+
+// ---- Cropping and clipping (issue 18) -------------------------------------------------------------------------
+
+TEST_P(Stability, CroppedAndCutByObliquePlanes) {
+    // A constant medium cropped to a sub-box and cut by two oblique planes, seen from an oblique orthographic view,
+    // a perspective camera and along an axis with a plane exactly parallel to the rays: the closed form over the
+    // chord inside the cut (computed independently in world space, support/chord_length.h). The lattice stays
+    // the uncut one, so the partial segments at each cut carry the exact remainder, as at the faces.
+    Scene scene = constant_scene({12, 10, 9}, {1.0, 1.2, 0.9}, {-2, 1, 0.5}, 0.08);
+    scene.image = {24, 20, {0.2, 0.4, 0.9}};
+    scene.cut.crop = CropBox{{-0.7, 2.3, 1.1}, {7.9, 9.6, 7.3}};
+    scene.cut.clip_planes = {{{3.0, 6.0, 4.0}, glm::normalize(glm::dvec3(0.6, -0.5, 0.62))},
+                             {{1.0, 4.0, 3.0}, glm::normalize(glm::dvec3(-0.3, 0.2, -0.93))}};
+    scene.camera = OrbitView{33.0, 21.0, 1.0};
+    expect_constant_medium("cropped and cut, oblique view", scene, {orange, 0.08});
+    scene.sampling.jitter = true;
+    expect_constant_medium("cropped and cut, jittered", scene, {orange, 0.08});
+    scene.sampling.jitter = false;
+    const double perspective_bound = GetParam().renderer == std::string("gl2d") ? gl2d_perspective : gl3d_perspective;
+    scene.camera = perspective({14.0, -9.0, 12.0}, {3.0, 6.0, 4.0}, {0, 0, 1}, 40.0);
+    expect_constant_medium("cropped and cut, perspective", scene, {orange, 0.08, perspective_bound});
+    // Rays along -z with a plane whose normal is along x: parallel to it, kept or dropped whole.
+    scene.cut.clip_planes = {{{3.0, 6.0, 4.0}, {1.0, 0.0, 0.0}}};
+    scene.camera = ortho({3.0, 6.0, 40.0}, {3.0, 6.0, 0.0}, {0, 1, 0}, 12.0);
+    expect_constant_medium("cut parallel to the rays", scene, {orange, 0.08});
+    // Opaque: the medium's colour wherever the cut leaves any of it, the background elsewhere.
+    scene.camera = OrbitView{33.0, 21.0, 1.0};
+    scene.transfer_function.points = {{0.0, orange, 1.0}, {255.0, orange, 1.0}};
+    expect_constant_medium("cut, opaque", scene, {orange, 1.0});
 }
 
 // ---- Dims, spacing, origin ---------------------------------------------------------------------------------

@@ -184,6 +184,14 @@ private:
         if (both_set("sampling.max_error", e.sampling_max_error, a.sampling_max_error))
             field("sampling.max_error.value", *e.sampling_max_error, *a.sampling_max_error);
         field("preintegration.resolution", e.preintegration.resolution, a.preintegration.resolution);
+        if (both_set("crop", e.cut.crop, a.cut.crop)) {
+            field("crop.min", e.cut.crop->min, a.cut.crop->min);
+            field("crop.max", e.cut.crop->max, a.cut.crop->max);
+        }
+        list("clip_planes", e.cut.clip_planes, a.cut.clip_planes, [&](const ClipPlane& x, const ClipPlane& y) {
+            field("clip_planes.point", x.point, y.point);
+            field("clip_planes.normal", x.normal, y.normal);
+        });
         field("gl.framebuffer", e.gl.framebuffer, a.gl.framebuffer);
         field("gl.interpolate_slices", e.gl.interpolate_slices, a.gl.interpolate_slices);
         camera(e.camera, a.camera);
@@ -217,6 +225,8 @@ inline Scene defaults_shaped_like(const Scene& scene) {
     if (scene.shadows) defaults.shadows = Shadows{};
     if (scene.shading) defaults.shading = PhongShading{};
     if (scene.sampling_max_error) defaults.sampling_max_error = 0.0;
+    if (scene.cut.crop) defaults.cut.crop = CropBox{};
+    defaults.cut.clip_planes.resize(scene.cut.clip_planes.size());
     std::visit([&](const auto& camera) { defaults.camera = std::decay_t<decltype(camera)>{}; }, scene.camera);
     return defaults;
 }

@@ -9,6 +9,7 @@
 #include <variant>
 
 #include <volren/core/camera.h>
+#include <volren/core/cut_region.h>
 #include <volren/core/generators.h>
 #include <volren/core/gradient.h>
 #include <volren/core/phong_shading.h>
@@ -61,6 +62,8 @@ struct Scene {
     /// it.
     std::optional<double> sampling_max_error;
     Preintegration preintegration;
+    /// "crop" and "clip_planes": the part of the volume that is rendered (cut_region.h); empty: all of it.
+    CutRegion cut;
     GlOptions gl;
     CameraSetting camera = OrbitView{};
     ImageSettings image;

@@ -7,6 +7,11 @@
 //   ABSORPTION      thesis eq. 3.2: (0, alpha), the colour unused; blended "over", the pixel is background * T
 //   EMISSION        thesis eq. 3.4: (colour * optical depth, 0); blended "over" with alpha 0, emission adds up
 //   MAXIMUM_INTENSITY  1 + the normalised value, kept by glBlendEquation(GL_MAX) and classified after read-back
+//   MINIMUM_INTENSITY  2 - the normalised value, kept by GL_MAX (the largest is the smallest value), classified after
+//   AVERAGE_INTENSITY  (value x length, length) of the fragment's slab, summed by GL_ONE, GL_ONE: the mean is their
+//                   ratio, classified after read-back (values outside average_range are left out)
+//   ADDITIVE        (normalised value x unit-distance opacity x length / opacity unit, 0): summed by "over" with
+//                   alpha 0, the pixel is background + the integral
 //   (none of the three: emission-absorption, eq. 3.6)
 //   SHADOWS         gl3d half-angle slicing's eye pass: thesis eq. 3.7, the light reaching the sample is the light
 //                   buffer's transmittance (diffuse and specular scaled by it, ambient not; unshaded, the colour)
@@ -61,6 +66,9 @@ uniform vec3 back_offset;      // texture-coordinate offset from a slab's front 
 
 // The entry of an n-entry table for t in [0,1], entries at t = k / (n - 1) (nearest, like the CPU tables).
 float table_coordinate(float t, float n) { return (clamp(t, 0.0, 1.0) * (n - 1.0) + 0.5) / n; }
+
+uniform float opacity_unit;        // the transfer function's opacity unit distance, world units (ADDITIVE)
+uniform vec2 average_range;        // AVERAGE_INTENSITY: the values averaged (the data range when none is given)
 
 uniform vec3 box_min;  // texture coordinates of the first and the last voxel centres: the volume's box
 uniform vec3 box_max;
@@ -137,9 +145,27 @@ void main() {
     fragment = vec4(1.0 + clamp(t, 0.0, 1.0), 0.0, 0.0, 0.0);
     return;
 #endif
+#if MINIMUM_INTENSITY
+    fragment = vec4(2.0 - clamp(t, 0.0, 1.0), 0.0, 0.0, 0.0);
+    return;
+#endif
 #if !SHADOWS && !LIGHT_PASS
     SlabPath path = slab_path();
     float path_steps = path.steps;
+#if AVERAGE_INTENSITY || ADDITIVE
+    // The world length of the ray this fragment stands for (its slab, cut at the box and the eye).
+    float covered = slab_fraction(path) * path.length;
+#endif
+#if AVERAGE_INTENSITY
+    if (value < average_range.x || value > average_range.y) discard;
+    fragment = vec4(value * covered, covered, 0.0, 0.0);
+    return;
+#endif
+#if ADDITIVE
+    float unit_alpha = texelFetch(transfer_1d, int(clamp(t, 0.0, 1.0) * float(textureSize(transfer_1d) - 1) + 0.5)).a;
+    fragment = vec4(vec3(clamp(t, 0.0, 1.0) * unit_alpha * covered / opacity_unit), 0.0);
+    return;
+#endif
 #else
     float path_steps = 1.0;  // half-angle slices: the table's step is the slab's length along the view and the light
 #endif

@@ -160,15 +160,20 @@ endif()
 volren_add_unit_test(determinism_test cpu/determinism_test.cpp)
 target_link_libraries(determinism_test PRIVATE volren::cpu)
 
-# The numerical stability suite (all renderers; the GL configurations skip themselves without a context).
-set(VOLREN_TEST_LABELS gl)  # a single label: gtest_discover_tests splits lists in PROPERTIES
-volren_add_unit_test(stability_test stability/stability_test.cpp)
-unset(VOLREN_TEST_LABELS)
-target_link_libraries(stability_test PRIVATE volren::cpu)
-if(VOLREN_WITH_GL)
-  target_link_libraries(stability_test PRIVATE volren::gl)
-  target_compile_definitions(stability_test PRIVATE VOLREN_WITH_GL=1)
-endif()
+# A test of every renderer, labelled gl, whose GL cases skip themselves without a context.
+function(volren_add_all_renderers_test name source)
+  set(VOLREN_TEST_LABELS gl)  # a single label: gtest_discover_tests splits lists in PROPERTIES
+  volren_add_unit_test(${name} ${source})
+  target_link_libraries(${name} PRIVATE volren::cpu)
+  if(VOLREN_WITH_GL)
+    target_link_libraries(${name} PRIVATE volren::gl)
+    target_compile_definitions(${name} PRIVATE VOLREN_WITH_GL=1)
+  endif()
+endfunction()
+# VTK's blend modes against closed forms (issue 18): cpu, and the slicers where they take the mode.
+volren_add_all_renderers_test(blend_modes_test stability/blend_modes_test.cpp)
+# The numerical stability suite.
+volren_add_all_renderers_test(stability_test stability/stability_test.cpp)
 # The generated sweep of lattices, opacities, pipelines, optical models and renderers; its GL case is skipped (not
 # passed) without a context.
 add_executable(stability_sweep_test stability/stability_sweep_test.cpp)

@@ -50,7 +50,7 @@ void ClassificationTables::build() {
         if (function_2d_) table_2d_.emplace(*function_2d_, lo, hi, gradient_max, step_world_, unit);
         // Maximum intensity classifies one value per ray: the transfer function's own opacity, not one for a step.
         else
-            table_1d_.emplace(function_1d_, lo, hi, spec_.optics == Optics::maximum_intensity ? unit : step_world_,
+            table_1d_.emplace(function_1d_, lo, hi, reads_unit_distance_opacity(spec_.optics) ? unit : step_world_,
                               entries_1d());
         break;
     case Classification::preintegrated:

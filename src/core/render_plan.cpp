@@ -16,14 +16,17 @@ namespace {
 
 constexpr std::uint64_t macrocell_bytes = 13;  // its value/gradient range (3 floats) and empty radius (1 byte)
 
+// The models whose samples are shaded when the scene has shading (isosurface: its hits).
 bool emissive(Optics optics) {
-    return optics == Optics::emission_absorption || optics == Optics::emission;
+    return optics == Optics::emission_absorption || optics == Optics::emission || optics == Optics::isosurface;
 }
 
 // Why an optical model is not lit.
 std::string unlit_reason(Optics optics) {
-    return optics == Optics::maximum_intensity ? "maximum_intensity is unlit (one classification per ray)"
-                                               : std::string(to_string(optics)) + " has no emission to shade";
+    if (classifies_once_per_ray(optics))
+        return std::string(to_string(optics)) + " is unlit (one classification per ray)";
+    if (optics == Optics::additive) return "additive is unlit (a sum of value x opacity)";
+    return std::string(to_string(optics)) + " has no emission to shade";
 }
 
 /// True when some data value in the volume's range maps to zero opacity (so a macrocell can be empty).
@@ -141,7 +144,8 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
         if (base_table_too) table_bytes *= 2;
         std::string why = scene.transfer_function_2d ? "2D table (value x gradient magnitude)"
                                                      : std::to_string(entries) + " entries over the data range";
-        if (scene.optics == Optics::maximum_intensity) why += ", unit-distance opacity (MIP classifies once)";
+        if (reads_unit_distance_opacity(scene.optics))
+            why += ", unit-distance opacity (" + std::string(to_string(scene.optics)) + ")";
         if (base_table_too) why += ", and one at unit distance for the light volume";
         add("classification_table", true, why, table_bytes);
         add("preintegration_table", false, "classification " + std::string(to_string(plan.classification)), 0);
@@ -163,9 +167,11 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
     if (!scene.sampling.empty_space_skipping) {
         plan.macrocells = false;
         macro_why = "sampling.empty_space_skipping is off";
-    } else if (scene.optics == Optics::maximum_intensity) {
+    } else if (reads_unit_distance_opacity(scene.optics)) {
         plan.macrocells = forcing.macrocells;
-        macro_why = plan.macrocells ? "forced on" : "not used: the maximum must see every sample";
+        macro_why = plan.macrocells ? "forced on"
+                                    : "not used: " + std::string(to_string(scene.optics)) +
+                                          " reads every sample (a transparent value still counts)";
     } else if (has_transparent_range(scene, statistics)) {
         plan.macrocells = true;
         macro_why = "the transfer function is transparent over part of the data range";
@@ -235,8 +241,26 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
         composite_why = "absorption: opacity only, the transfer function's colour is unused";
         break;
     case Optics::maximum_intensity:
+    case Optics::minimum_intensity:
+    case Optics::average_intensity:
+    case Optics::additive: {
         plan.colour_channels = 0;
-        composite_why = "maximum_intensity: the largest scalar, classified once per ray";
+        const char* what = scene.optics == Optics::maximum_intensity   ? "the largest scalar"
+                           : scene.optics == Optics::minimum_intensity ? "the smallest scalar"
+                           : scene.optics == Optics::average_intensity
+                               ? (scene.average_range ? "the length-weighted mean scalar within its range"
+                                                      : "the length-weighted mean scalar")
+                               : nullptr;
+        composite_why = std::string(to_string(scene.optics)) + ": " +
+                        (what ? std::string(what) + ", classified once per ray"
+                              : "the integral of normalised value x unit-distance opacity (trapezoidal), grey");
+        break;
+    }
+    case Optics::isosurface:
+        plan.colour_channels = 3;
+        composite_why = "isosurface: " + std::to_string(scene.isosurfaces.values.size()) +
+                        " value(s), each ray's first crossing found by bisection between samples, composited front "
+                        "to back";
         break;
     case Optics::emission:
     case Optics::emission_absorption:

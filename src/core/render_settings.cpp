@@ -37,6 +37,10 @@ std::string_view to_string(Optics optics) {
     case Optics::absorption: return "absorption";
     case Optics::emission: return "emission";
     case Optics::maximum_intensity: return "maximum_intensity";
+    case Optics::minimum_intensity: return "minimum_intensity";
+    case Optics::average_intensity: return "average_intensity";
+    case Optics::additive: return "additive";
+    case Optics::isosurface: return "isosurface";
     }
     return "unknown";
 }
@@ -51,9 +55,19 @@ std::string_view to_string(Shadows::Quality quality) {
 }
 
 std::optional<Optics> parse_optics(std::string_view name) {
-    for (Optics o : {Optics::emission_absorption, Optics::absorption, Optics::emission, Optics::maximum_intensity})
+    for (Optics o : {Optics::emission_absorption, Optics::absorption, Optics::emission, Optics::maximum_intensity,
+                     Optics::minimum_intensity, Optics::average_intensity, Optics::additive, Optics::isosurface})
         if (name == to_string(o)) return o;
     return std::nullopt;
+}
+
+bool classifies_once_per_ray(Optics optics) {
+    return optics == Optics::maximum_intensity || optics == Optics::minimum_intensity ||
+           optics == Optics::average_intensity;
+}
+
+bool reads_unit_distance_opacity(Optics optics) {
+    return classifies_once_per_ray(optics) || optics == Optics::additive || optics == Optics::isosurface;
 }
 
 std::optional<Classification> parse_classification(std::string_view name) {

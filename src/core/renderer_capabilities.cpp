@@ -27,15 +27,16 @@ std::optional<UnsupportedSetting> unsupported_anywhere(const Scene& scene) {
     if (scene.classification == Classification::preintegrated && scene.transfer_function_2d)
         return UnsupportedSetting{"classification",
                                   "preintegrated needs a 1d transfer function (the table is over two scalars)"};
-    if (scene.optics == Optics::maximum_intensity) {
+    if (reads_unit_distance_opacity(scene.optics)) {
+        const std::string mode(to_string(scene.optics));
         if (scene.classification != Classification::post)
-            return UnsupportedSetting{"optics",
-                                      "maximum_intensity takes the largest scalar on the ray: it needs "
-                                      "classification post, not " +
-                                          std::string(to_string(scene.classification))};
+            return UnsupportedSetting{"optics", mode +
+                                                    " reads the scalar along the ray: it needs classification post, "
+                                                    "not " +
+                                                    std::string(to_string(scene.classification))};
         if (scene.transfer_function_2d)
-            return UnsupportedSetting{"optics",
-                                      "maximum_intensity classifies one scalar: it needs a 1d transfer function"};
+            return UnsupportedSetting{"optics", mode + " classifies scalars: it needs a 1d transfer function"};
+        if (scene.shadows) return UnsupportedSetting{"shadows", mode + " is not shadowed (use emission_absorption)"};
     }
     if (scene.optics == Optics::emission && scene.classification == Classification::preintegrated)
         return UnsupportedSetting{"optics",
@@ -54,8 +55,9 @@ std::optional<UnsupportedSetting> unsupported_max_error(const Scene& scene, Rend
     if (kind != RendererKind::cpu)
         return UnsupportedSetting{
             key, "is calibrated for renderer cpu only, not " + std::string(to_string(kind)) + " (give a 'step')"};
-    if (scene.optics == Optics::maximum_intensity)
-        return UnsupportedSetting{key, "maximum_intensity is not an integral along the ray (give a 'step')"};
+    if (reads_unit_distance_opacity(scene.optics))
+        return UnsupportedSetting{key, std::string(to_string(scene.optics)) +
+                                           " is not the model's emission-absorption integral (give a 'step')"};
     if (scene.classification == Classification::pre || scene.classification == Classification::pre_grey)
         return UnsupportedSetting{key, "chooses between post and preintegrated, not classification " +
                                            std::string(to_string(scene.classification)) + " (give a 'step')"};
@@ -71,6 +73,11 @@ std::optional<UnsupportedSetting> unsupported_by_texture_filter(const Scene& sce
 }
 
 std::optional<UnsupportedSetting> unsupported_by(const Scene& scene, RendererKind kind) {
+    // The slicers blend each slice on its own: a crossing between two samples of one ray is beyond them.
+    if ((kind == RendererKind::gl2d || kind == RendererKind::gl3d) && scene.optics == Optics::isosurface)
+        return UnsupportedSetting{"optics", "'isosurface' is not available in " + std::string(to_string(kind)) +
+                                                " (its slices are blended one by one; the crossing between two "
+                                                "samples of a ray needs renderer cpu)"};
     switch (kind) {
     case RendererKind::cpu: return std::nullopt;  // every pipeline, filter, optical model and shadows
     case RendererKind::gl2d:
@@ -107,9 +114,10 @@ std::optional<UnsupportedSetting> unsupported_by(const Scene& scene, RendererKin
                                       "tricubic_bspline)"};
         // The optical models other than emission-absorption are the slicing renderers' and the CPU's.
         if (scene.optics != Optics::emission_absorption)
-            return UnsupportedSetting{"optics", quoted(to_string(scene.optics)) +
-                                                    " is not available in glray (use emission_absorption, or "
-                                                    "renderer cpu, gl2d or gl3d)"};
+            return UnsupportedSetting{
+                "optics", quoted(to_string(scene.optics)) + " is not available in glray (use emission_absorption, or " +
+                              (scene.optics == Optics::isosurface ? "renderer cpu" : "renderer cpu, gl2d or gl3d") +
+                              ")"};
         return std::nullopt;
     }
     return std::nullopt;

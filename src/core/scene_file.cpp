@@ -408,7 +408,7 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
         reader.fail("description", "must be a string");
     reader.check_keys(document, {"description", "volume", "transfer_function", "classification", "shading", "gradient",
                                  "filter", "sampling", "preintegration", "gl", "camera", "image", "renderer", "optics",
-                                 "shadows", "crop", "clip_planes"});
+                                 "shadows", "crop", "clip_planes", "isosurface", "average_intensity"});
     const std::filesystem::path base = scene_path.empty() ? std::filesystem::path(".") : scene_path.parent_path();
     Scene scene;
     scene.source = scene_path;
@@ -427,8 +427,33 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     const auto parsed_optics = parse_optics(optics);
     if (!parsed_optics)
         reader.fail("optics", "unknown optical model '" + optics +
-                                  "' (use emission_absorption, absorption, emission or maximum_intensity)");
+                                  "' (use emission_absorption, absorption, emission, maximum_intensity, "
+                                  "minimum_intensity, average_intensity, additive or isosurface)");
     scene.optics = *parsed_optics;
+    // The blend modes' own settings, each only with its mode.
+    if (document.contains("isosurface")) {
+        const Reader iso = reader.child("isosurface");
+        if (scene.optics != Optics::isosurface) iso.fail("", "applies to optics isosurface only");
+        iso.require_object(document["isosurface"]);
+        iso.check_keys(document["isosurface"], {"values"});
+        const json& values = required_array(iso, document["isosurface"], "values");
+        for (std::size_t n = 0; n < values.size(); ++n) {
+            if (!values[n].is_number() || !std::isfinite(values[n].get<double>()))
+                iso.child("values").fail(std::to_string(n), "must be a finite number");
+            scene.isosurfaces.values.push_back(values[n].get<double>());
+        }
+        if (scene.isosurfaces.values.size() > 16) iso.fail("values", "at most 16 values");
+    } else if (scene.optics == Optics::isosurface) {
+        reader.fail("isosurface", "is required with optics isosurface ({\"values\": [v1, v2, ...]})");
+    }
+    if (document.contains("average_intensity")) {
+        const Reader average = reader.child("average_intensity");
+        if (scene.optics != Optics::average_intensity) average.fail("", "applies to optics average_intensity only");
+        average.require_object(document["average_intensity"]);
+        average.check_keys(document["average_intensity"], {"range"});
+        const glm::dvec2 range = read_interval(average, document["average_intensity"], "range");
+        scene.average_range = AverageIntensityRange{range.x, range.y};
+    }
     if (document.contains("shadows")) scene.shadows = read_shadows(reader.child("shadows"), document["shadows"]);
     const std::string gradient = reader.string(document, "gradient", "central");
     const auto op = parse_gradient_operator(gradient);

@@ -178,6 +178,9 @@ std::string scene_to_json(const Scene& scene, const std::filesystem::path& desti
     document["gradient"] = std::string(to_string(scene.gradient));
     document["filter"] = std::string(to_string(scene.filter));
     document["optics"] = std::string(to_string(scene.optics));
+    if (scene.optics == Optics::isosurface) document["isosurface"] = {{"values", scene.isosurfaces.values}};
+    if (scene.average_range && scene.optics == Optics::average_intensity)
+        document["average_intensity"] = {{"range", {scene.average_range->low, scene.average_range->high}}};
     document["shadows"] =
         scene.shadows ? json{{"quality", std::string(to_string(scene.shadows->quality))}} : json(false);
     document["sampling"] = {{"early_termination", scene.sampling.early_termination},

@@ -92,6 +92,8 @@ BasicSample<Colour> shorten(const BasicSample<Colour>& full, float fraction) {
 
 struct RayOutcome {
     glm::vec4 rgba{0.0f};
+    /// World distance along the ray from its origin to the first isosurface hit (optics isosurface), else +inf.
+    float depth = std::numeric_limits<float>::infinity();
     std::uint64_t samples = 0;
     std::uint64_t skipped = 0;
     bool entered = false;

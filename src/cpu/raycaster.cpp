@@ -78,30 +78,207 @@ RayOutcome march_points(const CpuRaycasterData& data, const Classifier& classify
     return outcome;
 }
 
-// Maximum intensity projection: the largest reconstructed scalar on the ray, classified once with the transfer
-// function's own (unit-distance) opacity. Every lattice sample is read: neither early termination nor empty-space
-// skipping applies (a transparent cell may still hold the maximum).
-template <class Sampler, FilterKind filter>
-RayOutcome march_maximum(const CpuRaycasterData& data, const Sampler& sampler, const Ray& world_ray, float jitter) {
+/// A value classified once per ray with the transfer function's own (unit-distance) opacity: the maximum, minimum
+/// and average intensity's pixel.
+/// The ray's lattice with outcome.entered set, or nullopt for a ray that misses the volume (or the cut).
+inline std::optional<RayLattice> enter_lattice(const CpuRaycasterData& data, const Ray& world_ray, float jitter,
+                                               RayOutcome& outcome) {
+    auto lattice = make_lattice(data, world_ray, jitter);
+    outcome.entered = lattice.has_value();
+    return lattice;
+}
+
+inline glm::vec4 classified_once(const CpuRaycasterData& data, float value) {
+    const glm::vec4& entry = data.table_1d->lookup(value);
+    return glm::vec4(glm::vec3(entry) * entry.a, entry.a);
+}
+
+// Maximum intensity projection (largest) or VTK's MINIMUM_INTENSITY_BLEND: the largest or smallest reconstructed
+// scalar on the ray, classified once with the transfer function's own (unit-distance) opacity. Every lattice sample
+// is read: neither early termination nor empty-space skipping applies (a transparent cell may still hold the
+// extremum).
+template <class Sampler, FilterKind filter, bool largest>
+RayOutcome march_extremum(const CpuRaycasterData& data, const Sampler& sampler, const Ray& world_ray, float jitter) {
     RayOutcome outcome;
     const auto lattice_or_miss = make_lattice(data, world_ray, jitter);
     if (!lattice_or_miss) return outcome;
     const RayLattice& lattice = *lattice_or_miss;
     outcome.entered = true;
-    float maximum = -std::numeric_limits<float>::infinity();
+    constexpr float none = largest ? -std::numeric_limits<float>::infinity() : std::numeric_limits<float>::infinity();
+    float extremum = none;
     auto visit = [&](const glm::vec3& p) {
         ++outcome.samples;
         const float value = sampler.template value<filter>(sampler.template locate<filter>(p));
         // A non-finite reconstruction (NaN or Inf voxels) is no sample; std::max would let NaN through.
-        if (std::isfinite(value) && value > maximum) maximum = value;
+        if (std::isfinite(value) && (largest ? value > extremum : value < extremum)) extremum = value;
     };
     if (lattice.lead_length > 0.0) visit(lattice.lead_point());
     for (int n = lattice.first; n < lattice.count; ++n)
         visit(lattice.start + lattice.delta * static_cast<float>(n));
-    if (maximum > -std::numeric_limits<float>::infinity()) {
-        const glm::vec4& entry = data.table_1d->lookup(maximum);
-        outcome.rgba = glm::vec4(glm::vec3(entry) * entry.a, entry.a);
+    if (extremum != none) outcome.rgba = classified_once(data, extremum);
+    return outcome;
+}
+
+/// Calls segment(front, back, t_front, length) for each segment of the ray's interval, front to back: the leading
+/// one from t_lead to lattice point `first`, one per lattice step, and the last, up to the interval's end. Stops
+/// when segment returns false.
+template <class Segment>
+void for_each_segment(const RayLattice& lattice, double step, const Segment& segment) {
+    glm::vec3 front = lattice.lead_point();
+    double t = lattice.t_lead;
+    if (lattice.lead_length > 0.0) {
+        if (!segment(front, lattice.lead_end, t, lattice.lead_length)) return;
+        front = lattice.lead_end;
+        t += lattice.lead_length;
+    } else if (lattice.first < lattice.count) {
+        front = lattice.start + lattice.delta * static_cast<float>(lattice.first);
     }
+    const glm::vec3 exit_point(lattice.index_ray.origin +
+                               lattice.index_ray.direction *
+                                   (lattice.t_first + (lattice.count - 1 + lattice.last_fraction) * step));
+    for (int n = lattice.first; n < lattice.count; ++n) {
+        const bool last = n + 1 == lattice.count;
+        const glm::vec3 back = last ? exit_point : lattice.start + lattice.delta * static_cast<float>(n + 1);
+        const double length = last ? lattice.last_fraction * step : step;
+        if (!segment(front, back, t, length)) return;
+        front = back;
+        t += length;
+    }
+}
+
+// Average intensity (VTK's AVERAGE_INTENSITY_BLEND): the mean scalar along the ray, each segment weighted by its
+// length with the trapezoidal rule (exact for a scalar linear along the ray, as a linear ramp is under any of the
+// filters but the cubic B-spline), over the segments whose both ends lie in average_intensity.range; classified
+// once with the unit-distance table.
+template <class Sampler, FilterKind filter>
+RayOutcome march_average(const CpuRaycasterData& data, const Sampler& sampler, const Ray& world_ray, float jitter) {
+    RayOutcome outcome;
+    const auto lattice_or_miss = enter_lattice(data, world_ray, jitter, outcome);
+    if (!lattice_or_miss) return outcome;
+    auto value_at = [&](const glm::vec3& p) {
+        return sampler.template value<filter>(sampler.template locate<filter>(p));
+    };
+    const auto range = data.scene.average_range;
+    auto counted = [&](float v) { return std::isfinite(v) && (!range || (v >= range->low && v <= range->high)); };
+    double weighted = 0.0, length_in_range = 0.0;
+    float front_value = value_at(lattice_or_miss->lead_point());
+    for_each_segment(*lattice_or_miss, data.step_world,
+                     [&](const glm::vec3&, const glm::vec3& back, double, double length) {
+                         const float back_value = value_at(back);
+                         ++outcome.samples;
+                         if (counted(front_value) && counted(back_value)) {
+                             weighted += 0.5 * (double(front_value) + double(back_value)) * length;
+                             length_in_range += length;
+                         }
+                         front_value = back_value;
+                         return true;
+                     });
+    if (length_in_range > 0.0) outcome.rgba = classified_once(data, static_cast<float>(weighted / length_in_range));
+    return outcome;
+}
+
+// Additive (VTK's ADDITIVE_BLEND): the integral along the ray of the value normalised to the data range times its
+// unit-distance opacity, per opacity unit distance, by the trapezoidal rule per segment: a grey emission that
+// nothing attenuates (the pixel is background + sum).
+template <class Sampler, FilterKind filter>
+RayOutcome march_additive(const CpuRaycasterData& data, const Sampler& sampler, const Ray& world_ray, float jitter) {
+    RayOutcome outcome;
+    const auto lattice_or_miss = enter_lattice(data, world_ray, jitter, outcome);
+    if (!lattice_or_miss) return outcome;
+    // The value normalised to the table's domain, the data range: (v - minimum) * scale / last (0 for one value).
+    const TableIndex mapping = data.table_1d->index_mapping();
+    const double low = mapping.minimum, inverse_width = mapping.last > 0.0f ? mapping.scale / mapping.last : 0.0;
+    const double inverse_unit = 1.0 / data.scene.transfer_function.opacity_unit_distance;
+    auto density = [&](const glm::vec3& p) {
+        const float v = sampler.template value<filter>(sampler.template locate<filter>(p));
+        if (!std::isfinite(v)) return 0.0;
+        return std::clamp((double(v) - low) * inverse_width, 0.0, 1.0) * double(data.table_1d->lookup(v).a);
+    };
+    double sum = 0.0;
+    double front = density(lattice_or_miss->lead_point());
+    for_each_segment(*lattice_or_miss, data.step_world,
+                     [&](const glm::vec3&, const glm::vec3& back_point, double, double length) {
+                         const double back = density(back_point);
+                         ++outcome.samples;
+                         sum += 0.5 * (front + back) * length * inverse_unit;
+                         front = back;
+                         return true;
+                     });
+    outcome.rgba = glm::vec4(glm::vec3(static_cast<float>(sum)), 0.0f);
+    return outcome;
+}
+
+// Isosurfaces (VTK's ISOSURFACE_BLEND): along the ray, the first crossing of each of isosurface.values, found
+// between two samples whose values lie on either side of it by bisecting the reconstruction along the segment
+// (40 halvings: 2^-40 of a step, far below 1e-3 voxel), then classified with the transfer function's colour and
+// unit-distance opacity at that value, shaded with the gradient there, and composited front to back ("over").
+// A value crossed twice within one segment (in and out again between two samples) is not seen: the step bounds
+// the thinnest feature found, as for every sampled renderer.
+template <class Sampler, FilterKind filter, bool shaded>
+RayOutcome march_isosurfaces(const CpuRaycasterData& data, const Sampler& sampler, const ShadingTerms& terms,
+                             const Ray& world_ray, float jitter) {
+    RayOutcome outcome;
+    const auto lattice_or_miss = enter_lattice(data, world_ray, jitter, outcome);
+    if (!lattice_or_miss) return outcome;
+    const std::vector<double>& values = data.scene.isosurfaces.values;
+    std::uint32_t found = 0;  // bit v: values[v] was crossed already (at most 16 values, scene_file.cpp)
+    auto value_at = [&](const glm::vec3& p) {
+        return sampler.template value<filter>(sampler.template locate<filter>(p));
+    };
+    Accumulator<Optics::emission_absorption, glm::vec3> accumulator;
+    const float termination = data.early_termination;
+    struct Hit {
+        double s;
+        std::size_t value;
+    };
+    Hit hits[16];
+    float front_value = value_at(lattice_or_miss->lead_point());
+    for_each_segment(
+        *lattice_or_miss, data.step_world, [&](const glm::vec3& front, const glm::vec3& back, double t, double length) {
+            if (accumulator.opacity >= termination) {
+                outcome.terminated = true;
+                return false;
+            }
+            const float back_value = value_at(back);
+            ++outcome.samples;
+            int hit_count = 0;
+            if (std::isfinite(front_value) && std::isfinite(back_value)) {
+                for (std::size_t v = 0; v < values.size(); ++v) {
+                    if (found & (1u << v)) continue;
+                    const float iso = static_cast<float>(values[v]);
+                    const bool front_below = front_value <= iso;
+                    if (front_below == (back_value <= iso)) continue;
+                    // Bisection on s in [0, 1] along front + (back - front) s, keeping the crossing bracketed.
+                    double lo = 0.0, hi = 1.0;
+                    for (int halving = 0; halving < 40; ++halving) {
+                        const double mid = 0.5 * (lo + hi);
+                        const float at = value_at(front + (back - front) * static_cast<float>(mid));
+                        if ((at <= iso) == front_below) lo = mid;
+                        else hi = mid;
+                    }
+                    hits[hit_count++] = {0.5 * (lo + hi), v};
+                    found |= 1u << v;
+                }
+            }
+            std::sort(hits, hits + hit_count, [](const Hit& a, const Hit& b) { return a.s < b.s; });
+            for (int h = 0; h < hit_count; ++h) {
+                if (!(outcome.depth < std::numeric_limits<float>::infinity()))
+                    outcome.depth = static_cast<float>(t + hits[h].s * length);
+                const float iso = static_cast<float>(values[hits[h].value]);
+                const glm::vec4& entry = data.table_1d->lookup(iso);
+                if (!(entry.a > 0.0f)) continue;
+                glm::vec3 colour(entry);
+                if constexpr (shaded) {
+                    const glm::vec3 p = front + (back - front) * static_cast<float>(hits[h].s);
+                    colour = shade(colour, sampler.template gradient<filter>(sampler.template locate<filter>(p)), terms,
+                                   1.0f);
+                }
+                accumulator.add(colour * entry.a, entry.a);
+            }
+            front_value = back_value;
+            return true;
+        });
+    outcome.rgba = accumulator.rgba();
     return outcome;
 }
 
@@ -256,12 +433,13 @@ void render_tiles(const ImageSettings& settings, const RenderOptions& options, c
 /// The scalar kernel's tile: one ray after another.
 template <class MarchRay>
 void march_tile_rays(const CameraRays& rays, const glm::vec3& background, bool jitter, const MarchRay& march_ray,
-                     const PixelRect& rect, Image& image, TileCounts& counts) {
+                     const PixelRect& rect, Image& image, std::vector<float>* depth, TileCounts& counts) {
     for (int y = rect.y0; y < rect.y1; ++y)
         for (int x = rect.x0; x < rect.x1; ++x) {
             const RayOutcome outcome = march_ray(rays.pixel_ray(x, y), jitter ? pixel_jitter(x, y) : 0.0f);
             counts.add(outcome);
             image.at(x, y) = pixel_colour(outcome.rgba, background);
+            if (depth) (*depth)[static_cast<std::size_t>(y) * image.width() + x] = outcome.depth;
         }
 }
 
@@ -295,7 +473,7 @@ struct Frame {
             settings, options,
             [&](const PixelRect& rect, TileCounts& counts) {
                 const auto march_ray = make_march_ray();
-                march_tile_rays(rays, background, data.jitter, march_ray, rect, image, counts);
+                march_tile_rays(rays, background, data.jitter, march_ray, rect, image, options.depth, counts);
             },
             counters);
     }
@@ -358,17 +536,33 @@ struct Frame {
         }
     }
 
+    /// The blend modes that read the sampler alone: one kernel per ray (a call per ray, not per sample).
+    template <class Sampler>
+    void sampled(RayOutcome (*march)(const CpuRaycasterData&, const Sampler&, const Ray&, float),
+                 const Sampler& sampler) const {
+        tiles([&] {
+            return [this, march, sampler](const Ray& ray, float jitter) { return march(data, sampler, ray, jitter); };
+        });
+    }
+
     template <class Sampler, FilterKind filter>
     void with_filter(const Sampler& sampler) const {
         switch (data.optics) {
         case Optics::emission_absorption: with_model<Optics::emission_absorption, Sampler, filter>(sampler); break;
         case Optics::absorption: with_model<Optics::absorption, Sampler, filter>(sampler); break;
         case Optics::emission: with_model<Optics::emission, Sampler, filter>(sampler); break;
-        case Optics::maximum_intensity:
-            tiles([&] {
-                return [this, sampler](const Ray& ray, float jitter) {
-                    return march_maximum<Sampler, filter>(data, sampler, ray, jitter);
-                };
+        case Optics::maximum_intensity: sampled(&march_extremum<Sampler, filter, true>, sampler); break;
+        case Optics::minimum_intensity: sampled(&march_extremum<Sampler, filter, false>, sampler); break;
+        case Optics::average_intensity: sampled(&march_average<Sampler, filter>, sampler); break;
+        case Optics::additive: sampled(&march_additive<Sampler, filter>, sampler); break;
+        case Optics::isosurface:
+            with_constant(data.shading.has_value(), [&](auto shaded) {
+                tiles([&] {
+                    return [this, sampler](const Ray& ray, float jitter) {
+                        return march_isosurfaces<Sampler, filter, decltype(shaded)::value>(data, sampler, terms, ray,
+                                                                                           jitter);
+                    };
+                });
             });
             break;
         }
@@ -454,6 +648,9 @@ Image CpuRaycaster::render(const Camera& camera, const ImageSettings& settings, 
     // Every ray marches in the volume's frame (Volume::to_frame), where the volume is an axis-aligned box.
     const CameraRays rays = CameraRays(camera, settings.width, settings.height).in_frame_of(*data_->volume_grid);
     Image image(settings.width, settings.height);
+    if (options.depth)
+        options.depth->assign(static_cast<std::size_t>(settings.width) * settings.height,
+                              std::numeric_limits<float>::infinity());
     FrameCounters counters;
     const int threads = options.threads > 0 ? options.threads : detail::max_concurrency();
     int bricks_per_tile = 1;

@@ -60,6 +60,9 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context, bool st
                                             {"ABSORPTION", optics_ == Optics::absorption},
                                             {"EMISSION", optics_ == Optics::emission},
                                             {"MAXIMUM_INTENSITY", optics_ == Optics::maximum_intensity},
+                                            {"MINIMUM_INTENSITY", optics_ == Optics::minimum_intensity},
+                                            {"AVERAGE_INTENSITY", optics_ == Optics::average_intensity},
+                                            {"ADDITIVE", optics_ == Optics::additive},
                                             {"SHADOWS", scene.shadows ? 1 : 0}};
     for (const ShaderDefine& define : defines)
         if (define.value) variant_ += (variant_.empty() ? "" : " ") + define.name;
@@ -220,6 +223,10 @@ void SlicingRenderer::set_volume_uniforms(const Program& program, const glm::mat
     gl_.Uniform2f(program.uniform("value_mapping"), float(value_min), float(1.0 / value_width));
     gl_.Uniform1f(program.uniform("gradient_scale"),
                   max_gradient_magnitude_ > 0 ? 1.0f / max_gradient_magnitude_ : 0.0f);
+    gl_.Uniform1f(program.uniform("opacity_unit"), float(scene_.transfer_function.opacity_unit_distance));
+    const glm::dvec2 average = scene_.average_range ? glm::dvec2(scene_.average_range->low, scene_.average_range->high)
+                                                    : glm::dvec2(-3.4e38, 3.4e38);
+    gl_.Uniform2f(program.uniform("average_range"), float(average.x), float(average.y));
     const glm::dvec3 back = back_direction * step_world_ * texture_scale;
     gl_.Uniform3f(program.uniform("back_offset"), float(back.x), float(back.y), float(back.z));
     // The box of voxel centres the slice polygons fill (pre-integration cuts its slabs at it).
@@ -246,8 +253,9 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
     // MIP keeps 1 + the normalised maximum in the target and accumulates nothing: a 16-bit float would quantise it
     // to 2^-10 of the data range (an 8-bit one to 1/255), so MIP always keeps it in 32-bit float, whatever
     // gl.framebuffer (the accumulation's precision) says.
-    const GlOptions::Framebuffer format =
-        optics_ == Optics::maximum_intensity ? GlOptions::Framebuffer::rgba32f : options_.framebuffer;
+    // The minimum and the average's sums likewise.
+    const bool classified_after = classifies_once_per_ray(optics_);
+    const GlOptions::Framebuffer format = classified_after ? GlOptions::Framebuffer::rgba32f : options_.framebuffer;
     target_->bind(settings.width, settings.height, format, scratch_unit);
     gl_.Disable(GL_DEPTH_TEST);
     gl_.Disable(GL_CULL_FACE);
@@ -257,17 +265,19 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
     gl_.ClearColor(float(settings.background.r), float(settings.background.g), float(settings.background.b), 0.0f);
     gl_.Clear(GL_COLOR_BUFFER_BIT);
     gl_.Enable(GL_BLEND);
-    if (optics_ == Optics::maximum_intensity) {
-        // MIP: each fragment writes 1 + its normalised value; GL_MAX keeps the largest, 0 where no slice lies.
+    if (classified_after) {
+        // MIP: each fragment writes 1 + its normalised value; GL_MAX keeps the largest, 0 where no slice lies. The
+        // minimum writes 2 - it, the average adds (value x length, length).
         gl_.ClearColor(0.0f, 0.0f, 0.0f, 0.0f);
         gl_.Clear(GL_COLOR_BUFFER_BIT);
-        gl_.BlendEquation(GL_MAX);
+        gl_.BlendEquation(optics_ == Optics::average_intensity ? GL_FUNC_ADD : GL_MAX);
     } else {
         // Absorption writes (0, alpha) and emission (colour * depth, 0): "over" gives background * T and
         // background + sum of emission respectively, with the same blend function.
         gl_.BlendEquation(GL_FUNC_ADD);
     }
-    gl_.BlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    if (optics_ == Optics::average_intensity) gl_.BlendFunc(GL_ONE, GL_ONE);
+    else gl_.BlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     gl_.BindVertexArray(vertex_array_);
     gl_.BindBuffer(GL_ARRAY_BUFFER, vertex_buffer_);
     bind_common(camera, rays, settings);
@@ -284,7 +294,7 @@ Image SlicingRenderer::render(const Camera& camera, const ImageSettings& setting
 
     // MIP's framebuffer holds values above 1 until they are classified: read it unclamped.
     std::vector<glm::vec4> pixels = target_->read_pixels();
-    if (optics_ == Optics::maximum_intensity) classify_maxima(pixels, settings.background);
+    if (classified_after) classify_maxima(pixels, settings.background);
     if (composited_under) {
         const glm::vec3 background(settings.background);
         for (glm::vec4& pixel : pixels)
@@ -315,11 +325,15 @@ void SlicingRenderer::classify_maxima(std::vector<glm::vec4>& pixels, const glm:
     const ClassificationTable& table = *tables_->table_1d();
     const glm::vec3 back(background);
     for (glm::vec4& pixel : pixels) {
-        if (!(pixel.r >= 1.0f)) {
+        // Nothing drawn: 0 (MIP, minimum: each fragment writes at least 1; average: no length in range).
+        const bool drawn = optics_ == Optics::average_intensity ? pixel.g > 0.0f : pixel.r >= 1.0f;
+        if (!drawn) {
             pixel = glm::vec4(back, 0.0f);
             continue;
         }
-        const double value = value_min + (double(pixel.r) - 1.0) * value_width;
+        const double value = optics_ == Optics::average_intensity   ? double(pixel.r) / double(pixel.g)
+                             : optics_ == Optics::minimum_intensity ? value_min + (2.0 - double(pixel.r)) * value_width
+                                                                    : value_min + (double(pixel.r) - 1.0) * value_width;
         const glm::vec4& entry = table.lookup(static_cast<float>(value));
         pixel = glm::vec4(glm::vec3(entry) * entry.a + (1.0f - entry.a) * back, entry.a);
     }

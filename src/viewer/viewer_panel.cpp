@@ -98,6 +98,44 @@ void ViewerApp::draw_panel() {
         const Classification classifications[] = {Classification::pre, Classification::pre_grey, Classification::post,
                                                   Classification::preintegrated};
         changed |= combo("classification", candidate.classification, classifications);
+        // The optical model and VTK's blend modes (docs/scene-format.md section 19), with each mode's own setting.
+        const Optics models[] = {
+            Optics::emission_absorption, Optics::absorption,        Optics::emission, Optics::maximum_intensity,
+            Optics::minimum_intensity,   Optics::average_intensity, Optics::additive, Optics::isosurface};
+        if (combo("optics", candidate.optics, models)) {
+            changed = true;
+            const VolumeStatistics range = volume_statistics(scene_);
+            if (candidate.optics == Optics::isosurface && candidate.isosurfaces.values.empty())
+                candidate.isosurfaces.values = {0.5 * (range.min + range.max)};
+        }
+        if (candidate.optics == Optics::isosurface || candidate.optics == Optics::average_intensity) {
+            const VolumeStatistics range = volume_statistics(scene_);
+            if (candidate.optics == Optics::isosurface) {
+                int count = static_cast<int>(candidate.isosurfaces.values.size());
+                if (ImGui::SliderInt("isosurfaces", &count, 1, 4)) {
+                    candidate.isosurfaces.values.resize(static_cast<std::size_t>(count), 0.5 * (range.min + range.max));
+                    changed = true;
+                }
+                for (std::size_t n = 0; n < candidate.isosurfaces.values.size(); ++n) {
+                    ImGui::PushID(static_cast<int>(n));
+                    changed |= slider("isovalue", candidate.isosurfaces.values[n], range.min, range.max, "%.2f");
+                    ImGui::PopID();
+                }
+            } else {
+                bool ranged = candidate.average_range.has_value();
+                if (ImGui::Checkbox("average within a range", &ranged)) {
+                    if (ranged) candidate.average_range = AverageIntensityRange{range.min, range.max};
+                    else candidate.average_range.reset();
+                    changed = true;
+                }
+                if (candidate.average_range) {
+                    changed |= slider("range low", candidate.average_range->low, range.min,
+                                      candidate.average_range->high, "%.2f");
+                    changed |= slider("range high", candidate.average_range->high, candidate.average_range->low,
+                                      range.max, "%.2f");
+                }
+            }
+        }
         const Filter filters[] = {Filter::nearest, Filter::trilinear, Filter::tricubic_bspline, Filter::catmull_rom};
         changed |= combo("filter", candidate.filter, filters);
         const GradientOperator operators[] = {GradientOperator::central, GradientOperator::sobel,

@@ -122,6 +122,20 @@ volren_cli_test(render_cut success "\"rays\":[1-9]"
                         "--set" "clip_planes=[{\"point\":[5,5,5],\"normal\":[1,1,0]}]"
                 CHECK_FILE ${work}/cut.png)
 
+# VTK's blend modes (issue 18): the plan names the mode's compositing; isosurface renders on the CPU and is refused by
+# the slicers in one line; a blend mode's own key without the mode is refused.
+volren_cli_test(plan_isosurface success "compositing .*isosurface: 2 value\\(s\\), each ray's first crossing found by bisection"
+                COMMAND ${cli} plan ${data}/small.json --set optics=isosurface "--set" "isosurface={\"values\":[40,120]}")
+volren_cli_test(render_isosurface success "\"optics\":\"isosurface\""
+                COMMAND ${cli} render ${data}/small.json -o ${work}/isosurface.png --stats --set optics=isosurface
+                        "--set" "isosurface={\"values\":[40,120]}"
+                CHECK_FILE ${work}/isosurface.png)
+volren_cli_test(render_isosurface_gl3d error "optics: 'isosurface' is not available in gl3d"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --renderer gl3d --set optics=isosurface
+                        "--set" "isosurface={\"values\":[40]}")
+volren_cli_test(isosurface_without_the_mode error "isosurface: applies to optics isosurface only"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/x.png "--set" "isosurface={\"values\":[40]}")
+
 # glray through the CLI, on each headless context: --stats carries what a benchmark needs (frame seconds, samples,
 # the shader variant); settings it cannot honour are one-line errors naming the key. Skipped without a context.
 if(VOLREN_WITH_GL)

@@ -104,6 +104,15 @@ TEST(SceneWriter, EveryKindOfSettingRoundTrips) {
         "crop": {"min": [4, 5.5, -1], "max": [40, 50, 60.25]},
         "clip_planes": [{"point": [10, 20, 30], "normal": [0.6, 0, 0.8]}, {"point": [1, 2, 3], "normal": [0, -1, 0]}]})",
                                        dir / "cut.json"));
+    // VTK's blend modes: the isosurface values and the average's range (issue 18).
+    inputs.push_back(expect_round_trip(R"({"volume": {"generate": "sphere"},
+        "transfer_function": {"type": "1d", "points": [{"value": 0, "alpha": 0}, {"value": 255, "alpha": 0.5}]},
+        "optics": "isosurface", "isosurface": {"values": [40, 120.5]}})",
+                                       dir / "iso_blend.json"));
+    inputs.push_back(expect_round_trip(R"({"volume": {"generate": "sphere"},
+        "transfer_function": {"type": "1d", "points": [{"value": 0, "alpha": 0}, {"value": 255, "alpha": 0.5}]},
+        "optics": "average_intensity", "average_intensity": {"range": [10, 200]}})",
+                                       dir / "average.json"));
     // A DICOM directory with the series picked out of several, for a GL renderer (one that renders this scene: the
     // parser refuses a renderer its settings are unsupported by, renderer_capabilities.h).
     inputs.push_back(expect_round_trip(R"({"volume": {"path": "ct", "series": "1.2.826.0.1.3680043.2.1125.7"},

@@ -51,8 +51,9 @@ const std::vector<Geometry> geometries = {
 const std::vector<int> steps_per_chord = {1, 3, 30};
 const std::vector<double> nudges = {1.0, 1.0 + 1e-12, 1.0 - 1e-12};
 const std::vector<double> opacities = {1.0, 1.0 - 1e-7, 1e-9};
-const std::vector<Optics> optical_models = {Optics::emission_absorption, Optics::absorption, Optics::emission,
-                                            Optics::maximum_intensity};
+const std::vector<Optics> optical_models = {
+    Optics::emission_absorption, Optics::absorption,        Optics::emission, Optics::maximum_intensity,
+    Optics::minimum_intensity,   Optics::average_intensity, Optics::additive, Optics::isosurface};
 const std::vector<Classification> classifications = {Classification::pre, Classification::pre_grey,
                                                      Classification::post, Classification::preintegrated};
 
@@ -124,7 +125,13 @@ std::optional<double> expected_value(Optics optics, double alpha, double chord, 
         // slicers where the depth grows with each slab.
         if (alpha >= 1.0 || -std::log1p(-alpha) * step_world > 15.0 || (slicing && alpha > 1e-6)) return std::nullopt;
         return -std::log1p(-alpha) * chord;
-    case Optics::maximum_intensity: return alpha;
+    case Optics::maximum_intensity:
+    case Optics::minimum_intensity:
+    case Optics::average_intensity:
+        return alpha;  // the constant, classified once at unit distance
+    // A constant volume: its value normalised to a range of width 0 is 0, and no value is ever crossed.
+    case Optics::additive:
+    case Optics::isosurface: return 0.0;
     }
     return std::nullopt;
 }
@@ -232,10 +239,13 @@ TEST(StabilitySweep, CpuPixelsAreFiniteAndMeetTheClosedForms) {
             for (Optics optics : optical_models) {
                 // Maximum intensity classifies the largest scalar once: post-classified only; emission has no
                 // pre-integrated form. Both are refused by the scene's validation.
-                if (optics == Optics::maximum_intensity && classification != Classification::post) continue;
+                if (reads_unit_distance_opacity(optics) && classification != Classification::post) continue;
                 if (optics == Optics::emission && classification == Classification::preintegrated) continue;
                 scene.classification = classification;
                 scene.optics = optics;
+                // Isosurfaces at the constant's own value: never crossed (a ray must pass from one side to the other).
+                scene.isosurfaces.values.clear();
+                if (optics == Optics::isosurface) scene.isosurfaces.values = {100.0};
                 scene.image.background = glm::dvec3(optics == Optics::absorption ? 1.0 : 0.0);
                 check_scene(scene, false, tally, [](const Scene& s, const Camera& camera) {
                     return std::optional<Image>(CpuRaycaster(s).render(camera, s.image));
@@ -271,6 +281,9 @@ TEST(StabilitySweep, GlPixelsAreFiniteAndMeetTheClosedForms) {
                 scene.renderer = *parse_renderer_kind(configuration.renderer);
                 scene.classification = configuration.classification;
                 scene.optics = optics;
+                // Isosurfaces at the constant's own value: never crossed (a ray must pass from one side to the other).
+                scene.isosurfaces.values.clear();
+                if (optics == Optics::isosurface) scene.isosurfaces.values = {100.0};
                 scene.image.background = glm::dvec3(optics == Optics::absorption ? 1.0 : 0.0);
                 // One renderer per lattice and pipeline (the shaders compile once); the opacities are new transfer
                 // functions on it. Combinations a renderer does not offer are refused at construction with an

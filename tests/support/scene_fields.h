@@ -166,6 +166,12 @@ private:
             transfer_function_2d(*e.transfer_function_2d, *a.transfer_function_2d);
         field("classification", e.classification, a.classification);
         field("optics", e.optics, a.optics);
+        list("isosurface.values", e.isosurfaces.values, a.isosurfaces.values,
+             [&](double x, double y) { field("isosurface.values.value", x, y); });
+        if (both_set("average_intensity", e.average_range, a.average_range)) {
+            field("average_intensity.low", e.average_range->low, a.average_range->low);
+            field("average_intensity.high", e.average_range->high, a.average_range->high);
+        }
         if (both_set("shadows", e.shadows, a.shadows)) field("shadows.quality", e.shadows->quality, a.shadows->quality);
         if (both_set("shading", e.shading, a.shading)) {
             field("shading.ambient", e.shading->ambient, a.shading->ambient);
@@ -226,6 +232,8 @@ inline Scene defaults_shaped_like(const Scene& scene) {
     if (scene.shading) defaults.shading = PhongShading{};
     if (scene.sampling_max_error) defaults.sampling_max_error = 0.0;
     if (scene.cut.crop) defaults.cut.crop = CropBox{};
+    defaults.isosurfaces.values.resize(scene.isosurfaces.values.size());
+    if (scene.average_range) defaults.average_range = AverageIntensityRange{};
     defaults.cut.clip_planes.resize(scene.cut.clip_planes.size());
     std::visit([&](const auto& camera) { defaults.camera = std::decay_t<decltype(camera)>{}; }, scene.camera);
     return defaults;

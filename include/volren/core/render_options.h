@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <functional>
+#include <vector>
 
 namespace volren {
 
@@ -18,6 +19,10 @@ struct RenderOptions {
     /// owns the flag and knows it abandoned the frame (the viewer's progressive refinement drops a frame in
     /// progress this way when the view changes).
     const std::atomic<bool>* cancel = nullptr;
+    /// When non-null (cpu): resized to width x height, row by row from the top, each pixel the world distance along
+    /// its ray from the ray's origin to the first isosurface crossing (optics isosurface), +inf where there is none
+    /// (and for every other optical model).
+    std::vector<float>* depth = nullptr;
 };
 
 }  // namespace volren

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -33,6 +34,31 @@ enum class Optics {
     absorption,           ///< eq. 3.2: background * exp(-integral of extinction); the TF's colour is unused
     emission,             ///< eq. 3.4: background + integral of colour * extinction; nothing is attenuated
     maximum_intensity,    ///< the largest scalar on the ray, classified once (MIP)
+    // VTK's other blend modes (vtkVolumeMapper::SetBlendMode), docs/scene-format.md section 19:
+    minimum_intensity,  ///< the smallest scalar on the ray, classified once (MINIMUM_INTENSITY_BLEND)
+    average_intensity,  ///< the mean scalar along the ray (within "average_intensity.range"), classified once
+    additive,           ///< the integral of normalised value x unit-distance opacity along the ray (ADDITIVE_BLEND)
+    isosurface,         ///< the first crossing of each "isosurface.values" entry, found between samples, shaded
+};
+
+/// The optical models that read the transfer function at one opacity unit distance rather than per step: the blend
+/// modes that classify one value per ray (maximum, minimum, average), sum a density (additive) or draw surfaces
+/// (isosurface).
+bool reads_unit_distance_opacity(Optics optics);
+/// The blend modes that classify one scalar per ray (maximum, minimum and average intensity).
+bool classifies_once_per_ray(Optics optics);
+
+/// "isosurface": {"values": [...]}: with optics isosurface, the values whose first crossing along each ray is drawn,
+/// each with the transfer function's colour and (unit-distance) opacity at its value.
+struct Isosurfaces {
+    std::vector<double> values;
+};
+
+/// "average_intensity": {"range": [low, high]}: with optics average_intensity, only the parts of a ray whose values
+/// lie in [low, high] are averaged (VTK's AverageIPScalarRange); absent, every value is.
+struct AverageIntensityRange {
+    double low = 0.0;
+    double high = 0.0;
 };
 
 /// Eq. 3.7: each sample's emission is attenuated by the transmittance towards the light, read from a light

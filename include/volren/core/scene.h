@@ -51,8 +51,10 @@ struct Scene {
     std::optional<TransferFunction2D> transfer_function_2d;
     Classification classification = Classification::post;
     Optics optics = Optics::emission_absorption;
-    std::optional<Shadows> shadows;       ///< nullopt: no shadows (the default)
-    std::optional<PhongShading> shading;  ///< nullopt: "shading": "none"
+    Isosurfaces isosurfaces;                             ///< "isosurface", with optics isosurface
+    std::optional<AverageIntensityRange> average_range;  ///< "average_intensity", with optics average_intensity
+    std::optional<Shadows> shadows;                      ///< nullopt: no shadows (the default)
+    std::optional<PhongShading> shading;                 ///< nullopt: "shading": "none"
     GradientOperator gradient = GradientOperator::central;
     Filter filter = Filter::trilinear;
     Sampling sampling;

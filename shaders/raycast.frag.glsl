@@ -6,6 +6,11 @@
 //   CLASSIFY_2D     table over (value, gradient magnitude); otherwise a 1D table over the value
 //   PREINTEGRATED   segments classified by (front, back) value (Engel, Kraus & Ertl 2001)
 //   SHADING         Blinn-Phong with the gradient texture
+//   BLEND_MODE      VTK's blend modes (src/cpu/raycaster.cpp has each one's reference): 1 maximum, 2 minimum
+//                   intensity (the extremum of the point samples, classified once), 3 average intensity
+//                   (trapezoidal per segment within average_range, classified once), 4 additive (the trapezoidal
+//                   integral of normalised value x unit-distance opacity per opacity_unit), 5 isosurface (each
+//                   iso_values entry's first crossing, bisected between bracketing samples, shaded, "over")
 //   SHADOWS         thesis eq. 3.7: the light reaching a sample is the light volume's transmittance (swept by
 //                   light_volume.comp.glsl as the CPU sweeps it): diffuse and specular scaled, ambient not;
 //                   unshaded, the colour
@@ -42,6 +47,12 @@ uniform int cell_size;
 // Empty-space skipping over the macrocells the table makes transparent. A uniform, not a variant, so that the
 // image with and without it comes from the same instructions: bit-identical (skipped samples are transparent).
 uniform bool skipping;
+#if BLEND_MODE
+uniform vec2 average_range;    // 3: the values averaged
+uniform float opacity_unit;    // 4: the transfer function's opacity unit distance, world units
+uniform int iso_count;         // 5: the values, at most 16
+uniform float iso_values[16];
+#endif
 
 // Per image row: samples (low, high word), skipped (low, high), rays that entered, rays terminated early.
 layout(std430, binding = 0) buffer Counters { uint counters[]; };
@@ -290,7 +301,110 @@ void main() {
                             : lattice.origin + lattice.direction * (lattice.t_lead + lattice.lead_length);
         ivec3 cell;
         int radius;
-#if PREINTEGRATED
+#if BLEND_MODE
+        vec3 exit_point = lattice.origin + lattice.direction *
+                                           (lattice.t_first + (float(lattice.count - 1) + lattice.last_fraction) * step_world);
+#if BLEND_MODE <= 2
+        // The extremum of the point samples: the leading one and the lattice points (not the exit), as on the CPU.
+        float extremum = BLEND_MODE == 1 ? -3.4e38 : 3.4e38;
+        bool any = false;
+        for (int n = lattice.lead_length > 0.0 ? lattice.first - 1 : lattice.first; n < lattice.count; ++n) {
+            float v = sample_value(n < lattice.first ? entry_point : lattice_point(lattice, n));
+            ++samples;
+            if (isnan(v) || isinf(v)) continue;
+            any = true;
+            extremum = BLEND_MODE == 1 ? max(extremum, v) : min(extremum, v);
+        }
+        if (any) {
+            vec4 entry = texelFetch(table_1d, table_entry(extremum, value_index));
+            accumulated = vec4(entry.rgb * entry.a, entry.a);
+        }
+#else
+        // Segments: the leading one, then one per lattice point (the last ends at the exit).
+        vec3 front_point = entry_point;
+        float front = sample_value(front_point);
+        float weighted = 0.0, in_range = 0.0, sum = 0.0;
+        uint found = 0u;
+        for (int n = lattice.lead_length > 0.0 ? lattice.first - 1 : lattice.first; n < lattice.count; ++n) {
+            if (BLEND_MODE == 5 && accumulated.a >= termination) {
+                terminated = true;
+                break;
+            }
+            bool lead = n < lattice.first;
+            bool last = n + 1 == lattice.count;
+            vec3 back_point = lead ? lead_end : last ? exit_point : lattice_point(lattice, n + 1);
+            float length = lead ? lattice.lead_length : last ? lattice.last_fraction * step_world : step_world;
+            float back = sample_value(back_point);
+            ++samples;
+            bool finite = !isnan(front) && !isinf(front) && !isnan(back) && !isinf(back);
+#if BLEND_MODE == 3
+            if (finite && front >= average_range.x && front <= average_range.y && back >= average_range.x &&
+                back <= average_range.y) {
+                weighted += 0.5 * (front + back) * length;
+                in_range += length;
+            }
+#elif BLEND_MODE == 4
+            if (finite) {
+                // (v - minimum) * scale / last: the value normalised to the table's domain, the data range.
+                float u0 = value_index.z > 0.0 ? clamp((front - value_index.x) * value_index.y / value_index.z, 0.0, 1.0) : 0.0;
+                float u1 = value_index.z > 0.0 ? clamp((back - value_index.x) * value_index.y / value_index.z, 0.0, 1.0) : 0.0;
+                float d0 = u0 * texelFetch(table_1d, table_entry(front, value_index)).a;
+                float d1 = u1 * texelFetch(table_1d, table_entry(back, value_index)).a;
+                sum += 0.5 * (d0 + d1) * length / opacity_unit;
+            }
+#else
+            if (finite) {
+                // Each value's first crossing in this segment, by bisection, composited nearest first.
+                float hit_s[16];
+                int hit_value[16];
+                int hits = 0;
+                for (int v = 0; v < iso_count; ++v) {
+                    if ((found & (1u << uint(v))) != 0u) continue;
+                    float iso = iso_values[v];
+                    bool front_below = front <= iso;
+                    if (front_below == (back <= iso)) continue;
+                    float lo = 0.0, hi = 1.0;
+                    for (int halving = 0; halving < 24; ++halving) {  // float: 2^-24 of a step is its resolution
+                        float mid = 0.5 * (lo + hi);
+                        if ((sample_value(front_point + (back_point - front_point) * mid) <= iso) == front_below) lo = mid;
+                        else hi = mid;
+                    }
+                    // Insertion by distance along the segment.
+                    int at = hits++;
+                    while (at > 0 && hit_s[at - 1] > 0.5 * (lo + hi)) {
+                        hit_s[at] = hit_s[at - 1];
+                        hit_value[at] = hit_value[at - 1];
+                        --at;
+                    }
+                    hit_s[at] = 0.5 * (lo + hi);
+                    hit_value[at] = v;
+                    found |= 1u << uint(v);
+                }
+                for (int h = 0; h < hits; ++h) {
+                    vec4 entry = texelFetch(table_1d, table_entry(iso_values[hit_value[h]], value_index));
+                    if (!(entry.a > 0.0)) continue;
+                    vec3 colour = entry.rgb;
+#if SHADING
+                    vec2 light = lighting(sample_gradient(front_point + (back_point - front_point) * hit_s[h]));
+                    colour = min(colour * light.x + vec3(light.y), vec3(1.0));
+#endif
+                    composite(accumulated, vec4(colour * entry.a, entry.a));
+                }
+            }
+#endif
+            front = back;
+            front_point = back_point;
+        }
+#if BLEND_MODE == 3
+        if (in_range > 0.0) {
+            vec4 entry = texelFetch(table_1d, table_entry(weighted / in_range, value_index));
+            accumulated = vec4(entry.rgb * entry.a, entry.a);
+        }
+#elif BLEND_MODE == 4
+        accumulated = vec4(vec3(sum), 0.0);
+#endif
+#endif
+#elif PREINTEGRATED
         // Segments from lattice point n to n + 1 (the last ends at the exit), classified by their end values.
         vec3 exit_point = lattice.origin + lattice.direction *
                                            (lattice.t_first + (float(lattice.count - 1) + lattice.last_fraction) * step_world);

@@ -77,7 +77,7 @@ std::optional<UnsupportedSetting> unsupported_by(const Scene& scene, RendererKin
     if ((kind == RendererKind::gl2d || kind == RendererKind::gl3d) && scene.optics == Optics::isosurface)
         return UnsupportedSetting{"optics", "'isosurface' is not available in " + std::string(to_string(kind)) +
                                                 " (its slices are blended one by one; the crossing between two "
-                                                "samples of a ray needs renderer cpu)"};
+                                                "samples of a ray needs renderer cpu or glray)"};
     switch (kind) {
     case RendererKind::cpu: return std::nullopt;  // every pipeline, filter, optical model and shadows
     case RendererKind::gl2d:
@@ -112,12 +112,11 @@ std::optional<UnsupportedSetting> unsupported_by(const Scene& scene, RendererKin
             return UnsupportedSetting{"filter",
                                       "'catmull_rom' is not available in glray (use nearest, trilinear or "
                                       "tricubic_bspline)"};
-        // The optical models other than emission-absorption are the slicing renderers' and the CPU's.
-        if (scene.optics != Optics::emission_absorption)
-            return UnsupportedSetting{
-                "optics", quoted(to_string(scene.optics)) + " is not available in glray (use emission_absorption, or " +
-                              (scene.optics == Optics::isosurface ? "renderer cpu" : "renderer cpu, gl2d or gl3d") +
-                              ")"};
+        // The models other than emission-absorption and the blend modes are the slicers' and the CPU's.
+        if (scene.optics == Optics::absorption || scene.optics == Optics::emission)
+            return UnsupportedSetting{"optics", quoted(to_string(scene.optics)) +
+                                                    " is not available in glray (use emission_absorption or a blend "
+                                                    "mode, or renderer cpu, gl2d or gl3d)"};
         return std::nullopt;
     }
     return std::nullopt;

@@ -124,6 +124,18 @@ private:
     std::string gl_renderer_, gl_version_;
 };
 
+/// raycast.frag.glsl's BLEND_MODE: 0 for emission-absorption.
+int blend_mode_define(Optics optics) {
+    switch (optics) {
+    case Optics::maximum_intensity: return 1;
+    case Optics::minimum_intensity: return 2;
+    case Optics::average_intensity: return 3;
+    case Optics::additive: return 4;
+    case Optics::isosurface: return 5;
+    default: return 0;
+    }
+}
+
 std::string variant_name(const Scene& scene) {
     std::string name = std::string(to_string(scene.classification)) + " " + (scene.transfer_function_2d ? "2d" : "1d") +
                        " " + std::string(to_string(scene.filter));
@@ -132,6 +144,7 @@ std::string variant_name(const Scene& scene) {
     if (scene.sampling.early_termination < 1.0) name += " early-termination";
     if (scene.sampling.jitter) name += " jitter";
     if (scene.shadows) name += " shadows";
+    if (scene.optics != Optics::emission_absorption) name += " " + std::string(to_string(scene.optics));
     return name;
 }
 
@@ -185,7 +198,8 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
                                                    {"CLASSIFY_2D", scene_.transfer_function_2d ? 1 : 0},
                                                    {"PREINTEGRATED", preintegrated ? 1 : 0},
                                                    {"SHADING", shading_ ? 1 : 0},
-                                                   {"SHADOWS", shadows_ ? 1 : 0}});
+                                                   {"SHADOWS", shadows_ ? 1 : 0},
+                                                   {"BLEND_MODE", blend_mode_define(scene_.optics)}});
     if (shadows_)
         light_volume_.emplace(gl_, dims, volume_->spacing(), shadows_->stride(),
                               scene_.transfer_function_2d.has_value(), index_space_half_spaces(scene_.cut, *volume_));
@@ -259,7 +273,7 @@ void Raycaster::upload_tables() {
             gl_, gl::table_texels(scene_, statistics_, volume_->type() != ScalarType::float32),
             classification_ == Classification::preintegrated ? "preintegration.resolution" : "transfer_function");
         // After upload_volume: the 2D tables' gradient axis ends at the gradients' largest magnitude.
-        const ClassificationTableSpec spec{classification_, Optics::emission_absorption, shadows_.has_value(),
+        const ClassificationTableSpec spec{classification_, scene_.optics, shadows_.has_value(),
                                            preintegration_resolution_};
         const ClassificationDomain domain{statistics_.min, statistics_.max, volume_->type() != ScalarType::float32,
                                           max_gradient_magnitude_};
@@ -482,6 +496,16 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
                   gradient_index_.last);
     gl_.Uniform1i(program.uniform("value_entries"), value_entries_);
     gl::set_cut_uniforms(gl_, program, index_space_half_spaces(scene_.cut, *volume_));
+    if (blend_mode_define(scene_.optics)) {
+        const glm::dvec2 average = scene_.average_range
+                                       ? glm::dvec2(scene_.average_range->low, scene_.average_range->high)
+                                       : glm::dvec2(-3.4e38, 3.4e38);
+        gl_.Uniform2f(program.uniform("average_range"), float(average.x), float(average.y));
+        gl_.Uniform1f(program.uniform("opacity_unit"), float(scene_.transfer_function.opacity_unit_distance));
+        std::vector<float> iso(scene_.isosurfaces.values.begin(), scene_.isosurfaces.values.end());
+        gl_.Uniform1i(program.uniform("iso_count"), GLint(iso.size()));
+        if (!iso.empty()) gl_.Uniform1fv(program.uniform("iso_values"), GLsizei(iso.size()), iso.data());
+    }
     if (shading_) gl::set_phong_uniforms(gl_, program, *shading_, forward);
     const bool preintegrated = classification_ == Classification::preintegrated;
     gl_.Uniform1i(program.uniform("value_texture"), value_unit);

@@ -34,7 +34,9 @@ bool documented_support(const test::CapabilityCase& c, RendererKind kind) {
     case RendererKind::gl2d: return texture_filter && post && !c.two_dimensional && !c.shadows;
     case RendererKind::gl3d: return texture_filter && (post || preintegrated);
     case RendererKind::glray:
-        return (post || preintegrated) && c.filter != Filter::catmull_rom && c.optics == Optics::emission_absorption;
+        // emission_absorption and the blend modes (of the grid's four models: maximum_intensity).
+        return (post || preintegrated) && c.filter != Filter::catmull_rom &&
+               (c.optics == Optics::emission_absorption || c.optics == Optics::maximum_intensity);
     }
     return false;
 }
@@ -56,9 +58,9 @@ TEST(RendererCapabilities, AgreeWithTheDocumentedTable) {
             }
         }
     }
-    // Of the 256 combinations, per renderer as documented_support enumerates them: cpu 136, gl3d 28, glray 18,
+    // Of the 256 combinations, per renderer as documented_support enumerates them: cpu 136, gl3d 28, glray 21,
     // gl2d 8. A count, so that a grid that silently lost its cases fails too.
-    EXPECT_EQ(supported, 136 + 28 + 18 + 8);
+    EXPECT_EQ(supported, 136 + 28 + 21 + 8);
 }
 
 TEST(RendererCapabilities, AStepTooSmallForTheVolumeIsRefusedOnceItIsLoaded) {

@@ -71,6 +71,7 @@ Scene scene_for(const BrickCase& c) {
     scene.volume_source = VolumeFromFile{volume_file(c.type), -1, ""};
     scene.classification = c.classification;
     scene.optics = c.optics;
+    if (c.optics == Optics::isosurface) scene.isosurfaces.values = {120.0, 180.0};
     scene.filter = c.filter;
     scene.gradient = GradientOperator::sobel;
     if (c.grey) scene.transfer_function.points = {{0, {0, 0, 0}, 0}, {80, {0.5, 0.5, 0.5}, 0.0}, {200, {1, 1, 1}, 0.8}};
@@ -147,6 +148,7 @@ INSTANTIATE_TEST_SUITE_P(
         BrickCase{"additive", ScalarType::uint8, Classification::post, Optics::additive, Filter::trilinear, false},
         BrickCase{"average_intensity", ScalarType::float32, Classification::post, Optics::average_intensity,
                   Filter::trilinear, false},
+        BrickCase{"isosurface_shaded", ScalarType::uint16, Classification::post, Optics::isosurface},
         BrickCase{"absorption", ScalarType::uint8, Classification::post, Optics::absorption, Filter::trilinear, false},
         BrickCase{"emission", ScalarType::uint8, Classification::post, Optics::emission, Filter::trilinear, false},
         BrickCase{"nearest", ScalarType::uint8, Classification::post, Optics::emission_absorption, Filter::nearest},

@@ -49,7 +49,7 @@ TEST_F(GlCapabilities, WhatTheTableAllowsRendersAndTheRestIsRefusedWithItsMessag
             ++rendered;
         }
     }
-    EXPECT_EQ(rendered, 8 + 28 + 18);  // renderer_capabilities_test.cpp counts them from the documented table
+    EXPECT_EQ(rendered, 8 + 28 + 21);  // renderer_capabilities_test.cpp counts them from the documented table
 }
 
 TEST_F(GlCapabilities, ATableBeyondTheTextureBufferLimitIsRefusedBeforeItIsBuilt) {

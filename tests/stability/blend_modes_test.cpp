@@ -127,6 +127,28 @@ double worst_error(const Scene& scene, const Image& image, const Expected& expec
     return worst;
 }
 
+/// Two isosurfaces on the ramp, red at 30 (alpha 0.5) given after green at 70 (alpha 0.25): where a ray crosses
+/// both, red over green over black, whatever order the values are given in; within tolerance (float rounding).
+template <class Render>
+void expect_two_isosurfaces(Scene scene, const Render& render, double tolerance) {
+    scene.optics = Optics::isosurface;
+    scene.isosurfaces.values = {70.0, 30.0};
+    scene.transfer_function.points = {
+        {value_min, {1, 0, 0}, 0.5}, {50.0, {1, 0, 0}, 0.5}, {50.0, {0, 1, 0}, 0.25}, {value_max, {0, 1, 0}, 0.25}};
+    const Image two = render(scene);
+    int both = 0;
+    for (int y = 0; y < scene.image.height; ++y)
+        for (int x = 0; x < scene.image.width; ++x) {
+            const Chord c = chord(scene, x, y);
+            if (!c.hit || !(ramp(c.entry) < 29.0 && ramp(c.exit) > 71.0)) continue;
+            ++both;
+            EXPECT_NEAR(two.at(x, y).r, 0.5, tolerance);
+            EXPECT_NEAR(two.at(x, y).g, 0.5 * 0.25, tolerance);
+            EXPECT_NEAR(two.at(x, y).a, 0.5 + 0.5 * 0.25, tolerance);
+        }
+    EXPECT_GT(both, 10);  // 19 rays cross both values clearly
+}
+
 TEST(BlendModes, MinimumAndMaximumIntensityOfARamp) {
     Scene scene = ramp_scene(Optics::minimum_intensity);
     const Image minimum = render_cpu(scene);
@@ -264,22 +286,8 @@ TEST(BlendModes, IsosurfaceHitsAreExactOnARampAndComposite) {
     }
     // Two values: the nearer one over the farther, front to back, whatever order they are given in.
     scene.sampling.jitter = false;
-    scene.isosurfaces.values = {70.0, 30.0};
-    scene.transfer_function.points = {
-        {value_min, {1, 0, 0}, 0.5}, {50.0, {1, 0, 0}, 0.5}, {50.0, {0, 1, 0}, 0.25}, {value_max, {0, 1, 0}, 0.25}};
-    const Image two = render_cpu(scene);
-    int both = 0;
-    for (int y = 0; y < scene.image.height; ++y)
-        for (int x = 0; x < scene.image.width; ++x) {
-            const Chord c = chord(scene, x, y);
-            if (!c.hit || !(ramp(c.entry) < 29.0 && ramp(c.exit) > 71.0)) continue;
-            ++both;
-            // Red at 30 (alpha 0.5) over green at 70 (alpha 0.25) over black.
-            EXPECT_NEAR(two.at(x, y).r, 0.5, 1e-6);
-            EXPECT_NEAR(two.at(x, y).g, 0.5 * 0.25, 1e-6);
-            EXPECT_NEAR(two.at(x, y).a, 0.5 + 0.5 * 0.25, 1e-6);
-        }
-    EXPECT_GT(both, 10);  // 19 rays cross both values clearly
+    expect_two_isosurfaces(
+        scene, [](const Scene& s) { return render_cpu(s); }, 1e-6);
 }
 
 TEST(BlendModes, IsosurfaceOfASpheresDistanceField) {
@@ -357,6 +365,44 @@ TEST(BlendModes, SettingsThatDoNotApplyAreRefused) {
     EXPECT_NE(error_of(R"("optics": "isosurface", "isosurface": {"values": [1]}, "renderer": "gl3d")")
                   .find("optics: 'isosurface' is not available in gl3d"),
               std::string::npos);
+}
+
+// glray marches the CPU's lattice in float: the CPU's closed forms, with 1e-4 more for float positions and sums (a
+// value of the ramp near 100 carries float rounding of about 1e-5; measured below 1e-5).
+TEST(BlendModes, GlrayMeetsTheClosedFormsAsTheCpuDoes) {
+#if VOLREN_WITH_GL
+    static std::string reason;
+    static const std::unique_ptr<GlContext> context = test::context_or_skip(std::nullopt, reason);
+    if (!context) GTEST_SKIP() << "no OpenGL 4.5 context: " << reason;
+    auto render = [&](Scene scene) {
+        scene.renderer = RendererKind::glray;
+        GlRenderer renderer(scene, *context);
+        return renderer.render(resolve_camera(scene), scene.image, {});
+    };
+    int compared = 0;
+    Scene scene = ramp_scene(Optics::minimum_intensity);
+    const double minimum = worst_error(
+        scene, render(scene), [](const Chord& c) { return normalised(ramp(c.entry)); }, compared);
+    EXPECT_LE(minimum, half_entry() + 1e-4);
+    EXPECT_GT(compared, 100);  // the box covers 128 of the 320 pixels
+    scene.optics = Optics::average_intensity;
+    const double average = worst_error(
+        scene, render(scene), [](const Chord& c) { return normalised(ramp(0.5 * (c.entry + c.exit))); }, compared);
+    EXPECT_LE(average, half_entry() + 1e-4);
+    scene.optics = Optics::additive;
+    scene.transfer_function = grey_ramp(0.01);
+    const double additive = worst_error(
+        scene, render(scene),
+        [](const Chord& c) { return 0.01 * normalised(ramp(0.5 * (c.entry + c.exit))) * (c.t_exit - c.t_entry); },
+        compared);
+    EXPECT_LE(additive, 0.01 * half_entry() * 35.0 + 1e-4);
+    // Two isosurfaces, red at 30 over green at 70: the CPU's composite.
+    expect_two_isosurfaces(scene, render, 1e-5);
+    std::printf("glray: minimum %.3g, average %.3g, additive %.3g (bounds %.3g, %.3g, %.3g)\n", minimum, average,
+                additive, half_entry() + 1e-4, half_entry() + 1e-4, 0.01 * half_entry() * 35.0 + 1e-4);
+#else
+    GTEST_SKIP() << "built without GL (VOLREN_WITH_GL off)";
+#endif
 }
 
 // The slicers (gl2d, gl3d) on the same ramp: minimum, average and additive, each held to one slice of the ramp's

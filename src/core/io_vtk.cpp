@@ -185,7 +185,9 @@ std::uint64_t vtk_xml_type_size(const std::string& name) {
 }
 
 // The first bytes of base64 text (whitespace skipped), decoded: enough for a compressed header's first word.
-std::string base64_prefix(std::string_view text, std::size_t bytes) {
+// invalid: set when a byte outside the base64 alphabet (other than whitespace and '=' padding) comes before `bytes`
+// are decoded.
+std::string base64_prefix(std::string_view text, std::size_t bytes, bool* invalid = nullptr) {
     static constexpr std::string_view alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     std::string out;
     std::uint32_t bits = 0;
@@ -194,7 +196,10 @@ std::string base64_prefix(std::string_view text, std::size_t bytes) {
         if (out.size() >= bytes) break;
         if (std::isspace(static_cast<unsigned char>(c))) continue;
         const std::size_t value = alphabet.find(c);
-        if (value == std::string_view::npos) break;  // '=' padding or anything else ends the data
+        if (value == std::string_view::npos) {  // '=' padding ends the data; anything else is not base64
+            if (c != '=' && invalid) *invalid = true;
+            break;
+        }
         bits = (bits << 6) | static_cast<std::uint32_t>(value);
         if (++count == 4) {
             for (int shift = 16; shift >= 0; shift -= 8)
@@ -241,9 +246,12 @@ void check_compression_headers(const std::filesystem::path& path, const std::str
             std::regex_search(attributes, attribute, format_pattern) ? attribute[1].str() : std::string();
         std::string first;                          // the header's first bytes
         std::uint64_t list_bytes_per_block = word;  // what one block's entry takes in the file
+        // VTK decodes a corrupt base64 header its own way (a fuzzed file with one stray byte in it made VTK ask for
+        // 14 GB): a header that is not base64 is refused rather than guessed at.
+        bool not_base64 = false;
         if (format == "binary") {
             const auto content = static_cast<std::size_t>(it->position(0) + it->length(0));
-            first = base64_prefix(std::string_view(prefix).substr(content), word);
+            first = base64_prefix(std::string_view(prefix).substr(content), word, &not_base64);
             list_bytes_per_block = word * 4 / 3;
         } else if (format == "appended" && appended_start && std::regex_search(attributes, attribute, offset_pattern)) {
             std::uint64_t offset = 0;
@@ -258,11 +266,12 @@ void check_compression_headers(const std::filesystem::path& path, const std::str
             std::string text(appended_raw ? word : 4 * ((word + 2) / 3) + 16, '\0');
             file.read(text.data(), static_cast<std::streamsize>(text.size()));
             text.resize(static_cast<std::size_t>(std::max<std::streamsize>(file.gcount(), 0)));
-            first = appended_raw ? text : base64_prefix(text, word);
+            first = appended_raw ? text : base64_prefix(text, word, &not_base64);
             if (!appended_raw) list_bytes_per_block = word * 4 / 3;
         } else {
             continue;  // ascii has no header; an appended array without a section: VTK reports it
         }
+        if (not_base64) fail(path, "a compressed DataArray's header holds a byte that is not base64");
         if (first.size() < word) continue;  // too short to hold a header: VTK reports it
         std::uint64_t count = 0;
         for (std::size_t n = 0; n < word; ++n) {

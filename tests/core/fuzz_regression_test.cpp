@@ -110,9 +110,23 @@ TEST(FuzzRegressions, NiftiHugeVoxOffsetIsRefused) {
 
 TEST(FuzzRegressions, VtiCompressionHeaderBlockCountIsRefusedBeforeVtkAllocates) {
     // A 1.3 KiB file whose compressed array header claims 3.1e9 blocks made vtkXMLDataParser allocate 12 GB
-    // (found by fuzz_vti); the block list must fit in the file, checked before VTK reads.
+    // (found by fuzz_vti); the block list must fit in the file, checked before VTK reads. The found file's header
+    // also holds stray bytes, refused first since 2026-12-18; the same file with its header made valid base64
+    // ("u7u7u7u7": 0xbbbbbbbb blocks) still reaches the block-count check.
     EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/compression_header_block_count_oom.vti")
-                  .find("header claims 3149630315 blocks"),
+                  .find("a compressed DataArray's header holds a byte that is not base64"),
+              std::string::npos);
+    EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/compression_header_block_count_valid_base64.vti")
+                  .find("header claims 3149642683 blocks"),
+              std::string::npos);
+}
+
+TEST(FuzzRegressions, VtiCompressionHeaderThatIsNotBase64IsRefused) {
+    // A 1.2 KiB file whose appended base64 header holds one stray byte (0xef) made vtkXMLDataParser allocate 14 GB
+    // (found by fuzz_vti on 2026-12-18, 38,077 executions in): the check decoded up to the stray byte and let VTK
+    // read a count of its own making. Such a header is refused now.
+    EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/compression_header_not_base64_oom.vti")
+                  .find("a compressed DataArray's header holds a byte that is not base64"),
               std::string::npos);
 }
 

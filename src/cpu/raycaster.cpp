@@ -119,19 +119,24 @@ RayOutcome march_extremum(const CpuRaycasterData& data, const Sampler& sampler, 
     return outcome;
 }
 
+/// Where for_each_segment's first segment starts: the leading point, or lattice point `first` when there is no
+/// leading segment. The kernels read their first front value here, at the same point.
+inline glm::vec3 first_front(const RayLattice& lattice) {
+    if (lattice.lead_length > 0.0 || lattice.first >= lattice.count) return lattice.lead_point();
+    return lattice.start + lattice.delta * static_cast<float>(lattice.first);
+}
+
 /// Calls segment(front, back, t_front, length) for each segment of the ray's interval, front to back: the leading
 /// one from t_lead to lattice point `first`, one per lattice step, and the last, up to the interval's end. Stops
 /// when segment returns false.
 template <class Segment>
 void for_each_segment(const RayLattice& lattice, double step, const Segment& segment) {
-    glm::vec3 front = lattice.lead_point();
+    glm::vec3 front = first_front(lattice);
     double t = lattice.t_lead;
     if (lattice.lead_length > 0.0) {
         if (!segment(front, lattice.lead_end, t, lattice.lead_length)) return;
         front = lattice.lead_end;
         t += lattice.lead_length;
-    } else if (lattice.first < lattice.count) {
-        front = lattice.start + lattice.delta * static_cast<float>(lattice.first);
     }
     const glm::vec3 exit_point(lattice.index_ray.origin +
                                lattice.index_ray.direction *
@@ -161,7 +166,7 @@ RayOutcome march_average(const CpuRaycasterData& data, const Sampler& sampler, c
     const auto range = data.scene.average_range;
     auto counted = [&](float v) { return std::isfinite(v) && (!range || (v >= range->low && v <= range->high)); };
     double weighted = 0.0, length_in_range = 0.0;
-    float front_value = value_at(lattice_or_miss->lead_point());
+    float front_value = value_at(first_front(*lattice_or_miss));
     for_each_segment(*lattice_or_miss, data.step_world,
                      [&](const glm::vec3&, const glm::vec3& back, double, double length) {
                          const float back_value = value_at(back);
@@ -195,7 +200,7 @@ RayOutcome march_additive(const CpuRaycasterData& data, const Sampler& sampler, 
         return std::clamp((double(v) - low) * inverse_width, 0.0, 1.0) * double(data.table_1d->lookup(v).a);
     };
     double sum = 0.0;
-    double front = density(lattice_or_miss->lead_point());
+    double front = density(first_front(*lattice_or_miss));
     for_each_segment(*lattice_or_miss, data.step_world,
                      [&](const glm::vec3&, const glm::vec3& back_point, double, double length) {
                          const double back = density(back_point);
@@ -232,7 +237,7 @@ RayOutcome march_isosurfaces(const CpuRaycasterData& data, const Sampler& sample
         std::size_t value;
     };
     Hit hits[16];
-    float front_value = value_at(lattice_or_miss->lead_point());
+    float front_value = value_at(first_front(*lattice_or_miss));
     for_each_segment(
         *lattice_or_miss, data.step_world, [&](const glm::vec3& front, const glm::vec3& back, double t, double length) {
             if (accumulator.opacity >= termination) {

@@ -298,6 +298,7 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
         R"re(<ImageData[^>]*WholeExtent\s*=\s*"\s*(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s*")re");
     if (!std::regex_search(prefix, match, extent_pattern)) fail(path, "no readable WholeExtent in <ImageData>");
     glm::ivec3 dims;
+    long long whole[6] = {0, 0, 0, 0, 0, 0};
     for (int axis = 0; axis < 3; ++axis) {
         // VTK's extents are ints: a value outside int's range (std::stoll would throw std::out_of_range past
         // long long's, found by fuzz_vti) is refused here, which also keeps high - low from overflowing.
@@ -313,6 +314,26 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
             fail(path,
                  "WholeExtent " + std::to_string(low) + " " + std::to_string(high) + " gives a non-positive size");
         dims[axis] = static_cast<int>(high - low + 1);
+        whole[2 * axis] = low;
+        whole[2 * axis + 1] = high;
+    }
+    // Each <Piece Extent> must lie inside the WholeExtent: VTK 9.1's XML reader fails on a piece that reaches
+    // outside it, but leaks the arrays it had made for that piece (found by fuzz_vti; docs/robustness.md item 27).
+    static const std::regex piece_pattern(
+        R"re(<Piece[^>]*\bExtent\s*=\s*"\s*(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s*")re");
+    for (auto it = std::sregex_iterator(prefix.begin(), prefix.end(), piece_pattern); it != std::sregex_iterator();
+         ++it) {
+        for (int bound = 0; bound < 6; ++bound) {
+            const std::string text = (*it)[1 + bound];
+            long long value = 0;
+            const auto result = std::from_chars(text.data(), text.data() + text.size(), value);
+            const bool inside =
+                result.ec == std::errc() && value >= whole[bound - bound % 2] && value <= whole[bound - bound % 2 + 1];
+            if (!inside)
+                fail(path, "a <Piece Extent> bound " + text.substr(0, 40) + " on " + "xyz"[bound / 2] +
+                               " lies outside the WholeExtent's " + std::to_string(whole[bound - bound % 2]) + " .. " +
+                               std::to_string(whole[bound - bound % 2 + 1]));
+        }
     }
     // The array volren reads: the point data's active Scalars (<PointData Scalars="NAME">, as ParaView writes
     // it, often after a gradient or normals array), else the first array, as VTK's reader makes it active.

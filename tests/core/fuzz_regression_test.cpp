@@ -130,6 +130,15 @@ TEST(FuzzRegressions, VtiCompressionHeaderThatIsNotBase64IsRefused) {
               std::string::npos);
 }
 
+TEST(FuzzRegressions, VtiPieceOutsideTheWholeExtentIsRefusedBeforeVtkReads) {
+    // A <Piece Extent> starting at x = 0 in a WholeExtent of x 4 .. 6 made VTK 9.1's XML reader fail on the piece
+    // and leak the arrays it had made for it (found by fuzz_vti, LeakSanitizer; the same file with the piece
+    // inside the whole extent reads without a leak). The message must name the bound and the whole extent.
+    EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/piece_extent_outside_whole_extent_leak.vti")
+                  .find("a <Piece Extent> bound 0 on x lies outside the WholeExtent's 4 .. 6"),
+              std::string::npos);
+}
+
 TEST(FuzzRegressions, VtiWholeExtentBeyondAnIntIsRefused) {
     // A WholeExtent of 31 digits made std::stoll throw std::out_of_range, which escaped the reader as something
     // other than volren::Error (found by fuzz_vti; the CLI printed "volren: error: stoll", naming no file).

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The images of docs/scene-format.md sections 19 and 21 (issue 18): the MNI head cut open by a crop box and an oblique
-# plane, and VTK's blend modes, each rendered by the CPU renderer at 256x256 into docs/images/controls_*.png (or
+# The images of docs/scene-format.md sections 19, 21 and 22 (issue 18): the MNI head cut open by a crop box and an oblique
+# plane, VTK's blend modes and gradient opacity, each rendered by the CPU renderer at 256x256 into docs/images/controls_*.png (or
 # OUT_DIR). Usage: bench/controls_gallery.sh BUILD_DIR [OUT_DIR]   (./run bench controls_gallery)
 set -euo pipefail
 build=${1:?build dir}
@@ -25,4 +25,11 @@ faint='transfer_function={"points":[{"value":0,"rgb":[1,1,1],"alpha":0},{"value"
 "$volren" render "$scene" -o "$out/controls_isosurface.png" "${size[@]}" --set optics=isosurface \
     --set 'isosurface={"values":[60,120]}' \
     --set 'transfer_function={"points":[{"value":0,"rgb":[0.9,0.6,0.5],"alpha":0.35},{"value":90,"rgb":[0.9,0.6,0.5],"alpha":0.35},{"value":91,"rgb":[1,0.95,0.9],"alpha":1},{"value":255,"rgb":[1,0.95,0.9],"alpha":1}]}'
-echo "wrote $out/controls_{cut,maximum_intensity,average_intensity,additive,isosurface}.png"
+# Gradient opacity (section 22): one faint, uniform transfer function, without and with a factor that is 0 below a
+# gradient magnitude of 20 (value per mm) and 1 from 60 on, so that the homogeneous tissue fades and the boundaries
+# (cortex, ventricles) stay.
+uniform='transfer_function={"points":[{"value":0,"rgb":[0.2,0.3,0.5],"alpha":0},{"value":40,"rgb":[0.9,0.7,0.6],"alpha":0.08},{"value":255,"rgb":[1,1,1],"alpha":0.08}]}'
+"$volren" render "$scene" -o "$out/controls_gradient_opacity_off.png" "${size[@]}" --set "$uniform"
+"$volren" render "$scene" -o "$out/controls_gradient_opacity.png" "${size[@]}" --set "$uniform" \
+    --set 'gradient_opacity={"points":[{"value":20,"alpha":0},{"value":60,"alpha":1}]}'
+echo "wrote $out/controls_{cut,maximum_intensity,average_intensity,additive,isosurface,gradient_opacity_off,gradient_opacity}.png"

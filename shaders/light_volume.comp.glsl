@@ -7,6 +7,8 @@
 // the voxels nearest to it across the sweep and their tent-weighted mean along it. The first slice is cleared to
 // 1 beforehand.
 //   CLASSIFY_2D  extinction from the 2D unit-distance table over (value, gradient magnitude); otherwise the 1D one
+//   GRADIENT_OPACITY  the 1D table's opacity modulated by the voxel's gradient-opacity factor (opacity_over), as
+//                the CPU's base_classification
 layout(local_size_x = 8, local_size_y = 8) in;
 
 uniform sampler3D value_texture;
@@ -15,6 +17,10 @@ uniform samplerBuffer base_table;  // the transfer function's entries for one op
 uniform vec3 value_index;          // minimum, scale, last entry (table_index.glsl)
 uniform vec3 gradient_index;
 uniform int value_entries;
+#if GRADIENT_OPACITY
+uniform samplerBuffer gradient_opacity_table;  // GradientOpacityTable entries
+uniform vec3 gradient_opacity_index;
+#endif
 uniform float inverse_unit;        // 1 / opacity_unit_distance
 uniform vec3 cell_spacing;          // voxels between neighbouring cells along each axis
 uniform ivec3 axes;                // the sweep axis, then the slice's u and v axes
@@ -47,6 +53,11 @@ float voxel_extinction(ivec3 voxel) {
                                              table_entry(value, value_index)).a;
 #else
     float alpha = texelFetch(base_table, table_entry(value, value_index)).a;
+#endif
+#if GRADIENT_OPACITY
+    float factor = texelFetch(gradient_opacity_table,
+                              table_entry(length(texelFetch(gradient_texture, voxel, 0).rgb), gradient_opacity_index)).r;
+    alpha = opacity_over(alpha, factor);
 #endif
     return optical_depth(min(alpha, 1.0 - 1e-6)) * inverse_unit;
 }

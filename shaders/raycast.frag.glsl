@@ -4,6 +4,8 @@
 //   FILTER          0 nearest, 1 trilinear (hardware), 2 tricubic B-spline from 8 trilinear fetches
 //                   (Sigg & Hadwiger 2005, GPU Gems 2 ch. 20)
 //   CLASSIFY_2D     table over (value, gradient magnitude); otherwise a 1D table over the value
+//   GRADIENT_OPACITY the 1D table's opacity modulated by a factor of the gradient magnitude, opacity_over(alpha,
+//                   factor) (include/volren/core/gradient_opacity.h)
 //   PREINTEGRATED   segments classified by (front, back) value (Engel, Kraus & Ertl 2001)
 //   SHADING         Blinn-Phong with the gradient texture
 //   BLEND_MODE      VTK's blend modes (src/cpu/raycaster.cpp has each one's reference): 1 maximum, 2 minimum
@@ -20,6 +22,10 @@ uniform sampler3D value_texture;
 uniform sampler3D gradient_texture;
 uniform samplerBuffer table_1d;        // ClassificationTable entries
 uniform samplerBuffer table_2d;        // ClassificationTable2D entries, value fastest
+#if GRADIENT_OPACITY
+uniform samplerBuffer gradient_opacity_table;  // GradientOpacityTable entries
+uniform vec3 gradient_opacity_index;           // 0, scale, last entry along the gradient magnitude
+#endif
 uniform usampler3D cell_radius;        // 0: the macrocell is not empty; r: empty, and so is every cell within r - 1
 #if SHADOWS
 uniform sampler3D light_volume;        // transmittance towards the light, one cell every 1 / inverse_cell_spacing voxels
@@ -135,12 +141,19 @@ bool classify_point(vec3 p, out vec4 sample_rgba) {
     vec4 entry = texelFetch(table_1d, table_entry(value, value_index));
 #endif
     if (!(entry.a > 0.0)) return false;
+#if GRADIENT_OPACITY
+    // The gradient only for a sample the value leaves visible, as on the CPU.
+    vec3 gradient = GRADIENT_AT_P;
+    entry.a = opacity_over(entry.a, texelFetch(gradient_opacity_table,
+                                               table_entry(length(gradient), gradient_opacity_index)).r);
+    if (!(entry.a > 0.0)) return false;
+#endif
     vec3 colour = entry.rgb;
 #if SHADOWS
     float transmittance = light_transmittance(p);
 #endif
 #if SHADING
-#if !CLASSIFY_2D
+#if !CLASSIFY_2D && !GRADIENT_OPACITY
     vec3 gradient = GRADIENT_AT_P;
 #endif
     vec2 light = lighting(gradient);

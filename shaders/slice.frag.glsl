@@ -2,6 +2,8 @@
 // for glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA). Variants by #define (set by the program before #line 1):
 //   STACK_2D        gl2d: 2D array textures, one layer per voxel slice along stack_axis; otherwise a 3D texture
 //   CLASSIFY_2D     table over (value, gradient magnitude); otherwise a 1D table over the value
+//   GRADIENT_OPACITY the 1D table's opacity modulated by a factor of the gradient magnitude, opacity_over(alpha,
+//                   factor) (include/volren/core/gradient_opacity.h), before the slab's length is applied
 //   PREINTEGRATED   table over (front value, back value) of associated colour and opacity (Engel et al. 2001)
 //   SHADING         Phong with the gradient texture
 //   ABSORPTION      thesis eq. 3.2: (0, alpha), the colour unused; blended "over", the pixel is background * T
@@ -60,6 +62,10 @@ vec3 sample_gradient(vec3 coordinate) { return texture(gradient_texture, coordin
 
 uniform samplerBuffer transfer_1d;  // the CPU's 1D table, entry for entry (up to 65536 entries)
 uniform sampler2D transfer_2d;
+#if GRADIENT_OPACITY
+uniform samplerBuffer gradient_opacity_table;  // GradientOpacityTable entries
+uniform vec3 gradient_opacity_index;           // 0, scale, last entry along the gradient magnitude (world units)
+#endif
 uniform vec2 value_mapping;    // t = (value - value_mapping.x) * value_mapping.y maps the data range to [0,1]
 uniform float gradient_scale;  // 1 / the 2D table's largest gradient magnitude
 uniform vec3 back_offset;      // texture-coordinate offset from a slab's front to its back (pre-integration)
@@ -219,6 +225,12 @@ void main() {
     vec4 entry = texelFetch(transfer_1d, int(clamp(t, 0.0, 1.0) * float(textureSize(transfer_1d) - 1) + 0.5));
 #endif
     if (!(entry.a > 0.0)) discard;
+#if GRADIENT_OPACITY
+    vec3 gradient = sample_gradient(texcoord);
+    entry.a = opacity_over(entry.a, texelFetch(gradient_opacity_table,
+                                               table_entry(length(gradient), gradient_opacity_index)).r);
+    if (!(entry.a > 0.0)) discard;
+#endif
 #if LIGHT_PASS
     fragment = vec4(0.0, 0.0, 0.0, entry.a);
     return;
@@ -237,7 +249,7 @@ void main() {
     float transmittance = light_transmittance(entry.a);
 #endif
 #if SHADING
-#if !CLASSIFY_2D
+#if !CLASSIFY_2D && !GRADIENT_OPACITY
     vec3 gradient = sample_gradient(texcoord);
 #endif
     vec2 light = lighting(gradient);

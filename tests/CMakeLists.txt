@@ -172,6 +172,8 @@ function(volren_add_all_renderers_test name source)
 endfunction()
 # VTK's blend modes against closed forms (issue 18): cpu, and the slicers where they take the mode.
 volren_add_all_renderers_test(blend_modes_test stability/blend_modes_test.cpp)
+# Gradient opacity (issue 18): its law, and a ramp against the transfer function that carries it, on every renderer.
+volren_add_all_renderers_test(gradient_opacity_test stability/gradient_opacity_test.cpp)
 # The numerical stability suite.
 volren_add_all_renderers_test(stability_test stability/stability_test.cpp)
 # The generated sweep of lattices, opacities, pipelines, optical models and renderers; its GL case is skipped (not

@@ -35,6 +35,7 @@ add_library(volren_core SHARED
   renderer.cpp
   ray_sampling.cpp
   classification_tables.cpp
+  gradient_opacity.cpp
   prepared_volume.cpp
   scene.cpp
   scene_file.cpp

@@ -6,16 +6,24 @@ namespace volren {
 
 ClassificationTables::ClassificationTables(const TransferFunction1D& function,
                                            const std::optional<TransferFunction2D>& function_2d,
+                                           const std::optional<GradientOpacity>& gradient_opacity,
                                            const ClassificationTableSpec& spec, const ClassificationDomain& domain,
                                            double step_world)
-    : function_1d_(function), function_2d_(function_2d), spec_(spec), domain_(domain), step_world_(step_world) {
+    : function_1d_(function),
+      function_2d_(function_2d),
+      gradient_opacity_(gradient_opacity),
+      spec_(spec),
+      domain_(domain),
+      step_world_(step_world) {
     build();
 }
 
 void ClassificationTables::set_transfer_functions(const TransferFunction1D& function,
-                                                  const std::optional<TransferFunction2D>& function_2d) {
+                                                  const std::optional<TransferFunction2D>& function_2d,
+                                                  const std::optional<GradientOpacity>& gradient_opacity) {
     function_1d_ = function;
     function_2d_ = function_2d;
+    gradient_opacity_ = gradient_opacity;
     build();
 }
 
@@ -38,6 +46,8 @@ void ClassificationTables::build() {
     preintegration_.reset();
     base_table_1d_.reset();
     base_table_2d_.reset();
+    gradient_opacity_table_.reset();
+    if (gradient_opacity_) gradient_opacity_table_.emplace(*gradient_opacity_, domain_.max_gradient_magnitude);
     const double lo = domain_.value_min, hi = domain_.value_max, unit = function_1d_.opacity_unit_distance;
     const double gradient_max = domain_.max_gradient_magnitude;
     // A table for a step of one opacity unit distance holds the uncorrected opacity.
@@ -67,7 +77,7 @@ std::uint64_t ClassificationTables::bytes() const {
         const std::uint64_t r = preintegration_->resolution();
         return r * r * sizeof(glm::vec4);
     }
-    std::uint64_t bytes = 0;
+    std::uint64_t bytes = gradient_opacity_table_ ? gradient_opacity_table_->size() * sizeof(float) : 0;
     // Each 1D entry: its RGBA and the running count of opaque entries (ClassificationTable).
     for (const auto* table : {&table_1d_, &base_table_1d_})
         if (*table) bytes += (*table)->size() * (sizeof(glm::vec4) + sizeof(std::uint32_t));

@@ -317,23 +317,44 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
         whole[2 * axis] = low;
         whole[2 * axis + 1] = high;
     }
-    // Each <Piece Extent> must lie inside the WholeExtent: VTK 9.1's XML reader fails on a piece that reaches
-    // outside it, but leaks the arrays it had made for that piece (found by fuzz_vti; docs/robustness.md item 27).
+    // The <Piece Extent>s must lie inside the WholeExtent and cover it (one piece: equal to it): VTK 9.1's XML
+    // reader fails on a piece that reaches outside, and leaves the points no piece covers unread, but in both
+    // cases leaks the arrays it had made (found by fuzz_vti; docs/robustness.md item 27).
     static const std::regex piece_pattern(
         R"re(<Piece[^>]*\bExtent\s*=\s*"\s*(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s*")re");
+    long long covered[6] = {INT64_MAX, INT64_MIN, INT64_MAX, INT64_MIN, INT64_MAX, INT64_MIN};
+    double piece_points = 0.0;
+    int pieces = 0;
     for (auto it = std::sregex_iterator(prefix.begin(), prefix.end(), piece_pattern); it != std::sregex_iterator();
-         ++it) {
+         ++it, ++pieces) {
+        long long piece[6];
         for (int bound = 0; bound < 6; ++bound) {
             const std::string text = (*it)[1 + bound];
-            long long value = 0;
-            const auto result = std::from_chars(text.data(), text.data() + text.size(), value);
-            const bool inside =
-                result.ec == std::errc() && value >= whole[bound - bound % 2] && value <= whole[bound - bound % 2 + 1];
-            if (!inside)
+            const auto result = std::from_chars(text.data(), text.data() + text.size(), piece[bound]);
+            const long long low = whole[bound - bound % 2], high = whole[bound - bound % 2 + 1];
+            if (result.ec != std::errc() || piece[bound] < low || piece[bound] > high)
                 fail(path, "a <Piece Extent> bound " + text.substr(0, 40) + " on " + "xyz"[bound / 2] +
-                               " lies outside the WholeExtent's " + std::to_string(whole[bound - bound % 2]) + " .. " +
-                               std::to_string(whole[bound - bound % 2 + 1]));
+                               " lies outside the WholeExtent's " + std::to_string(low) + " .. " +
+                               std::to_string(high));
         }
+        double points = 1.0;
+        for (int axis = 0; axis < 3; ++axis) {
+            covered[2 * axis] = std::min(covered[2 * axis], piece[2 * axis]);
+            covered[2 * axis + 1] = std::max(covered[2 * axis + 1], piece[2 * axis + 1]);
+            points *= static_cast<double>(std::max(0LL, piece[2 * axis + 1] - piece[2 * axis] + 1));
+        }
+        piece_points += points;
+    }
+    if (pieces > 0) {
+        const double whole_points = static_cast<double>(dims.x) * dims.y * dims.z;
+        bool spans = true;
+        for (int bound = 0; bound < 6; ++bound)
+            spans = spans && covered[bound] == whole[bound];
+        if (!spans || piece_points < whole_points)
+            fail(path, "the <Piece Extent>s (" + std::to_string(pieces) + ") do not cover the WholeExtent " +
+                           std::to_string(whole[0]) + " " + std::to_string(whole[1]) + " " + std::to_string(whole[2]) +
+                           " " + std::to_string(whole[3]) + " " + std::to_string(whole[4]) + " " +
+                           std::to_string(whole[5]));
     }
     // The array volren reads: the point data's active Scalars (<PointData Scalars="NAME">, as ParaView writes
     // it, often after a gradient or normals array), else the first array, as VTK's reader makes it active.

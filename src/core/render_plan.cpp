@@ -115,9 +115,13 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
     // Gradients: for lighting (an emissive model with shading) and for a 2D transfer function.
     const bool lit = scene.shading.has_value() && emissive(scene.optics);
     plan.shading = lit || (forcing.shading && scene.shading.has_value());
-    plan.gradients = plan.shading || scene.transfer_function_2d.has_value() || forcing.gradients;
+    plan.gradients = plan.shading || scene.transfer_function_2d.has_value() || scene.gradient_opacity.has_value() ||
+                     forcing.gradients;
     std::string gradient_why;
     if (scene.transfer_function_2d) gradient_why = "the 2D transfer function classifies by gradient magnitude";
+    else if (scene.gradient_opacity && plan.shading)
+        gradient_why = "Phong shading needs normals, and gradient opacity their magnitude";
+    else if (scene.gradient_opacity) gradient_why = "gradient opacity scales each sample's opacity by its magnitude";
     else if (plan.shading) gradient_why = "Phong shading needs normals";
     else if (forcing.gradients) gradient_why = "forced on";
     else if (scene.shading) gradient_why = "not needed: " + unlit_reason(scene.optics);
@@ -148,6 +152,12 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
             why += ", unit-distance opacity (" + std::string(to_string(scene.optics)) + ")";
         if (base_table_too) why += ", and one at unit distance for the light volume";
         add("classification_table", true, why, table_bytes);
+        if (scene.gradient_opacity)
+            add("gradient_opacity_table", true,
+                std::to_string(gradient_opacity_entries) +
+                    " factors over [0, the largest gradient magnitude]; each sample's opacity becomes "
+                    "1 - (1 - alpha)^factor",
+                gradient_opacity_entries * 4);
         add("preintegration_table", false, "classification " + std::string(to_string(plan.classification)), 0);
     }
 
@@ -175,6 +185,10 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
     } else if (has_transparent_range(scene, statistics)) {
         plan.macrocells = true;
         macro_why = "the transfer function is transparent over part of the data range";
+    } else if (scene.gradient_opacity && scene.gradient_opacity->evaluate(0.0) <= 0.0) {
+        // A cell whose gradients all stay where the factor is 0 is empty (its largest magnitude is tracked).
+        plan.macrocells = true;
+        macro_why = "gradient opacity is 0 at low gradient magnitudes (homogeneous regions are transparent)";
     } else {
         plan.macrocells = forcing.macrocells;
         macro_why = plan.macrocells ? "forced on" : "not needed: no data value is fully transparent";

@@ -27,6 +27,23 @@ std::optional<UnsupportedSetting> unsupported_anywhere(const Scene& scene) {
     if (scene.classification == Classification::preintegrated && scene.transfer_function_2d)
         return UnsupportedSetting{"classification",
                                   "preintegrated needs a 1d transfer function (the table is over two scalars)"};
+    if (scene.gradient_opacity) {
+        const std::string key = "gradient_opacity";
+        if (scene.transfer_function_2d)
+            return UnsupportedSetting{key,
+                                      "needs a 1d transfer function (a 2D one already classifies by gradient "
+                                      "magnitude: put the dependence there)"};
+        if (scene.classification == Classification::preintegrated)
+            return UnsupportedSetting{key,
+                                      "is not available with classification preintegrated (its table integrates "
+                                      "value pairs, not the gradient between them; use post, pre or pre_grey)"};
+        if (scene.optics != Optics::emission_absorption && scene.optics != Optics::absorption &&
+            scene.optics != Optics::emission)
+            return UnsupportedSetting{key, "scales the opacity of composited samples: optics " +
+                                               std::string(to_string(scene.optics)) +
+                                               " does not composite (use emission_absorption, absorption or "
+                                               "emission)"};
+    }
     if (reads_unit_distance_opacity(scene.optics)) {
         const std::string mode(to_string(scene.optics));
         if (scene.classification != Classification::post)
@@ -61,6 +78,8 @@ std::optional<UnsupportedSetting> unsupported_max_error(const Scene& scene, Rend
     if (scene.classification == Classification::pre || scene.classification == Classification::pre_grey)
         return UnsupportedSetting{key, "chooses between post and preintegrated, not classification " +
                                            std::string(to_string(scene.classification)) + " (give a 'step')"};
+    if (scene.gradient_opacity)
+        return UnsupportedSetting{key, "was calibrated without gradient opacity (give a 'step')"};
     return std::nullopt;
 }
 
@@ -138,6 +157,10 @@ std::optional<UnsupportedSetting> unsupported_in_place(const Scene& scene, Rende
                                                         std::string(to_string(scene.classification))};
     if (scene.transfer_function_2d)
         return UnsupportedSetting{"transfer_function", why + "takes a 1d transfer function"};
+    if (scene.gradient_opacity)
+        return UnsupportedSetting{"gradient_opacity", why +
+                                                          "has no gradient-magnitude bound yet (the gradient "
+                                                          "opacity table spans the volume's largest gradient)"};
     if (scene.shadows) return UnsupportedSetting{"shadows", why + "has no light volume yet (or raise --max-memory)"};
     if (scene.sampling_max_error)
         return UnsupportedSetting{"sampling.max_error", why +

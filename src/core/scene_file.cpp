@@ -360,6 +360,30 @@ std::vector<ClipPlane> read_clip_planes(const Reader& reader, const json& array)
     return planes;
 }
 
+GradientOpacity read_gradient_opacity(const Reader& reader, const json& object) {
+    reader.require_object(object);
+    reader.check_keys(object, {"points"});
+    const json& points = required_array(reader, object, "points");
+    const Reader points_reader = reader.child("points");
+    GradientOpacity function;
+    for (std::size_t n = 0; n < points.size(); ++n) {
+        const Reader point_reader = points_reader.child(std::to_string(n));
+        const json& point = points[n];
+        point_reader.require_object(point);
+        point_reader.check_keys(point, {"value", "alpha"});
+        if (!point.contains("value"))
+            point_reader.fail("value", "is required (a gradient magnitude, value per world unit)");
+        GradientOpacityPoint p;
+        p.gradient_magnitude = point_reader.number(point, "value", 0.0, 0.0, 1e38);
+        if (!point.contains("alpha")) point_reader.fail("alpha", "is required");
+        p.alpha = point_reader.number(point, "alpha", 1.0, 0.0, 1.0);
+        if (!function.points.empty() && p.gradient_magnitude < function.points.back().gradient_magnitude)
+            point_reader.fail("value", "points must be sorted by gradient magnitude");
+        function.points.push_back(p);
+    }
+    return function;
+}
+
 ImageSettings read_image(const Reader& image, const json& object) {
     image.require_object(object);
     image.check_keys(object, {"width", "height", "background"});
@@ -406,9 +430,26 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
     reader.require_object(document);
     if (document.contains("description") && !document["description"].is_string())
         reader.fail("description", "must be a string");
-    reader.check_keys(document, {"description", "volume", "transfer_function", "classification", "shading", "gradient",
-                                 "filter", "sampling", "preintegration", "gl", "camera", "image", "renderer", "optics",
-                                 "shadows", "crop", "clip_planes", "isosurface", "average_intensity"});
+    reader.check_keys(document, {"description",
+                                 "volume",
+                                 "transfer_function",
+                                 "classification",
+                                 "shading",
+                                 "gradient",
+                                 "filter",
+                                 "sampling",
+                                 "preintegration",
+                                 "gl",
+                                 "camera",
+                                 "image",
+                                 "renderer",
+                                 "optics",
+                                 "shadows",
+                                 "crop",
+                                 "clip_planes",
+                                 "isosurface",
+                                 "average_intensity",
+                                 "gradient_opacity"});
     const std::filesystem::path base = scene_path.empty() ? std::filesystem::path(".") : scene_path.parent_path();
     Scene scene;
     scene.source = scene_path;
@@ -454,6 +495,8 @@ Scene parse_scene(std::string_view json_text, const std::filesystem::path& scene
         const glm::dvec2 range = read_interval(average, document["average_intensity"], "range");
         scene.average_range = AverageIntensityRange{range.x, range.y};
     }
+    if (document.contains("gradient_opacity"))
+        scene.gradient_opacity = read_gradient_opacity(reader.child("gradient_opacity"), document["gradient_opacity"]);
     if (document.contains("shadows")) scene.shadows = read_shadows(reader.child("shadows"), document["shadows"]);
     const std::string gradient = reader.string(document, "gradient", "central");
     const auto op = parse_gradient_operator(gradient);

@@ -181,6 +181,12 @@ std::string scene_to_json(const Scene& scene, const std::filesystem::path& desti
     if (scene.optics == Optics::isosurface) document["isosurface"] = {{"values", scene.isosurfaces.values}};
     if (scene.average_range && scene.optics == Optics::average_intensity)
         document["average_intensity"] = {{"range", {scene.average_range->low, scene.average_range->high}}};
+    if (scene.gradient_opacity) {
+        json points = json::array();
+        for (const GradientOpacityPoint& point : scene.gradient_opacity->points)
+            points.push_back({{"value", point.gradient_magnitude}, {"alpha", point.alpha}});
+        document["gradient_opacity"] = {{"points", points}};
+    }
     document["shadows"] =
         scene.shadows ? json{{"quality", std::string(to_string(scene.shadows->quality))}} : json(false);
     document["sampling"] = {{"early_termination", scene.sampling.early_termination},

@@ -39,7 +39,7 @@ class PacketMarcher {
     using DU = hn::RebindToUnsigned<D>;
     using V = hn::Vec<D>;
     using VI = hn::Vec<DI>;
-    using Classifier = PostClassifier<FlatSampler<Voxel>, FilterKind::trilinear, shaded, false, false, grey>;
+    using Classifier = PostClassifier<FlatSampler<Voxel>, FilterKind::trilinear, shaded, ByGradient::none, false, grey>;
     using Colour = typename Classifier::Colour;
 
 public:
@@ -407,6 +407,7 @@ std::string scalar_reason(const CpuRaycasterData& data, bool shadowed) {
     if (data.optics != Optics::emission_absorption) return "the optical model is not emission_absorption";
     if (data.classification != Classification::post) return "the classification is not post";
     if (data.table_2d) return "the transfer function is two-dimensional";
+    if (data.gradient_opacity) return "gradient opacity is not in the packet kernel";
     if (data.filter_kind != FilterKind::trilinear) return "the filter is not trilinear";
     if (data.bricks) return "the volume is read in place, in bricks: the packet kernel reads a volume in memory";
     if (shadowed) return "shadows are not in the packet kernel";

@@ -86,7 +86,7 @@ template <class Colour>
 BasicSample<Colour> shorten(const BasicSample<Colour>& full, float fraction) {
     if (!(fraction > 0.0f) || !(full.alpha > 0.0f)) return {Colour(0.0f), 0.0f};
     if (full.alpha >= 1.0f) return full;  // opaque over any positive length
-    const float alpha = -std::expm1(std::log1p(-full.alpha) * fraction);
+    const float alpha = opacity_over(full.alpha, fraction);
     return {full.colour * (alpha / full.alpha), alpha};
 }
 
@@ -280,10 +280,17 @@ private:
     int checked_until_ = 0;  ///< samples before it lie in a cell already found not empty
 };
 
+/// What a post-classified sample's gradient magnitude does to its classification.
+enum class ByGradient {
+    none,      ///< nothing: a 1D table
+    table_2d,  ///< indexes the 2D table over (value, gradient magnitude)
+    opacity,   ///< modulates the 1D table's opacity (gradient opacity: opacity_over)
+};
+
 // Post-classification: reconstruct the scalar (and gradient), look the table up, shade.
 // grey: every colour of the (1D) transfer function is grey, so one channel is classified, shaded and composited.
 // Sampler: where the voxels come from (voxel_sampler.h).
-template <class Sampler, FilterKind filter, bool shaded, bool two_dimensional, bool shadowed, bool grey>
+template <class Sampler, FilterKind filter, bool shaded, ByGradient by_gradient, bool shadowed, bool grey>
 struct PostClassifier {
     using Colour = std::conditional_t<grey, float, glm::vec3>;
     using Voxel = typename Sampler::voxel_type;
@@ -300,20 +307,26 @@ struct PostClassifier {
             if (!std::isfinite(value)) return false;
         glm::vec4 entry;
         glm::vec3 gradient(0.0f);
-        if constexpr (two_dimensional) {
+        if constexpr (by_gradient == ByGradient::table_2d) {
             gradient = sampler.template gradient<filter>(footprint);
             entry = data.table_2d->lookup(value, glm::length(gradient));
         } else {
             entry = data.table_1d->lookup(value);
         }
         if (entry.a <= 0.0f) return false;
+        if constexpr (by_gradient == ByGradient::opacity) {
+            // The gradient only for a sample the value leaves visible.
+            gradient = sampler.template gradient<filter>(footprint);
+            entry.a = opacity_over(entry.a, data.gradient_opacity->lookup(glm::length(gradient)));
+            if (entry.a <= 0.0f) return false;
+        }
         Colour colour;
         if constexpr (grey) colour = entry.r;
         else colour = glm::vec3(entry);
         float light_transmittance = 1.0f;
         if constexpr (shadowed) light_transmittance = light->transmittance(p);
         if constexpr (shaded) {
-            if constexpr (!two_dimensional) gradient = sampler.template gradient<filter>(footprint);
+            if constexpr (by_gradient == ByGradient::none) gradient = sampler.template gradient<filter>(footprint);
             colour = shade(colour, gradient, terms, light_transmittance);
         } else if constexpr (shadowed) {
             colour *= light_transmittance;

@@ -505,16 +505,23 @@ struct Frame {
                 });
             return;
         }
+        // A bricked volume takes 1D transfer functions without gradient opacity only (renderer_capabilities.cpp).
         if (data.table_2d) {
-            // A bricked volume takes 1D transfer functions only (renderer_capabilities.cpp).
             if constexpr (!Sampler::bricked)
-                points<model>(
-                    PostClassifier<Sampler, filter, shaded, true, shadowed, false>{data, sampler, terms, light});
+                points<model>(PostClassifier<Sampler, filter, shaded, cpu::ByGradient::table_2d, shadowed, false>{
+                    data, sampler, terms, light});
+            return;
+        }
+        if (data.gradient_opacity) {
+            if constexpr (!Sampler::bricked)
+                points<model>(PostClassifier<Sampler, filter, shaded, cpu::ByGradient::opacity, shadowed, false>{
+                    data, sampler, terms, light});
             return;
         }
         with_constant(data.plan.colour_channels == 1, [&](auto grey) {
-            points<model>(PostClassifier<Sampler, filter, shaded, false, shadowed, decltype(grey)::value>{
-                data, sampler, terms, light});
+            points<model>(
+                PostClassifier<Sampler, filter, shaded, cpu::ByGradient::none, shadowed, decltype(grey)::value>{
+                    data, sampler, terms, light});
         });
     }
 
@@ -626,19 +633,23 @@ CpuRaycaster::CpuRaycaster(const Scene& scene, const StageForcing& forcing)
 CpuRaycaster::~CpuRaycaster() = default;
 
 void CpuRaycaster::set_transfer_functions(const TransferFunction1D& function,
-                                          const std::optional<TransferFunction2D>& function_2d) {
-    require_same_transfer_function_kind(data_->scene.transfer_function_2d.has_value(), function_2d, RendererKind::cpu);
+                                          const std::optional<TransferFunction2D>& function_2d,
+                                          const std::optional<GradientOpacity>& gradient_opacity) {
+    require_same_transfer_function_kind(data_->scene.transfer_function_2d.has_value(),
+                                        data_->scene.gradient_opacity.has_value(), function_2d, gradient_opacity,
+                                        RendererKind::cpu);
     if (data_->scene.sampling_max_error) {
         // The error budget's step and pilot depend on the transfer function: planned again from the start.
         Scene edited = data_->scene;
         edited.transfer_function = function;
         edited.transfer_function_2d = function_2d;
+        edited.gradient_opacity = gradient_opacity;
         data_ = std::make_unique<CpuRaycasterData>(edited, data_->forcing);  // throws before replacing anything
         cpu::refine_sampling_by_pilot(*this, *data_, edited);
         return;
     }
     // Checks the edit before it changes anything: a refusal leaves this renderer as it was.
-    data_->set_transfer_functions(function, function_2d);
+    data_->set_transfer_functions(function, function_2d, gradient_opacity);
 }
 
 double CpuRaycaster::setup_seconds() const {

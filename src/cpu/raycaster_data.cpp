@@ -37,7 +37,9 @@ glm::vec4 CpuRaycasterData::base_classification(std::size_t n) const {
     const double value = volume->value(n);
     if (!std::isfinite(value)) return glm::vec4(0.0f);
     if (base_table_2d) return base_table_2d->lookup(static_cast<float>(value), glm::length(gradients()[n]));
-    return base_table_1d->lookup(static_cast<float>(value));
+    glm::vec4 entry = base_table_1d->lookup(static_cast<float>(value));
+    if (gradient_opacity) entry.a = opacity_over(entry.a, gradient_opacity->lookup(glm::length(gradients()[n])));
+    return entry;
 }
 
 cpu::LightVolume CpuRaycasterData::build_light_volume(const glm::dvec3& to_light) const {
@@ -61,13 +63,15 @@ cpu::LightVolume CpuRaycasterData::build_light_volume(const glm::dvec3& to_light
         return cpu::LightVolume(grid, spacing, to_light, light_stride,
                                 [&](std::size_t n) { return inside_cut(n) ? extinction(n) : 0.0f; });
     };
-    // 1D functions read the voxels directly (no per-voxel type switch); NaN/Inf voxels are transparent.
-    if (base_table_1d && volume->type() == ScalarType::uint8) {
+    // 1D functions read the voxels directly (no per-voxel type switch); NaN/Inf voxels are transparent. With
+    // gradient opacity, base_classification modulates each voxel's opacity: its extinction is the function's times
+    // the factor (gradient_opacity.h), up to the cap above.
+    if (base_table_1d && !gradient_opacity && volume->type() == ScalarType::uint8) {
         const std::uint8_t* voxels = volume->data<std::uint8_t>().data();
         return build(
             [&](std::size_t n) { return extinction_of(base_table_1d->lookup(static_cast<float>(voxels[n])).a); });
     }
-    if (base_table_1d) {
+    if (base_table_1d && !gradient_opacity) {
         const float* voxels = float_voxels();
         return build([&](std::size_t n) {
             return std::isfinite(voxels[n]) ? extinction_of(base_table_1d->lookup(voxels[n]).a) : 0.0f;
@@ -157,6 +161,7 @@ void CpuRaycasterData::point_at_tables() {
     preintegration = tables->preintegration() ? &*tables->preintegration() : nullptr;
     base_table_1d = tables->base_table_1d() ? &*tables->base_table_1d() : nullptr;
     base_table_2d = tables->base_table_2d() ? &*tables->base_table_2d() : nullptr;
+    gradient_opacity = tables->gradient_opacity_table() ? &*tables->gradient_opacity_table() : nullptr;
     opacity_ratio = cpu::OpacityRatio(tables->opacity_step_ratio());
 }
 
@@ -175,7 +180,8 @@ void CpuRaycasterData::prepare_classification() {
     const ClassificationDomain domain{statistics.min, statistics.max,
                                       (bricks ? bricks->type() : volume->type()) != ScalarType::float32,
                                       bricks ? 0.0f : prepared->max_gradient_magnitude()};
-    tables.emplace(scene.transfer_function, scene.transfer_function_2d, spec, domain, step_world);
+    tables.emplace(scene.transfer_function, scene.transfer_function_2d, scene.gradient_opacity, spec, domain,
+                   step_world);
     point_at_tables();
     setup_breakdown.tables = seconds_since(stage);
     record(preintegration ? "preintegration_table" : "classification_table", tables->bytes());
@@ -210,7 +216,7 @@ void CpuRaycasterData::prepare_classification() {
             if (bricks) {
                 macrocells = cpu::MacrocellGrid(grid, *bricks);  // ranges measured when the file was opened
             } else {
-                const bool by_gradient = scene.transfer_function_2d.has_value();
+                const bool by_gradient = scene.transfer_function_2d.has_value() || scene.gradient_opacity.has_value();
                 auto gradient_magnitude = [this](std::size_t n) { return glm::length(gradients()[n]); };
                 if (volume->type() == ScalarType::uint8) {
                     const std::uint8_t* voxels = volume->data<std::uint8_t>().data();
@@ -229,6 +235,8 @@ void CpuRaycasterData::prepare_classification() {
                 if (table_2d)
                     return table_2d->transparent_over(range.value_min, range.value_max, 0.0f, range.gradient_max);
                 if (preintegration) return preintegration->transparent_over(range.value_min, range.value_max);
+                // Gradient opacity 0 over every magnitude the cell's samples can have is transparent as well.
+                if (gradient_opacity && gradient_opacity->zero_over(0.0f, range.gradient_max)) return true;
                 return table_1d->transparent_over(range.value_min, range.value_max);
             });
         }
@@ -240,11 +248,13 @@ void CpuRaycasterData::prepare_classification() {
 }
 
 void CpuRaycasterData::set_transfer_functions(const TransferFunction1D& function,
-                                              const std::optional<TransferFunction2D>& function_2d_now) {
+                                              const std::optional<TransferFunction2D>& function_2d_now,
+                                              const std::optional<GradientOpacity>& gradient_opacity) {
     const auto start = Clock::now();
     Scene edited = scene;
     edited.transfer_function = function;
     edited.transfer_function_2d = function_2d_now;
+    edited.gradient_opacity = gradient_opacity;
     require_supported(edited, RendererKind::cpu);
     RenderPlan edited_plan = make_render_plan(edited, forcing);
     scene = std::move(edited);

@@ -37,7 +37,7 @@ public:
     /// The corrected opacity for alpha in (0, 1], always in [0, 1]; alpha >= 1 stays opaque (no -inf * k).
     float corrected(float alpha) const {
         if (alpha >= 1.0f) return 1.0f;
-        return std::clamp(-std::expm1(std::log1p(-alpha) * step_ratio_), 0.0f, 1.0f);
+        return opacity_over(alpha, step_ratio_);
     }
 
 private:
@@ -92,6 +92,8 @@ public:
     const PreintegrationTable* preintegration = nullptr;  ///< preintegrated
     const ClassificationTable* base_table_1d = nullptr;   ///< pre, pre_grey, light volume: uncorrected opacity
     const ClassificationTable2D* base_table_2d = nullptr;
+    /// With gradient opacity (post, pre, pre_grey): the factor each sample's or voxel's opacity is modulated by.
+    const GradientOpacityTable* gradient_opacity = nullptr;
     cpu::OpacityRatio opacity_ratio;                        ///< pre, pre_grey
     std::optional<cpu::PreclassifiedVolume> preclassified;  ///< pre without shading: built once
     cpu::MacrocellGrid macrocells;                          ///< empty unless the plan builds macrocells
@@ -125,7 +127,8 @@ public:
     /// tables, light volume, pre-classified voxels and macrocell classification rebuilt; the values and gradients
     /// are kept (computed now only if the new plan needs gradients the old one did not).
     void set_transfer_functions(const TransferFunction1D& function,
-                                const std::optional<TransferFunction2D>& function_2d);
+                                const std::optional<TransferFunction2D>& function_2d,
+                                const std::optional<GradientOpacity>& gradient_opacity);
     /// Re-samples a post-classified scene: a new step (voxels) and early-termination threshold (>= 1: off), with the
     /// step-corrected table rebuilt and everything else (voxels, gradients, macrocells, light volume) kept. The
     /// sampling pilot (sampling_pilot.h) renders the scene at several steps this way.

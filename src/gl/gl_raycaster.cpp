@@ -53,6 +53,7 @@ enum Unit : GLint {
     scratch_unit = 7,
     preintegration_integrals_unit = 8,   ///< pre-integrated: the antiderivatives (preintegration.glsl)
     preintegration_correction_unit = 9,  ///< pre-integrated: the self-attenuation corrections
+    gradient_opacity_unit = 10,          ///< gradient opacity: its factors (GradientOpacityTable)
 };
 
 constexpr int cell_size = macrocell_size;  // voxels per macrocell edge (ray_sampling.h)
@@ -68,7 +69,8 @@ public:
     const RenderPlan& plan() const override { return plan_; }
     double setup_seconds() const override { return upload_seconds_ + classify_seconds_; }
     void set_transfer_functions(const TransferFunction1D& function,
-                                const std::optional<TransferFunction2D>& function_2d) override;
+                                const std::optional<TransferFunction2D>& function_2d,
+                                const std::optional<GradientOpacity>& gradient_opacity) override;
 
 private:
     void upload_volume(const PreparedVolume& prepared);
@@ -117,6 +119,7 @@ private:
     int final_radius_ = 0;            ///< which of them holds the result
     glm::ivec3 cell_dims_{0};
     BufferTexture table_, opaque_count_;
+    BufferTexture gradient_opacity_;  ///< gradient opacity's factors
     TableIndex value_index_, gradient_index_;
     int value_entries_ = 0;  ///< row length of the 2D or pre-integration table
     GLuint vertex_array_ = 0, counters_ = 0;
@@ -144,7 +147,9 @@ std::string variant_name(const Scene& scene) {
     if (scene.sampling.early_termination < 1.0) name += " early-termination";
     if (scene.sampling.jitter) name += " jitter";
     if (scene.shadows) name += " shadows";
-    if (scene.optics != Optics::emission_absorption) name += " " + std::string(to_string(scene.optics));
+    if (scene.gradient_opacity) name += " gradient-opacity";
+    // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on " " + std::string(...).
+    if (scene.optics != Optics::emission_absorption) name.append(" ").append(to_string(scene.optics));
     return name;
 }
 
@@ -184,7 +189,7 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     // The prepared volume (core/prepared_volume.h): its range, float voxels and gradients are what is uploaded.
     PreparedVolume prepared(volume_);
     statistics_ = prepared.statistics();
-    needs_gradients_ = shading_.has_value() || scene_.transfer_function_2d.has_value();
+    needs_gradients_ = plan_.gradients;
     if (needs_gradients_) prepared.prepare_gradients(gradient_operator_);
     max_gradient_magnitude_ = prepared.max_gradient_magnitude();
     // Eq. 3.7's light is the shading's, as on the CPU: a headlight without shading.
@@ -196,13 +201,15 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
                                                    "preintegration.glsl", "cut.glsl", "raycast.frag.glsl"},
                      std::vector<gl::ShaderDefine>{{"FILTER", filter_define},
                                                    {"CLASSIFY_2D", scene_.transfer_function_2d ? 1 : 0},
+                                                   {"GRADIENT_OPACITY", scene_.gradient_opacity ? 1 : 0},
                                                    {"PREINTEGRATED", preintegrated ? 1 : 0},
                                                    {"SHADING", shading_ ? 1 : 0},
                                                    {"SHADOWS", shadows_ ? 1 : 0},
                                                    {"BLEND_MODE", blend_mode_define(scene_.optics)}});
     if (shadows_)
         light_volume_.emplace(gl_, dims, volume_->spacing(), shadows_->stride(),
-                              scene_.transfer_function_2d.has_value(), index_space_half_spaces(scene_.cut, *volume_));
+                              scene_.transfer_function_2d.has_value(), scene_.gradient_opacity.has_value(),
+                              index_space_half_spaces(scene_.cut, *volume_));
     const auto start = Clock::now();
     upload_volume(prepared);
     upload_tables();
@@ -234,6 +241,7 @@ Raycaster::~Raycaster() {
         if (texture) gl_.DeleteTextures(1, &texture);
     gl::delete_buffer_texture(gl_, table_);
     gl::delete_buffer_texture(gl_, opaque_count_);
+    gl::delete_buffer_texture(gl_, gradient_opacity_);
     if (counters_) gl_.DeleteBuffers(1, &counters_);
     if (vertex_array_) gl_.DeleteVertexArrays(1, &vertex_array_);
     preintegration_.reset();
@@ -277,7 +285,8 @@ void Raycaster::upload_tables() {
                                            preintegration_resolution_};
         const ClassificationDomain domain{statistics_.min, statistics_.max, volume_->type() != ScalarType::float32,
                                           max_gradient_magnitude_};
-        tables_.emplace(scene_.transfer_function, scene_.transfer_function_2d, spec, domain, step_world_);
+        tables_.emplace(scene_.transfer_function, scene_.transfer_function_2d, scene_.gradient_opacity, spec, domain,
+                        step_world_);
     }
     std::vector<glm::vec4> entries;
     std::vector<std::uint32_t> opaque;
@@ -316,6 +325,9 @@ void Raycaster::upload_tables() {
     else
         gl::fill_buffer_texture(gl_, opaque_count_, GL_R32UI, opaque.data(), opaque.size() * sizeof(std::uint32_t),
                                 opaque_count_unit);
+    if (const auto& factors = tables_->gradient_opacity_table())
+        gl::fill_buffer_texture(gl_, gradient_opacity_, GL_R32F, factors->entries().data(),
+                                factors->size() * sizeof(float), gradient_opacity_unit);
 }
 
 void Raycaster::build_macrocell_ranges() {
@@ -388,34 +400,37 @@ void Raycaster::prepare_light_volume() {
     if (const auto& base_2d = tables_->base_table_2d()) {
         const ClassificationTable2D& table = *base_2d;
         light_volume_->set_table(gl::table_2d_entries(table), table.value_mapping(), table.gradient_mapping(),
-                                 int(table.value_entries()), unit);
+                                 int(table.value_entries()), unit, nullptr);
     } else {
         const ClassificationTable& table = *tables_->base_table_1d();
         std::vector<glm::vec4> entries(table.size());
         for (std::size_t n = 0; n < entries.size(); ++n)
             entries[n] = table.entry(n);
-        light_volume_->set_table(entries, table.index_mapping(), {}, 0, unit);
+        light_volume_->set_table(entries, table.index_mapping(), {}, 0, unit,
+                                 tables_->gradient_opacity_table() ? &*tables_->gradient_opacity_table() : nullptr);
     }
     if (shadow_light_) {
         // A fixed light: swept once here (and again for new transfer functions), as the CPU sweeps it at set-up.
         const auto start = Clock::now();
         bind_volume_textures();
-        light_volume_->build(*shadow_light_, value_unit, gradient_unit, base_table_unit);
+        light_volume_->build(*shadow_light_, value_unit, gradient_unit, base_table_unit, gradient_opacity_unit);
         gl_.Finish();
         light_volume_seconds_ = seconds_since(start);
     }
 }
 
 void Raycaster::set_transfer_functions(const TransferFunction1D& function,
-                                       const std::optional<TransferFunction2D>& function_2d) {
+                                       const std::optional<TransferFunction2D>& function_2d,
+                                       const std::optional<GradientOpacity>& gradient_opacity) {
     context_.make_current();
     Scene edited = scene_;
     edited.transfer_function = function;
     edited.transfer_function_2d = function_2d;
+    edited.gradient_opacity = gradient_opacity;
     plan_ = make_render_plan(edited);
     scene_ = std::move(edited);
     const auto start = Clock::now();
-    tables_->set_transfer_functions(function, function_2d);
+    tables_->set_transfer_functions(function, function_2d, gradient_opacity);
     upload_tables();
     if (sampling_.empty_space_skipping) classify_macrocells();
     if (light_volume_) prepare_light_volume();
@@ -451,7 +466,7 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
         // A headlight's light volume moves with the camera: swept every frame, along the view (as on the CPU).
         const auto light_start = Clock::now();
         bind_volume_textures();
-        light_volume_->build(-forward, value_unit, gradient_unit, base_table_unit);
+        light_volume_->build(-forward, value_unit, gradient_unit, base_table_unit, gradient_opacity_unit);
         gl_.Finish();  // so that the stage's seconds are the sweep's
         light_volume_seconds_ = seconds_since(light_start);
     }
@@ -513,6 +528,11 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
     if (preintegrated) preintegration_->bind(program, preintegration_integrals_unit, preintegration_correction_unit);
     else gl_.Uniform1i(program.uniform(scene_.transfer_function_2d ? "table_2d" : "table_1d"), table_unit);
     gl_.Uniform1i(program.uniform("cell_radius"), cell_radius_unit);
+    if (const auto& factors = tables_->gradient_opacity_table()) {
+        const TableIndex index = factors->index_mapping();
+        gl_.Uniform1i(program.uniform("gradient_opacity_table"), gradient_opacity_unit);
+        gl_.Uniform3f(program.uniform("gradient_opacity_index"), index.minimum, index.scale, index.last);
+    }
     if (light_volume_) {
         gl_.Uniform1i(program.uniform("light_volume"), light_volume_unit);
         const glm::dvec3 inverse_cell_spacing = 1.0 / light_volume_->cell_spacing();
@@ -526,6 +546,7 @@ Image Raycaster::render(const Camera& camera, const ImageSettings& settings, Ren
         {value_unit, {GL_TEXTURE_3D, value_texture_}},
         {gradient_unit, {GL_TEXTURE_3D, gradient_texture_}},
         {table_unit, {GL_TEXTURE_BUFFER, table_.texture}},
+        {gradient_opacity_unit, {GL_TEXTURE_BUFFER, gradient_opacity_.texture}},
         {cell_radius_unit, {GL_TEXTURE_3D, cell_radius_[final_radius_]}}};
     for (const auto& [unit, texture] : textures) {
         gl_.ActiveTexture(GL_TEXTURE0 + unit);

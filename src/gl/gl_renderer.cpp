@@ -13,7 +13,8 @@ GlRenderer::GlRenderer(const Scene& scene, GlContext& context)
     : kind_(scene.renderer),
       state_(scene.renderer == RendererKind::glray ? gl::make_raycaster(scene, context)
                                                    : gl::make_slicing_renderer(scene, context)),
-      two_dimensional_(scene.transfer_function_2d.has_value()) {}
+      two_dimensional_(scene.transfer_function_2d.has_value()),
+      gradient_opacity_(scene.gradient_opacity.has_value()) {}
 GlRenderer::~GlRenderer() = default;
 
 const RenderPlan& GlRenderer::plan() const {
@@ -32,9 +33,10 @@ Image GlRenderer::render_frame(const Camera& camera, const ImageSettings& image,
 }
 
 void GlRenderer::set_transfer_functions(const TransferFunction1D& function,
-                                        const std::optional<TransferFunction2D>& function_2d) {
-    require_same_transfer_function_kind(two_dimensional_, function_2d, kind_);
-    state_->set_transfer_functions(function, function_2d);
+                                        const std::optional<TransferFunction2D>& function_2d,
+                                        const std::optional<GradientOpacity>& gradient_opacity) {
+    require_same_transfer_function_kind(two_dimensional_, gradient_opacity_, function_2d, gradient_opacity, kind_);
+    state_->set_transfer_functions(function, function_2d, gradient_opacity);
 }
 
 }  // namespace volren

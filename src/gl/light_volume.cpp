@@ -9,10 +9,12 @@
 namespace volren::gl {
 
 LightVolume::LightVolume(const GladGLContext& gl, glm::ivec3 grid_dims, glm::dvec3 spacing, int stride,
-                         bool two_dimensional, const std::vector<HalfSpace>& cut)
+                         bool two_dimensional, bool gradient_opacity, const std::vector<HalfSpace>& cut)
     : gl_(gl) {
-    program_.emplace(gl_, std::vector<std::string_view>{"table_index.glsl", "cut.glsl", "light_volume.comp.glsl"},
-                     std::vector<ShaderDefine>{{"CLASSIFY_2D", two_dimensional ? 1 : 0}});
+    program_.emplace(
+        gl_, std::vector<std::string_view>{"table_index.glsl", "opacity.glsl", "cut.glsl", "light_volume.comp.glsl"},
+        std::vector<ShaderDefine>{{"CLASSIFY_2D", two_dimensional ? 1 : 0},
+                                  {"GRADIENT_OPACITY", gradient_opacity ? 1 : 0}});
     gl_.UseProgram(program_->id());
     set_cut_uniforms(gl_, *program_, cut);
     // The CPU's light_volume_dims and light_cell_spacing (src/cpu/light_volume.h): at most `stride` voxels between
@@ -36,10 +38,11 @@ LightVolume::~LightVolume() {
     for (GLuint texture : {texture_, table_texture_})
         if (texture) gl_.DeleteTextures(1, &texture);
     if (table_buffer_) gl_.DeleteBuffers(1, &table_buffer_);
+    delete_buffer_texture(gl_, factors_);
 }
 
 void LightVolume::set_table(const std::vector<glm::vec4>& entries, TableIndex value_index, TableIndex gradient_index,
-                            int value_entries, double opacity_unit_distance) {
+                            int value_entries, double opacity_unit_distance, const GradientOpacityTable* factors) {
     if (!table_buffer_) gl_.GenBuffers(1, &table_buffer_);
     gl_.BindBuffer(GL_TEXTURE_BUFFER, table_buffer_);
     gl_.BufferData(GL_TEXTURE_BUFFER, GLsizeiptr(entries.size() * sizeof(glm::vec4)), entries.data(), GL_STATIC_DRAW);
@@ -53,9 +56,19 @@ void LightVolume::set_table(const std::vector<glm::vec4>& entries, TableIndex va
                   gradient_index.last);
     gl_.Uniform1i(program_->uniform("value_entries"), value_entries);
     gl_.Uniform1f(program_->uniform("inverse_unit"), static_cast<float>(1.0 / opacity_unit_distance));
+    if (factors) {
+        const TableIndex index = factors->index_mapping();
+        gl_.Uniform3f(program_->uniform("gradient_opacity_index"), index.minimum, index.scale, index.last);
+        // Filled on the scratch binding of whichever unit is active; build() binds it on its own unit.
+        GLint active = 0;
+        gl_.GetIntegerv(GL_ACTIVE_TEXTURE, &active);
+        fill_buffer_texture(gl_, factors_, GL_R32F, factors->entries().data(), factors->size() * sizeof(float),
+                            active - GL_TEXTURE0);
+    }
 }
 
-void LightVolume::build(const glm::dvec3& to_light, GLint value_unit, GLint gradient_unit, GLint table_unit) {
+void LightVolume::build(const glm::dvec3& to_light, GLint value_unit, GLint gradient_unit, GLint table_unit,
+                        GLint factor_unit) {
     // The sweep geometry of the CPU's LightVolume::prepare: along the largest component of the light direction in
     // light-cell units; one slice towards the light is the offset (du, dv) within the slice.
     const glm::dvec3 direction = to_light / cell_size_;
@@ -77,6 +90,11 @@ void LightVolume::build(const glm::dvec3& to_light, GLint value_unit, GLint grad
     gl_.Uniform1f(program_->uniform("step_world"), float(glm::length(one_slice * cell_size_)));
     gl_.ActiveTexture(GL_TEXTURE0 + table_unit);
     gl_.BindTexture(GL_TEXTURE_BUFFER, table_texture_);
+    if (factors_.texture) {
+        gl_.Uniform1i(program_->uniform("gradient_opacity_table"), factor_unit);
+        gl_.ActiveTexture(GL_TEXTURE0 + factor_unit);
+        gl_.BindTexture(GL_TEXTURE_BUFFER, factors_.texture);
+    }
     // The slice facing the light lets it in unattenuated; then each slice from the one before it.
     const float one = 1.0f;
     gl_.ClearTexImage(texture_, 0, GL_RED, GL_FLOAT, &one);

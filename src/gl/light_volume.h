@@ -14,7 +14,10 @@
 #include <volren/core/cut_region.h>
 #include <volren/core/table_index.h>
 
+#include <volren/core/gradient_opacity.h>
+
 #include "gl_program.h"
+#include "gl_resources.h"
 
 namespace volren::gl {
 
@@ -24,19 +27,22 @@ public:
     /// two_dimensional: the extinction comes from a 2D table over (value, gradient magnitude). Allocates the
     /// texture; builds nothing yet. cut: the scene's index-space half-spaces (cut_region.h): voxels outside them cast
     /// no shadow, as on the CPU.
+    /// gradient_opacity: each voxel's opacity is modulated by gradient opacity (set_table's factors).
     LightVolume(const GladGLContext& gl, glm::ivec3 grid_dims, glm::dvec3 spacing, int stride, bool two_dimensional,
-                const std::vector<HalfSpace>& cut);
+                bool gradient_opacity, const std::vector<HalfSpace>& cut);
     ~LightVolume();
     LightVolume(const LightVolume&) = delete;
     LightVolume& operator=(const LightVolume&) = delete;
 
     /// The unit-distance table the extinction comes from (entries as the raycaster's tables: a 2D one value
     /// fastest), and its index mapping.
+    /// factors: gradient opacity's, with gradient_opacity (else null).
     void set_table(const std::vector<glm::vec4>& entries, TableIndex value_index, TableIndex gradient_index,
-                   int value_entries, double opacity_unit_distance);
+                   int value_entries, double opacity_unit_distance, const GradientOpacityTable* factors);
     /// Sweeps the volume for a light towards to_light (unit). The volume's value and gradient textures must be bound
-    /// on value_unit and gradient_unit; table_unit is used for the table. Leaves image unit 0 unbound.
-    void build(const glm::dvec3& to_light, GLint value_unit, GLint gradient_unit, GLint table_unit);
+    /// on value_unit and gradient_unit; table_unit is used for the table and factor_unit for gradient opacity's
+    /// factors. Leaves image unit 0 unbound.
+    void build(const glm::dvec3& to_light, GLint value_unit, GLint gradient_unit, GLint table_unit, GLint factor_unit);
 
     GLuint texture() const { return texture_; }
     /// Voxels between neighbouring light cells along each axis (the CPU's light_cell_spacing).
@@ -51,6 +57,7 @@ private:
     glm::dvec3 cell_spacing_{1.0};  ///< voxels between cells
     glm::dvec3 cell_size_{1.0};     ///< world size of a cell interval
     GLuint texture_ = 0, table_buffer_ = 0, table_texture_ = 0;
+    BufferTexture factors_;  ///< gradient opacity's factors
 };
 
 }  // namespace volren::gl

@@ -17,7 +17,8 @@ public:
     virtual Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats) = 0;
     /// Rebuilds the classification for new functions of the same kind (checked by GlRenderer).
     virtual void set_transfer_functions(const TransferFunction1D& function,
-                                        const std::optional<TransferFunction2D>& function_2d) = 0;
+                                        const std::optional<TransferFunction2D>& function_2d,
+                                        const std::optional<GradientOpacity>& gradient_opacity) = 0;
     virtual const RenderPlan& plan() const = 0;
     virtual double setup_seconds() const = 0;
 };

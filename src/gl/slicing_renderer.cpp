@@ -55,6 +55,7 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context, bool st
     // The shader variant holds only the code the scene needs (the render plan's stages, as #defines).
     const std::vector<ShaderDefine> defines{{"STACK_2D", stack_2d ? 1 : 0},
                                             {"CLASSIFY_2D", scene.transfer_function_2d ? 1 : 0},
+                                            {"GRADIENT_OPACITY", scene.gradient_opacity ? 1 : 0},
                                             {"PREINTEGRATED", classification_ == Classification::preintegrated},
                                             {"SHADING", shading_ ? 1 : 0},
                                             {"ABSORPTION", optics_ == Optics::absorption},
@@ -68,8 +69,8 @@ SlicingRenderer::SlicingRenderer(const Scene& scene, GlContext& context, bool st
         if (define.value) variant_ += (variant_.empty() ? "" : " ") + define.name;
     if (variant_.empty()) variant_ = "base";
     program_.emplace(gl_, "slice.vert.glsl",
-                     std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl", "cut.glsl",
-                                                   "slice.frag.glsl"},
+                     std::vector<std::string_view>{"table_index.glsl", "phong.glsl", "opacity.glsl",
+                                                   "preintegration.glsl", "cut.glsl", "slice.frag.glsl"},
                      defines);
 }
 
@@ -103,6 +104,7 @@ SlicingRenderer::~SlicingRenderer() {
     if (transfer_2d_) gl_.DeleteTextures(1, &transfer_2d_);
     if (vertex_buffer_) gl_.DeleteBuffers(1, &vertex_buffer_);
     delete_buffer_texture(gl_, transfer_1d_);
+    delete_buffer_texture(gl_, gradient_opacity_);
     if (vertex_array_) gl_.DeleteVertexArrays(1, &vertex_array_);
     preintegration_.reset();
     program_.reset();
@@ -110,14 +112,16 @@ SlicingRenderer::~SlicingRenderer() {
 }
 
 void SlicingRenderer::set_transfer_functions(const TransferFunction1D& function,
-                                             const std::optional<TransferFunction2D>& function_2d) {
+                                             const std::optional<TransferFunction2D>& function_2d,
+                                             const std::optional<GradientOpacity>& gradient_opacity) {
     context_.make_current();
     Scene edited = scene_;
     edited.transfer_function = function;
     edited.transfer_function_2d = function_2d;
+    edited.gradient_opacity = gradient_opacity;
     plan_ = make_render_plan(edited);
     scene_ = std::move(edited);
-    tables_->set_transfer_functions(function, function_2d);
+    tables_->set_transfer_functions(function, function_2d, gradient_opacity);
     delete_buffer_texture(gl_, transfer_1d_);
     if (transfer_2d_) {
         gl_.DeleteTextures(1, &transfer_2d_);
@@ -141,7 +145,8 @@ void SlicingRenderer::upload_tables() {
         const ClassificationTableSpec spec{classification_, optics_, false, scene_.preintegration.resolution};
         const ClassificationDomain domain{statistics_.min, statistics_.max, volume_->type() != ScalarType::float32,
                                           max_gradient_magnitude_};
-        tables_.emplace(scene_.transfer_function, scene_.transfer_function_2d, spec, domain, step_world_);
+        tables_.emplace(scene_.transfer_function, scene_.transfer_function_2d, scene_.gradient_opacity, spec, domain,
+                        step_world_);
     }
     if (const auto& table = tables_->preintegration()) {
         if (!preintegration_) preintegration_.emplace(gl_);
@@ -155,6 +160,9 @@ void SlicingRenderer::upload_tables() {
     } else {
         if (!table_1d_per_frame_) upload_table_1d(*tables_->table_1d());
     }
+    if (const auto& factors = tables_->gradient_opacity_table())
+        fill_buffer_texture(gl_, gradient_opacity_, GL_R32F, factors->entries().data(), factors->size() * sizeof(float),
+                            gradient_opacity_unit);
 }
 
 void SlicingRenderer::upload_table_1d(const ClassificationTable& table) {
@@ -237,6 +245,11 @@ void SlicingRenderer::set_volume_uniforms(const Program& program, const glm::mat
     set_sampler_uniforms(program);
     gl_.Uniform1i(program.uniform("transfer_1d"), transfer_1d_unit);
     gl_.Uniform1i(program.uniform("transfer_2d"), transfer_2d_unit);
+    if (const auto& factors = tables_->gradient_opacity_table()) {
+        const TableIndex index = factors->index_mapping();
+        gl_.Uniform1i(program.uniform("gradient_opacity_table"), gradient_opacity_unit);
+        gl_.Uniform3f(program.uniform("gradient_opacity_index"), index.minimum, index.scale, index.last);
+    }
     if (preintegration_) preintegration_->bind(program, preintegration_integrals_unit, preintegration_correction_unit);
 }
 

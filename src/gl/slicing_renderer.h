@@ -35,7 +35,8 @@ enum SliceUnit : GLint {
     preintegration_integrals_unit = 4,   ///< pre-integrated: the antiderivatives (preintegration.glsl)
     light_buffer_unit = 5,               ///< gl3d shadows: the light buffer's transmittance
     preintegration_correction_unit = 6,  ///< pre-integrated: the self-attenuation corrections
-    scratch_unit = 7,  ///< for binding textures while creating them, so no sampler's binding is disturbed
+    scratch_unit = 7,           ///< for binding textures while creating them, so no sampler's binding is disturbed
+    gradient_opacity_unit = 8,  ///< gradient opacity: its factors (GradientOpacityTable)
 };
 
 class SlicingRenderer : public GlRendererState {
@@ -43,7 +44,8 @@ public:
     ~SlicingRenderer() override;
     Image render(const Camera& camera, const ImageSettings& settings, RenderStats* stats) override;
     void set_transfer_functions(const TransferFunction1D& function,
-                                const std::optional<TransferFunction2D>& function_2d) override;
+                                const std::optional<TransferFunction2D>& function_2d,
+                                const std::optional<GradientOpacity>& gradient_opacity) override;
     const RenderPlan& plan() const override { return plan_; }
     double setup_seconds() const override { return upload_seconds_; }
 
@@ -103,6 +105,7 @@ protected:
     double step_world_ = 0.0;
     float max_gradient_magnitude_ = 0.0f;
     bool needs_gradients_ = false;
+    BufferTexture gradient_opacity_;   ///< gradient opacity's factors, on gradient_opacity_unit
     bool table_1d_per_frame_ = false;  ///< gl2d: the 1D table is made per frame, for its stack's spacing
     std::optional<Program> program_;
     std::optional<RenderTarget> target_;

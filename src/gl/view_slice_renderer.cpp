@@ -51,11 +51,12 @@ public:
             // The light pass classifies as the eye pass does and keeps only the opacity.
             const std::vector<ShaderDefine> light_defines{
                 {"CLASSIFY_2D", scene.transfer_function_2d ? 1 : 0},
+                {"GRADIENT_OPACITY", scene.gradient_opacity ? 1 : 0},
                 {"PREINTEGRATED", classification_ == Classification::preintegrated},
                 {"LIGHT_PASS", 1}};
             light_program_.emplace(gl_, "slice.vert.glsl",
-                                   std::vector<std::string_view>{"phong.glsl", "opacity.glsl", "preintegration.glsl",
-                                                                 "cut.glsl", "slice.frag.glsl"},
+                                   std::vector<std::string_view>{"table_index.glsl", "phong.glsl", "opacity.glsl",
+                                                                 "preintegration.glsl", "cut.glsl", "slice.frag.glsl"},
                                    light_defines);
             light_target_.emplace(gl_);
             // The CPU light volume's resolution: one light texel per shadows.stride() voxels.

@@ -119,7 +119,8 @@ void ProgressiveRenderer::run() {
             try {
                 if (raycaster && built_revision >= request.rebuild_revision)
                     raycaster->set_transfer_functions(request.scene->transfer_function,
-                                                      request.scene->transfer_function_2d);
+                                                      request.scene->transfer_function_2d,
+                                                      request.scene->gradient_opacity);
                 else raycaster = std::make_unique<CpuRaycaster>(*request.scene);
                 built_revision = request.scene_revision;
             } catch (const Error& e) {

@@ -86,7 +86,8 @@ bool ViewerApp::change_transfer_functions(Scene candidate, const std::string& wh
         progressive_.set_transfer_functions(std::make_shared<const Scene>(scene_));
     } else {
         try {
-            gl_view_.renderer->set_transfer_functions(candidate.transfer_function, candidate.transfer_function_2d);
+            gl_view_.renderer->set_transfer_functions(candidate.transfer_function, candidate.transfer_function_2d,
+                                                      candidate.gradient_opacity);
         } catch (const Error& e) {
             window_.make_current();
             show_error(what + ": " + e.what());

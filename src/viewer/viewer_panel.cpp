@@ -76,6 +76,17 @@ void ViewerApp::draw_panel() {
         if (candidate.transfer_function_2d)
             functions_changed |= editor_.edit(*candidate.transfer_function_2d, facts_.histograms);
         else functions_changed |= editor_.edit(candidate.transfer_function, facts_.histograms);
+        if (!candidate.transfer_function_2d) {
+            // Gradient opacity (docs/scene-format.md section 22): switching it on or off makes a new renderer (it
+            // needs gradients); moving its points only rebuilds the tables.
+            bool modulated = candidate.gradient_opacity.has_value();
+            if (ImGui::Checkbox("gradient opacity", &modulated)) {
+                if (modulated) candidate.gradient_opacity = GradientOpacity{{{0.0, 0.0}, {gradient_slider_max(), 1.0}}};
+                else candidate.gradient_opacity.reset();
+                changed = true;
+            }
+            if (candidate.gradient_opacity) functions_changed |= edit_gradient_opacity(*candidate.gradient_opacity);
+        }
         ImGui::InputText("preset file", &preset_path_);
         ImGui::InputText("preset name", &preset_name_);
         if (ImGui::Button("Import ParaView preset")) {
@@ -208,6 +219,41 @@ void ViewerApp::draw_panel() {
     ImGui::End();
     if (changed) change_scene(std::move(candidate), "setting");
     else if (functions_changed) change_transfer_functions(std::move(candidate), "transfer function");
+}
+
+double ViewerApp::gradient_slider_max() const {
+    // The largest central difference the data can have, its range over the finest spacing (Sobel and Zucker-Hummel
+    // average differences, so they stay below it), and a quarter of it as the default point: most boundaries lie
+    // well below the extreme.
+    const VolumeStatistics range = volume_statistics(scene_);
+    const glm::dvec3 spacing = volume_grid(scene_).spacing();
+    const double finest = std::min({spacing.x, spacing.y, spacing.z});
+    const double largest = range.max > range.min ? (range.max - range.min) / finest : 1.0;
+    return 0.25 * largest;
+}
+
+bool ViewerApp::edit_gradient_opacity(GradientOpacity& function) const {
+    bool changed = false;
+    const double top = 4.0 * gradient_slider_max();
+    int count = static_cast<int>(function.points.size());
+    if (ImGui::SliderInt("gradient points", &count, 1, 6)) {
+        function.points.resize(static_cast<std::size_t>(count), function.points.back());
+        changed = true;
+    }
+    for (std::size_t n = 0; n < function.points.size(); ++n) {
+        ImGui::PushID(static_cast<int>(n) + 1000);
+        GradientOpacityPoint& point = function.points[n];
+        // Each point's magnitude between its neighbours', so the points stay sorted as the scene requires.
+        const double lo = n > 0 ? function.points[n - 1].gradient_magnitude : 0.0;
+        const double hi = n + 1 < function.points.size() ? function.points[n + 1].gradient_magnitude : top;
+        ImGui::PushItemWidth(ImGui::GetWindowWidth() * 0.22f);  // both on one line
+        changed |= slider("|gradient|", point.gradient_magnitude, lo, std::max(lo, hi), "%.2f");
+        ImGui::SameLine();
+        changed |= slider("factor", point.alpha, 0.0, 1.0, "%.2f");
+        ImGui::PopItemWidth();
+        ImGui::PopID();
+    }
+    return changed;
 }
 
 bool ViewerApp::edit_cut(CutRegion& cut) const {

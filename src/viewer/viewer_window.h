@@ -111,6 +111,10 @@ private:
     void draw_panel();
     /// The panel's crop box and clip planes (world coordinates); true when the user changed them.
     bool edit_cut(CutRegion& cut) const;
+    /// The gradient-opacity points' sliders; true when one moved.
+    bool edit_gradient_opacity(GradientOpacity& function) const;
+    /// A gradient magnitude for the sliders' scale: a quarter of the data's largest possible central difference.
+    double gradient_slider_max() const;
     void draw_help();
     void render_volume(const Viewport& view);
     bool volume_ready(const Viewport& view) const;

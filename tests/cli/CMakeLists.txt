@@ -136,6 +136,21 @@ volren_cli_test(render_isosurface_gl3d error "optics: 'isosurface' is not availa
 volren_cli_test(isosurface_without_the_mode error "isosurface: applies to optics isosurface only"
                 COMMAND ${cli} render ${data}/small.json -o ${work}/x.png "--set" "isosurface={\"values\":[40]}")
 
+# Gradient opacity (issue 18): an unshaded scene computes gradients for it and the plan shows its table; it renders
+# (on the scalar kernel, which --stats names); it is refused with pre-integration in one line naming the key.
+volren_cli_test(plan_gradient_opacity success
+                "run   gradients .*gradient opacity scales each sample's opacity by its magnitude"
+                COMMAND ${cli} plan ${data}/small.json --set shading=none
+                        "--set" "gradient_opacity={\"points\":[{\"value\":0,\"alpha\":0},{\"value\":30,\"alpha\":1}]}")
+volren_cli_test(render_gradient_opacity success "gradient opacity is not in the packet kernel"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/gradient_opacity.png --stats
+                        "--set" "gradient_opacity={\"points\":[{\"value\":0,\"alpha\":0},{\"value\":30,\"alpha\":1}]}"
+                CHECK_FILE ${work}/gradient_opacity.png)
+volren_cli_test(gradient_opacity_preintegrated error
+                "small.json: gradient_opacity: is not available with classification preintegrated"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --set classification=preintegrated
+                        "--set" "gradient_opacity={\"points\":[{\"value\":0,\"alpha\":1}]}")
+
 # glray through the CLI, on each headless context: --stats carries what a benchmark needs (frame seconds, samples,
 # the shader variant); settings it cannot honour are one-line errors naming the key. Skipped without a context.
 if(VOLREN_WITH_GL)

@@ -15,7 +15,7 @@ TransferFunction1D ramp() {
 
 TEST(ClassificationTables, PostHoldsTheStepCorrectedTableAndItsMapping) {
     const ClassificationDomain domain{0.0, 255.0, true, 0.0f};
-    const ClassificationTables tables(ramp(), std::nullopt, {Classification::post}, domain, 0.5);
+    const ClassificationTables tables(ramp(), std::nullopt, std::nullopt, {Classification::post}, domain, 0.5);
     ASSERT_TRUE(tables.table_1d());
     EXPECT_FALSE(tables.table_2d() || tables.preintegration() || tables.base_table_1d());
     // Built independently, entry for entry.
@@ -34,13 +34,14 @@ TEST(ClassificationTables, PostHoldsTheStepCorrectedTableAndItsMapping) {
 }
 
 TEST(ClassificationTables, MaximumIntensityKeepsTheFunctionsOwnOpacity) {
-    const ClassificationTables tables(ramp(), std::nullopt, {Classification::post, Optics::maximum_intensity},
-                                      {0.0, 255.0, true, 0.0f}, 0.5);
+    const ClassificationTables tables(ramp(), std::nullopt, std::nullopt,
+                                      {Classification::post, Optics::maximum_intensity}, {0.0, 255.0, true, 0.0f}, 0.5);
     EXPECT_NEAR(tables.table_1d()->lookup(255.0f).a, 0.7, 1e-6);
 }
 
 TEST(ClassificationTables, PreClassificationReadsTheBaseTablesAndAStepRatio) {
-    const ClassificationTables tables(ramp(), std::nullopt, {Classification::pre, Optics::emission_absorption, true},
+    const ClassificationTables tables(ramp(), std::nullopt, std::nullopt,
+                                      {Classification::pre, Optics::emission_absorption, true},
                                       {0.0, 255.0, true, 0.0f}, 0.5);
     EXPECT_FALSE(tables.table_1d());
     ASSERT_TRUE(tables.base_table_1d());
@@ -49,7 +50,8 @@ TEST(ClassificationTables, PreClassificationReadsTheBaseTablesAndAStepRatio) {
 }
 
 TEST(ClassificationTables, ANewFunctionOrStepRebuildsWithANewRevision) {
-    ClassificationTables tables(ramp(), std::nullopt, {Classification::preintegrated}, {0.0, 255.0, true, 0.0f}, 0.5);
+    ClassificationTables tables(ramp(), std::nullopt, std::nullopt, {Classification::preintegrated},
+                                {0.0, 255.0, true, 0.0f}, 0.5);
     ASSERT_TRUE(tables.preintegration());
     EXPECT_EQ(tables.preintegration()->step_world(), 0.5);
     tables.set_step(0.25);
@@ -57,7 +59,7 @@ TEST(ClassificationTables, ANewFunctionOrStepRebuildsWithANewRevision) {
     EXPECT_EQ(tables.preintegration()->step_world(), 0.25);
     TransferFunction1D opaque = ramp();
     opaque.points[1].alpha = 1.0;
-    tables.set_transfer_functions(opaque, std::nullopt);
+    tables.set_transfer_functions(opaque, std::nullopt, std::nullopt);
     EXPECT_EQ(tables.revision(), 3u);
     EXPECT_EQ(tables.function_1d().points[1].alpha, 1.0);
     EXPECT_EQ(tables.preintegration()->step_world(), 0.25) << "the step stays";
@@ -65,7 +67,8 @@ TEST(ClassificationTables, ANewFunctionOrStepRebuildsWithANewRevision) {
 
 TEST(ClassificationTables, TwoDimensionalTablesSpanTheLargestGradient) {
     const TransferFunction2D contours = IsovalueContours{{{100.0, {1.0, 1.0, 1.0}, 0.5, 1.0}}};
-    const ClassificationTables tables(ramp(), contours, {Classification::post, Optics::emission_absorption, true},
+    const ClassificationTables tables(ramp(), contours, std::nullopt,
+                                      {Classification::post, Optics::emission_absorption, true},
                                       {0.0, 255.0, true, 40.0f}, 0.5);
     ASSERT_TRUE(tables.table_2d());
     ASSERT_TRUE(tables.base_table_2d());

@@ -139,6 +139,15 @@ TEST(FuzzRegressions, VtiPieceOutsideTheWholeExtentIsRefusedBeforeVtkReads) {
               std::string::npos);
 }
 
+TEST(FuzzRegressions, VtiPieceThatDoesNotCoverTheWholeExtentIsRefusedBeforeVtkReads) {
+    // One <Piece Extent="5 6 ..."> in a WholeExtent of x 0 .. 6: VTK 9.1 reads the piece, leaves the rest of the
+    // output unread and leaks the arrays it had made (found by fuzz_vti, LeakSanitizer, 27,901 executions into the
+    // run after the fix above). The pieces must cover the whole extent.
+    EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/piece_not_covering_whole_extent_leak.vti")
+                  .find("the <Piece Extent>s (1) do not cover the WholeExtent 0 6 0 5 0 4"),
+              std::string::npos);
+}
+
 TEST(FuzzRegressions, VtiWholeExtentBeyondAnIntIsRefused) {
     // A WholeExtent of 31 digits made std::stoll throw std::out_of_range, which escaped the reader as something
     // other than volren::Error (found by fuzz_vti; the CLI printed "volren: error: stoll", naming no file).

@@ -113,6 +113,11 @@ TEST(SceneWriter, EveryKindOfSettingRoundTrips) {
         "transfer_function": {"type": "1d", "points": [{"value": 0, "alpha": 0}, {"value": 255, "alpha": 0.5}]},
         "optics": "average_intensity", "average_intensity": {"range": [10, 200]}})",
                                        dir / "average.json"));
+    // Gradient opacity (issue 18): its points (a magnitude and a factor each).
+    inputs.push_back(expect_round_trip(R"({"volume": {"generate": "sphere"},
+        "transfer_function": {"type": "1d", "points": [{"value": 0, "alpha": 0}, {"value": 255, "alpha": 0.5}]},
+        "gradient_opacity": {"points": [{"value": 0.5, "alpha": 0.25}, {"value": 40.75, "alpha": 0.5}]}})",
+                                       dir / "gradient_opacity.json"));
     // A DICOM directory with the series picked out of several, for a GL renderer (one that renders this scene: the
     // parser refuses a renderer its settings are unsupported by, renderer_capabilities.h).
     inputs.push_back(expect_round_trip(R"({"volume": {"path": "ct", "series": "1.2.826.0.1.3680043.2.1125.7"},

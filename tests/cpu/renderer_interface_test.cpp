@@ -97,7 +97,7 @@ TEST_P(TransferFunctionEdit, RendersWhatANewRendererRendersBitForBit) {
     Scene edited = scene;
     edited.transfer_function = edited_function(scene.transfer_function);
     if (c.two_dimensional) edited.transfer_function_2d = IsovalueContours{{{200.0, {0.2, 0.9, 0.4}, 0.6, 2.0}}};
-    raycaster.set_transfer_functions(edited.transfer_function, edited.transfer_function_2d);
+    raycaster.set_transfer_functions(edited.transfer_function, edited.transfer_function_2d, edited.gradient_opacity);
     RenderStats after;
     const Image changed = raycaster.render(camera, scene.image, {}, &after);
     const Image expected = CpuRaycaster(edited).render(camera, edited.image);
@@ -141,7 +141,7 @@ TEST(TransferFunctionEdit, AChangeOfKindIsRefusedAndLeavesTheRendererAsItWas) {
     const Image before = raycaster.render(camera, scene.image);
     const std::optional<TransferFunction2D> contours = IsovalueContours{{{128.0, {1.0, 1.0, 1.0}, 0.8, 1.5}}};
     try {
-        raycaster.set_transfer_functions(scene.transfer_function, contours);
+        raycaster.set_transfer_functions(scene.transfer_function, contours, std::nullopt);
         FAIL() << "1d to 2D";
     } catch (const Error& e) {
         EXPECT_EQ(std::string(e.what()),
@@ -160,7 +160,7 @@ TEST(TransferFunctionEdit, AnErrorBudgetSceneIsPlannedAgain) {
     CpuRaycaster raycaster(scene);
     Scene edited = scene;
     edited.transfer_function = edited_function(scene.transfer_function);
-    raycaster.set_transfer_functions(edited.transfer_function, std::nullopt);
+    raycaster.set_transfer_functions(edited.transfer_function, std::nullopt, std::nullopt);
     const CpuRaycaster fresh(edited);
     EXPECT_EQ(raycaster.plan().step, fresh.plan().step);
     const Camera camera = resolve_camera(edited);

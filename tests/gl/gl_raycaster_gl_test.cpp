@@ -233,7 +233,7 @@ TEST_F(GlRayTest, ANewTransferFunctionReclassifiesTheMacrocells) {
     GlRenderer renderer(first, *context_);
     RenderStats before, after, fresh;
     renderer.render(resolve_camera(first), first.image, {}, &before);
-    renderer.set_transfer_functions(second.transfer_function, std::nullopt);
+    renderer.set_transfer_functions(second.transfer_function, std::nullopt, std::nullopt);
     const Image changed = renderer.render(resolve_camera(second), second.image, {}, &after);
     const Image expected = render_glray(second, *context_, &fresh);
     EXPECT_EQ(max_abs_difference(changed, expected), 0.0);
@@ -246,7 +246,7 @@ TEST_F(GlRayTest, ANewTransferFunctionReclassifiesTheMacrocells) {
     contours.transfer_function_2d = IsovalueContours{{{60.0, {0.9, 0.6, 0.4}, 0.35, 1.5}}};
     GlRenderer contour_renderer(contours, *context_);
     contours.transfer_function_2d = IsovalueContours{{{170.0, {0.7, 0.8, 1.0}, 1.0, 1.0}}};
-    contour_renderer.set_transfer_functions(contours.transfer_function, contours.transfer_function_2d);
+    contour_renderer.set_transfer_functions(contours.transfer_function, contours.transfer_function_2d, std::nullopt);
     EXPECT_EQ(max_abs_difference(contour_renderer.render(resolve_camera(contours), contours.image),
                                  render_glray(contours, *context_)),
               0.0);
@@ -254,13 +254,14 @@ TEST_F(GlRayTest, ANewTransferFunctionReclassifiesTheMacrocells) {
     slices.renderer = RendererKind::gl3d;
     GlRenderer slicer(slices, *context_);
     slices.transfer_function = second.transfer_function;
-    slicer.set_transfer_functions(slices.transfer_function, std::nullopt);
+    slicer.set_transfer_functions(slices.transfer_function, std::nullopt, std::nullopt);
     GlRenderer fresh_slicer(slices, *context_);
     EXPECT_EQ(max_abs_difference(slicer.render(resolve_camera(slices), slices.image),
                                  fresh_slicer.render(resolve_camera(slices), slices.image)),
               0.0);
     // A change of kind needs other shaders: an error, and the renderer keeps working as before.
-    EXPECT_THROW(renderer.set_transfer_functions(first.transfer_function, contours.transfer_function_2d), Error);
+    EXPECT_THROW(renderer.set_transfer_functions(first.transfer_function, contours.transfer_function_2d, std::nullopt),
+                 Error);
     EXPECT_EQ(max_abs_difference(renderer.render(resolve_camera(second), second.image), expected), 0.0);
 }
 

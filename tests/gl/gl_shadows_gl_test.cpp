@@ -359,7 +359,7 @@ TEST_F(GlShadowsTest, NewTransferFunctionsReachTheLightPass) {
         const Image before = renderer.render(resolve_camera(scene), scene.image);
         for (auto& point : scene.transfer_function.points)
             point.alpha = std::min(1.0, point.alpha * 3.0);
-        renderer.set_transfer_functions(scene.transfer_function, std::nullopt);
+        renderer.set_transfer_functions(scene.transfer_function, std::nullopt, std::nullopt);
         const Image changed = renderer.render(resolve_camera(scene), scene.image);
         EXPECT_EQ(max_abs_difference(changed, render_gl(scene, *context_)), 0.0) << name;
         EXPECT_GT(max_abs_difference(changed, before), 0.05) << name;

@@ -297,7 +297,7 @@ TEST(StabilitySweep, GlPixelsAreFiniteAndMeetTheClosedForms) {
                 }
                 const bool slicing = scene.renderer != RendererKind::glray;
                 check_scene(scene, slicing, tally, [&](const Scene& s, const Camera& camera) {
-                    renderer->set_transfer_functions(s.transfer_function, std::nullopt);
+                    renderer->set_transfer_functions(s.transfer_function, std::nullopt, std::nullopt);
                     return std::optional<Image>(renderer->render(camera, s.image));
                 });
                 if (HasFatalFailure()) return;

@@ -123,6 +123,8 @@ protected:
         if (scene.transfer_function_2d &&
             (scene.renderer == RendererKind::gl2d || scene.classification == Classification::preintegrated))
             return std::nullopt;
+        // Gradient opacity with pre-integration: refused by design (renderer_capabilities.cpp).
+        if (scene.gradient_opacity && scene.classification == Classification::preintegrated) return std::nullopt;
         if (scene.renderer == RendererKind::cpu) return render_cpu(scene, {}, stats);
 #if VOLREN_WITH_GL
         GlRenderer renderer(scene, *context_);
@@ -321,6 +323,34 @@ TEST_P(Stability, CroppedAndCutByObliquePlanes) {
     scene.camera = OrbitView{33.0, 21.0, 1.0};
     scene.transfer_function.points = {{0.0, orange, 1.0}, {255.0, orange, 1.0}};
     expect_constant_medium("cut, opaque", scene, {orange, 1.0});
+}
+
+TEST_P(Stability, GradientOpacityScalesAConstantMediumsExtinction) {
+    // Gradient opacity (issue 18 item 3) on a constant medium: central differences of a constant are 0 everywhere
+    // (the border replicated), so every sample's factor is g(0), and the medium is one whose extinction is g(0)
+    // times the transfer function's: opacity 1 - (1 - alpha)^g(0) per opacity unit distance (gradient_opacity.h),
+    // whatever the step. Against the chord's closed form, as any constant medium; oblique and perspective, cut.
+    Scene scene = constant_scene({12, 10, 9}, {1.0, 1.2, 0.9}, {-2, 1, 0.5}, 0.3);
+    scene.camera = OrbitView{33.0, 21.0, 1.0};
+    scene.gradient_opacity = GradientOpacity{{{0.0, 0.4}, {5.0, 1.0}}};
+    const double modulated = 1.0 - std::pow(1.0 - 0.3, 0.4);
+    expect_constant_medium("gradient opacity 0.4", scene, {orange, modulated});
+    scene.sampling.step = 0.37;  // the law is the step's: another step, the same medium
+    expect_constant_medium("gradient opacity 0.4, step 0.37", scene, {orange, modulated});
+    scene.sampling.step = 0.5;
+    scene.cut.clip_planes = {{{3.0, 6.0, 4.0}, glm::normalize(glm::dvec3(0.6, -0.5, 0.62))}};
+    const double perspective_bound = GetParam().renderer == std::string("gl2d") ? gl2d_perspective : gl3d_perspective;
+    scene.camera = perspective({14.0, -9.0, 12.0}, {3.0, 6.0, 4.0}, {0, 0, 1}, 40.0);
+    expect_constant_medium("gradient opacity, cut, perspective", scene, {orange, modulated, perspective_bound});
+    // A factor of 0 at a zero gradient: a homogeneous medium vanishes, the background everywhere.
+    scene.cut.clip_planes.clear();
+    scene.camera = OrbitView{33.0, 21.0, 1.0};
+    scene.gradient_opacity = GradientOpacity{{{0.0, 0.0}, {5.0, 1.0}}};
+    expect_constant_medium("gradient opacity 0", scene, {orange, 0.0});
+    // An opaque medium stays opaque under any factor above 0 (1 - 0^g = 1).
+    scene.transfer_function.points = {{0.0, orange, 1.0}, {255.0, orange, 1.0}};
+    scene.gradient_opacity = GradientOpacity{{{0.0, 0.01}}};
+    expect_constant_medium("opaque, gradient opacity 0.01", scene, {orange, 1.0});
 }
 
 // ---- Dims, spacing, origin ---------------------------------------------------------------------------------

@@ -164,6 +164,12 @@ private:
               a.transfer_function.opacity_unit_distance);
         if (both_set("transfer_function_2d", e.transfer_function_2d, a.transfer_function_2d))
             transfer_function_2d(*e.transfer_function_2d, *a.transfer_function_2d);
+        if (both_set("gradient_opacity", e.gradient_opacity, a.gradient_opacity))
+            list("gradient_opacity.points", e.gradient_opacity->points, a.gradient_opacity->points,
+                 [&](const GradientOpacityPoint& x, const GradientOpacityPoint& y) {
+                     field("gradient_opacity.points.value", x.gradient_magnitude, y.gradient_magnitude);
+                     field("gradient_opacity.points.alpha", x.alpha, y.alpha);
+                 });
         field("classification", e.classification, a.classification);
         field("optics", e.optics, a.optics);
         list("isosurface.values", e.isosurfaces.values, a.isosurfaces.values,
@@ -227,6 +233,10 @@ inline Scene defaults_shaped_like(const Scene& scene) {
             std::get<RegionBoundaries>(*defaults.transfer_function_2d).materials.resize(regions->materials.size());
         if (const auto* widgets = std::get_if<Widgets2D>(&*scene.transfer_function_2d))
             std::get<Widgets2D>(*defaults.transfer_function_2d).widgets.resize(widgets->widgets.size());
+    }
+    if (scene.gradient_opacity) {
+        defaults.gradient_opacity = GradientOpacity{};
+        defaults.gradient_opacity->points.resize(scene.gradient_opacity->points.size());
     }
     if (scene.shadows) defaults.shadows = Shadows{};
     if (scene.shading) defaults.shading = PhongShading{};

@@ -67,6 +67,7 @@ volren_viewer_test(keys keys.json SHOTS unshaded gl2d preintegrated last SAME in
 volren_viewer_test(time_slider time_slider.json SCENE series.json SHOTS frame0 frame1 gl3d_frame2 last
                    SAME frame1=last frame1=known_frame1)
 volren_viewer_test(controls controls.json SHOTS cut last)
+volren_viewer_test(gradient_opacity gradient_opacity.json SHOTS modulated last)
 add_custom_target(bless_viewer_references ${viewer_bless_commands} DEPENDS volren volren_image_compare
                   COMMENT "Re-recording the viewer test references into tests/viewer/references/")
 

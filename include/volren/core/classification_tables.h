@@ -9,6 +9,7 @@
 #include <optional>
 
 #include <volren/core/classification_table.h>
+#include <volren/core/gradient_opacity.h>
 #include <volren/core/preintegration_table.h>
 #include <volren/core/render_settings.h>
 #include <volren/core/transfer_function.h>
@@ -31,19 +32,23 @@ struct ClassificationDomain {
     double value_min = 0.0;  ///< the volume's finite data range (VolumeStatistics)
     double value_max = 1.0;
     bool integer_data = false;  ///< integer voxels: the 1D table's size (ClassificationTable::recommended_entries)
-    float max_gradient_magnitude = 0.0f;  ///< the 2D tables' gradient axis; 0 without gradients
+    /// The 2D tables' gradient axis and the gradient opacity table's span; 0 without gradients.
+    float max_gradient_magnitude = 0.0f;
 };
 
 class ClassificationTables {
 public:
     /// step_world: the ray's sample spacing in world units (checked_step_world).
+    /// gradient_opacity: with a 1d function only (renderer_capabilities.h).
     ClassificationTables(const TransferFunction1D& function, const std::optional<TransferFunction2D>& function_2d,
-                         const ClassificationTableSpec& spec, const ClassificationDomain& domain, double step_world);
+                         const std::optional<GradientOpacity>& gradient_opacity, const ClassificationTableSpec& spec,
+                         const ClassificationDomain& domain, double step_world);
 
     /// New functions (the kind, 1d or 2D, may change only where the caller has what the new kind reads: gradients
     /// for a 2D function). Rebuilds every table; a new revision.
     void set_transfer_functions(const TransferFunction1D& function,
-                                const std::optional<TransferFunction2D>& function_2d);
+                                const std::optional<TransferFunction2D>& function_2d,
+                                const std::optional<GradientOpacity>& gradient_opacity);
     /// A new step: rebuilds every table; a new revision.
     void set_step(double step_world);
 
@@ -52,6 +57,9 @@ public:
     const std::optional<ClassificationTable>& table_1d() const { return table_1d_; }
     /// post with a 2D function.
     const std::optional<ClassificationTable2D>& table_2d() const { return table_2d_; }
+    /// With gradient opacity: the factor each sample's (or, pre-classified, each voxel's) opacity is modulated by
+    /// (opacity_over(alpha, factor)), over the domain's gradient magnitudes.
+    const std::optional<GradientOpacityTable>& gradient_opacity_table() const { return gradient_opacity_table_; }
     /// preintegrated.
     const std::optional<PreintegrationTable>& preintegration() const { return preintegration_; }
     /// When spec.base_tables: the uncorrected opacity, 1d or 2D as the function.
@@ -67,6 +75,7 @@ public:
     double step_world() const { return step_world_; }
     const TransferFunction1D& function_1d() const { return function_1d_; }
     const std::optional<TransferFunction2D>& function_2d() const { return function_2d_; }
+    const std::optional<GradientOpacity>& gradient_opacity() const { return gradient_opacity_; }
     const ClassificationTableSpec& spec() const { return spec_; }
     /// 1 for the first build, one more for each rebuild.
     std::uint64_t revision() const { return revision_; }
@@ -78,6 +87,7 @@ private:
 
     TransferFunction1D function_1d_;
     std::optional<TransferFunction2D> function_2d_;
+    std::optional<GradientOpacity> gradient_opacity_;
     ClassificationTableSpec spec_;
     ClassificationDomain domain_;
     double step_world_;
@@ -85,6 +95,7 @@ private:
     std::optional<ClassificationTable> table_1d_, base_table_1d_;
     std::optional<ClassificationTable2D> table_2d_, base_table_2d_;
     std::optional<PreintegrationTable> preintegration_;
+    std::optional<GradientOpacityTable> gradient_opacity_table_;
 };
 
 }  // namespace volren

@@ -17,7 +17,7 @@ namespace volren {
 struct PlannedStage {
     std::string name;  ///< "load", "value_range", "float_conversion", "gradients", "classification_table",
                        ///< "preclassification", "macrocells", "preintegration_table", "light_volume",
-                       ///< "cut", "shading", "compositing"
+                       ///< "cut", "gradient_opacity_table", "shading", "compositing"
     bool runs = false;
     bool per_frame = false;  ///< recomputed every frame (it depends on the view)
     std::string why;         ///< why the scene needs it, or why it does not run

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include <volren/core/camera.h>
+#include <volren/core/gradient_opacity.h>
 #include <volren/core/image.h>
 #include <volren/core/render_options.h>
 #include <volren/core/render_plan.h>
@@ -33,13 +34,15 @@ public:
         return render_frame(camera, image, options, stats);
     }
 
-    /// Replaces the scene's transfer functions (Scene::transfer_function, Scene::transfer_function_2d): the
+    /// Replaces the scene's transfer functions (Scene::transfer_function, Scene::transfer_function_2d,
+    /// Scene::gradient_opacity): the
     /// classification tables and what depends on them (macrocell classification, pre-classified voxels, the light
     /// volume) are rebuilt, the volume's values and gradients kept. The kind must stay the same (a 1d function, or
-    /// a 2D one); a change of kind throws volren::Error and leaves the renderer unchanged. The next frame equals
-    /// a new renderer's for the edited scene.
+    /// a 2D one, with gradient opacity or without); a change of kind throws volren::Error and leaves the renderer
+    /// unchanged. The next frame equals a new renderer's for the edited scene.
     virtual void set_transfer_functions(const TransferFunction1D& function,
-                                        const std::optional<TransferFunction2D>& function_2d) = 0;
+                                        const std::optional<TransferFunction2D>& function_2d,
+                                        const std::optional<GradientOpacity>& gradient_opacity) = 0;
 
     /// The stages this renderer runs for its scene (`volren plan`).
     virtual const RenderPlan& plan() const = 0;
@@ -51,9 +54,11 @@ protected:
                                RenderStats* stats) = 0;
 };
 
-/// Throws volren::Error when function_2d's kind (present or not) differs from had_2d: the message every renderer
-/// gives for a change of transfer-function kind.
-void require_same_transfer_function_kind(bool had_2d, const std::optional<TransferFunction2D>& function_2d,
-                                         RendererKind kind);
+/// Throws volren::Error when function_2d's kind (present or not) differs from had_2d, or gradient opacity is added
+/// or removed (had_gradient_opacity): the message every renderer gives for such a change (gradients, shader
+/// variants and tables depend on them, so a new renderer is made instead).
+void require_same_transfer_function_kind(bool had_2d, bool had_gradient_opacity,
+                                         const std::optional<TransferFunction2D>& function_2d,
+                                         const std::optional<GradientOpacity>& gradient_opacity, RendererKind kind);
 
 }  // namespace volren

@@ -12,6 +12,7 @@
 #include <volren/core/cut_region.h>
 #include <volren/core/generators.h>
 #include <volren/core/gradient.h>
+#include <volren/core/gradient_opacity.h>
 #include <volren/core/phong_shading.h>
 #include <volren/core/render_settings.h>
 #include <volren/core/renderer_kind.h>
@@ -49,6 +50,9 @@ struct Scene {
     TransferFunction1D transfer_function;  ///< "type": "1d"
     /// "type": "isovalue_contours", "region_boundaries" or "2d"; when set it classifies instead of transfer_function.
     std::optional<TransferFunction2D> transfer_function_2d;
+    /// "gradient_opacity": scales each sample's opacity by a function of its gradient magnitude
+    /// (gradient_opacity.h); with a 1d transfer function and the compositing optics only.
+    std::optional<GradientOpacity> gradient_opacity;
     Classification classification = Classification::post;
     Optics optics = Optics::emission_absorption;
     Isosurfaces isosurfaces;                             ///< "isosurface", with optics isosurface

@@ -35,7 +35,8 @@ public:
     /// Keeps the voxels and gradients; a scene with sampling.max_error is planned again in full (the pilot's step
     /// depends on the transfer function).
     void set_transfer_functions(const TransferFunction1D& function,
-                                const std::optional<TransferFunction2D>& function_2d) override;
+                                const std::optional<TransferFunction2D>& function_2d,
+                                const std::optional<GradientOpacity>& gradient_opacity) override;
     double setup_seconds() const override;
     const RenderPlan& plan() const override;
 

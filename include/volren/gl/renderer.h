@@ -38,7 +38,8 @@ public:
     RendererKind kind() const override { return kind_; }
     /// The tables are rebuilt and uploaded; glray's macrocells are re-classified against them by a GPU pass.
     void set_transfer_functions(const TransferFunction1D& function,
-                                const std::optional<TransferFunction2D>& function_2d) override;
+                                const std::optional<TransferFunction2D>& function_2d,
+                                const std::optional<GradientOpacity>& gradient_opacity) override;
     const RenderPlan& plan() const override;
     double setup_seconds() const override;
 
@@ -53,6 +54,7 @@ private:
     RendererKind kind_;
     std::unique_ptr<GlRendererState> state_;
     bool two_dimensional_;
+    bool gradient_opacity_;  ///< the scene has gradient opacity (set_transfer_functions keeps it so)
 };
 
 }  // namespace volren

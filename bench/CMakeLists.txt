@@ -9,3 +9,7 @@ target_link_libraries(volren_peer_vtk PRIVATE volren::core volren_warnings CLI11
                       VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2)
 vtk_module_autoinit(TARGETS volren_peer_vtk
                     MODULES VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2)
+
+# The blend modes' surface position and frame times (bench/blend_modes.cpp; ./run bench blend_modes).
+add_executable(volren_blend_modes blend_modes.cpp)
+target_link_libraries(volren_blend_modes PRIVATE volren::cpu volren_warnings CLI11::CLI11)

@@ -403,6 +403,8 @@ void main() {
 #endif
                     composite(accumulated, vec4(colour * entry.a, entry.a));
                 }
+                // Every value crossed: nothing further adds to the pixel (exact, as on the CPU).
+                if (found == (1u << uint(iso_count)) - 1u) break;
             }
 #endif
             front = back;

@@ -217,7 +217,11 @@ std::string base64_prefix(std::string_view text, std::size_t bytes, bool* invali
 // (a fuzzed 1.4 KiB file made it take 12 GB). The list is part of the file, so a count whose list the file cannot
 // hold is refused here, before VTK reads anything: for every array of the piece whose data this check can see
 // (inline binary, or appended raw or base64 data).
-void check_compression_headers(const std::filesystem::path& path, const std::string& prefix) {
+// The header's block sizes are checked too: VTK allocates each block's compressed size to read it and its
+// uncompressed size to inflate it, so a compressed size beyond the file, or an uncompressed one beyond what the
+// array holds (points x components x type size), is refused as well (a fuzzed 1.2 KiB file made VTK ask for
+// 2.9 GB for one block).
+void check_compression_headers(const std::filesystem::path& path, const std::string& prefix, double points) {
     static const std::regex file_pattern(R"re(<VTKFile([^>]*)>)re"), compressor_pattern(R"re(\bcompressor\s*=)re"),
         header_type_pattern(R"re(\bheader_type\s*=\s*"UInt64")re"),
         big_pattern(R"re(\bbyte_order\s*=\s*"BigEndian")re"), array_pattern(R"re(<DataArray([^>]*)>)re"),
@@ -251,7 +255,7 @@ void check_compression_headers(const std::filesystem::path& path, const std::str
         bool not_base64 = false;
         if (format == "binary") {
             const auto content = static_cast<std::size_t>(it->position(0) + it->length(0));
-            first = base64_prefix(std::string_view(prefix).substr(content), word, &not_base64);
+            first = base64_prefix(std::string_view(prefix).substr(content), 4 * word, &not_base64);
             list_bytes_per_block = word * 4 / 3;
         } else if (format == "appended" && appended_start && std::regex_search(attributes, attribute, offset_pattern)) {
             std::uint64_t offset = 0;
@@ -263,24 +267,57 @@ void check_compression_headers(const std::filesystem::path& path, const std::str
             if (offset > file_bytes - std::min(file_bytes, *appended_start)) continue;  // VTK reports it
             std::ifstream file(path, std::ios::binary);
             file.seekg(static_cast<std::streamoff>(*appended_start + offset));
-            std::string text(appended_raw ? word : 4 * ((word + 2) / 3) + 16, '\0');
+            std::string text(appended_raw ? 4 * word : 4 * ((4 * word + 2) / 3) + 16, '\0');
             file.read(text.data(), static_cast<std::streamsize>(text.size()));
             text.resize(static_cast<std::size_t>(std::max<std::streamsize>(file.gcount(), 0)));
-            first = appended_raw ? text : base64_prefix(text, word, &not_base64);
+            first = appended_raw ? text : base64_prefix(text, 4 * word, &not_base64);
             if (!appended_raw) list_bytes_per_block = word * 4 / 3;
         } else {
             continue;  // ascii has no header; an appended array without a section: VTK reports it
         }
         if (not_base64) fail(path, "a compressed DataArray's header holds a byte that is not base64");
         if (first.size() < word) continue;  // too short to hold a header: VTK reports it
-        std::uint64_t count = 0;
-        for (std::size_t n = 0; n < word; ++n) {
-            const auto byte = static_cast<std::uint8_t>(first[big_endian ? n : word - 1 - n]);
-            count = (count << 8) | byte;
-        }
+        // Header word n: the block count, the block size, the last block's size, the first block's compressed size.
+        auto header_word = [&](std::size_t n) {
+            std::uint64_t value = 0;
+            for (std::size_t b = 0; b < word; ++b) {
+                const auto byte = static_cast<std::uint8_t>(first[n * word + (big_endian ? b : word - 1 - b)]);
+                value = (value << 8) | byte;
+            }
+            return value;
+        };
+        const std::uint64_t count = header_word(0);
         if (count > file_bytes / list_bytes_per_block)
             fail(path, "a compressed DataArray's header claims " + std::to_string(count) +
                            " blocks, more than the file's " + std::to_string(file_bytes) + " bytes can list");
+        if (count == 0 || first.size() < 4 * word) continue;  // nothing to inflate, or VTK reports the short header
+        const std::uint64_t block = header_word(1), last = header_word(2), compressed = header_word(3);
+        // What the array holds: its points x components x type size (the type and count from its attributes).
+        static const std::regex type_pattern(R"re(\btype\s*=\s*"(\w+)")re"),
+            components_pattern(R"re(\bNumberOfComponents\s*=\s*"(\d+)")re");
+        const double type_size = std::regex_search(attributes, attribute, type_pattern)
+                                     ? static_cast<double>(vtk_xml_type_size(attribute[1]))
+                                     : 8.0;
+        double components = 1.0;
+        if (std::regex_search(attributes, attribute, components_pattern)) {
+            try {
+                components = std::stod(attribute[1]);
+            } catch (const std::exception&) {
+                components = 1e30;  // too many digits: the sizes below are refused against it anyway
+            }
+        }
+        const double array_bytes = points * components * type_size;
+        const double uncompressed =
+            static_cast<double>(count - 1) * static_cast<double>(block) + static_cast<double>(last == 0 ? block : last);
+        // (The nominal block size may exceed a one-block array: VTK inflates the last block to its own size.)
+        if (uncompressed > array_bytes)
+            fail(path, "a compressed DataArray's header claims " + std::to_string(count) + " block(s) inflating to " +
+                           std::to_string(static_cast<std::uint64_t>(std::min(uncompressed, 1e19))) +
+                           " bytes, more than its " + std::to_string(static_cast<std::uint64_t>(array_bytes)) +
+                           " bytes of data");
+        if (compressed > file_bytes)
+            fail(path, "a compressed DataArray's first block claims " + std::to_string(compressed) +
+                           " compressed bytes, more than the file's " + std::to_string(file_bytes));
     }
 }
 
@@ -394,7 +431,7 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
                  "multi-component data (" + std::string(attribute[1]) + " components per voxel) is not supported");
     }
     check_budget(path, dims, bytes_per_voxel, options);
-    check_compression_headers(path, prefix);
+    check_compression_headers(path, prefix, static_cast<double>(dims.x) * dims.y * dims.z);
 
     const QuietVtk quiet;
     vtkNew<vtkXMLImageDataReader> reader;

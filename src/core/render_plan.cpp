@@ -177,6 +177,10 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
     if (!scene.sampling.empty_space_skipping) {
         plan.macrocells = false;
         macro_why = "sampling.empty_space_skipping is off";
+    } else if (scene.optics == Optics::isosurface) {
+        // A segment whose ends both lie in cells holding none of the values crosses none (cpu; glray marches all).
+        plan.macrocells = true;
+        macro_why = "cells whose value range holds none of the isosurface values are passed over";
     } else if (reads_unit_distance_opacity(scene.optics)) {
         plan.macrocells = forcing.macrocells;
         macro_why = plan.macrocells ? "forced on"

@@ -213,6 +213,44 @@ RayOutcome march_additive(const CpuRaycasterData& data, const Sampler& sampler, 
     return outcome;
 }
 
+/// Walks a ray's segments front to back, passing over empty space: the leading one (when the ray has one), then
+/// one per lattice step, the last up to the interval's end. read(p) gives the data of a segment's end at p; front
+/// is the first front's; segment(front, back, n, fraction) handles the segment from lattice point n (-1: the leading
+/// one) over `fraction` of a step; proceed() is asked before each lattice segment. A segment with both ends in one
+/// block of empty cells, or in adjacent ones (whose ranges overlap), is passed over and the end after it read
+/// afresh: the pipelines that call this make such segments contribute exactly nothing (pre-integration: a
+/// transparent range; isosurfaces: no value in the range, so both ends lie on one side of each).
+template <class End, class Read, class Segment, class Proceed>
+void walk_segments(const CpuRaycasterData& data, const RayLattice& lattice, End front, const Read& read,
+                   const Segment& segment, const Proceed& proceed, RayOutcome& outcome) {
+    if (lattice.lead_length > 0.0) {
+        const End back = read(lattice.lead_end);
+        segment(front, back, -1, static_cast<float>(lattice.lead_length / data.step_world));
+        front = back;
+    }
+    const glm::vec3 exit_point(lattice.index_ray.origin +
+                               lattice.index_ray.direction *
+                                   (lattice.t_first + (lattice.count - 1 + lattice.last_fraction) * data.step_world));
+    CellWalk cells(data, lattice);
+    for (int n = lattice.first; n < lattice.count; ++n) {
+        if (!proceed()) break;
+        if (const int past = cells.next_sample<true>(n, lattice.start + lattice.delta * static_cast<float>(n));
+            past != n) {
+            const int next = past - 1;
+            if (next > n) {
+                outcome.skipped += static_cast<std::uint64_t>(next - n);
+                front = read(lattice.start + lattice.delta * static_cast<float>(next));
+                n = next - 1;
+                continue;
+            }
+        }
+        const bool last = n + 1 == lattice.count;
+        const End back = read(last ? exit_point : lattice.start + lattice.delta * static_cast<float>(n + 1));
+        segment(front, back, n, last ? lattice.last_fraction : 1.0f);
+        front = back;
+    }
+}
+
 // Isosurfaces (VTK's ISOSURFACE_BLEND): along the ray, the first crossing of each of isosurface.values, found
 // between two samples whose values lie on either side of it by bisecting the reconstruction along the segment
 // (40 halvings: 2^-40 of a step, far below 1e-3 voxel), then classified with the transfer function's colour and
@@ -225,7 +263,9 @@ RayOutcome march_isosurfaces(const CpuRaycasterData& data, const Sampler& sample
     RayOutcome outcome;
     const auto lattice_or_miss = enter_lattice(data, world_ray, jitter, outcome);
     if (!lattice_or_miss) return outcome;
+    const RayLattice& lattice = *lattice_or_miss;
     const std::vector<double>& values = data.scene.isosurfaces.values;
+    const std::uint32_t every_value = (1u << values.size()) - 1u;
     std::uint32_t found = 0;  // bit v: values[v] was crossed already (at most 16 values, scene_file.cpp)
     auto value_at = [&](const glm::vec3& p) {
         return sampler.template value<filter>(sampler.template locate<filter>(p));
@@ -237,52 +277,65 @@ RayOutcome march_isosurfaces(const CpuRaycasterData& data, const Sampler& sample
         std::size_t value;
     };
     Hit hits[16];
-    float front_value = value_at(first_front(*lattice_or_miss));
-    for_each_segment(
-        *lattice_or_miss, data.step_world, [&](const glm::vec3& front, const glm::vec3& back, double t, double length) {
+    struct End {
+        glm::vec3 p;
+        float value;
+    };
+    auto read = [&](const glm::vec3& p) { return End{p, value_at(p)}; };
+    // The segment from lattice point n (-1: the leading one) over `fraction` of a step.
+    auto segment = [&](const End& front, const End& back, int n, float fraction) {
+        ++outcome.samples;
+        const double t = n < 0 ? lattice.t_lead : lattice.t_first + n * data.step_world;
+        const double length = n < 0 ? lattice.lead_length : fraction * data.step_world;
+        int hit_count = 0;
+        if (std::isfinite(front.value) && std::isfinite(back.value)) {
+            for (std::size_t v = 0; v < values.size(); ++v) {
+                if (found & (1u << v)) continue;
+                const float iso = static_cast<float>(values[v]);
+                const bool front_below = front.value <= iso;
+                if (front_below == (back.value <= iso)) continue;
+                // Bisection on s in [0, 1] along front + (back - front) s, keeping the crossing bracketed.
+                double lo = 0.0, hi = 1.0;
+                for (int halving = 0; halving < 40; ++halving) {
+                    const double mid = 0.5 * (lo + hi);
+                    const float at = value_at(front.p + (back.p - front.p) * static_cast<float>(mid));
+                    if ((at <= iso) == front_below) lo = mid;
+                    else hi = mid;
+                }
+                hits[hit_count++] = {0.5 * (lo + hi), v};
+                found |= 1u << v;
+            }
+        }
+        std::sort(hits, hits + hit_count, [](const Hit& a, const Hit& b) { return a.s < b.s; });
+        for (int h = 0; h < hit_count; ++h) {
+            if (!(outcome.depth < std::numeric_limits<float>::infinity()))
+                outcome.depth = static_cast<float>(t + hits[h].s * length);
+            const float iso = static_cast<float>(values[hits[h].value]);
+            const glm::vec4& entry = data.table_1d->lookup(iso);
+            if (!(entry.a > 0.0f)) continue;
+            glm::vec3 colour(entry);
+            if constexpr (shaded) {
+                const glm::vec3 p = front.p + (back.p - front.p) * static_cast<float>(hits[h].s);
+                colour =
+                    shade(colour, sampler.template gradient<filter>(sampler.template locate<filter>(p)), terms, 1.0f);
+            }
+            accumulator.add(colour * entry.a, entry.a);
+        }
+    };
+    // Segments passed over (walk_segments) have both ends on one side of every value: no crossing is lost, and
+    // the image is the same with skipping on or off. Once every value is crossed nothing further can add to the
+    // pixel: the march ends (exact, not a threshold: not counted as terminated early).
+    walk_segments(
+        data, lattice, read(first_front(lattice)), read, segment,
+        [&] {
+            if (found == every_value) return false;
             if (accumulator.opacity >= termination) {
                 outcome.terminated = true;
                 return false;
             }
-            const float back_value = value_at(back);
-            ++outcome.samples;
-            int hit_count = 0;
-            if (std::isfinite(front_value) && std::isfinite(back_value)) {
-                for (std::size_t v = 0; v < values.size(); ++v) {
-                    if (found & (1u << v)) continue;
-                    const float iso = static_cast<float>(values[v]);
-                    const bool front_below = front_value <= iso;
-                    if (front_below == (back_value <= iso)) continue;
-                    // Bisection on s in [0, 1] along front + (back - front) s, keeping the crossing bracketed.
-                    double lo = 0.0, hi = 1.0;
-                    for (int halving = 0; halving < 40; ++halving) {
-                        const double mid = 0.5 * (lo + hi);
-                        const float at = value_at(front + (back - front) * static_cast<float>(mid));
-                        if ((at <= iso) == front_below) lo = mid;
-                        else hi = mid;
-                    }
-                    hits[hit_count++] = {0.5 * (lo + hi), v};
-                    found |= 1u << v;
-                }
-            }
-            std::sort(hits, hits + hit_count, [](const Hit& a, const Hit& b) { return a.s < b.s; });
-            for (int h = 0; h < hit_count; ++h) {
-                if (!(outcome.depth < std::numeric_limits<float>::infinity()))
-                    outcome.depth = static_cast<float>(t + hits[h].s * length);
-                const float iso = static_cast<float>(values[hits[h].value]);
-                const glm::vec4& entry = data.table_1d->lookup(iso);
-                if (!(entry.a > 0.0f)) continue;
-                glm::vec3 colour(entry);
-                if constexpr (shaded) {
-                    const glm::vec3 p = front + (back - front) * static_cast<float>(hits[h].s);
-                    colour = shade(colour, sampler.template gradient<filter>(sampler.template locate<filter>(p)), terms,
-                                   1.0f);
-                }
-                accumulator.add(colour * entry.a, entry.a);
-            }
-            front_value = back_value;
             return true;
-        });
+        },
+        outcome);
     outcome.rgba = accumulator.rgba();
     return outcome;
 }
@@ -332,7 +385,6 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Sampler& sampler, 
     outcome.entered = true;
     const PreintegrationTable& table = *data.preintegration;
     const float termination = data.early_termination;
-    CellWalk cells(data, lattice);
 
     struct End {
         float value;
@@ -370,37 +422,18 @@ RayOutcome march_segments(const CpuRaycasterData& data, const Sampler& sampler, 
         accumulator.add(sample.colour, sample.alpha);
     };
 
-    End front = read(lattice.lead_point());
-    if (lattice.lead_length > 0.0) {
-        const End back = read(lattice.lead_end);
-        composite(front, back, static_cast<float>(lattice.lead_length / data.step_world));
-        front = back;
-    }
-    // Segment n runs from lattice point n to point n + 1; the last one ends at the exit.
-    const glm::vec3 exit_point(lattice.index_ray.origin +
-                               lattice.index_ray.direction *
-                                   (lattice.t_first + (lattice.count - 1 + lattice.last_fraction) * data.step_world));
-    for (int n = lattice.first; n < lattice.count; ++n) {
-        if (accumulator.opacity >= termination) {
-            outcome.terminated = true;
-            break;
-        }
-        if (const int past = cells.next_sample<true>(n, lattice.start + lattice.delta * static_cast<float>(n));
-            past != n) {
-            // Segments with both ends inside an empty cell contribute exactly nothing.
-            const int next = past - 1;
-            if (next > n) {
-                outcome.skipped += static_cast<std::uint64_t>(next - n);
-                front = read(lattice.start + lattice.delta * static_cast<float>(next));
-                n = next - 1;
-                continue;
+    // Segments passed over (walk_segments) lie in cells the table makes transparent: they contribute nothing.
+    walk_segments(
+        data, lattice, read(lattice.lead_point()), read,
+        [&](const End& front, const End& back, int, float fraction) { composite(front, back, fraction); },
+        [&] {
+            if (accumulator.opacity >= termination) {
+                outcome.terminated = true;
+                return false;
             }
-        }
-        const bool last = n + 1 == lattice.count;
-        const End back = read(last ? exit_point : lattice.start + lattice.delta * static_cast<float>(n + 1));
-        composite(front, back, last ? lattice.last_fraction : 1.0f);
-        front = back;
-    }
+            return true;
+        },
+        outcome);
     outcome.rgba = accumulator.rgba();
     return outcome;
 }

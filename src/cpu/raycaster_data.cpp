@@ -232,6 +232,14 @@ void CpuRaycasterData::prepare_classification() {
             }
             macrocells.classify([&](cpu::CellRange range) {
                 if (overshoot) range = widen_for_overshoot(range);
+                if (optics == Optics::isosurface) {
+                    // Empty: no value of the cell's range is an isosurface value (march_isosurfaces).
+                    const auto& values = scene.isosurfaces.values;
+                    return std::none_of(values.begin(), values.end(), [&](double v) {
+                        const float iso = static_cast<float>(v);
+                        return iso >= range.value_min && iso <= range.value_max;
+                    });
+                }
                 if (table_2d)
                     return table_2d->transparent_over(range.value_min, range.value_max, 0.0f, range.gradient_max);
                 if (preintegration) return preintegration->transparent_over(range.value_min, range.value_max);

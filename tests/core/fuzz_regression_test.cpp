@@ -148,6 +148,17 @@ TEST(FuzzRegressions, VtiPieceThatDoesNotCoverTheWholeExtentIsRefusedBeforeVtkRe
               std::string::npos);
 }
 
+TEST(FuzzRegressions, VtiCompressedBlockSizesBeyondTheArrayAreRefused) {
+    // An appended array's compression header with "DataArray" spliced into it (still valid base64): its sizes
+    // decode to a block inflating to 50 MB and a compressed block of 2.9 GB for an array of 420 bytes, which VTK
+    // allocated before reading (found by fuzz_vti, 2,017 executions into its third run). The sizes are checked
+    // against the array's own bytes and the file's.
+    EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/compressed_block_size_oom.vti")
+                  .find("a compressed DataArray's header claims 1 block(s) inflating to 50332068 bytes, more than its "
+                        "420 bytes of data"),
+              std::string::npos);
+}
+
 TEST(FuzzRegressions, VtiWholeExtentBeyondAnIntIsRefused) {
     // A WholeExtent of 31 digits made std::stoll throw std::out_of_range, which escaped the reader as something
     // other than volren::Error (found by fuzz_vti; the CLI printed "volren: error: stoll", naming no file).

@@ -338,6 +338,46 @@ TEST(BlendModes, IsosurfaceOfASpheresDistanceField) {
     std::printf("sphere isosurface: largest depth error %.3g voxels over %d rays (bound %.3g)\n", worst, hits, bound);
 }
 
+TEST(BlendModes, IsosurfaceSkippingAndTheEarlyEndChangeNothing) {
+    // The isosurface march passes over segments whose ends lie in cells holding none of the values, and ends once
+    // every value is crossed: the image and the depths must be those of marching every segment (skipping off), bit
+    // for bit, for one value and for two (one of which no ray reaches inside the volume), with and without jitter,
+    // and the skip must happen (a distance field of 40^3 whose values 10 and 20 are two thin shells).
+    const glm::ivec3 field_dims{40, 40, 40};
+    const glm::dvec3 centre(19.3, 20.1, 19.7);
+    auto volume = std::make_shared<Volume>(field_dims, ScalarType::float32);
+    for (int k = 0; k < field_dims.z; ++k)
+        for (int j = 0; j < field_dims.y; ++j)
+            for (int i = 0; i < field_dims.x; ++i)
+                volume->set_value(i, j, k, glm::length(glm::dvec3(i, j, k) - centre));
+    Scene scene;
+    scene.volume = volume;
+    scene.optics = Optics::isosurface;
+    scene.transfer_function.points = {{0, {1, 0.5, 0.2}, 0.4}, {40, {0.2, 0.5, 1}, 0.4}};
+    scene.shading = PhongShading{};
+    scene.image = {40, 40, {0, 0, 0}};
+    scene.camera = OrbitView{25.0, 35.0, 1.0};
+    for (const std::vector<double>& values : {std::vector<double>{14.0}, std::vector<double>{14.0, 8.0, 500.0}})
+        for (const bool jitter : {false, true}) {
+            scene.isosurfaces.values = values;
+            scene.sampling.jitter = jitter;
+            std::vector<float> skipped_depth, marched_depth;
+            RenderOptions options;
+            options.depth = &skipped_depth;
+            RenderStats skipped_stats, marched_stats;
+            scene.sampling.empty_space_skipping = true;
+            const Image skipped = render_cpu(scene, options, &skipped_stats);
+            scene.sampling.empty_space_skipping = false;
+            options.depth = &marched_depth;
+            const Image marched = render_cpu(scene, options, &marched_stats);
+            EXPECT_EQ(skipped.pixels(), marched.pixels()) << values.size() << " values, jitter " << jitter;
+            EXPECT_EQ(skipped_depth, marched_depth);
+            EXPECT_GT(skipped_stats.samples_skipped, 0u);
+            EXPECT_EQ(marched_stats.samples_skipped, 0u);
+            EXPECT_LT(skipped_stats.samples, marched_stats.samples);
+        }
+}
+
 TEST(BlendModes, SettingsThatDoNotApplyAreRefused) {
     Scene scene = ramp_scene(Optics::isosurface);
     scene.isosurfaces.values = {20.0};

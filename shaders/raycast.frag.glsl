@@ -343,6 +343,22 @@ void main() {
                 terminated = true;
                 break;
             }
+#if BLEND_MODE == 5
+            // Segments with both ends in a block of cells holding none of the values bracket no crossing (the
+            // CPU's walk_segments): passed over, the end after them read afresh.
+            ivec3 iso_cell;
+            int iso_radius;
+            if (skipping && n >= lattice.first && (iso_radius = empty_radius(lattice_point(lattice, n), iso_cell)) != 0) {
+                int next = min(skip_past(lattice, iso_cell, iso_radius, n) - 1, lattice.count - 1);
+                if (next > n) {
+                    skipped += uint(next - n);
+                    front_point = lattice_point(lattice, next);
+                    front = sample_value(front_point);
+                    n = next - 1;  // the loop's ++n makes it next
+                    continue;
+                }
+            }
+#endif
             bool lead = n < lattice.first;
             bool last = n + 1 == lattice.count;
             vec3 back_point = lead ? lead_end : last ? exit_point : lattice_point(lattice, n + 1);

@@ -178,7 +178,7 @@ RenderPlan make_render_plan(const Scene& scene, const StageForcing& forcing) {
         plan.macrocells = false;
         macro_why = "sampling.empty_space_skipping is off";
     } else if (scene.optics == Optics::isosurface) {
-        // A segment whose ends both lie in cells holding none of the values crosses none (cpu; glray marches all).
+        // A segment whose ends both lie in cells holding none of the values crosses none (cpu and glray skip it).
         plan.macrocells = true;
         macro_why = "cells whose value range holds none of the isosurface values are passed over";
     } else if (reads_unit_distance_opacity(scene.optics)) {

@@ -219,7 +219,8 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
         classify_program_.emplace(gl_,
                                   std::vector<std::string_view>{"table_index.glsl", "macrocell_classify.comp.glsl"},
                                   std::vector<gl::ShaderDefine>{{"CLASSIFY_2D", scene_.transfer_function_2d ? 1 : 0},
-                                                                {"PREINTEGRATED", preintegrated ? 1 : 0}});
+                                                                {"PREINTEGRATED", preintegrated ? 1 : 0},
+                                                                {"ISOSURFACE", scene_.optics == Optics::isosurface}});
         distance_program_.emplace(gl_, std::vector<std::string_view>{"macrocell_distance.comp.glsl"},
                                   std::vector<gl::ShaderDefine>{});
         build_macrocell_ranges();
@@ -369,6 +370,11 @@ void Raycaster::classify_macrocells() {
     gl_.Uniform3f(classify_program_->uniform("gradient_index"), gradient_index_.minimum, gradient_index_.scale,
                   gradient_index_.last);
     gl_.Uniform1i(classify_program_->uniform("value_entries"), value_entries_);
+    if (scene_.optics == Optics::isosurface) {
+        const std::vector<float> iso(scene_.isosurfaces.values.begin(), scene_.isosurfaces.values.end());
+        gl_.Uniform1i(classify_program_->uniform("iso_count"), GLint(iso.size()));
+        gl_.Uniform1fv(classify_program_->uniform("iso_values"), GLsizei(iso.size()), iso.data());
+    }
     gl_.ActiveTexture(GL_TEXTURE0 + table_unit);
     gl_.BindTexture(GL_TEXTURE_BUFFER, table_.texture);
     gl_.ActiveTexture(GL_TEXTURE0 + opaque_count_unit);

@@ -338,11 +338,9 @@ TEST(BlendModes, IsosurfaceOfASpheresDistanceField) {
     std::printf("sphere isosurface: largest depth error %.3g voxels over %d rays (bound %.3g)\n", worst, hits, bound);
 }
 
-TEST(BlendModes, IsosurfaceSkippingAndTheEarlyEndChangeNothing) {
-    // The isosurface march passes over segments whose ends lie in cells holding none of the values, and ends once
-    // every value is crossed: the image and the depths must be those of marching every segment (skipping off), bit
-    // for bit, for one value and for two (one of which no ray reaches inside the volume), with and without jitter,
-    // and the skip must happen (a distance field of 40^3 whose values 10 and 20 are two thin shells).
+/// A 40^3 distance field, shaded, seen obliquely: its isosurfaces are spheres, thin shells of cells that hold their
+/// value among wide runs that hold none.
+Scene iso_shell_scene() {
     const glm::ivec3 field_dims{40, 40, 40};
     const glm::dvec3 centre(19.3, 20.1, 19.7);
     auto volume = std::make_shared<Volume>(field_dims, ScalarType::float32);
@@ -357,6 +355,15 @@ TEST(BlendModes, IsosurfaceSkippingAndTheEarlyEndChangeNothing) {
     scene.shading = PhongShading{};
     scene.image = {40, 40, {0, 0, 0}};
     scene.camera = OrbitView{25.0, 35.0, 1.0};
+    return scene;
+}
+
+TEST(BlendModes, IsosurfaceSkippingAndTheEarlyEndChangeNothing) {
+    // The isosurface march passes over segments whose ends lie in cells holding none of the values, and ends once
+    // every value is crossed: the image and the depths must be those of marching every segment (skipping off), bit
+    // for bit, for one value and for three (one of which no ray meets inside the volume), with and without
+    // jitter, and the skip must happen.
+    Scene scene = iso_shell_scene();
     for (const std::vector<double>& values : {std::vector<double>{14.0}, std::vector<double>{14.0, 8.0, 500.0}})
         for (const bool jitter : {false, true}) {
             scene.isosurfaces.values = values;
@@ -440,6 +447,39 @@ TEST(BlendModes, GlrayMeetsTheClosedFormsAsTheCpuDoes) {
     expect_two_isosurfaces(scene, render, 1e-5);
     std::printf("glray: minimum %.3g, average %.3g, additive %.3g (bounds %.3g, %.3g, %.3g)\n", minimum, average,
                 additive, half_entry() + 1e-4, half_entry() + 1e-4, 0.01 * half_entry() * 35.0 + 1e-4);
+#else
+    GTEST_SKIP() << "built without GL (VOLREN_WITH_GL off)";
+#endif
+}
+
+// glray passes over the same cells (its macrocell pass classifies them by the values, macrocell_classify.comp.glsl):
+// the image the same bit for bit with skipping on and off, fewer samples with it.
+TEST(BlendModes, GlrayIsosurfaceSkippingChangesNothing) {
+#if VOLREN_WITH_GL
+    static std::string reason;
+    static const std::unique_ptr<GlContext> context = test::context_or_skip(std::nullopt, reason);
+    if (!context) GTEST_SKIP() << "no OpenGL 4.5 context: " << reason;
+    Scene scene = iso_shell_scene();
+    scene.renderer = RendererKind::glray;
+    scene.isosurfaces.values = {14.0, 8.0, 500.0};
+    RenderStats skipped_stats, marched_stats;
+    scene.sampling.empty_space_skipping = true;
+    const Image skipped = GlRenderer(scene, *context).render(resolve_camera(scene), scene.image, {}, &skipped_stats);
+    scene.sampling.empty_space_skipping = false;
+    const Image marched = GlRenderer(scene, *context).render(resolve_camera(scene), scene.image, {}, &marched_stats);
+    EXPECT_EQ(skipped.pixels(), marched.pixels());
+    EXPECT_GT(skipped_stats.samples_skipped, 0u);
+    EXPECT_LT(skipped_stats.samples, marched_stats.samples);
+    // And the CPU's image, to float rounding of the lattice (glray bisects 24 times, the CPU 40).
+    scene.renderer = RendererKind::cpu;
+    const Image cpu = render_cpu(scene);
+    double worst = 0.0;
+    for (std::size_t n = 0; n < cpu.pixels().size(); ++n)
+        worst = std::max(worst, double(glm::length(cpu.pixels()[n] - skipped.pixels()[n])));
+    EXPECT_LE(worst, 1e-3);  // measured 2e-6; a missed or extra shell would differ by 0.1 or more
+    std::printf("glray isosurface skipping: %llu of %llu samples passed over; cpu difference %.3g\n",
+                static_cast<unsigned long long>(skipped_stats.samples_skipped),
+                static_cast<unsigned long long>(marched_stats.samples), worst);
 #else
     GTEST_SKIP() << "built without GL (VOLREN_WITH_GL off)";
 #endif

@@ -362,7 +362,9 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
     long long covered[6] = {INT64_MAX, INT64_MIN, INT64_MAX, INT64_MIN, INT64_MAX, INT64_MIN};
     double piece_points = 0.0;
     int pieces = 0;
-    for (auto it = std::sregex_iterator(prefix.begin(), prefix.end(), piece_pattern); it != std::sregex_iterator();
+    // Only the XML part: the appended data after <AppendedData> is bytes, whatever text they happen to spell.
+    const std::string xml = prefix.substr(0, prefix.find("<AppendedData"));
+    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), piece_pattern); it != std::sregex_iterator();
          ++it, ++pieces) {
         long long piece[6];
         for (int bound = 0; bound < 6; ++bound) {

@@ -148,6 +148,15 @@ TEST(FuzzRegressions, VtiPieceThatDoesNotCoverTheWholeExtentIsRefusedBeforeVtkRe
               std::string::npos);
 }
 
+TEST(FuzzRegressions, VtiPieceTextInsideTheAppendedDataIsNotAPiece) {
+    // The piece check read a `<Piece Extent="0 6 ...">` that the fuzzer had copied into the base64 appended data as
+    // a second piece, covering the whole extent, so the real piece (x 1 .. 6) passed and VTK leaked (found by
+    // fuzz_vti, 46,171 executions into its fourth run). Only the XML before <AppendedData> holds pieces.
+    EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/piece_extent_text_in_appended_data_leak.vti")
+                  .find("the <Piece Extent>s (1) do not cover the WholeExtent 0 6 0 5 0 4"),
+              std::string::npos);
+}
+
 TEST(FuzzRegressions, VtiCompressedBlockSizesBeyondTheArrayAreRefused) {
     // An appended array's compression header with "DataArray" spliced into it (still valid base64): its sizes
     // decode to a block inflating to 50 MB and a compressed block of 2.9 GB for an array of 420 bytes, which VTK

@@ -1,6 +1,7 @@
 #include <volren/core/cut_region.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
@@ -47,9 +48,32 @@ std::optional<RayInterval> cut_interval(const Ray& ray, RayInterval interval, st
 }
 
 bool crop_overlaps(const CropBox& crop, const VolumeGrid& grid) {
-    const glm::dvec3 low = grid.world_bounds_min(), high = grid.world_bounds_max();
-    for (int axis = 0; axis < 3; ++axis)
-        if (!(crop.min[axis] < high[axis] && crop.max[axis] > low[axis])) return false;
+    // The separating-axis test between the crop box (world-aligned) and the grid's box, turned by its orthonormal
+    // direction matrix (volume_grid.h): they share volume unless their projections onto one of the 15 candidate
+    // axes (the world's three, the grid's three, the nine cross products) are apart, touching included. A grid
+    // not turned needs only the world's axes; a turned one's axis-aligned bounds would accept a crop box near a
+    // corner of those bounds that misses the grid itself.
+    const glm::dvec3 crop_centre = 0.5 * (crop.min + crop.max), crop_half = 0.5 * (crop.max - crop.min);
+    const glm::dmat3 axes = grid.direction();
+    const glm::dvec3 grid_half = 0.5 * grid.spacing() * glm::dvec3(grid.dims() - 1);
+    const glm::dvec3 grid_centre = grid.origin() + axes * grid_half;
+    const glm::dvec3 between = grid_centre - crop_centre;
+    auto apart_along = [&](const glm::dvec3& axis) {
+        const double length = glm::length(axis);
+        if (!(length > 1e-12)) return false;  // a cross product of parallel axes: no axis at all
+        const double crop_radius =
+            crop_half.x * std::abs(axis.x) + crop_half.y * std::abs(axis.y) + crop_half.z * std::abs(axis.z);
+        double grid_radius = 0.0;
+        for (int k = 0; k < 3; ++k)
+            grid_radius += grid_half[k] * std::abs(glm::dot(axes[k], axis));
+        return std::abs(glm::dot(between, axis)) >= crop_radius + grid_radius;
+    };
+    const glm::dvec3 world[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    for (int a = 0; a < 3; ++a) {
+        if (apart_along(world[a]) || apart_along(axes[a])) return false;
+        for (int b = 0; b < 3; ++b)
+            if (apart_along(glm::cross(world[a], axes[b]))) return false;
+    }
     return true;
 }
 

@@ -189,7 +189,9 @@ Raycaster::Raycaster(const Scene& scene, GlContext& context)
     // The prepared volume (core/prepared_volume.h): its range, float voxels and gradients are what is uploaded.
     PreparedVolume prepared(volume_);
     statistics_ = prepared.statistics();
-    needs_gradients_ = plan_.gradients;
+    // The plan's gradients (lighting, a 2D function, gradient opacity), and whenever the shader is built with
+    // SHADING, which samples them.
+    needs_gradients_ = plan_.gradients || shading_.has_value();
     if (needs_gradients_) prepared.prepare_gradients(gradient_operator_);
     max_gradient_magnitude_ = prepared.max_gradient_magnitude();
     // Eq. 3.7's light is the shading's, as on the CPU: a headlight without shading.

@@ -11,11 +11,13 @@
 
 #include <volren/cpu/raycaster.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <glm/vector_relational.hpp>
 #include <gtest/gtest.h>
 
 #include "support/chord_length.h"
@@ -193,6 +195,40 @@ TEST(Cut, CutAwayVoxelsCastNoShadow) {
     for (std::size_t n = 0; n < cut.pixels().size(); ++n)
         difference = std::max(difference, double(glm::length(bright.pixels()[n] - cut.pixels()[n])));
     EXPECT_GT(difference, 0.01);
+}
+
+TEST(Cut, ACropBoxOverlapsATurnedGridOnlyWhereItMeetsTheGridItself) {
+    // A grid turned 45 degrees about z: its axis-aligned bounds have empty corners. crop_overlaps is checked
+    // against an independent test, a dense lattice of points inside the turned box (any strictly inside the crop
+    // box: they overlap), over crop boxes placed in the bounds' corners, across the grid and beside it.
+    VolumeGrid grid(glm::ivec3(11, 11, 5), glm::dvec3(1.0, 1.0, 2.0), glm::dvec3(0.0));
+    const double c = std::sqrt(0.5);
+    grid.set_direction(glm::dmat3(glm::dvec3(c, c, 0.0), glm::dvec3(-c, c, 0.0), glm::dvec3(0.0, 0.0, 1.0)));
+    auto inside_points = [&](const CropBox& crop) {
+        for (int k = 0; k <= 40; ++k)
+            for (int j = 0; j <= 100; ++j)
+                for (int i = 0; i <= 100; ++i) {
+                    const glm::dvec3 index(i * 0.1, j * 0.1, k * 0.1);
+                    const glm::dvec3 p = grid.origin() + grid.direction() * (grid.spacing() * index);
+                    if (glm::all(glm::greaterThan(p, crop.min)) && glm::all(glm::lessThan(p, crop.max))) return true;
+                }
+        return false;
+    };
+    const glm::dvec3 low = grid.world_bounds_min(), high = grid.world_bounds_max();
+    int overlapping = 0, apart = 0;
+    for (double x = low.x - 2.0; x < high.x + 2.0; x += 1.7)
+        for (double y = low.y - 2.0; y < high.y + 2.0; y += 1.7) {
+            const CropBox crop{{x, y, -1.0}, {x + 1.5, y + 1.5, 3.0}};
+            const bool expected = inside_points(crop);
+            EXPECT_EQ(crop_overlaps(crop, grid), expected) << "crop at " << x << ", " << y;
+            (expected ? overlapping : apart) += 1;
+        }
+    // Both kinds occur, and some of the apart ones lie inside the axis-aligned bounds (its empty corners).
+    EXPECT_GT(overlapping, 10);
+    EXPECT_GT(apart, 10);
+    const CropBox corner{{low.x + 0.1, low.y + 0.1, 0.0}, {low.x + 2.0, low.y + 2.0, 4.0}};
+    EXPECT_FALSE(crop_overlaps(corner, grid)) << "an empty corner of the bounds";
+    EXPECT_FALSE(inside_points(corner));
 }
 
 }  // namespace

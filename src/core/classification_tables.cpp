@@ -1,5 +1,7 @@
 #include <volren/core/classification_tables.h>
 
+#include <chrono>
+
 #include <glm/vec4.hpp>
 
 namespace volren {
@@ -47,7 +49,10 @@ void ClassificationTables::build() {
     base_table_1d_.reset();
     base_table_2d_.reset();
     gradient_opacity_table_.reset();
+    const auto gradient_opacity_start = std::chrono::steady_clock::now();
     if (gradient_opacity_) gradient_opacity_table_.emplace(*gradient_opacity_, domain_.max_gradient_magnitude);
+    gradient_opacity_seconds_ =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - gradient_opacity_start).count();
     const double lo = domain_.value_min, hi = domain_.value_max, unit = function_1d_.opacity_unit_distance;
     const double gradient_max = domain_.max_gradient_magnitude;
     // A table for a step of one opacity unit distance holds the uncorrected opacity.
@@ -77,7 +82,7 @@ std::uint64_t ClassificationTables::bytes() const {
         const std::uint64_t r = preintegration_->resolution();
         return r * r * sizeof(glm::vec4);
     }
-    std::uint64_t bytes = gradient_opacity_table_ ? gradient_opacity_table_->size() * sizeof(float) : 0;
+    std::uint64_t bytes = gradient_opacity_bytes();
     // Each 1D entry: its RGBA and the running count of opaque entries (ClassificationTable).
     for (const auto* table : {&table_1d_, &base_table_1d_})
         if (*table) bytes += (*table)->size() * (sizeof(glm::vec4) + sizeof(std::uint32_t));

@@ -184,7 +184,15 @@ void CpuRaycasterData::prepare_classification() {
                    step_world);
     point_at_tables();
     setup_breakdown.tables = seconds_since(stage);
-    record(preintegration ? "preintegration_table" : "classification_table", tables->bytes());
+    // Gradient opacity's table is built with the others and reported apart, as the plan lists it.
+    const double gradient_opacity_seconds = tables->gradient_opacity_seconds();
+    classification_stages.push_back({preintegration ? "preintegration_table" : "classification_table",
+                                     seconds_since(stage) - gradient_opacity_seconds,
+                                     tables->bytes() - tables->gradient_opacity_bytes(), false});
+    if (gradient_opacity)
+        classification_stages.push_back(
+            {"gradient_opacity_table", gradient_opacity_seconds, tables->gradient_opacity_bytes(), false});
+    stage = Clock::now();
 
     light_volume.reset();
     if (plan.light_volume && !plan.light_volume_per_frame) {

@@ -146,6 +146,9 @@ volren_cli_test(render_gradient_opacity success "gradient opacity is not in the 
                 COMMAND ${cli} render ${data}/small.json -o ${work}/gradient_opacity.png --stats
                         "--set" "gradient_opacity={\"points\":[{\"value\":0,\"alpha\":0},{\"value\":30,\"alpha\":1}]}"
                 CHECK_FILE ${work}/gradient_opacity.png)
+volren_cli_test(render_gradient_opacity_stats success "\"name\":\"gradient_opacity_table\",\"per_frame\":false"
+                COMMAND ${cli} render ${data}/small.json -o ${work}/gradient_opacity_stats.png --stats
+                        "--set" "gradient_opacity={\"points\":[{\"value\":0,\"alpha\":0},{\"value\":30,\"alpha\":1}]}")
 volren_cli_test(gradient_opacity_preintegrated error
                 "small.json: gradient_opacity: is not available with classification preintegrated"
                 COMMAND ${cli} render ${data}/small.json -o ${work}/x.png --set classification=preintegrated

@@ -79,8 +79,14 @@ public:
     const ClassificationTableSpec& spec() const { return spec_; }
     /// 1 for the first build, one more for each rebuild.
     std::uint64_t revision() const { return revision_; }
-    /// Memory the tables hold.
+    /// Memory the tables hold (gradient opacity's table included).
     std::uint64_t bytes() const;
+    /// Seconds the last build spent on gradient opacity's table (0 without one), and its bytes: --stats reports it
+    /// as a stage of its own.
+    double gradient_opacity_seconds() const { return gradient_opacity_seconds_; }
+    std::uint64_t gradient_opacity_bytes() const {
+        return gradient_opacity_table_ ? gradient_opacity_table_->size() * sizeof(float) : 0;
+    }
 
 private:
     void build();
@@ -96,6 +102,7 @@ private:
     std::optional<ClassificationTable2D> table_2d_, base_table_2d_;
     std::optional<PreintegrationTable> preintegration_;
     std::optional<GradientOpacityTable> gradient_opacity_table_;
+    double gradient_opacity_seconds_ = 0.0;
 };
 
 }  // namespace volren

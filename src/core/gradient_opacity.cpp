@@ -23,8 +23,11 @@ double GradientOpacity::evaluate(double gradient_magnitude) const {
 
 GradientOpacityTable::GradientOpacityTable(const GradientOpacity& function, double magnitude_max, std::size_t entries) {
     assert(entries >= 2);
-    magnitude_max_ = std::max(magnitude_max, function.last_magnitude());
-    if (!(magnitude_max_ > 0.0) || !std::isfinite(magnitude_max_)) magnitude_max_ = 1.0;
+    // The data's magnitudes only (a lookup past them clamps): points far beyond them would otherwise squeeze every
+    // sample into the first entries. Without gradients, the function's own span; a span too small for a float
+    // scale (or none at all) is taken as 1.
+    magnitude_max_ = magnitude_max > 0.0 ? magnitude_max : function.last_magnitude();
+    if (!(magnitude_max_ > 1e-30) || !std::isfinite(magnitude_max_)) magnitude_max_ = 1.0;
     scale_ = static_cast<float>(static_cast<double>(entries - 1) / magnitude_max_);
     last_ = static_cast<float>(entries - 1);
     entries_.resize(entries);

@@ -198,6 +198,13 @@ std::string base64_prefix(std::string_view text, std::size_t bytes, bool* invali
         const std::size_t value = alphabet.find(c);
         if (value == std::string_view::npos) {  // '=' padding ends the data; anything else is not base64
             if (c != '=' && invalid) *invalid = true;
+            // The group the padding ends: 2 characters hold 1 byte, 3 hold 2 (VTK encodes a header on its own,
+            // so a one-block UInt32 header's 16 bytes end in such a group).
+            if (c == '=' && count >= 2) {
+                bits <<= 6 * (4 - count);
+                for (int shift = 16; shift >= 24 - 8 * (count - 1) && out.size() < bytes; shift -= 8)
+                    out.push_back(static_cast<char>((bits >> shift) & 0xff));
+            }
             break;
         }
         bits = (bits << 6) | static_cast<std::uint32_t>(value);
@@ -306,7 +313,11 @@ void check_compression_headers(const std::filesystem::path& path, const std::str
                 components = 1e30;  // too many digits: the sizes below are refused against it anyway
             }
         }
-        const double array_bytes = points * components * type_size;
+        // A <FieldData> array's size is its own, not the points': only the compressed size bounds it.
+        const auto position = static_cast<std::size_t>(it->position(0));
+        const std::size_t field_open = prefix.rfind("<FieldData", position);
+        const bool field_data = field_open != std::string::npos && prefix.find("</FieldData>", field_open) > position;
+        const double array_bytes = field_data ? 1e300 : points * components * type_size;
         const double uncompressed =
             static_cast<double>(count - 1) * static_cast<double>(block) + static_cast<double>(last == 0 ? block : last);
         // (The nominal block size may exceed a one-block array: VTK inflates the last block to its own size.)
@@ -367,11 +378,19 @@ Volume load_vti(const std::filesystem::path& path, const LoadOptions& options) {
     for (auto it = std::sregex_iterator(xml.begin(), xml.end(), piece_pattern); it != std::sregex_iterator();
          ++it, ++pieces) {
         long long piece[6];
+        bool empty = false;  // an empty piece (high < low on an axis, as a writer splitting too finely emits)
         for (int bound = 0; bound < 6; ++bound) {
             const std::string text = (*it)[1 + bound];
-            const auto result = std::from_chars(text.data(), text.data() + text.size(), piece[bound]);
+            if (std::from_chars(text.data(), text.data() + text.size(), piece[bound]).ec != std::errc())
+                fail(path, "a <Piece Extent> bound " + text.substr(0, 40) + " is outside the range of an int");
+        }
+        for (int axis = 0; axis < 3; ++axis)
+            empty = empty || piece[2 * axis + 1] < piece[2 * axis];
+        if (empty) continue;
+        for (int bound = 0; bound < 6; ++bound) {
+            const std::string text = (*it)[1 + bound];
             const long long low = whole[bound - bound % 2], high = whole[bound - bound % 2 + 1];
-            if (result.ec != std::errc() || piece[bound] < low || piece[bound] > high)
+            if (piece[bound] < low || piece[bound] > high)
                 fail(path, "a <Piece Extent> bound " + text.substr(0, 40) + " on " + "xyz"[bound / 2] +
                                " lies outside the WholeExtent's " + std::to_string(low) + " .. " +
                                std::to_string(high));

@@ -27,6 +27,12 @@ std::optional<UnsupportedSetting> unsupported_anywhere(const Scene& scene) {
     if (scene.classification == Classification::preintegrated && scene.transfer_function_2d)
         return UnsupportedSetting{"classification",
                                   "preintegrated needs a 1d transfer function (the table is over two scalars)"};
+    // The isosurface march keeps one bit per value and room for 16 hits (the parser's limit, for scenes built in
+    // code too).
+    if (scene.optics == Optics::isosurface &&
+        (scene.isosurfaces.values.empty() || scene.isosurfaces.values.size() > 16))
+        return UnsupportedSetting{"isosurface.values",
+                                  "needs 1 to 16 values, not " + std::to_string(scene.isosurfaces.values.size())};
     if (scene.gradient_opacity) {
         const std::string key = "gradient_opacity";
         if (scene.transfer_function_2d)

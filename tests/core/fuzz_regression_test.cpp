@@ -168,6 +168,16 @@ TEST(FuzzRegressions, VtiCompressedBlockSizesBeyondTheArrayAreRefused) {
               std::string::npos);
 }
 
+TEST(FuzzRegressions, VtiOneBlockHeaderIsCheckedThroughItsBase64Padding) {
+    // A valid VTK-written file (the seed valid_aligned.vti) with its array's one-block header changed to say the
+    // block inflates to 8 MB. VTK base64-encodes such a 16-byte header on its own, ending in "==": the check once
+    // stopped at the padding with 15 bytes and passed the header unchecked (found in review, not by the fuzzer).
+    EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/one_block_header_inflating_beyond_the_array.vti")
+                  .find("a compressed DataArray's header claims 1 block(s) inflating to 8388607 bytes, more than its "
+                        "420 bytes of data"),
+              std::string::npos);
+}
+
 TEST(FuzzRegressions, VtiWholeExtentBeyondAnIntIsRefused) {
     // A WholeExtent of 31 digits made std::stoll throw std::out_of_range, which escaped the reader as something
     // other than volren::Error (found by fuzz_vti; the CLI printed "volren: error: stoll", naming no file).

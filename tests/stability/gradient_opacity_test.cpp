@@ -50,15 +50,22 @@ TEST(GradientOpacity, IsPiecewiseLinearAndConstantBeyondItsEnds) {
     EXPECT_EQ(GradientOpacity{}.evaluate(3.0), 1.0);  // no points: no modulation
 }
 
-TEST(GradientOpacity, TheTableReadsTheNearestEntryAndSpansTheLastPoint) {
+TEST(GradientOpacity, TheTableReadsTheNearestEntryOverTheDatasMagnitudes) {
     const GradientOpacity g{{{0.0, 0.0}, {8.0, 1.0}}};  // slope 1/8 per unit of magnitude
-    // The volume's largest magnitude (2) below the last point (8): the table spans [0, 8], where g stops changing.
+    // The volume's largest magnitude (2) below the last point (8): the table spans the data's [0, 2], so its 4096
+    // entries resolve the magnitudes samples have; beyond 2 (no sample's) it reads the last entry, g(2).
     const GradientOpacityTable table(g, 2.0);
-    EXPECT_EQ(table.magnitude_max(), 8.0);
+    EXPECT_EQ(table.magnitude_max(), 2.0);
     // Nearest entry: the factor is off by at most half an entry's change, slope * span / (2 * 4095).
-    const double bound = (1.0 / 8.0) * 8.0 / (2.0 * 4095.0) + 1e-7;
-    for (double m = 0.0; m < 12.0; m += 0.0173)
+    const double bound = (1.0 / 8.0) * 2.0 / (2.0 * 4095.0) + 1e-7;
+    for (double m = 0.0; m <= 2.0; m += 0.00173)
         EXPECT_NEAR(table.lookup(float(m)), g.evaluate(m), bound) << m;
+    EXPECT_NEAR(table.lookup(5.0f), g.evaluate(2.0), 1e-7);
+    // Without gradients (0): the function's own span.
+    EXPECT_EQ(GradientOpacityTable(g, 0.0).magnitude_max(), 8.0);
+    // A span a float scale cannot hold: taken as 1, so no lookup divides by nothing (no NaN index).
+    EXPECT_EQ(GradientOpacityTable(GradientOpacity{{{1e-36, 0.5}}}, 1e-36).magnitude_max(), 1.0);
+    EXPECT_EQ(GradientOpacityTable(GradientOpacity{{{1e-36, 0.5}}}, 1e-36).lookup(0.0f), 0.5f);
     // Zero over [0, m] exactly where the entries m maps to (and one beyond) are 0: only near the first.
     EXPECT_TRUE(GradientOpacityTable(GradientOpacity{{{0.0, 0.0}, {3.0, 0.0}, {4.0, 1.0}}}, 4.0).zero_over(0.f, 2.9f));
     EXPECT_FALSE(GradientOpacityTable(GradientOpacity{{{0.0, 0.0}, {3.0, 0.0}, {4.0, 1.0}}}, 4.0).zero_over(0.f, 3.1f));

@@ -39,8 +39,9 @@ inline constexpr std::size_t gradient_opacity_entries = 4096;
 /// (table_index.h), clamped, so a magnitude beyond magnitude_max reads the last entry.
 class GradientOpacityTable {
 public:
-    /// magnitude_max: the largest magnitude to resolve; the table spans [0, max(magnitude_max,
-    /// function.last_magnitude())], beyond which the function is constant, and [0, 1] when both are 0.
+    /// magnitude_max: the data's largest gradient magnitude; the table spans [0, magnitude_max] (a lookup beyond
+    /// reads the last entry), or [0, function.last_magnitude()] when magnitude_max is 0, or [0, 1] when that is 0
+    /// too (or below 1e-30, where a float scale would overflow).
     GradientOpacityTable(const GradientOpacity& function, double magnitude_max,
                          std::size_t entries = gradient_opacity_entries);
 

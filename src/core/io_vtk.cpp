@@ -297,7 +297,7 @@ void check_compression_headers(const std::filesystem::path& path, const std::str
         if (count > file_bytes / list_bytes_per_block)
             fail(path, "a compressed DataArray's header claims " + std::to_string(count) +
                            " blocks, more than the file's " + std::to_string(file_bytes) + " bytes can list");
-        if (count == 0 || first.size() < 4 * word) continue;  // nothing to inflate, or VTK reports the short header
+        if (first.size() < 4 * word) continue;  // VTK reports the short header
         const std::uint64_t block = header_word(1), last = header_word(2), compressed = header_word(3);
         // What the array holds: its points x components x type size (the type and count from its attributes).
         static const std::regex type_pattern(R"re(\btype\s*=\s*"(\w+)")re"),
@@ -318,15 +318,51 @@ void check_compression_headers(const std::filesystem::path& path, const std::str
         const std::size_t field_open = prefix.rfind("<FieldData", position);
         const bool field_data = field_open != std::string::npos && prefix.find("</FieldData>", field_open) > position;
         const double array_bytes = field_data ? 1e300 : points * components * type_size;
-        const double uncompressed =
-            static_cast<double>(count - 1) * static_cast<double>(block) + static_cast<double>(last == 0 ? block : last);
+        const double uncompressed = count == 0 ? 0.0
+                                               : static_cast<double>(count - 1) * static_cast<double>(block) +
+                                                     static_cast<double>(last == 0 ? block : last);
+        // A point-data array's blocks must inflate to exactly its bytes, its piece's points x components x type
+        // size: VTK reads the blocks a range needs by index, and a header with fewer (a count of 0 in one fuzzed
+        // file) made it read a block list that is not there (a null pointer). Its piece is the <Piece> before it.
+        const std::size_t point_open = prefix.rfind("<PointData", position);
+        const bool point_data =
+            !field_data && point_open != std::string::npos && prefix.find("</PointData>", point_open) > position;
+        static const std::regex numeric_type_pattern(
+            R"re(\btype\s*=\s*"(Int8|UInt8|Int16|UInt16|Int32|UInt32|Int64|UInt64|Float32|Float64)")re"),
+            piece_extent_pattern(
+                R"re(^<Piece[^>]*\bExtent\s*=\s*"\s*(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s+(-?\d+)\s*")re");
+        if (point_data && std::regex_search(attributes, attribute, numeric_type_pattern)) {
+            double piece_points = points;
+            const std::size_t piece_open = prefix.rfind("<Piece", position);
+            std::smatch extent;
+            if (piece_open != std::string::npos &&
+                std::regex_search(prefix.cbegin() + static_cast<std::ptrdiff_t>(piece_open), prefix.cend(), extent,
+                                  piece_extent_pattern)) {
+                piece_points = 1.0;
+                for (int axis = 0; axis < 3; ++axis) {
+                    long long bounds[2] = {0, -1};
+                    for (int side = 0; side < 2; ++side) {
+                        const std::string text = extent[1 + 2 * axis + side];
+                        std::from_chars(text.data(), text.data() + text.size(), bounds[side]);  // checked above
+                    }
+                    piece_points *= static_cast<double>(std::max(0LL, bounds[1] - bounds[0] + 1));
+                }
+            }
+            const double expected = piece_points * components * type_size;
+            if (uncompressed != expected)
+                fail(path, "a compressed point-data array's header claims " + std::to_string(count) +
+                               " block(s) inflating to " +
+                               std::to_string(static_cast<std::uint64_t>(std::min(uncompressed, 1e19))) +
+                               " bytes, not its " +
+                               std::to_string(static_cast<std::uint64_t>(std::min(expected, 1e19))) + " bytes of data");
+        }
         // (The nominal block size may exceed a one-block array: VTK inflates the last block to its own size.)
         if (uncompressed > array_bytes)
             fail(path, "a compressed DataArray's header claims " + std::to_string(count) + " block(s) inflating to " +
                            std::to_string(static_cast<std::uint64_t>(std::min(uncompressed, 1e19))) +
                            " bytes, more than its " + std::to_string(static_cast<std::uint64_t>(array_bytes)) +
                            " bytes of data");
-        if (compressed > file_bytes)
+        if (count > 0 && compressed > file_bytes)
             fail(path, "a compressed DataArray's first block claims " + std::to_string(compressed) +
                            " compressed bytes, more than the file's " + std::to_string(file_bytes));
     }

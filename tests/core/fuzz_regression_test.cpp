@@ -163,8 +163,8 @@ TEST(FuzzRegressions, VtiCompressedBlockSizesBeyondTheArrayAreRefused) {
     // allocated before reading (found by fuzz_vti, 2,017 executions into its third run). The sizes are checked
     // against the array's own bytes and the file's.
     EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/compressed_block_size_oom.vti")
-                  .find("a compressed DataArray's header claims 1 block(s) inflating to 50332068 bytes, more than its "
-                        "420 bytes of data"),
+                  .find("a compressed point-data array's header claims 1 block(s) inflating to 50332068 bytes, not "
+                        "its 420 bytes of data"),
               std::string::npos);
 }
 
@@ -173,8 +173,19 @@ TEST(FuzzRegressions, VtiOneBlockHeaderIsCheckedThroughItsBase64Padding) {
     // block inflates to 8 MB. VTK base64-encodes such a 16-byte header on its own, ending in "==": the check once
     // stopped at the padding with 15 bytes and passed the header unchecked (found in review, not by the fuzzer).
     EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/one_block_header_inflating_beyond_the_array.vti")
-                  .find("a compressed DataArray's header claims 1 block(s) inflating to 8388607 bytes, more than its "
-                        "420 bytes of data"),
+                  .find("a compressed point-data array's header claims 1 block(s) inflating to 8388607 bytes, not "
+                        "its 420 bytes of data"),
+              std::string::npos);
+}
+
+TEST(FuzzRegressions, VtiCompressedArrayWithTooFewBlocksIsRefusedBeforeVtkReads) {
+    // One changed byte made a point-data array's header claim 0 blocks for its 420 bytes: VTK 9.1 then read a
+    // block list that is not there and crashed on a null pointer (SIGSEGV in vtkXMLDataParser::ReadBlock; found by
+    // fuzz_vti, 386,364 executions into its fifth run). A point-data array's blocks must inflate to exactly its
+    // bytes.
+    EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/zero_blocks_segv.vti")
+                  .find("a compressed point-data array's header claims 0 block(s) inflating to 0 bytes, not its 420 "
+                        "bytes of data"),
               std::string::npos);
 }
 

@@ -45,9 +45,10 @@ public:
     GradientOpacityTable(const GradientOpacity& function, double magnitude_max,
                          std::size_t entries = gradient_opacity_entries);
 
+    /// A NaN magnitude (a gradient next to a NaN voxel) reads entry 0, never an index computed from NaN.
     float lookup(float gradient_magnitude) const {
         float position = gradient_magnitude * scale_ + 0.5f;
-        position = position < 0.0f ? 0.0f : (position > last_ ? last_ : position);
+        position = !(position >= 0.0f) ? 0.0f : (position > last_ ? last_ : position);
         return entries_[static_cast<std::size_t>(position)];
     }
     /// True when every entry a magnitude in [lo, hi] can map to is 0 (one extra entry on each side, as the

@@ -283,6 +283,13 @@ void check_compression_headers(const std::filesystem::path& path, const std::str
             continue;  // ascii has no header; an appended array without a section: VTK reports it
         }
         if (not_base64) fail(path, "a compressed DataArray's header holds a byte that is not base64");
+        // A base64 header whose padding comes before three words (four, with a block) is cut short: VTK decodes past
+        // the padding its own way (an appended header starting with "=" made it ask for 10.6 GB, found by
+        // fuzz_vti). A raw one cut short by the file's end VTK reports itself.
+        const bool base64 = !(format == "appended" && appended_raw);
+        if (base64 && first.size() < 3 * word)
+            fail(path, "a compressed DataArray's header is cut short (" + std::to_string(first.size()) +
+                           " of at least " + std::to_string(3 * word) + " bytes before its base64 ends)");
         if (first.size() < word) continue;  // too short to hold a header: VTK reports it
         // Header word n: the block count, the block size, the last block's size, the first block's compressed size.
         auto header_word = [&](std::size_t n) {
@@ -297,7 +304,10 @@ void check_compression_headers(const std::filesystem::path& path, const std::str
         if (count > file_bytes / list_bytes_per_block)
             fail(path, "a compressed DataArray's header claims " + std::to_string(count) +
                            " blocks, more than the file's " + std::to_string(file_bytes) + " bytes can list");
-        if (first.size() < 4 * word) continue;  // VTK reports the short header
+        if (base64 && count > 0 && first.size() < 4 * word)
+            fail(path, "a compressed DataArray's header is cut short (" + std::to_string(first.size()) + " of " +
+                           std::to_string(4 * word) + " bytes before its base64 ends)");
+        if (first.size() < 4 * word) continue;  // a raw header cut short by the file's end: VTK reports it
         const std::uint64_t block = header_word(1), last = header_word(2), compressed = header_word(3);
         // What the array holds: its points x components x type size (the type and count from its attributes).
         static const std::regex type_pattern(R"re(\btype\s*=\s*"(\w+)")re"),

@@ -189,6 +189,15 @@ TEST(FuzzRegressions, VtiCompressedArrayWithTooFewBlocksIsRefusedBeforeVtkReads)
               std::string::npos);
 }
 
+TEST(FuzzRegressions, VtiBase64HeaderCutShortByItsPaddingIsRefused) {
+    // An appended array's offset landing on "=" (the previous array's padding): the check decoded nothing and left
+    // the header to VTK, which decoded past the padding and asked for 10.6 GB (found by fuzz_vti, 230,708
+    // executions into its sixth run; volren info peaked at 10.5 GB). A base64 header cut short is refused.
+    EXPECT_NE(error_of("vti", fuzz_dir / "regressions/vti/appended_header_starting_with_padding_oom.vti")
+                  .find("a compressed DataArray's header is cut short (0 of at least 12 bytes before its base64 ends)"),
+              std::string::npos);
+}
+
 TEST(FuzzRegressions, VtiWholeExtentBeyondAnIntIsRefused) {
     // A WholeExtent of 31 digits made std::stoll throw std::out_of_range, which escaped the reader as something
     // other than volren::Error (found by fuzz_vti; the CLI printed "volren: error: stoll", naming no file).
